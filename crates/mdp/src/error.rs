@@ -1,0 +1,125 @@
+//! The crate's one error type: what is wrong with a model, a reward, a policy or a request.
+
+use crate::{ActionId, StateId};
+
+/// Everything that can be wrong with the input of this crate. Each variant names the offending
+/// state, action and value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MdpError {
+    /// The model has no states or no actions.
+    #[error("a model needs at least one state and one action (got {states} states, {actions} actions)")]
+    Empty {
+        /// Number of states.
+        states: usize,
+        /// Number of actions.
+        actions: usize,
+    },
+    /// A state index at or past the number of states.
+    #[error("{context}: state {state} is out of range (the model has {states} states)")]
+    StateOutOfRange {
+        /// Where it was found.
+        context: String,
+        /// The index given.
+        state: usize,
+        /// Number of states.
+        states: usize,
+    },
+    /// An action index at or past the number of actions.
+    #[error("{context}: action {action} is out of range (the model has {actions} actions)")]
+    ActionOutOfRange {
+        /// Where it was found.
+        context: String,
+        /// The index given.
+        action: usize,
+        /// Number of actions.
+        actions: usize,
+    },
+    /// A probability that is NaN, infinite, negative or above 1.
+    #[error("{context}: probability {value} is not in [0, 1]")]
+    BadProbability {
+        /// Where it was found.
+        context: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A distribution whose probabilities do not sum to 1 within 1e-9.
+    #[error("{context}: probabilities sum to {sum}, expected 1 (tolerance 1e-9)")]
+    NotNormalised {
+        /// Which distribution.
+        context: String,
+        /// Their sum.
+        sum: f64,
+    },
+    /// A non-terminal state without a transition row for one of its actions.
+    #[error("state {}, action {}: no transition given for a non-terminal state", state.index(), action.index())]
+    MissingTransition {
+        /// The state.
+        state: StateId,
+        /// The action.
+        action: ActionId,
+    },
+    /// A transition row given for a terminal state, which has no actions.
+    #[error("state {}, action {}: a transition was given for a terminal state", state.index(), action.index())]
+    TransitionFromTerminal {
+        /// The state.
+        state: StateId,
+        /// The action.
+        action: ActionId,
+    },
+    /// No start state or start distribution was given.
+    #[error("no start state given")]
+    MissingStart,
+    /// A discount factor outside (0, 1].
+    #[error("discount factor {gamma} is outside (0, 1]")]
+    BadDiscount {
+        /// The value given.
+        gamma: f64,
+    },
+    /// A finite horizon of zero steps.
+    #[error("a finite horizon must have at least one step")]
+    ZeroHorizon,
+    /// An undiscounted model in which some policy never reaches a terminal state.
+    #[error(
+        "undiscounted model: from state {}, a policy can stay among non-terminal states forever \
+         (use a discount < 1, a finite horizon, or make every policy reach a terminal state)",
+        state.index()
+    )]
+    Improper {
+        /// A state of a closed set of non-terminal states.
+        state: StateId,
+    },
+    /// A number (reward, weight) that is NaN or infinite.
+    #[error("{context}: {value} is not a finite number")]
+    NotFinite {
+        /// Where it was found.
+        context: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A vector of the wrong length for this model.
+    #[error("{what} has length {got}, expected {expected}")]
+    Length {
+        /// Which vector.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The length the model needs.
+        expected: usize,
+    },
+    /// The exact trajectory distribution has more outcomes than allowed.
+    #[error("the {steps}-step trajectory distribution has more than {cap} outcomes")]
+    TrajectoryCap {
+        /// Trajectory length asked for.
+        steps: usize,
+        /// The cap.
+        cap: usize,
+    },
+    /// A linear solve in policy evaluation met a singular system (should not happen for
+    /// validated models).
+    #[error("policy evaluation: the linear system is singular")]
+    Singular,
+    /// The LP solver rejected the occupancy LP.
+    #[error("occupancy LP: {0}")]
+    Lp(#[from] evoi_lp::LpError),
+}

@@ -1,0 +1,168 @@
+//! Policy evaluation: occupancy measures, start values and state values of a fixed policy.
+//!
+//! Acyclic models use one forward (occupancy) or backward (values) pass in topological order;
+//! cyclic ones solve the linear system `(I - gamma P_pi)` with a dense LU factorisation (faer).
+
+use faer::Mat;
+use faer::linalg::solvers::Solve;
+
+use crate::reward::check_len;
+use crate::{Mdp, MdpError, PolicyRef, Reward, StateId};
+
+/// The occupancy measure x(s, a) of a policy: the expected (discounted) number of times the pair
+/// is visited from the start distribution, one entry per pair (index [`Mdp::pair`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Occupancy {
+    values: Vec<f64>,
+}
+
+impl Occupancy {
+    /// An empty measure to pass to [`occupancy_into`], which sizes it.
+    pub fn empty() -> Self {
+        Self { values: Vec::new() }
+    }
+
+    pub(crate) fn from_raw(values: Vec<f64>) -> Self {
+        Self { values }
+    }
+
+    /// x(s, a) for every pair.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The policy's value under `reward` from the start: `sum x(s,a) r(s,a)`.
+    pub fn value(&self, reward: &Reward) -> Result<f64, MdpError> {
+        check_len(reward.len(), self.values.len(), "reward")?;
+        Ok(self.values.iter().zip(reward.values()).map(|(x, r)| x * r).sum())
+    }
+
+    /// Expected (discounted) visits of every state: `sum_a x(s, a)`.
+    pub fn state_visits(&self, mdp: &Mdp) -> Vec<f64> {
+        self.values.chunks(mdp.num_actions()).map(|c| c.iter().sum()).collect()
+    }
+}
+
+/// The occupancy measure of a deterministic or stochastic policy.
+pub fn occupancy<'a>(mdp: &Mdp, policy: impl Into<PolicyRef<'a>>) -> Result<Occupancy, MdpError> {
+    let mut out = Occupancy::empty();
+    occupancy_into(mdp, policy, &mut out)?;
+    Ok(out)
+}
+
+/// [`occupancy`] into an existing measure, reusing its buffer.
+pub fn occupancy_into<'a>(
+    mdp: &Mdp,
+    policy: impl Into<PolicyRef<'a>>,
+    out: &mut Occupancy,
+) -> Result<(), MdpError> {
+    let policy = policy.into();
+    policy.check(mdp)?;
+    out.values.clear();
+    out.values.resize(mdp.num_pairs(), 0.0);
+    let visits = match mdp.topological_order() {
+        Some(order) => {
+            let mut visits = vec![0.0; mdp.num_states()];
+            for (s, p) in mdp.start_distribution() {
+                visits[s.index()] += p;
+            }
+            for &s in order {
+                let d = visits[s as usize];
+                let state = StateId::new(s);
+                if d == 0.0 || mdp.is_terminal(state) {
+                    continue;
+                }
+                policy.for_each_action(state, |a, prob| {
+                    let (succ, probs) = mdp.successors(state, a);
+                    for (&next, &p) in succ.iter().zip(probs) {
+                        visits[next as usize] += mdp.gamma() * d * prob * p;
+                    }
+                });
+            }
+            visits
+        }
+        None => {
+            let mut rhs = Mat::<f64>::zeros(mdp.num_states(), 1);
+            for (s, p) in mdp.start_distribution() {
+                rhs[(s.index(), 0)] += p;
+            }
+            dense_solve(mdp, policy, rhs, true)?
+        }
+    };
+    for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
+        let d = visits[s.index()];
+        policy.for_each_action(s, |a, prob| out.values[mdp.pair(s, a)] = d * prob);
+    }
+    Ok(())
+}
+
+/// The policy's expected (discounted) return from the start distribution.
+pub fn evaluate<'a>(mdp: &Mdp, policy: impl Into<PolicyRef<'a>>, reward: &Reward) -> Result<f64, MdpError> {
+    reward.check_len(mdp)?;
+    occupancy(mdp, policy)?.value(reward)
+}
+
+/// V^pi(s) for every state.
+pub fn state_values<'a>(
+    mdp: &Mdp,
+    policy: impl Into<PolicyRef<'a>>,
+    reward: &Reward,
+) -> Result<Vec<f64>, MdpError> {
+    let policy = policy.into();
+    policy.check(mdp)?;
+    reward.check_len(mdp)?;
+    match mdp.topological_order() {
+        Some(order) => {
+            let mut values = vec![0.0; mdp.num_states()];
+            for &s in order.iter().rev() {
+                let state = StateId::new(s);
+                if mdp.is_terminal(state) {
+                    continue;
+                }
+                let mut v = 0.0;
+                policy.for_each_action(state, |a, prob| {
+                    let (succ, probs) = mdp.successors(state, a);
+                    let next: f64 = succ.iter().zip(probs).map(|(&n, &p)| p * values[n as usize]).sum();
+                    v += prob * (reward.values()[mdp.pair(state, a)] + mdp.gamma() * next);
+                });
+                values[s as usize] = v;
+            }
+            Ok(values)
+        }
+        None => state_values_linear(mdp, reward.values(), policy),
+    }
+}
+
+/// V^pi by solving `(I - gamma P_pi) v = r_pi` densely.
+pub(crate) fn state_values_linear(mdp: &Mdp, reward: &[f64], policy: PolicyRef<'_>) -> Result<Vec<f64>, MdpError> {
+    let mut rhs = Mat::<f64>::zeros(mdp.num_states(), 1);
+    for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
+        let mut r = 0.0;
+        policy.for_each_action(s, |a, prob| r += prob * reward[mdp.pair(s, a)]);
+        rhs[(s.index(), 0)] = r;
+    }
+    dense_solve(mdp, policy, rhs, false)
+}
+
+/// Solves `(I - gamma P_pi) v = rhs`, or its transpose, with terminal rows fixed to `v = rhs`.
+pub(crate) fn dense_solve(
+    mdp: &Mdp,
+    policy: PolicyRef<'_>,
+    mut rhs: Mat<f64>,
+    transpose: bool,
+) -> Result<Vec<f64>, MdpError> {
+    let n = mdp.num_states();
+    let mut a = Mat::<f64>::identity(n, n);
+    for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
+        policy.for_each_action(s, |act, prob| {
+            let (succ, probs) = mdp.successors(s, act);
+            for (&next, &p) in succ.iter().zip(probs) {
+                let (i, j) = if transpose { (next as usize, s.index()) } else { (s.index(), next as usize) };
+                a[(i, j)] -= mdp.gamma() * prob * p;
+            }
+        });
+    }
+    a.partial_piv_lu().solve_in_place(rhs.as_mut());
+    let v: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
+    if v.iter().all(|x| x.is_finite()) { Ok(v) } else { Err(MdpError::Singular) }
+}

@@ -1,0 +1,149 @@
+//! Rewards over state-action pairs, and sets of candidate rewards stored as one matrix.
+
+use faer::Mat;
+
+use crate::{Mdp, MdpError, Occupancy};
+
+/// A reward r(s, a), one finite number per state-action pair (index [`Mdp::pair`]).
+///
+/// Terminal states have no actions, so the entries of their pairs are never collected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reward {
+    values: Vec<f64>,
+}
+
+impl Reward {
+    /// A reward from one value per state-action pair. For a finite-horizon model, one value per
+    /// pair of the original model is also accepted and repeated in every layer.
+    pub fn new(mdp: &Mdp, values: Vec<f64>) -> Result<Self, MdpError> {
+        let values = expand(mdp, values, mdp.num_actions(), "reward")?;
+        check_finite(&values, "reward of pair")?;
+        Ok(Self { values })
+    }
+
+    /// A reward collected on occupying a state, whatever the action: r(s, a) = values[s].
+    /// For a finite-horizon model, values of the original states are also accepted.
+    pub fn from_state_values(mdp: &Mdp, values: &[f64]) -> Result<Self, MdpError> {
+        let values = expand(mdp, values.to_vec(), 1, "state reward")?;
+        check_finite(&values, "reward of state")?;
+        let a = mdp.num_actions();
+        Ok(Self { values: values.iter().flat_map(|&v| std::iter::repeat_n(v, a)).collect() })
+    }
+
+    /// The reward of every pair.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Whether there are no pairs (never, for a reward of a valid model).
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+
+    pub(crate) fn check_len(&self, mdp: &Mdp) -> Result<(), MdpError> {
+        check_len(self.values.len(), mdp.num_pairs(), "reward")
+    }
+}
+
+pub(crate) fn check_len(got: usize, expected: usize, what: &'static str) -> Result<(), MdpError> {
+    if got == expected { Ok(()) } else { Err(MdpError::Length { what, got, expected }) }
+}
+
+fn check_finite(values: &[f64], context: &str) -> Result<(), MdpError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(MdpError::NotFinite { context: format!("{context} {i}"), value: values[i] }),
+        None => Ok(()),
+    }
+}
+
+/// Repeats per-layer values over the layers of a finite-horizon model.
+fn expand(mdp: &Mdp, values: Vec<f64>, per_state: usize, what: &'static str) -> Result<Vec<f64>, MdpError> {
+    let full = mdp.num_states() * per_state;
+    if values.len() == full {
+        return Ok(values);
+    }
+    match mdp.horizon() {
+        Some(h) if values.len() == h.base_states * per_state => {
+            Ok(values.iter().copied().cycle().take(full).collect())
+        }
+        _ => Err(MdpError::Length { what, got: values.len(), expected: full }),
+    }
+}
+
+/// n candidate rewards stored as the columns of one pairs-by-n matrix, so that the values of a
+/// policy under all of them are one matrix-vector product with its occupancy measure.
+#[derive(Debug, Clone)]
+pub struct RewardSet {
+    matrix: Mat<f64>,
+}
+
+impl RewardSet {
+    /// Stacks rewards of one model. Fails on an empty list or rewards of different lengths.
+    pub fn new(mdp: &Mdp, rewards: &[Reward]) -> Result<Self, MdpError> {
+        if rewards.is_empty() {
+            return Err(MdpError::Length { what: "reward set", got: 0, expected: 1 });
+        }
+        for r in rewards {
+            r.check_len(mdp)?;
+        }
+        let matrix = Mat::from_fn(mdp.num_pairs(), rewards.len(), |i, j| rewards[j].values[i]);
+        Ok(Self { matrix })
+    }
+
+    /// Number of rewards n.
+    pub fn len(&self) -> usize {
+        self.matrix.ncols()
+    }
+
+    /// Whether the set is empty (never: construction needs one reward).
+    pub fn is_empty(&self) -> bool {
+        self.matrix.ncols() == 0
+    }
+
+    /// Number of state-action pairs.
+    pub fn num_pairs(&self) -> usize {
+        self.matrix.nrows()
+    }
+
+    /// Reward `j` as a vector.
+    pub fn reward(&self, j: usize) -> Reward {
+        Reward { values: self.matrix.col(j).iter().copied().collect() }
+    }
+
+    /// The weighted sum `sum_j weights[j] * r_j` (for example the mean reward under a belief).
+    pub fn weighted_sum(&self, weights: &[f64]) -> Result<Reward, MdpError> {
+        let mut out = vec![0.0; self.num_pairs()];
+        self.weighted_sum_into(weights, &mut out)?;
+        Ok(Reward { values: out })
+    }
+
+    /// [`RewardSet::weighted_sum`] into a buffer of length [`RewardSet::num_pairs`]; a zero
+    /// weight skips its reward, so subset means cost only their members.
+    pub fn weighted_sum_into(&self, weights: &[f64], out: &mut [f64]) -> Result<(), MdpError> {
+        check_len(weights.len(), self.len(), "weights")?;
+        check_len(out.len(), self.num_pairs(), "output buffer")?;
+        check_finite(weights, "weight")?;
+        out.fill(0.0);
+        for (j, &w) in weights.iter().enumerate() {
+            if w != 0.0 {
+                for (o, &r) in out.iter_mut().zip(self.matrix.col(j).iter()) {
+                    *o += w * r;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// V_r for every reward r of the set: `values[j] = sum_{s,a} x(s,a) r_j(s,a)`.
+    pub fn values(&self, occupancy: &Occupancy) -> Result<Vec<f64>, MdpError> {
+        check_len(occupancy.values().len(), self.num_pairs(), "occupancy")?;
+        let x = faer::ColRef::from_slice(occupancy.values());
+        let v = self.matrix.transpose() * x;
+        Ok(v.iter().copied().collect())
+    }
+}

@@ -1,0 +1,146 @@
+//! l-step trajectories of a policy: seeded sampling and the exact distribution.
+
+use rand::{Rng, RngExt};
+
+use crate::{ActionId, Mdp, MdpError, PolicyRef, StateId};
+
+/// A trajectory from `start`: the action taken and the state reached at each step. It stops
+/// early if it reaches a terminal state.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Trajectory {
+    start: StateId,
+    steps: Vec<(ActionId, StateId)>,
+}
+
+impl Trajectory {
+    /// A trajectory from explicit steps (not checked against a model).
+    pub fn new(start: StateId, steps: Vec<(ActionId, StateId)>) -> Self {
+        Self { start, steps }
+    }
+
+    /// The state it starts from.
+    pub fn start(&self) -> StateId {
+        self.start
+    }
+
+    /// (action taken, state reached) at each step.
+    pub fn steps(&self) -> &[(ActionId, StateId)] {
+        &self.steps
+    }
+
+    /// The states after the start, one per step.
+    pub fn states(&self) -> impl Iterator<Item = StateId> + '_ {
+        self.steps.iter().map(|&(_, s)| s)
+    }
+
+    /// The (state, action) pairs: the state each action was taken in.
+    pub fn pairs(&self) -> impl Iterator<Item = (StateId, ActionId)> + '_ {
+        let from = std::iter::once(self.start).chain(self.states());
+        from.zip(self.steps.iter().map(|&(a, _)| a))
+    }
+
+    /// Number of steps.
+    pub fn len(&self) -> usize {
+        self.steps.len()
+    }
+
+    /// Whether it has no steps (it started in a terminal state).
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+}
+
+/// Samples a `len`-step trajectory of `policy` from `start`.
+pub fn sample_trajectory<'a, R: Rng + ?Sized>(
+    mdp: &Mdp,
+    policy: impl Into<PolicyRef<'a>>,
+    start: StateId,
+    len: usize,
+    rng: &mut R,
+) -> Result<Trajectory, MdpError> {
+    let policy = policy.into();
+    policy.check(mdp)?;
+    mdp.check_state(start, "trajectory start")?;
+    let mut steps = Vec::with_capacity(len);
+    let mut state = start;
+    for _ in 0..len {
+        if mdp.is_terminal(state) {
+            break;
+        }
+        let action = match policy {
+            PolicyRef::Deterministic(p) => p.action(state),
+            PolicyRef::Stochastic(p) => ActionId::from_usize(draw(p.row(state), rng)),
+        };
+        let (succ, probs) = mdp.successors(state, action);
+        state = StateId::new(succ[draw(probs, rng)]);
+        steps.push((action, state));
+    }
+    Ok(Trajectory { start, steps })
+}
+
+/// Index drawn from a distribution (the last positive entry absorbs round-off).
+fn draw<R: Rng + ?Sized>(probs: &[f64], rng: &mut R) -> usize {
+    let u: f64 = rng.random();
+    let mut acc = 0.0;
+    let mut last = 0;
+    for (i, &p) in probs.iter().enumerate() {
+        if p > 0.0 {
+            acc += p;
+            last = i;
+            if u < acc {
+                return i;
+            }
+        }
+    }
+    last
+}
+
+/// The exact distribution of `len`-step trajectories of `policy` from `start`, in a
+/// deterministic order (depth first, actions and successors by index). Fails if it has more
+/// than `cap` outcomes.
+pub fn trajectory_distribution<'a>(
+    mdp: &Mdp,
+    policy: impl Into<PolicyRef<'a>>,
+    start: StateId,
+    len: usize,
+    cap: usize,
+) -> Result<Vec<(Trajectory, f64)>, MdpError> {
+    let policy = policy.into();
+    policy.check(mdp)?;
+    mdp.check_state(start, "trajectory start")?;
+    let mut out = Vec::new();
+    let mut path = Vec::with_capacity(len);
+    expand(mdp, policy, start, len, 1.0, &mut path, &mut out, cap, start)?;
+    Ok(out)
+}
+
+fn expand(
+    mdp: &Mdp,
+    policy: PolicyRef<'_>,
+    state: StateId,
+    remaining: usize,
+    prob: f64,
+    path: &mut Vec<(ActionId, StateId)>,
+    out: &mut Vec<(Trajectory, f64)>,
+    cap: usize,
+    start: StateId,
+) -> Result<(), MdpError> {
+    if remaining == 0 || mdp.is_terminal(state) {
+        if out.len() == cap {
+            return Err(MdpError::TrajectoryCap { steps: path.len() + remaining, cap });
+        }
+        out.push((Trajectory { start, steps: path.clone() }, prob));
+        return Ok(());
+    }
+    let mut actions = Vec::new();
+    policy.for_each_action(state, |a, p| actions.push((a, p)));
+    for (a, pa) in actions {
+        let (succ, probs) = mdp.successors(state, a);
+        for (&next, &p) in succ.iter().zip(probs) {
+            path.push((a, StateId::new(next)));
+            expand(mdp, policy, StateId::new(next), remaining - 1, prob * pa * p, path, out, cap, start)?;
+            path.pop();
+        }
+    }
+    Ok(())
+}

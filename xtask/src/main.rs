@@ -1,0 +1,2 @@
+//! Project task runner.
+fn main(){}
