@@ -1,2 +1,2 @@
 //! Project task runner.
-fn main(){}
+fn main() {}

@@ -222,7 +222,9 @@ impl LinearModel {
             .iter()
             .map(|c| match c.kind {
                 ColumnKind::Continuous => problem.add_column(c.cost, c.lower..=c.upper),
-                ColumnKind::Binary | ColumnKind::Integer => problem.add_integer_column(c.cost, c.lower..=c.upper),
+                ColumnKind::Binary | ColumnKind::Integer => {
+                    problem.add_integer_column(c.cost, c.lower..=c.upper)
+                }
             })
             .collect();
         for i in 0..self.rows.len() {
@@ -237,9 +239,8 @@ impl LinearModel {
             .try_optimise(sense)
             .map_err(|s| LpError::Solver { stage: "loading the model", status: format!("{s:?}") })?;
         options.apply(&mut model)?;
-        let solved = model
-            .try_solve()
-            .map_err(|s| LpError::Solver { stage: "solving", status: format!("{s:?}") })?;
+        let solved =
+            model.try_solve().map_err(|s| LpError::Solver { stage: "solving", status: format!("{s:?}") })?;
         Ok(Outcome::read(&solved, self.is_mip(), self.columns.is_empty()))
     }
 }
@@ -421,7 +422,8 @@ mod tests {
 
     fn lp_max(costs: &[f64]) -> (LinearModel, Vec<ColumnId>) {
         let mut m = LinearModel::new(Sense::Maximise);
-        let cols = costs.iter().map(|&c| m.add_column(ColumnKind::Continuous, c, 0.0, f64::INFINITY)).collect();
+        let cols =
+            costs.iter().map(|&c| m.add_column(ColumnKind::Continuous, c, 0.0, f64::INFINITY)).collect();
         (m, cols)
     }
 
@@ -445,7 +447,8 @@ mod tests {
         // Items (value, weight): (10, 5), (7, 4), (6, 3), capacity 7: best is items 2 and 3 = 13.
         let mut m = LinearModel::new(Sense::Maximise);
         let items = [(10.0, 5.0), (7.0, 4.0), (6.0, 3.0)];
-        let cols: Vec<_> = items.iter().map(|&(v, _)| m.add_column(ColumnKind::Binary, v, 0.0, 1.0)).collect();
+        let cols: Vec<_> =
+            items.iter().map(|&(v, _)| m.add_column(ColumnKind::Binary, v, 0.0, 1.0)).collect();
         let terms: Vec<_> = cols.iter().zip(&items).map(|(&c, &(_, w))| (c, w)).collect();
         m.add_row(f64::NEG_INFINITY, 7.0, &terms);
         let out = m.solve(&SolverOptions::default().with_mip_rel_gap(0.0).unwrap()).unwrap();
@@ -547,7 +550,8 @@ mod tests {
             terms.push((c, w));
         }
         for k in 0..30 {
-            let row: Vec<_> = terms.iter().enumerate().map(|(i, &(c, w))| (c, w + ((i * k) % 11) as f64)).collect();
+            let row: Vec<_> =
+                terms.iter().enumerate().map(|(i, &(c, w))| (c, w + ((i * k) % 11) as f64)).collect();
             m.add_row(f64::NEG_INFINITY, 20_000.5 + k as f64, &row);
         }
         let opts = SolverOptions::default()

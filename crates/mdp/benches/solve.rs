@@ -36,7 +36,9 @@ fn large(c: &mut Criterion) {
     let mut out = Solution::empty();
     let mut group = c.benchmark_group("large");
     group.sample_size(20);
-    group.bench_function("dp_acyclic_1e6_pairs", |b| b.iter(|| solve_into(&mdp, black_box(&reward), &mut out).unwrap()));
+    group.bench_function("dp_acyclic_1e6_pairs", |b| {
+        b.iter(|| solve_into(&mdp, black_box(&reward), &mut out).unwrap())
+    });
     // The bytes backward induction must read: successor indices (u32) and probabilities (f64)
     // of about 3e6 transitions, row offsets (u32) and rewards (f64) of 1e6 pairs.
     let transitions = 3 * 1_000_000;

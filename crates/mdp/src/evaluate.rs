@@ -86,7 +86,8 @@ pub fn occupancy_into<'a>(
             for (s, p) in mdp.start_distribution() {
                 rhs[(s.index(), 0)] += p;
             }
-            dense_solve(mdp, policy, rhs, true)?
+            // Visits are non-negative; the LU solve can leave -1e-17 where the exact answer is 0.
+            dense_solve(mdp, policy, rhs, true)?.into_iter().map(|v| v.max(0.0)).collect()
         }
     };
     for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
@@ -134,7 +135,11 @@ pub fn state_values<'a>(
 }
 
 /// V^pi by solving `(I - gamma P_pi) v = r_pi` densely.
-pub(crate) fn state_values_linear(mdp: &Mdp, reward: &[f64], policy: PolicyRef<'_>) -> Result<Vec<f64>, MdpError> {
+pub(crate) fn state_values_linear(
+    mdp: &Mdp,
+    reward: &[f64],
+    policy: PolicyRef<'_>,
+) -> Result<Vec<f64>, MdpError> {
     let mut rhs = Mat::<f64>::zeros(mdp.num_states(), 1);
     for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
         let mut r = 0.0;

@@ -66,7 +66,9 @@ impl OccupancyColumns {
 
     /// Reads x from a primal solution (negative round-off clamped to 0).
     pub fn occupancy(&self, primal: &[f64]) -> Occupancy {
-        Occupancy::from_raw(self.columns.iter().map(|c| c.map_or(0.0, |c| primal[c.index()].max(0.0))).collect())
+        Occupancy::from_raw(
+            self.columns.iter().map(|c| c.map_or(0.0, |c| primal[c.index()].max(0.0))).collect(),
+        )
     }
 }
 

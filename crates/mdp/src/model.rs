@@ -63,7 +63,12 @@ impl MdpBuilder {
 
     /// Sets T(state, action, .) to the given successors and probabilities (replacing an earlier
     /// row). Successors that repeat are merged; zero-probability ones are dropped.
-    pub fn transition(&mut self, state: StateId, action: ActionId, successors: &[(StateId, f64)]) -> &mut Self {
+    pub fn transition(
+        &mut self,
+        state: StateId,
+        action: ActionId,
+        successors: &[(StateId, f64)],
+    ) -> &mut Self {
         if self.deferred.is_some() {
             return self;
         }
@@ -157,7 +162,9 @@ impl MdpBuilder {
                     (true, None) => {}
                     (false, Some((begin, len))) => {
                         let context = format!("transition from state {s}, action {a}");
-                        for (succ, p) in normalised_distribution(&self.entries[begin..begin + len], s_count, &context)? {
+                        for (succ, p) in
+                            normalised_distribution(&self.entries[begin..begin + len], s_count, &context)?
+                        {
                             succ_states.push(succ as u32);
                             succ_probs.push(p);
                         }
@@ -185,7 +192,9 @@ impl MdpBuilder {
             horizon: None,
         };
         match self.criterion {
-            Criterion::Discounted(gamma) if !(gamma > 0.0 && gamma <= 1.0) => Err(MdpError::BadDiscount { gamma }),
+            Criterion::Discounted(gamma) if !(gamma > 0.0 && gamma <= 1.0) => {
+                Err(MdpError::BadDiscount { gamma })
+            }
             Criterion::Discounted(gamma) if gamma < 1.0 => Ok(flat.with_order(gamma)),
             Criterion::Episodic | Criterion::Discounted(_) => {
                 let mdp = Mdp { criterion: Criterion::Episodic, ..flat }.with_order(1.0);
@@ -325,7 +334,8 @@ impl Mdp {
 
     /// For finite-horizon models, the layer (time step) and original state of a state.
     pub fn layer_of(&self, state: StateId) -> Option<(usize, StateId)> {
-        self.horizon.map(|h| (state.index() / h.base_states, StateId::from_usize(state.index() % h.base_states)))
+        self.horizon
+            .map(|h| (state.index() / h.base_states, StateId::from_usize(state.index() % h.base_states)))
     }
 
     /// All states, in index order.
@@ -366,12 +376,16 @@ impl Mdp {
         for &s in &self.succ_states {
             indegree[s as usize] += 1;
         }
-        let mut order: Vec<u32> = (0..self.num_states as u32).filter(|&s| indegree[s as usize] == 0).collect();
+        let mut order: Vec<u32> =
+            (0..self.num_states as u32).filter(|&s| indegree[s as usize] == 0).collect();
         let mut head = 0;
         while head < order.len() {
             let s = order[head] as usize;
             head += 1;
-            let (b, e) = (self.offsets[s * self.num_actions] as usize, self.offsets[(s + 1) * self.num_actions] as usize);
+            let (b, e) = (
+                self.offsets[s * self.num_actions] as usize,
+                self.offsets[(s + 1) * self.num_actions] as usize,
+            );
             for &succ in &self.succ_states[b..e] {
                 indegree[succ as usize] -= 1;
                 if indegree[succ as usize] == 0 {

@@ -82,7 +82,10 @@ impl StochasticPolicy {
             }
             let sum: f64 = row.iter().sum();
             if (sum - 1.0).abs() > PROBABILITY_TOLERANCE {
-                return Err(MdpError::NotNormalised { context: format!("policy at state {}", s.index()), sum });
+                return Err(MdpError::NotNormalised {
+                    context: format!("policy at state {}", s.index()),
+                    sum,
+                });
             }
         }
         Ok(Self { probabilities, num_actions: a_count })

@@ -117,21 +117,21 @@ impl RewardSet {
 
     /// The weighted sum `sum_j weights[j] * r_j` (for example the mean reward under a belief).
     pub fn weighted_sum(&self, weights: &[f64]) -> Result<Reward, MdpError> {
-        let mut out = vec![0.0; self.num_pairs()];
+        let mut out = Reward { values: Vec::new() };
         self.weighted_sum_into(weights, &mut out)?;
-        Ok(Reward { values: out })
+        Ok(out)
     }
 
-    /// [`RewardSet::weighted_sum`] into a buffer of length [`RewardSet::num_pairs`]; a zero
-    /// weight skips its reward, so subset means cost only their members.
-    pub fn weighted_sum_into(&self, weights: &[f64], out: &mut [f64]) -> Result<(), MdpError> {
+    /// [`RewardSet::weighted_sum`] into an existing reward, reusing its buffer; a zero weight
+    /// skips its reward, so subset means cost only their members.
+    pub fn weighted_sum_into(&self, weights: &[f64], out: &mut Reward) -> Result<(), MdpError> {
         check_len(weights.len(), self.len(), "weights")?;
-        check_len(out.len(), self.num_pairs(), "output buffer")?;
         check_finite(weights, "weight")?;
-        out.fill(0.0);
+        out.values.clear();
+        out.values.resize(self.num_pairs(), 0.0);
         for (j, &w) in weights.iter().enumerate() {
             if w != 0.0 {
-                for (o, &r) in out.iter_mut().zip(self.matrix.col(j).iter()) {
+                for (o, &r) in out.values.iter_mut().zip(self.matrix.col(j).iter()) {
                     *o += w * r;
                 }
             }

@@ -144,3 +144,18 @@ fn expand(
     }
     Ok(())
 }
+
+/// A distance between states, summed over steps to compare trajectories (Manhattan on grids).
+pub trait StateDistance {
+    /// d(a, b) >= 0.
+    fn distance(&self, a: StateId, b: StateId) -> f64;
+
+    /// d(u, v) = sum over steps t of d(u_t, v_t), over the states after the start. Trajectories
+    /// of different lengths (one stopped at a terminal state) are compared over the longer one,
+    /// the shorter standing still at its last state.
+    fn trajectory_distance(&self, u: &Trajectory, v: &Trajectory) -> f64 {
+        let steps = u.len().max(v.len());
+        let at = |t: &Trajectory, i: usize| t.steps.get(i).or(t.steps.last()).map_or(t.start, |&(_, s)| s);
+        (0..steps).map(|i| self.distance(at(u, i), at(v, i))).sum()
+    }
+}

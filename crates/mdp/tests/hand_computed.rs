@@ -2,8 +2,8 @@
 
 use evoi_lp::{SolveStatus, SolverOptions};
 use evoi_mdp::{
-    ActionId, Criterion, Mdp, MdpBuilder, Policy, Reward, StateId, StochasticPolicy, evaluate, occupancy, solve,
-    solve_lp, state_values,
+    ActionId, Criterion, Mdp, MdpBuilder, Policy, Reward, StateId, StochasticPolicy, evaluate, occupancy,
+    solve, solve_lp, state_values,
 };
 
 const A0: ActionId = ActionId::new(0);
@@ -119,7 +119,10 @@ fn cyclic_episodic_self_loop() {
     // s0: a0 earns 1 and ends with probability 0.5 (else stays), a1 earns 1.5 and ends.
     // V = 1 + 0.5 V gives 2 > 1.5.
     let mut b = MdpBuilder::new(2, 2);
-    b.transition(s(0), A0, &[(s(0), 0.5), (s(1), 0.5)]).transition(s(0), A1, &[(s(1), 1.0)]).terminal(s(1)).start(s(0));
+    b.transition(s(0), A0, &[(s(0), 0.5), (s(1), 0.5)])
+        .transition(s(0), A1, &[(s(1), 1.0)])
+        .terminal(s(1))
+        .start(s(0));
     let mdp = b.build().unwrap();
     assert!(mdp.topological_order().is_none());
     let reward = Reward::new(&mdp, vec![1.0, 1.5, 0.0, 0.0]).unwrap();

@@ -4,10 +4,12 @@
 
 use evoi_lp::{SolveStatus, SolverOptions};
 use evoi_mdp::{
-    Mdp, Occupancy, Reward, RewardSet, StateId, StochasticPolicy, evaluate, occupancy, sample_trajectory, solve,
-    solve_lp, state_values, trajectory_distribution,
+    Mdp, Occupancy, Reward, RewardSet, StateId, StochasticPolicy, evaluate, occupancy, sample_trajectory,
+    solve, solve_lp, state_values, trajectory_distribution,
 };
-use evoi_testkit::{random_acyclic, random_cyclic_episodic, random_discounted, random_finite_horizon, random_reward};
+use evoi_testkit::{
+    random_acyclic, random_cyclic_episodic, random_discounted, random_finite_horizon, random_reward,
+};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -18,7 +20,8 @@ fn random_model(seed: u64) -> (Mdp, Reward) {
     let states = rng.random_range(2..40);
     let actions = rng.random_range(1..5);
     let succ = rng.random_range(1..4);
-    let (terminals, gamma, horizon) = (rng.random_range(1..3), rng.random_range(0.5..0.99), rng.random_range(1..8));
+    let (terminals, gamma, horizon) =
+        (rng.random_range(1..3), rng.random_range(0.5..0.99), rng.random_range(1..8));
     let mdp = match seed % 4 {
         0 => random_acyclic(&mut rng, states, actions, succ, terminals),
         1 => random_discounted(&mut rng, states, actions, succ, gamma),
@@ -49,11 +52,14 @@ fn flow_violation(mdp: &Mdp, x: &Occupancy) -> f64 {
         }
     }
     let visits = x.state_visits(mdp);
-    mdp.states().filter(|&s| !mdp.is_terminal(s)).map(|s| (visits[s.index()] - inflow[s.index()]).abs()).fold(0.0, f64::max)
+    mdp.states()
+        .filter(|&s| !mdp.is_terminal(s))
+        .map(|s| (visits[s.index()] - inflow[s.index()]).abs())
+        .fold(0.0, f64::max)
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(96))]
+    #![proptest_config(evoi_testkit::proptest_config(96))]
 
     #[test]
     fn lp_optimum_equals_dp_optimum(seed in any::<u64>()) {

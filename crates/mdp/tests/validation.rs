@@ -1,8 +1,8 @@
 //! Every validation error of the crate, triggered by a bad input that names it.
 
 use evoi_mdp::{
-    ActionId, Criterion, MdpBuilder, MdpError, Policy, Reward, RewardSet, StateId, StochasticPolicy, occupancy,
-    solve, trajectory_distribution,
+    ActionId, Criterion, MdpBuilder, MdpError, Policy, Reward, RewardSet, StateId, StochasticPolicy,
+    occupancy, solve, trajectory_distribution,
 };
 
 const A0: ActionId = ActionId::new(0);
@@ -140,13 +140,25 @@ fn undiscounted_model_with_a_non_terminating_policy() {
 #[test]
 fn rewards_and_policies_of_the_wrong_shape() {
     let mdp = base().build().unwrap();
-    assert_eq!(Reward::new(&mdp, vec![0.0; 3]), Err(MdpError::Length { what: "reward", got: 3, expected: 4 }));
+    assert_eq!(
+        Reward::new(&mdp, vec![0.0; 3]),
+        Err(MdpError::Length { what: "reward", got: 3, expected: 4 })
+    );
     assert!(matches!(Reward::new(&mdp, vec![0.0, f64::NAN, 0.0, 0.0]), Err(MdpError::NotFinite { .. })));
-    assert!(matches!(Reward::from_state_values(&mdp, &[f64::INFINITY, 0.0]), Err(MdpError::NotFinite { .. })));
+    assert!(matches!(
+        Reward::from_state_values(&mdp, &[f64::INFINITY, 0.0]),
+        Err(MdpError::NotFinite { .. })
+    ));
     assert!(matches!(Policy::new(&mdp, vec![A0]), Err(MdpError::Length { .. })));
     assert!(matches!(Policy::new(&mdp, vec![ActionId::new(3), A0]), Err(MdpError::ActionOutOfRange { .. })));
-    assert!(matches!(StochasticPolicy::new(&mdp, vec![0.5, 0.6, 0.0, 0.0]), Err(MdpError::NotNormalised { .. })));
-    assert!(matches!(StochasticPolicy::new(&mdp, vec![1.5, -0.5, 0.0, 0.0]), Err(MdpError::BadProbability { .. })));
+    assert!(matches!(
+        StochasticPolicy::new(&mdp, vec![0.5, 0.6, 0.0, 0.0]),
+        Err(MdpError::NotNormalised { .. })
+    ));
+    assert!(matches!(
+        StochasticPolicy::new(&mdp, vec![1.5, -0.5, 0.0, 0.0]),
+        Err(MdpError::BadProbability { .. })
+    ));
     assert!(matches!(RewardSet::new(&mdp, &[]), Err(MdpError::Length { .. })));
     let other = MdpBuilder::new(3, 2);
     let mut other = other;

@@ -70,8 +70,10 @@ pub fn random_cyclic_episodic<R: Rng>(rng: &mut R, states: usize, actions: usize
     for s in 0..terminal {
         for a in 0..actions {
             let stop = rng.random_range(0.1..0.5);
-            let mut row: Vec<(StateId, f64)> =
-                random_row(rng, 0..terminal, successors).into_iter().map(|(n, p)| (n, p * (1.0 - stop))).collect();
+            let mut row: Vec<(StateId, f64)> = random_row(rng, 0..terminal, successors)
+                .into_iter()
+                .map(|(n, p)| (n, p * (1.0 - stop)))
+                .collect();
             row.push((StateId::new(terminal as u32), stop));
             b.transition(StateId::new(s as u32), ActionId::new(a as u32), &row);
         }
@@ -136,4 +138,15 @@ pub fn random_finite_horizon<R: Rng>(
     }
     b.start(StateId::new(0)).criterion(Criterion::FiniteHorizon(steps));
     b.build().expect("random finite-horizon model is valid")
+}
+
+/// Proptest settings for `cases` cases with a fixed seed, so that CI runs are reproducible;
+/// set `PROPTEST_RNG_SEED` to explore other seeds.
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    use proptest::test_runner::{Config, RngSeed};
+    let mut config = Config::with_cases(cases);
+    if config.rng_seed == RngSeed::Random {
+        config.rng_seed = RngSeed::Fixed(0x5eed_f00d);
+    }
+    config
 }

@@ -1,0 +1,61 @@
+//! The crate's one error type.
+
+/// What can be wrong with a belief, a query or a response model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum QueryError {
+    /// A belief over no candidates.
+    #[error("a belief needs at least one candidate")]
+    EmptyBelief,
+    /// A probability or weight that is NaN, infinite or negative.
+    #[error("{context}: {value} is not a finite non-negative number")]
+    BadProbability {
+        /// Where it was found.
+        context: String,
+        /// The value.
+        value: f64,
+    },
+    /// Probabilities that do not sum to 1 within 1e-9.
+    #[error("{context}: probabilities sum to {sum}, expected 1 (tolerance 1e-9)")]
+    NotNormalised {
+        /// Which distribution.
+        context: String,
+        /// Their sum.
+        sum: f64,
+    },
+    /// Weights that are all zero cannot be normalised.
+    #[error("belief weights are all zero")]
+    ZeroBelief,
+    /// A query with no responses.
+    #[error("a query needs at least one response (k = 0)")]
+    EmptyQuery,
+    /// A query with more responses than allowed.
+    #[error("a query of k = {k} responses over n = {n} candidates: expected 1 <= k <= n")]
+    QueryTooLarge {
+        /// Responses asked for.
+        k: usize,
+        /// Candidates.
+        n: usize,
+    },
+    /// Dimensions that do not agree.
+    #[error("{what}: got {got}, expected {expected}")]
+    Dimension {
+        /// What was measured.
+        what: &'static str,
+        /// What was given.
+        got: usize,
+        /// What was expected.
+        expected: usize,
+    },
+    /// A rationality parameter outside [0, inf) or a negative threshold.
+    #[error("{what} = {value}: expected a finite number >= 0")]
+    BadParameter {
+        /// Which parameter.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// An error of the underlying MDP.
+    #[error(transparent)]
+    Mdp(#[from] evoi_mdp::MdpError),
+}

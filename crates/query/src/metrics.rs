@@ -1,0 +1,143 @@
+//! Posteriors (Eq. 4), EUS (Eq. 2), EPU (Eq. 1), EVOI and the conditional entropy of Eq. 8.
+
+use crate::uncertain::Planner;
+use crate::{Belief, QueryError, ResponseModel, RewardUncertainMdp, ValueMatrix};
+
+fn check_model(belief: &Belief, model: &ResponseModel) -> Result<(), QueryError> {
+    if belief.len() == model.num_candidates() {
+        Ok(())
+    } else {
+        Err(QueryError::Dimension {
+            what: "response model candidates",
+            got: model.num_candidates(),
+            expected: belief.len(),
+        })
+    }
+}
+
+/// P(q -> j; psi) = sum_r psi_r P(j | r) for every response j.
+pub fn response_probabilities(belief: &Belief, model: &ResponseModel) -> Result<Vec<f64>, QueryError> {
+    check_model(belief, model)?;
+    let mut p = vec![0.0; model.num_responses()];
+    for (r, &psi) in belief.probabilities().iter().enumerate() {
+        if psi > 0.0 {
+            for (pj, l) in p.iter_mut().zip(model.row(r)) {
+                *pj += psi * l;
+            }
+        }
+    }
+    Ok(p)
+}
+
+/// The posterior after response j (Eq. 4): psi'_r proportional to P(j | r) psi_r. A response of
+/// zero probability has no posterior (`None`).
+pub fn posterior(belief: &Belief, model: &ResponseModel, j: usize) -> Result<Option<Belief>, QueryError> {
+    check_model(belief, model)?;
+    if j >= model.num_responses() {
+        return Err(QueryError::Dimension {
+            what: "response index",
+            got: j,
+            expected: model.num_responses(),
+        });
+    }
+    let weights: Vec<f64> =
+        belief.probabilities().iter().enumerate().map(|(r, &psi)| psi * model.likelihood(r, j)).collect();
+    let total: f64 = weights.iter().sum();
+    Ok((total > 0.0).then(|| Belief::from_normalised(weights.into_iter().map(|w| w / total).collect())))
+}
+
+/// Every response's probability and posterior.
+pub fn posteriors(belief: &Belief, model: &ResponseModel) -> Result<Vec<(f64, Option<Belief>)>, QueryError> {
+    let p = response_probabilities(belief, model)?;
+    (0..model.num_responses()).map(|j| Ok((p[j], posterior(belief, model, j)?))).collect()
+}
+
+/// EUS (Eq. 2) from its definition: sum_j P(j) sum_r P(r | j) V_r^{pi_j}. Responses beyond the k
+/// options (a "no preference" answer) select no policy and contribute nothing.
+pub fn eus(belief: &Belief, model: &ResponseModel, values: &ValueMatrix) -> Result<f64, QueryError> {
+    check_values(belief, values)?;
+    let mut total = 0.0;
+    for (j, (p, post)) in posteriors(belief, model)?.into_iter().enumerate().take(values.num_options()) {
+        if let Some(post) = post {
+            let v: f64 = post.probabilities().iter().enumerate().map(|(r, &q)| q * values.value(r, j)).sum();
+            total += p * v;
+        }
+    }
+    Ok(total)
+}
+
+/// EUS of a noiseless policy query in closed form: sum_r psi_r max_j V_r^{pi_j}.
+pub fn eus_noiseless(belief: &Belief, values: &ValueMatrix) -> Result<f64, QueryError> {
+    check_values(belief, values)?;
+    Ok(belief
+        .probabilities()
+        .iter()
+        .enumerate()
+        .map(|(r, &psi)| psi * values.row(r).iter().copied().fold(f64::NEG_INFINITY, f64::max))
+        .sum())
+}
+
+fn check_values(belief: &Belief, values: &ValueMatrix) -> Result<(), QueryError> {
+    if values.num_candidates() == belief.len() {
+        Ok(())
+    } else {
+        Err(QueryError::Dimension {
+            what: "value matrix candidates",
+            got: values.num_candidates(),
+            expected: belief.len(),
+        })
+    }
+}
+
+/// EPU (Eq. 1): sum_j P(j) max_pi sum_r P(r | j) V_r^pi, replanning for each posterior's mean
+/// reward (one exact solve per response of positive probability).
+pub fn epu(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    responses: &ResponseModel,
+) -> Result<f64, QueryError> {
+    model.check_belief(belief)?;
+    check_model(belief, responses)?;
+    let mut planner = Planner::new(model);
+    let mut weights = vec![0.0; belief.len()];
+    let mut total = 0.0;
+    for j in 0..responses.num_responses() {
+        // P(j) V*_{post_j} = max_pi sum_r psi_r P(j | r) V_r^pi: the unnormalised posterior gives
+        // the same policy and the product directly.
+        let mut pj = 0.0;
+        for (r, (w, &psi)) in weights.iter_mut().zip(belief.probabilities()).enumerate() {
+            *w = psi * responses.likelihood(r, j);
+            pj += *w;
+        }
+        if pj > 0.0 {
+            total += planner.solve(&weights)?;
+        }
+    }
+    Ok(total)
+}
+
+/// EVOI = EPU - V*(psi): what asking is expected to add to the robot's value. Always >= 0.
+pub fn evoi(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    responses: &ResponseModel,
+) -> Result<f64, QueryError> {
+    Ok(epu(model, belief, responses)? - model.best_value(belief)?)
+}
+
+/// H(target | given) = -sum_j P(given -> j) sum_j' P(target -> j' | given -> j) ln P(...),
+/// with both answers independent given the candidate. In nats.
+pub fn conditional_entropy(
+    belief: &Belief,
+    target: &ResponseModel,
+    given: &ResponseModel,
+) -> Result<f64, QueryError> {
+    check_model(belief, target)?;
+    let mut h = 0.0;
+    for (p, post) in posteriors(belief, given)? {
+        let Some(post) = post else { continue };
+        let conditional = response_probabilities(&post, target)?;
+        h -= p * conditional.iter().filter(|&&c| c > 0.0).map(|&c| c * c.ln()).sum::<f64>();
+    }
+    Ok(h)
+}

@@ -1,0 +1,188 @@
+//! The reward-uncertain MDP: one MDP, n candidate rewards and a prior belief over them.
+
+use evoi_mdp::{Mdp, Policy, Reward, RewardSet, Solution, occupancy, solve_into};
+
+use crate::{Belief, QueryError};
+
+/// An MDP whose reward is one of n candidates, with a prior belief psi over them.
+#[derive(Debug, Clone)]
+pub struct RewardUncertainMdp {
+    mdp: Mdp,
+    rewards: RewardSet,
+    prior: Belief,
+}
+
+impl RewardUncertainMdp {
+    /// Ties an MDP, its candidate rewards and a prior of the same length.
+    pub fn new(mdp: Mdp, rewards: &[Reward], prior: Belief) -> Result<Self, QueryError> {
+        if rewards.len() != prior.len() {
+            return Err(QueryError::Dimension {
+                what: "prior length",
+                got: prior.len(),
+                expected: rewards.len(),
+            });
+        }
+        let rewards = RewardSet::new(&mdp, rewards)?;
+        Ok(Self { mdp, rewards, prior })
+    }
+
+    /// The same model with another prior.
+    pub fn with_prior(mut self, prior: Belief) -> Result<Self, QueryError> {
+        self.check_belief(&prior)?;
+        self.prior = prior;
+        Ok(self)
+    }
+
+    /// The MDP.
+    pub fn mdp(&self) -> &Mdp {
+        &self.mdp
+    }
+
+    /// The candidate rewards as one matrix.
+    pub fn rewards(&self) -> &RewardSet {
+        &self.rewards
+    }
+
+    /// The prior psi.
+    pub fn prior(&self) -> &Belief {
+        &self.prior
+    }
+
+    /// Number of candidates n.
+    pub fn num_candidates(&self) -> usize {
+        self.rewards.len()
+    }
+
+    pub(crate) fn check_belief(&self, belief: &Belief) -> Result<(), QueryError> {
+        if belief.len() == self.num_candidates() {
+            Ok(())
+        } else {
+            Err(QueryError::Dimension {
+                what: "belief length",
+                got: belief.len(),
+                expected: self.num_candidates(),
+            })
+        }
+    }
+
+    /// The mean reward under a belief, sum_r psi_r r.
+    pub fn mean_reward(&self, belief: &Belief) -> Result<Reward, QueryError> {
+        self.check_belief(belief)?;
+        Ok(self.rewards.weighted_sum(belief.probabilities())?)
+    }
+
+    /// The policy optimal for the belief's mean reward (optimal in expectation under it) and
+    /// its values under that mean reward.
+    pub fn optimal_for(&self, belief: &Belief) -> Result<Solution, QueryError> {
+        let mut planner = Planner::new(self);
+        planner.solve(belief.probabilities())?;
+        Ok(planner.solution)
+    }
+
+    /// max over policies of sum_r psi_r V_r^pi: the value of the belief's optimal policy.
+    pub fn best_value(&self, belief: &Belief) -> Result<f64, QueryError> {
+        self.check_belief(belief)?;
+        Planner::new(self).solve(belief.probabilities())
+    }
+
+    /// V*(psi) for the prior: the value the robot gets without asking.
+    pub fn prior_value(&self) -> Result<f64, QueryError> {
+        self.best_value(&self.prior)
+    }
+
+    /// V_r^pi for every candidate r.
+    pub fn values(&self, policy: &Policy) -> Result<Vec<f64>, QueryError> {
+        let x = occupancy(&self.mdp, policy)?;
+        Ok(self.rewards.values(&x)?)
+    }
+
+    /// The n-by-k matrix of V_r^{pi_j} for the policies of a query.
+    pub fn value_matrix(&self, policies: &[Policy]) -> Result<ValueMatrix, QueryError> {
+        let columns = policies.iter().map(|p| self.values(p)).collect::<Result<Vec<_>, _>>()?;
+        ValueMatrix::from_columns(self.num_candidates(), &columns)
+    }
+}
+
+/// Reusable buffers for many solves of mean rewards on one model.
+#[derive(Debug)]
+pub struct Planner<'a> {
+    model: &'a RewardUncertainMdp,
+    reward: Reward,
+    solution: Solution,
+}
+
+impl<'a> Planner<'a> {
+    /// Buffers for `model`.
+    pub fn new(model: &'a RewardUncertainMdp) -> Self {
+        Self { model, reward: model.rewards.reward(0), solution: Solution::empty() }
+    }
+
+    /// Solves for the weighted reward `sum_r weights[r] r` and returns the start value; the
+    /// policy is then in [`Planner::solution`].
+    pub fn solve(&mut self, weights: &[f64]) -> Result<f64, QueryError> {
+        self.model.rewards.weighted_sum_into(weights, &mut self.reward)?;
+        Ok(solve_into(&self.model.mdp, &self.reward, &mut self.solution)?)
+    }
+
+    /// The last solution.
+    pub fn solution(&self) -> &Solution {
+        &self.solution
+    }
+}
+
+/// V_r^{pi_j} for n candidates (rows) and the k options of a query (columns).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValueMatrix {
+    n: usize,
+    k: usize,
+    /// Row-major: `values[r * k + j]`.
+    values: Vec<f64>,
+}
+
+impl ValueMatrix {
+    /// A matrix from one column of n values per option.
+    pub fn from_columns(n: usize, columns: &[Vec<f64>]) -> Result<Self, QueryError> {
+        if columns.is_empty() {
+            return Err(QueryError::EmptyQuery);
+        }
+        let k = columns.len();
+        let mut values = vec![0.0; n * k];
+        for (j, col) in columns.iter().enumerate() {
+            if col.len() != n {
+                return Err(QueryError::Dimension {
+                    what: "value column length",
+                    got: col.len(),
+                    expected: n,
+                });
+            }
+            for (r, &v) in col.iter().enumerate() {
+                if !v.is_finite() {
+                    return Err(QueryError::BadParameter { what: "policy value", value: v });
+                }
+                values[r * k + j] = v;
+            }
+        }
+        Ok(Self { n, k, values })
+    }
+
+    /// Number of candidates n.
+    pub fn num_candidates(&self) -> usize {
+        self.n
+    }
+
+    /// Number of options k.
+    pub fn num_options(&self) -> usize {
+        self.k
+    }
+
+    /// V_r^{pi_j}.
+    #[inline]
+    pub fn value(&self, r: usize, j: usize) -> f64 {
+        self.values[r * self.k + j]
+    }
+
+    /// The values of candidate r for every option.
+    pub fn row(&self, r: usize) -> &[f64] {
+        &self.values[r * self.k..(r + 1) * self.k]
+    }
+}

@@ -1,0 +1,415 @@
+//! Grid worlds: a width-by-height grid, named moves as offsets, a boundary rule, action noise and
+//! terminal rows or cells, built into an [`evoi_mdp::Mdp`] with coordinates, Manhattan distance
+//! and text rendering. The rock collection and driving domains are grid worlds.
+
+use std::fmt::Write as _;
+
+use evoi_mdp::{ActionId, Criterion, Mdp, MdpBuilder, MdpError, StateDistance, StateId};
+
+/// Errors in a grid specification.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GridError {
+    /// A grid with no cells.
+    #[error("grid size {width} x {height}: both must be at least 1")]
+    Size {
+        /// Width given.
+        width: usize,
+        /// Height given.
+        height: usize,
+    },
+    /// A cell outside the grid.
+    #[error("{what} ({x}, {y}) is outside the {width} x {height} grid")]
+    CellOutside {
+        /// Which cell.
+        what: String,
+        /// Column.
+        x: i64,
+        /// Row.
+        y: i64,
+        /// Grid width.
+        width: usize,
+        /// Grid height.
+        height: usize,
+    },
+    /// No moves.
+    #[error("a grid world needs at least one move")]
+    NoMoves,
+    /// A noise probability outside [0, 1].
+    #[error("noise {0} is outside [0, 1]")]
+    Noise(f64),
+    /// The fallback move of the boundary rule does not exist.
+    #[error("boundary fallback move {index} does not exist ({moves} moves)")]
+    Fallback {
+        /// Index given.
+        index: usize,
+        /// Number of moves.
+        moves: usize,
+    },
+    /// The MDP built from the grid is invalid (for example, a policy that never terminates).
+    #[error(transparent)]
+    Mdp(#[from] MdpError),
+}
+
+/// A cell: column `x` (west to east) and row `y` (south to north).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Cell {
+    /// Column.
+    pub x: usize,
+    /// Row.
+    pub y: usize,
+}
+
+impl Cell {
+    /// The cell (x, y).
+    pub const fn new(x: usize, y: usize) -> Self {
+        Self { x, y }
+    }
+}
+
+/// A named move by an offset.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Move {
+    /// Name shown to users.
+    pub name: String,
+    /// Column offset.
+    pub dx: i64,
+    /// Row offset.
+    pub dy: i64,
+}
+
+impl Move {
+    /// A move named `name` by (dx, dy).
+    pub fn new(name: &str, dx: i64, dy: i64) -> Self {
+        Self { name: name.to_string(), dx, dy }
+    }
+
+    /// North, north-east and north-west: the moves of rock collection and driving.
+    pub fn northward() -> Vec<Move> {
+        vec![Move::new("north", 0, 1), Move::new("north-east", 1, 1), Move::new("north-west", -1, 1)]
+    }
+}
+
+/// What a move off the grid does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OffGrid {
+    /// The robot stays where it is.
+    Stay,
+    /// The move becomes this other move (stays if that one leaves the grid too).
+    Fallback(usize),
+}
+
+/// A grid-world specification; [`GridSpec::build`] turns it into an MDP.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridSpec {
+    /// Number of columns.
+    pub width: usize,
+    /// Number of rows.
+    pub height: usize,
+    /// Where every episode starts.
+    pub start: Cell,
+    /// The actions, in index order.
+    pub moves: Vec<Move>,
+    /// What a move off the grid does.
+    pub off_grid: OffGrid,
+    /// With this probability the robot makes one of the moves uniformly at random instead of the
+    /// one it chose (successors that coincide are merged).
+    pub noise: f64,
+    /// Rows whose cells are terminal.
+    pub terminal_rows: Vec<usize>,
+    /// Further terminal cells.
+    pub terminal_cells: Vec<Cell>,
+    /// How rewards accumulate.
+    pub criterion: Criterion,
+}
+
+impl GridSpec {
+    /// The rock collection and driving grid: `width` x `height`, moves north, north-east and
+    /// north-west, a move off a side becomes north, the top row is terminal, episodic.
+    pub fn northward(width: usize, height: usize, start: Cell, noise: f64) -> Self {
+        Self {
+            width,
+            height,
+            start,
+            moves: Move::northward(),
+            off_grid: OffGrid::Fallback(0),
+            noise,
+            terminal_rows: vec![height.saturating_sub(1)],
+            terminal_cells: Vec::new(),
+            criterion: Criterion::Episodic,
+        }
+    }
+
+    fn check_cell(&self, what: &str, x: i64, y: i64) -> Result<Cell, GridError> {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            return Err(GridError::CellOutside {
+                what: what.to_string(),
+                x,
+                y,
+                width: self.width,
+                height: self.height,
+            });
+        }
+        Ok(Cell::new(x as usize, y as usize))
+    }
+
+    /// Validates the specification and builds the grid world.
+    pub fn build(&self) -> Result<GridWorld, GridError> {
+        if self.width == 0 || self.height == 0 {
+            return Err(GridError::Size { width: self.width, height: self.height });
+        }
+        if self.moves.is_empty() {
+            return Err(GridError::NoMoves);
+        }
+        if !(0.0..=1.0).contains(&self.noise) {
+            return Err(GridError::Noise(self.noise));
+        }
+        if let OffGrid::Fallback(index) = self.off_grid
+            && index >= self.moves.len()
+        {
+            return Err(GridError::Fallback { index, moves: self.moves.len() });
+        }
+        let start = self.check_cell("start", self.start.x as i64, self.start.y as i64)?;
+        let geometry = Geometry { width: self.width, height: self.height };
+        let mut terminal = vec![false; self.width * self.height];
+        for &row in &self.terminal_rows {
+            self.check_cell("terminal row", 0, row as i64)?;
+            for x in 0..self.width {
+                terminal[geometry.index(Cell::new(x, row))] = true;
+            }
+        }
+        for c in &self.terminal_cells {
+            let c = self.check_cell("terminal cell", c.x as i64, c.y as i64)?;
+            terminal[geometry.index(c)] = true;
+        }
+        let target = |cell: Cell, m: usize| -> StateId {
+            let inside = |m: &Move| {
+                let (x, y) = (cell.x as i64 + m.dx, cell.y as i64 + m.dy);
+                (x >= 0 && y >= 0 && x < self.width as i64 && y < self.height as i64)
+                    .then(|| Cell::new(x as usize, y as usize))
+            };
+            let landed = inside(&self.moves[m]).or_else(|| match self.off_grid {
+                OffGrid::Stay => None,
+                OffGrid::Fallback(f) => inside(&self.moves[f]),
+            });
+            geometry.state(landed.unwrap_or(cell))
+        };
+        let a_count = self.moves.len();
+        let mut b = MdpBuilder::new(self.width * self.height, a_count);
+        for y in 0..self.height {
+            for x in 0..self.width {
+                let cell = Cell::new(x, y);
+                let s = geometry.state(cell);
+                if terminal[s.index()] {
+                    b.terminal(s);
+                    continue;
+                }
+                for a in 0..a_count {
+                    let mut row = vec![(target(cell, a), 1.0 - self.noise)];
+                    row.extend((0..a_count).map(|m| (target(cell, m), self.noise / a_count as f64)));
+                    b.transition(s, ActionId::new(a as u32), &row);
+                }
+            }
+        }
+        b.start(geometry.state(start)).criterion(self.criterion);
+        Ok(GridWorld { mdp: b.build()?, geometry, moves: self.moves.clone() })
+    }
+}
+
+/// Width and height: the mapping between cells and states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Geometry {
+    /// Number of columns.
+    pub width: usize,
+    /// Number of rows.
+    pub height: usize,
+}
+
+impl Geometry {
+    fn index(&self, c: Cell) -> usize {
+        c.y * self.width + c.x
+    }
+
+    /// The state of a cell (row-major from the south-west corner).
+    pub fn state(&self, c: Cell) -> StateId {
+        StateId::new(self.index(c) as u32)
+    }
+
+    /// The cell of a state of the grid (or of its time-unrolled copy under a finite horizon).
+    pub fn cell(&self, s: StateId) -> Cell {
+        let i = s.index() % (self.width * self.height);
+        Cell::new(i % self.width, i / self.width)
+    }
+
+    /// Every cell, row by row from the south.
+    pub fn cells(&self) -> impl Iterator<Item = Cell> + use<> {
+        let (w, h) = (self.width, self.height);
+        (0..h).flat_map(move |y| (0..w).map(move |x| Cell::new(x, y)))
+    }
+}
+
+impl StateDistance for Geometry {
+    /// Manhattan distance |x1 - x2| + |y1 - y2|.
+    fn distance(&self, a: StateId, b: StateId) -> f64 {
+        let (a, b) = (self.cell(a), self.cell(b));
+        (a.x.abs_diff(b.x) + a.y.abs_diff(b.y)) as f64
+    }
+}
+
+/// A grid world: its MDP, geometry and move names.
+#[derive(Debug, Clone)]
+pub struct GridWorld {
+    mdp: Mdp,
+    geometry: Geometry,
+    moves: Vec<Move>,
+}
+
+impl GridWorld {
+    /// The MDP.
+    pub fn mdp(&self) -> &Mdp {
+        &self.mdp
+    }
+
+    /// Cells and states.
+    pub fn geometry(&self) -> Geometry {
+        self.geometry
+    }
+
+    /// The moves, in action order.
+    pub fn moves(&self) -> &[Move] {
+        &self.moves
+    }
+
+    /// Splits into the MDP and its geometry.
+    pub fn into_parts(self) -> (Mdp, Geometry) {
+        (self.mdp, self.geometry)
+    }
+}
+
+/// Draws grids as text, north at the top, `panels` side by side. Each panel has a title and a
+/// path of cells marked with `mark`; other cells show `background(cell)`.
+pub fn render_panels(
+    geometry: Geometry,
+    background: &dyn Fn(Cell) -> char,
+    panels: &[(String, Vec<Cell>, char)],
+) -> String {
+    let w = geometry.width;
+    let panel_width = (2 * w + 1).max(panels.iter().map(|(t, _, _)| t.chars().count()).max().unwrap_or(0));
+    let mut out = String::new();
+    for (title, _, _) in panels {
+        let _ = write!(out, "{title:<panel_width$}   ");
+    }
+    out = out.trim_end().to_string();
+    out.push('\n');
+    for y in (0..geometry.height).rev() {
+        let mut line = String::new();
+        for (_, path, mark) in panels {
+            let mut cells = String::from("|");
+            for x in 0..w {
+                let c = Cell::new(x, y);
+                let ch = if path.contains(&c) { *mark } else { background(c) };
+                cells.push(ch);
+                cells.push(if x + 1 == w { '|' } else { ' ' });
+            }
+            let _ = write!(line, "{cells:<panel_width$}   ");
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid() -> GridWorld {
+        GridSpec::northward(5, 30, Cell::new(2, 0), 0.05).build().unwrap()
+    }
+
+    fn row(world: &GridWorld, c: Cell, a: u32) -> Vec<(Cell, f64)> {
+        let g = world.geometry();
+        let (succ, probs) = world.mdp().successors(g.state(c), ActionId::new(a));
+        succ.iter().zip(probs).map(|(&s, &p)| (g.cell(StateId::new(s)), p)).collect()
+    }
+
+    fn close(a: &[(Cell, f64)], b: &[(Cell, f64)]) -> bool {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.0 == y.0 && (x.1 - y.1).abs() < 1e-12)
+    }
+
+    #[test]
+    fn interior_rows_have_the_intended_move_and_noise() {
+        let w = grid();
+        let n = 0.05 / 3.0;
+        // From (2, 5), north-east: (3, 6) with 0.95 + n, (2, 6) and (1, 6) with n each.
+        let expected = [(Cell::new(1, 6), n), (Cell::new(2, 6), n), (Cell::new(3, 6), 0.95 + n)];
+        assert!(close(&row(&w, Cell::new(2, 5), 1), &expected), "{:?}", row(&w, Cell::new(2, 5), 1));
+    }
+
+    #[test]
+    fn moves_off_a_side_become_north_and_merge() {
+        let w = grid();
+        let n = 0.05 / 3.0;
+        // West edge, north-west: becomes north; noise north-west also lands north.
+        let expected = [(Cell::new(0, 1), 0.95 + 2.0 * n), (Cell::new(1, 1), n)];
+        assert!(close(&row(&w, Cell::new(0, 0), 2), &expected), "{:?}", row(&w, Cell::new(0, 0), 2));
+        // East edge, north-east.
+        let expected = [(Cell::new(3, 8), n), (Cell::new(4, 8), 0.95 + 2.0 * n)];
+        assert!(close(&row(&w, Cell::new(4, 7), 1), &expected));
+        // Corner cells of the row below the top.
+        let expected = [(Cell::new(3, 29), n), (Cell::new(4, 29), 0.95 + 2.0 * n)];
+        assert!(close(&row(&w, Cell::new(4, 28), 0), &expected));
+    }
+
+    #[test]
+    fn top_row_is_terminal_and_the_model_is_acyclic() {
+        let w = grid();
+        let g = w.geometry();
+        assert!((0..5).all(|x| w.mdp().is_terminal(g.state(Cell::new(x, 29)))));
+        assert!(!w.mdp().is_terminal(g.state(Cell::new(0, 28))));
+        assert!(w.mdp().topological_order().is_some());
+        assert_eq!(w.mdp().start_distribution().collect::<Vec<_>>(), vec![(g.state(Cell::new(2, 0)), 1.0)]);
+    }
+
+    #[test]
+    fn manhattan_distance() {
+        let g = grid().geometry();
+        assert_eq!(g.distance(g.state(Cell::new(0, 0)), g.state(Cell::new(4, 29))), 33.0);
+        assert_eq!(g.distance(g.state(Cell::new(3, 2)), g.state(Cell::new(3, 2))), 0.0);
+    }
+
+    #[test]
+    fn bad_specifications() {
+        let ok = GridSpec::northward(5, 30, Cell::new(2, 0), 0.05);
+        let mut s = ok.clone();
+        s.width = 0;
+        assert!(matches!(s.build(), Err(GridError::Size { .. })));
+        let mut s = ok.clone();
+        s.start = Cell::new(5, 0);
+        assert!(matches!(s.build(), Err(GridError::CellOutside { x: 5, .. })));
+        let mut s = ok.clone();
+        s.noise = 1.5;
+        assert!(matches!(s.build(), Err(GridError::Noise(_))));
+        let mut s = ok.clone();
+        s.off_grid = OffGrid::Fallback(3);
+        assert!(matches!(s.build(), Err(GridError::Fallback { .. })));
+        let mut s = ok.clone();
+        s.moves.clear();
+        assert!(matches!(s.build(), Err(GridError::NoMoves)));
+        // Without a terminal row, the episodic grid loops at the top forever.
+        let mut s = ok;
+        s.terminal_rows.clear();
+        assert!(matches!(s.build(), Err(GridError::Mdp(MdpError::Improper { .. }))));
+    }
+
+    #[test]
+    fn panels_render_side_by_side() {
+        let g = Geometry { width: 3, height: 2 };
+        let text = render_panels(
+            g,
+            &|c| if c == Cell::new(0, 0) { 'S' } else { '.' },
+            &[("a".into(), vec![Cell::new(1, 1)], '1'), ("b".into(), vec![Cell::new(2, 1)], '2')],
+        );
+        assert_eq!(text, "a         b\n|. 1 .|   |. . 2|\n|S . .|   |S . .|\n");
+    }
+}

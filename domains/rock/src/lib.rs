@@ -1,0 +1,324 @@
+//! The rock collection domain of the paper (Figures 3, 5, 6), as `shared/docs/experiments.md`
+//! specifies it: a 5 x 30 northward grid with noise 0.05, m = 4n rocks in rows 0..28 partitioned
+//! into n groups, and candidate i rewarding its own group and penalising every other rock.
+
+use evoi_grid::{Cell, Geometry, GridError, GridSpec, render_panels};
+use evoi_mdp::Reward;
+use evoi_query::{Belief, QueryError, RewardUncertainMdp};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Errors in a rock collection configuration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RockError {
+    /// No candidates.
+    #[error("rock collection needs at least one reward candidate")]
+    NoCandidates,
+    /// Rocks that cannot be split evenly among the candidates.
+    #[error("{rocks} rocks cannot be partitioned into {candidates} groups of equal size")]
+    UnevenPartition {
+        /// Number of rocks.
+        rocks: usize,
+        /// Number of candidates.
+        candidates: usize,
+    },
+    /// More rocks than cells in the rows that may hold rocks.
+    #[error("{rocks} rocks do not fit in the {cells} non-terminal cells")]
+    TooManyRocks {
+        /// Number of rocks.
+        rocks: usize,
+        /// Cells available.
+        cells: usize,
+    },
+    /// A positive-value list whose length is not the number of candidates.
+    #[error("{got} positive values given for {expected} candidates")]
+    PositiveValues {
+        /// Values given.
+        got: usize,
+        /// Candidates.
+        expected: usize,
+    },
+    /// A reward value that is not finite.
+    #[error("{what} = {value}: expected a finite number")]
+    NotFinite {
+        /// Which value.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// An invalid grid.
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    /// An invalid reward-uncertain model.
+    #[error(transparent)]
+    Query(#[from] QueryError),
+}
+
+/// The positive reward of each candidate's own rocks (paper, "reward settings").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RewardSetting {
+    /// #1: 1 for every candidate.
+    One,
+    /// #2: 2 for the first floor(n/2) candidates, 1 for the rest.
+    HalfTwo,
+    /// #3: 5 for the first candidate, 1 for the rest.
+    OneFive,
+}
+
+impl RewardSetting {
+    /// All three, in the paper's order.
+    pub const ALL: [RewardSetting; 3] = [RewardSetting::One, RewardSetting::HalfTwo, RewardSetting::OneFive];
+
+    /// The setting's number in the paper (1, 2 or 3).
+    pub fn number(self) -> u8 {
+        match self {
+            Self::One => 1,
+            Self::HalfTwo => 2,
+            Self::OneFive => 3,
+        }
+    }
+
+    /// The setting with the paper's number.
+    pub fn from_number(number: u8) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.number() == number)
+    }
+
+    /// The positive value of each of `n` candidates.
+    pub fn positive_values(self, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|i| match self {
+                Self::One => 1.0,
+                Self::HalfTwo if i < n / 2 => 2.0,
+                Self::HalfTwo => 1.0,
+                Self::OneFive if i == 0 => 5.0,
+                Self::OneFive => 1.0,
+            })
+            .collect()
+    }
+}
+
+/// Every parameter of the domain; [`RockConfig::default`] is the paper's n = 5 setting #1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RockConfig {
+    /// Columns (5).
+    pub width: usize,
+    /// Rows (30); the top row is terminal and holds no rocks.
+    pub height: usize,
+    /// Start cell ((2, 0)).
+    pub start: Cell,
+    /// Probability of a uniformly random move (0.05).
+    pub noise: f64,
+    /// Number of candidates n (5).
+    pub candidates: usize,
+    /// Number of rocks m; `None` is 4n.
+    pub rocks: Option<usize>,
+    /// Positive values by setting.
+    pub setting: RewardSetting,
+    /// Overrides the setting's positive values, one per candidate.
+    pub positive: Option<Vec<f64>>,
+    /// The value of every other candidate's rock (-1).
+    pub negative: f64,
+}
+
+impl Default for RockConfig {
+    fn default() -> Self {
+        Self {
+            width: 5,
+            height: 30,
+            start: Cell::new(2, 0),
+            noise: 0.05,
+            candidates: 5,
+            rocks: None,
+            setting: RewardSetting::One,
+            positive: None,
+            negative: -1.0,
+        }
+    }
+}
+
+/// A generated instance: the model, its grid, the rocks and which candidate owns each.
+#[derive(Debug, Clone)]
+pub struct RockInstance {
+    /// The reward-uncertain MDP with a uniform prior.
+    pub model: RewardUncertainMdp,
+    /// Cells and distances.
+    pub geometry: Geometry,
+    /// Rock cells.
+    pub rocks: Vec<Cell>,
+    /// `owner[i]` is the candidate that rewards rock i.
+    pub owner: Vec<usize>,
+    /// Each candidate's positive value.
+    pub positive: Vec<f64>,
+    /// The value of other candidates' rocks.
+    pub negative: f64,
+}
+
+impl RockConfig {
+    /// The paper's configuration for n candidates and a setting.
+    pub fn paper(candidates: usize, setting: RewardSetting) -> Self {
+        Self { candidates, setting, ..Self::default() }
+    }
+
+    /// Number of rocks m.
+    pub fn num_rocks(&self) -> usize {
+        self.rocks.unwrap_or(4 * self.candidates)
+    }
+
+    /// The instance of a seed (ChaCha8).
+    pub fn generate(&self, seed: u64) -> Result<RockInstance, RockError> {
+        self.generate_with(&mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// The instance drawn from `rng`: rock cells uniformly without replacement from rows
+    /// 0..height-1, then a uniformly random partition into n equal groups.
+    pub fn generate_with<R: Rng>(&self, rng: &mut R) -> Result<RockInstance, RockError> {
+        let n = self.candidates;
+        if n == 0 {
+            return Err(RockError::NoCandidates);
+        }
+        let m = self.num_rocks();
+        if !m.is_multiple_of(n) {
+            return Err(RockError::UnevenPartition { rocks: m, candidates: n });
+        }
+        let positive = self.positive.clone().unwrap_or_else(|| self.setting.positive_values(n));
+        if positive.len() != n {
+            return Err(RockError::PositiveValues { got: positive.len(), expected: n });
+        }
+        if let Some(&v) = positive.iter().find(|v| !v.is_finite()) {
+            return Err(RockError::NotFinite { what: "positive value", value: v });
+        }
+        if !self.negative.is_finite() {
+            return Err(RockError::NotFinite { what: "negative value", value: self.negative });
+        }
+        let world = GridSpec::northward(self.width, self.height, self.start, self.noise).build()?;
+        let (mdp, geometry) = world.into_parts();
+        let mut cells: Vec<Cell> = geometry.cells().filter(|c| c.y + 1 < self.height).collect();
+        if m > cells.len() {
+            return Err(RockError::TooManyRocks { rocks: m, cells: cells.len() });
+        }
+        cells.shuffle(rng);
+        let rocks: Vec<Cell> = cells.into_iter().take(m).collect();
+        let mut order: Vec<usize> = (0..m).collect();
+        order.shuffle(rng);
+        let mut owner = vec![0; m];
+        for (position, &rock) in order.iter().enumerate() {
+            owner[rock] = position / (m / n);
+        }
+        let rewards = (0..n)
+            .map(|i| {
+                let mut cells = vec![0.0; mdp.num_states()];
+                for (rock, &cell) in rocks.iter().enumerate() {
+                    cells[geometry.state(cell).index()] =
+                        if owner[rock] == i { positive[i] } else { self.negative };
+                }
+                Reward::from_state_values(&mdp, &cells)
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(QueryError::from)?;
+        let model = RewardUncertainMdp::new(mdp, &rewards, Belief::uniform(n)?)?;
+        Ok(RockInstance { model, geometry, rocks, owner, positive, negative: self.negative })
+    }
+}
+
+impl RockInstance {
+    /// The grid as text with rocks as the owning candidate's number (0-9, then letters), the
+    /// start as `S`, and each path marked with its panel's character.
+    pub fn render(&self, panels: &[(String, Vec<Cell>, char)]) -> String {
+        let start = self.model.mdp().start_distribution().next().map(|(s, _)| self.geometry.cell(s));
+        let background = |c: Cell| {
+            if Some(c) == start {
+                return 'S';
+            }
+            match self.rocks.iter().position(|&r| r == c) {
+                Some(i) => char::from_digit(self.owner[i] as u32 % 36, 36).unwrap_or('#'),
+                None => '.',
+            }
+        };
+        render_panels(self.geometry, &background, panels)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashSet;
+
+    #[test]
+    fn counts_ranges_and_partition_follow_the_spec() {
+        for (n, setting) in
+            [(5, RewardSetting::One), (10, RewardSetting::HalfTwo), (10, RewardSetting::OneFive)]
+        {
+            let inst = RockConfig::paper(n, setting).generate(42).unwrap();
+            let m = 4 * n;
+            assert_eq!(inst.rocks.len(), m);
+            assert_eq!(inst.rocks.iter().collect::<HashSet<_>>().len(), m, "rocks are distinct");
+            assert!(inst.rocks.iter().all(|c| c.x < 5 && c.y <= 28));
+            for i in 0..n {
+                assert_eq!(inst.owner.iter().filter(|&&o| o == i).count(), 4, "group sizes are m / n");
+            }
+            assert_eq!(inst.model.num_candidates(), n);
+            assert_eq!(inst.model.prior().probabilities(), vec![1.0 / n as f64; n].as_slice());
+            let mdp = inst.model.mdp();
+            for i in 0..n {
+                let r = inst.model.rewards().reward(i);
+                for (rock, &cell) in inst.rocks.iter().enumerate() {
+                    let s = inst.geometry.state(cell);
+                    let v = r.values()[mdp.pair(s, evoi_mdp::ActionId::new(0))];
+                    let expected = if inst.owner[rock] == i { setting.positive_values(n)[i] } else { -1.0 };
+                    assert_eq!(v, expected);
+                }
+                let nonzero = r.values().iter().filter(|&&v| v != 0.0).count();
+                assert_eq!(nonzero, 3 * m, "only rock cells carry reward (3 actions each)");
+            }
+        }
+    }
+
+    #[test]
+    fn settings_positive_values() {
+        assert_eq!(RewardSetting::One.positive_values(3), vec![1.0, 1.0, 1.0]);
+        assert_eq!(RewardSetting::HalfTwo.positive_values(5), vec![2.0, 2.0, 1.0, 1.0, 1.0]);
+        assert_eq!(RewardSetting::OneFive.positive_values(3), vec![5.0, 1.0, 1.0]);
+        assert_eq!(RewardSetting::from_number(2), Some(RewardSetting::HalfTwo));
+        assert_eq!(RewardSetting::from_number(4), None);
+    }
+
+    #[test]
+    fn determinism_per_seed() {
+        let c = RockConfig::paper(10, RewardSetting::One);
+        let (a, b, other) = (c.generate(7).unwrap(), c.generate(7).unwrap(), c.generate(8).unwrap());
+        assert_eq!((&a.rocks, &a.owner), (&b.rocks, &b.owner));
+        assert_ne!(a.rocks, other.rocks);
+    }
+
+    #[test]
+    fn bad_configurations() {
+        let c = RockConfig { candidates: 0, ..RockConfig::default() };
+        assert_eq!(c.generate(0).unwrap_err(), RockError::NoCandidates);
+        let c = RockConfig { rocks: Some(7), ..RockConfig::default() };
+        assert!(matches!(c.generate(0), Err(RockError::UnevenPartition { .. })));
+        let c = RockConfig { rocks: Some(200), ..RockConfig::default() };
+        assert!(matches!(c.generate(0), Err(RockError::TooManyRocks { .. })));
+        let c = RockConfig { positive: Some(vec![1.0]), ..RockConfig::default() };
+        assert!(matches!(c.generate(0), Err(RockError::PositiveValues { .. })));
+        let c = RockConfig { negative: f64::NAN, ..RockConfig::default() };
+        assert!(matches!(c.generate(0), Err(RockError::NotFinite { .. })));
+        let c = RockConfig { noise: 2.0, ..RockConfig::default() };
+        assert!(matches!(c.generate(0), Err(RockError::Grid(_))));
+    }
+
+    #[test]
+    fn rendering_shows_rocks_start_and_paths() {
+        let inst = RockConfig::default().generate(3).unwrap();
+        let text = inst.render(&[("path".into(), vec![Cell::new(2, 1)], '*')]);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 31);
+        assert!(lines[30].contains('S'));
+        assert!(lines[29].contains('*'));
+        let rock_marks: usize =
+            lines[1..].iter().map(|l| l.chars().filter(|c| c.is_ascii_digit()).count()).sum();
+        // A rock may hide under the start or the path.
+        assert!(rock_marks >= 18, "{text}");
+    }
+}
