@@ -36,8 +36,14 @@ fn large(c: &mut Criterion) {
     let mut out = Solution::empty();
     let mut group = c.benchmark_group("large");
     group.sample_size(20);
-    group.bench_function("dp_acyclic_1e6_pairs", |b| {
+    // Successors uniform over all later states: every read of V(s') is a cache miss.
+    group.bench_function("dp_acyclic_1e6_pairs_uniform", |b| {
         b.iter(|| solve_into(&mdp, black_box(&reward), &mut out).unwrap())
+    });
+    // Successors within 64 states: the layered locality of grids.
+    let local = evoi_testkit::random_acyclic_local(&mut rng, states, 3, 3, 64);
+    group.bench_function("dp_acyclic_1e6_pairs_local", |b| {
+        b.iter(|| solve_into(&local, black_box(&reward), &mut out).unwrap())
     });
     // The bytes backward induction must read: successor indices (u32) and probabilities (f64)
     // of about 3e6 transitions, row offsets (u32) and rewards (f64) of 1e6 pairs.

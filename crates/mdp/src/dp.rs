@@ -53,12 +53,21 @@ pub fn solve_into(mdp: &Mdp, reward: &Reward, out: &mut Solution) -> Result<f64,
     Ok(out.start_value(mdp))
 }
 
-/// Picks the lowest action within tolerance of the best Q-value.
+/// The lowest action whose Q-value is within tolerance of the best.
 #[inline]
-fn best_action(q: impl Iterator<Item = f64> + Clone) -> (usize, f64) {
-    let max = q.clone().fold(f64::NEG_INFINITY, f64::max);
+fn best_action(q: &[f64]) -> usize {
+    let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let tol = TIE_TOLERANCE * max.abs().max(1.0);
-    q.enumerate().find(|&(_, v)| v >= max - tol).unwrap_or((0, max))
+    q.iter().position(|&v| v >= max - tol).unwrap_or(0)
+}
+
+/// Q(s, a) for every action of `s`, into `q`.
+#[inline]
+fn fill_q(mdp: &Mdp, reward: &[f64], values: &[f64], s: usize, q: &mut [f64]) {
+    let base = s * q.len();
+    for (a, q_a) in q.iter_mut().enumerate() {
+        *q_a = q_value(mdp, reward, values, base + a);
+    }
 }
 
 #[inline]
@@ -73,26 +82,43 @@ fn q_value(mdp: &Mdp, reward: &[f64], values: &[f64], pair: usize) -> f64 {
 
 fn backward_induction(mdp: &Mdp, reward: &[f64], order: &[u32], out: &mut Solution) {
     let a_count = mdp.num_actions();
+    let gamma = mdp.gamma();
     let terminal = mdp.terminal_flags();
+    let (offsets, succ, probs) = mdp.transition_arrays();
     let actions = out.policy.actions_mut();
-    for &s in order.iter().rev() {
-        let s = s as usize;
+    let values = &mut out.values;
+    let mut q = vec![0.0; a_count];
+    // The hot loop of every query method: one pass over the transition table.
+    let mut visit = |s: usize| {
         if terminal[s] {
-            continue;
+            return;
         }
         let base = s * a_count;
-        let values = &out.values;
-        let (a, v) = best_action((0..a_count).map(|a| q_value(mdp, reward, values, base + a)));
+        for (a, q_a) in q.iter_mut().enumerate() {
+            let (b, e) = (offsets[base + a] as usize, offsets[base + a + 1] as usize);
+            let mut expected = 0.0;
+            for (&next, &p) in succ[b..e].iter().zip(&probs[b..e]) {
+                expected += p * values[next as usize];
+            }
+            *q_a = reward[base + a] + gamma * expected;
+        }
+        let a = best_action(&q);
         actions[s] = ActionId::from_usize(a);
-        out.values[s] = v;
+        values[s] = q[a];
+    };
+    // Index order, when it is topological, reads the transition table front to back.
+    if mdp.index_order_is_topological() {
+        (0..mdp.num_states()).rev().for_each(&mut visit);
+    } else {
+        order.iter().rev().for_each(|&s| visit(s as usize));
     }
 }
 
 /// Howard's policy iteration with exact (dense LU) evaluation; used for discounted models and
 /// cyclic episodic models, where every policy is proper and the evaluation system is regular.
 fn policy_iteration(mdp: &Mdp, reward: &[f64], out: &mut Solution) -> Result<(), MdpError> {
-    let a_count = mdp.num_actions();
     let terminal = mdp.terminal_flags();
+    let mut q = vec![0.0; mdp.num_actions()];
     // Each improvement strictly increases the value, so the number of rounds is bounded by the
     // number of policies; the cap only guards against numerical cycling.
     for _round in 0..10_000 {
@@ -102,22 +128,19 @@ fn policy_iteration(mdp: &Mdp, reward: &[f64], out: &mut Solution) -> Result<(),
             if terminal[s] {
                 continue;
             }
-            let q = (0..a_count).map(|a| q_value(mdp, reward, &out.values, s * a_count + a));
-            let (best, best_q) = best_action(q.clone());
-            let current = out.policy.actions()[s].index();
-            let current_q = q_value(mdp, reward, &out.values, s * a_count + current);
+            fill_q(mdp, reward, &out.values, s, &mut q);
+            let (best, current) = (best_action(&q), out.policy.actions()[s].index());
             // Switch only on a strict improvement, so the iteration cannot cycle among ties.
-            if best != current && best_q > current_q + TIE_TOLERANCE * best_q.abs().max(1.0) {
+            if q[best] > q[current] + TIE_TOLERANCE * q[best].abs().max(1.0) {
                 out.policy.actions_mut()[s] = ActionId::from_usize(best);
                 changed = true;
             }
         }
         if !changed {
             // Final pass: among tied actions take the lowest index (values are unchanged).
-            let values = out.values.clone();
             for s in (0..mdp.num_states()).filter(|&s| !terminal[s]) {
-                let q = (0..a_count).map(|a| q_value(mdp, reward, &values, s * a_count + a));
-                out.policy.actions_mut()[s] = ActionId::from_usize(best_action(q).0);
+                fill_q(mdp, reward, &out.values, s, &mut q);
+                out.policy.actions_mut()[s] = ActionId::from_usize(best_action(&q));
             }
             out.values = state_values_linear(mdp, reward, (&out.policy).into())?;
             return Ok(());
@@ -131,15 +154,15 @@ fn policy_iteration(mdp: &Mdp, reward: &[f64], out: &mut Solution) -> Result<(),
 pub fn greedy_policy(mdp: &Mdp, reward: &Reward, values: &[f64]) -> Result<Policy, MdpError> {
     reward.check_len(mdp)?;
     crate::reward::check_len(values.len(), mdp.num_states(), "state values")?;
-    let a_count = mdp.num_actions();
+    let mut q = vec![0.0; mdp.num_actions()];
     let actions = mdp
         .states()
         .map(|s: StateId| {
             if mdp.is_terminal(s) {
                 return ActionId::new(0);
             }
-            let q = (0..a_count).map(|a| q_value(mdp, reward.values(), values, s.index() * a_count + a));
-            ActionId::from_usize(best_action(q).0)
+            fill_q(mdp, reward.values(), values, s.index(), &mut q);
+            ActionId::from_usize(best_action(&q))
         })
         .collect();
     Ok(Policy::from_raw(actions))

@@ -189,6 +189,7 @@ impl MdpBuilder {
             criterion: self.criterion,
             gamma: 1.0,
             topological_order: None,
+            index_order: false,
             horizon: None,
         };
         match self.criterion {
@@ -259,6 +260,8 @@ pub struct Mdp {
     criterion: Criterion,
     gamma: f64,
     topological_order: Option<Vec<u32>>,
+    /// Whether every transition goes to a higher index, so `0..n` is a topological order.
+    index_order: bool,
     horizon: Option<HorizonLayout>,
 }
 
@@ -300,6 +303,12 @@ impl Mdp {
     #[inline]
     pub fn is_terminal(&self, state: StateId) -> bool {
         self.terminal[state.index()]
+    }
+
+    /// Row offsets (per pair), successor states and probabilities: the raw CSR arrays.
+    #[inline]
+    pub(crate) fn transition_arrays(&self) -> (&[u32], &[u32], &[f64]) {
+        (&self.offsets, &self.succ_states, &self.succ_probs)
     }
 
     pub(crate) fn terminal_flags(&self) -> &[bool] {
@@ -366,8 +375,22 @@ impl Mdp {
         if gamma < 1.0 {
             self.criterion = Criterion::Discounted(gamma);
         }
-        self.topological_order = self.compute_topological_order();
+        self.index_order = (0..self.num_states).all(|s| {
+            let (b, e) = (self.offsets[s * self.num_actions] as usize, self.offsets[(s + 1) * self.num_actions] as usize);
+            self.succ_states[b..e].iter().all(|&n| n as usize > s)
+        });
+        self.topological_order = if self.index_order {
+            Some((0..self.num_states as u32).collect())
+        } else {
+            self.compute_topological_order()
+        };
         self
+    }
+
+    /// Whether every transition leads to a higher state index (then index order is topological
+    /// and passes over the model read it sequentially).
+    pub fn index_order_is_topological(&self) -> bool {
+        self.index_order
     }
 
     /// Kahn's algorithm over the graph of positive-probability transitions.
@@ -479,6 +502,7 @@ impl Mdp {
             criterion: Criterion::FiniteHorizon(steps),
             gamma: 1.0,
             topological_order: None,
+            index_order: false,
             horizon: Some(HorizonLayout { base_states: s_count, steps }),
         }
     }

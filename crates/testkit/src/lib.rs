@@ -150,3 +150,17 @@ pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
     }
     config
 }
+
+/// Like [`random_acyclic`], but the successors of state `s` lie within `s + 1 ..= s + window`:
+/// the locality of layered models such as grids, where a pass over the model streams memory.
+pub fn random_acyclic_local<R: Rng>(rng: &mut R, states: usize, actions: usize, successors: usize, window: usize) -> Mdp {
+    let mut b = MdpBuilder::new(states, actions);
+    for s in 0..states - 1 {
+        for a in 0..actions {
+            let row = random_row(rng, s + 1..(s + 1 + window).min(states), successors);
+            b.transition(StateId::new(s as u32), ActionId::new(a as u32), &row);
+        }
+    }
+    b.terminal(StateId::new(states as u32 - 1)).start(StateId::new(0));
+    b.build().expect("random acyclic model is valid")
+}
