@@ -376,7 +376,10 @@ impl Mdp {
             self.criterion = Criterion::Discounted(gamma);
         }
         self.index_order = (0..self.num_states).all(|s| {
-            let (b, e) = (self.offsets[s * self.num_actions] as usize, self.offsets[(s + 1) * self.num_actions] as usize);
+            let (b, e) = (
+                self.offsets[s * self.num_actions] as usize,
+                self.offsets[(s + 1) * self.num_actions] as usize,
+            );
             self.succ_states[b..e].iter().all(|&n| n as usize > s)
         });
         self.topological_order = if self.index_order {

@@ -153,7 +153,13 @@ pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
 
 /// Like [`random_acyclic`], but the successors of state `s` lie within `s + 1 ..= s + window`:
 /// the locality of layered models such as grids, where a pass over the model streams memory.
-pub fn random_acyclic_local<R: Rng>(rng: &mut R, states: usize, actions: usize, successors: usize, window: usize) -> Mdp {
+pub fn random_acyclic_local<R: Rng>(
+    rng: &mut R,
+    states: usize,
+    actions: usize,
+    successors: usize,
+    window: usize,
+) -> Mdp {
     let mut b = MdpBuilder::new(states, actions);
     for s in 0..states - 1 {
         for a in 0..actions {

@@ -1,0 +1,46 @@
+//! Policy-query construction on the 5 x 30 rock collection grid: greedy (automatic backend),
+//! the exact optimal query, and single MILP steps with the paper's uniform big-M and with ours.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use evoi_policy_query::{BigM, GreedyBackend, GreedyOptions, greedy, optimal};
+use evoi_query::QuerySize;
+use evoi_rock::{RewardSetting, RockConfig};
+use std::hint::black_box;
+
+fn instance(n: usize) -> evoi_query::RewardUncertainMdp {
+    RockConfig::paper(n, RewardSetting::One).generate(3).unwrap().model
+}
+
+fn bench(c: &mut Criterion) {
+    let auto = GreedyOptions::default();
+    for (n, k) in [(5, 2), (10, 8)] {
+        let m = instance(n);
+        let size = QuerySize::new(k, n).unwrap();
+        c.bench_function(format!("greedy_auto_n{n}_k{k}"), |b| {
+            b.iter(|| greedy(&m, m.prior(), black_box(size), &auto).unwrap())
+        });
+    }
+    let m = instance(10);
+    let size = QuerySize::new(8, 10).unwrap();
+    c.bench_function("optimal_n10_k8", |b| b.iter(|| optimal(&m, m.prior(), black_box(size)).unwrap()));
+    let mut slow = c.benchmark_group("slow");
+    slow.sample_size(10);
+    let m = instance(16);
+    let size = QuerySize::new(8, 16).unwrap();
+    slow.bench_function("optimal_n16_k8", |b| b.iter(|| optimal(&m, m.prior(), black_box(size)).unwrap()));
+    // One greedy MILP step: k = 2 is the prior's policy (one DP solve) plus one MILP.
+    for n in [5, 10] {
+        let m = instance(n);
+        let size = QuerySize::new(2, n).unwrap();
+        for (name, big_m) in [("uniform_m1e4", BigM::Uniform(1e4)), ("tight", BigM::Tight)] {
+            let options = GreedyOptions { backend: GreedyBackend::Milp, big_m, ..GreedyOptions::default() };
+            slow.bench_function(format!("milp_step_n{n}_{name}"), |b| {
+                b.iter(|| greedy(&m, m.prior(), black_box(size), &options).unwrap())
+            });
+        }
+    }
+    slow.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,39 @@
+//! The crate's one error type.
+
+use evoi_lp::SolveStatus;
+
+/// What can go wrong while constructing a policy query.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PolicyQueryError {
+    /// Too many candidates for a method that enumerates subsets of them.
+    #[error("{method} enumerates the 2^n subsets of candidates: n = {n} is above the limit of {max}")]
+    TooManyCandidates {
+        /// Which method.
+        method: &'static str,
+        /// Candidates.
+        n: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// The MILP of a greedy step ended without an optimal solution.
+    #[error("greedy step {step}: the MILP ended with status {status:?}")]
+    Milp {
+        /// Step index (0-based).
+        step: usize,
+        /// HiGHS's status.
+        status: SolveStatus,
+    },
+    /// A sample count of zero.
+    #[error("sampling needs at least one sample")]
+    NoSamples,
+    /// An error of the query math.
+    #[error(transparent)]
+    Query(#[from] evoi_query::QueryError),
+    /// An error of the MDP core.
+    #[error(transparent)]
+    Mdp(#[from] evoi_mdp::MdpError),
+    /// An error of the LP layer.
+    #[error(transparent)]
+    Lp(#[from] evoi_lp::LpError),
+}

@@ -1,0 +1,121 @@
+//! The exact optimal policy query: EUS of the best k-query is the maximum, over partitions of
+//! the candidates into at most k blocks, of sum_blocks f(block) (Theorem 2 and the closed form
+//! of EUS), found by a dynamic program over subsets in O(k 3^n) after the 2^n - 1 DP solves.
+
+use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
+use rayon::prelude::*;
+
+use crate::subsets::{Subset, SubsetTable};
+use crate::{PolicyQuery, PolicyQueryError};
+
+/// The partition dynamic program is run up to this many candidates (3^18 / 2 steps per level).
+pub const MAX_OPTIMAL_CANDIDATES: usize = 18;
+
+/// The optimal query, its blocks and how long it took.
+#[derive(Debug, Clone)]
+pub struct OptimalQuery {
+    /// The query (one policy per block) and its scores; EPU = EUS here.
+    pub query: PolicyQuery,
+    /// max over partitions of sum f(block).
+    pub eus: f64,
+}
+
+/// The optimal k-response policy query under `belief`. It has fewer than k policies when no
+/// further split of the candidates raises EUS.
+pub fn optimal(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    k: QuerySize,
+) -> Result<OptimalQuery, PolicyQueryError> {
+    let start = std::time::Instant::now();
+    check_size(model.num_candidates())?;
+    let table = SubsetTable::build(model, belief)?;
+    optimal_from_table(model, belief, &table, k, start)
+}
+
+/// [`optimal`] from a prebuilt subset table; the time counted starts at `start`.
+pub fn optimal_from_table(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    table: &SubsetTable,
+    k: QuerySize,
+    start: std::time::Instant,
+) -> Result<OptimalQuery, PolicyQueryError> {
+    check_size(table.num_candidates())?;
+    let (eus, blocks) = best_partition(table.f_all(), table.full(), k.get());
+    let policies = blocks.iter().map(|&b| table.policy(model, b)).collect::<Result<Vec<_>, _>>()?;
+    let seconds = start.elapsed().as_secs_f64();
+    let query = PolicyQuery::score(model, belief, policies, blocks, seconds)?;
+    Ok(OptimalQuery { query, eus })
+}
+
+fn check_size(n: usize) -> Result<(), PolicyQueryError> {
+    if n > MAX_OPTIMAL_CANDIDATES {
+        return Err(PolicyQueryError::TooManyCandidates {
+            method: "the optimal query",
+            n,
+            max: MAX_OPTIMAL_CANDIDATES,
+        });
+    }
+    Ok(())
+}
+
+/// max over partitions of `full` into at most `k` blocks of sum f(block), and the blocks.
+///
+/// g_1(S) = f(S); g_j(S) = max(g_{j-1}(S), max over T in S holding S's lowest member, T != S,
+/// of f(T) + g_{j-1}(S \ T)). Ties keep the first candidate in a fixed order, so the result does
+/// not depend on the thread count.
+pub fn best_partition(f: &[f64], full: Subset, k: usize) -> (f64, Vec<Subset>) {
+    let count = full as usize + 1;
+    let mut g = f.to_vec();
+    // choice[j][S]: the block holding S's lowest member at level j + 2 (0: fewer blocks).
+    let mut choice: Vec<Vec<Subset>> = Vec::new();
+    for level in 2..=k {
+        let previous = &g;
+        let last = level == k;
+        let step = |s: usize| -> (f64, Subset) {
+            if s == 0 || (last && s != count - 1) {
+                return (previous[s], 0);
+            }
+            let low = s & s.wrapping_neg();
+            let rest = s ^ low;
+            let (mut best, mut arg) = (previous[s], 0);
+            // Proper subsets `sub` of `rest`, so that T = sub | low != S.
+            let mut sub = (rest.wrapping_sub(1)) & rest;
+            loop {
+                if rest == 0 {
+                    break;
+                }
+                let t = sub | low;
+                let v = f[t] + previous[s ^ t];
+                if v > best {
+                    best = v;
+                    arg = t as Subset;
+                }
+                if sub == 0 {
+                    break;
+                }
+                sub = (sub - 1) & rest;
+            }
+            (best, arg)
+        };
+        let (values, args): (Vec<f64>, Vec<Subset>) = (0..count).into_par_iter().map(step).unzip();
+        g = values;
+        choice.push(args);
+    }
+    let total = g[count - 1];
+    let mut blocks = Vec::new();
+    let mut s = full;
+    for level in (2..=k).rev() {
+        let t = choice[level - 2][s as usize];
+        if t != 0 {
+            blocks.push(t);
+            s ^= t;
+        }
+    }
+    if s != 0 {
+        blocks.push(s);
+    }
+    blocks.sort_unstable();
+    (total, blocks)
+}
