@@ -16,7 +16,7 @@ fn bench(c: &mut Criterion) {
     for (n, k) in [(5, 2), (10, 8)] {
         let m = instance(n);
         let size = QuerySize::new(k, n).unwrap();
-        c.bench_function(format!("greedy_auto_n{n}_k{k}"), |b| {
+        c.bench_function(&format!("greedy_auto_n{n}_k{k}"), |b| {
             b.iter(|| greedy(&m, m.prior(), black_box(size), &auto).unwrap())
         });
     }
