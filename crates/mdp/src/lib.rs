@@ -40,4 +40,6 @@ pub use lp::{LpSolution, OccupancyColumns, policy_from_occupancy, solve_lp};
 pub use model::{Criterion, HorizonLayout, Mdp, MdpBuilder, PROBABILITY_TOLERANCE};
 pub use policy::{Policy, PolicyRef, StochasticPolicy};
 pub use reward::{Reward, RewardSet};
-pub use trajectory::{StateDistance, Trajectory, sample_trajectory, trajectory_distribution};
+pub use trajectory::{
+    StateDistance, Trajectory, sample_trajectory, state_marginals, trajectory_distribution,
+};

@@ -159,3 +159,45 @@ pub trait StateDistance {
         (0..steps).map(|i| self.distance(at(u, i), at(v, i))).sum()
     }
 }
+
+/// The distribution of the state reached after each of `steps` steps of `policy` from `start`
+/// (terminal states absorb: a trajectory that ends early stays at its last state). Exact, by
+/// forward propagation; each step's states are sorted by index. Expected step-summed distances
+/// to the trajectories of a policy need only these marginals.
+pub fn state_marginals<'a>(
+    mdp: &Mdp,
+    policy: impl Into<PolicyRef<'a>>,
+    start: StateId,
+    steps: usize,
+) -> Result<Vec<Vec<(StateId, f64)>>, MdpError> {
+    let policy = policy.into();
+    policy.check(mdp)?;
+    mdp.check_state(start, "trajectory start")?;
+    let mut current = vec![(start, 1.0)];
+    let mut out = Vec::with_capacity(steps);
+    for _ in 0..steps {
+        let mut next: Vec<(StateId, f64)> = Vec::new();
+        for &(s, p) in &current {
+            if mdp.is_terminal(s) {
+                next.push((s, p));
+                continue;
+            }
+            policy.for_each_action(s, |a, pa| {
+                let (succ, probs) = mdp.successors(s, a);
+                next.extend(succ.iter().zip(probs).map(|(&n, &q)| (StateId::new(n), p * pa * q)));
+            });
+        }
+        next.sort_by_key(|&(s, _)| s);
+        next.dedup_by(|later, kept| {
+            if later.0 == kept.0 {
+                kept.1 += later.1;
+                true
+            } else {
+                false
+            }
+        });
+        out.push(next.clone());
+        current = next;
+    }
+    Ok(out)
+}

@@ -1,0 +1,35 @@
+//! Trajectory-query selection on the 5 x 30 rock collection grid, the greedy policy query that
+//! projection starts from included.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use evoi_query::QuerySize;
+use evoi_rock::{RewardSetting, RockConfig};
+use evoi_trajectory::{TrajectoryOptions, belief_change, disagreement, query_projection, random_query};
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let options = TrajectoryOptions::default();
+    let mut group = c.benchmark_group("trajectory");
+    group.sample_size(20);
+    for (n, k) in [(5, 2), (10, 8)] {
+        let inst = RockConfig::paper(n, RewardSetting::One).generate(5).unwrap();
+        let (m, g) = (&inst.model, &inst.geometry);
+        let size = QuerySize::new(k, n).unwrap();
+        group.bench_function(format!("query_projection_n{n}_k{k}"), |b| {
+            b.iter(|| query_projection(m, g, black_box(size), &options).unwrap())
+        });
+        group.bench_function(format!("belief_change_n{n}_k{k}"), |b| {
+            b.iter(|| belief_change(m, g, black_box(size), &options).unwrap())
+        });
+        group.bench_function(format!("disagreement_n{n}_k{k}"), |b| {
+            b.iter(|| disagreement(m, g, black_box(size), &options).unwrap())
+        });
+        group.bench_function(format!("random_n{n}_k{k}"), |b| {
+            b.iter(|| random_query(m, g, black_box(size), &options).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,122 @@
+//! Trajectory queries on seeded random rock instances: EVOI between 0 and the optimal policy
+//! query's (Theorem 1), thread-count independence, and exact expected distances against
+//! enumeration and Monte Carlo.
+
+use evoi_mdp::{StateDistance, sample_trajectory, trajectory_distribution};
+use evoi_policy_query::optimal;
+use evoi_query::QuerySize;
+use evoi_rock::{RewardSetting, RockConfig};
+use evoi_trajectory::{
+    TrajectoryContext, TrajectoryOptions, TrajectoryResult, belief_change, disagreement, expected_distance,
+    query_projection, random_query,
+};
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn small_rock(seed: u64) -> (evoi_rock::RockInstance, usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = rng.random_range(2..=5);
+    let setting = RewardSetting::ALL[rng.random_range(0..3)];
+    let config = RockConfig { height: rng.random_range(6..12), ..RockConfig::paper(n, setting) };
+    let k = rng.random_range(2..=n);
+    (config.generate(seed).unwrap(), k)
+}
+
+type Method = fn(
+    &evoi_query::RewardUncertainMdp,
+    &(dyn StateDistance + Sync),
+    QuerySize,
+    &TrajectoryOptions,
+) -> Result<TrajectoryResult, evoi_trajectory::TrajectoryError>;
+
+const METHODS: [(&str, Method); 4] = [
+    ("query-projection", query_projection),
+    ("belief-change", belief_change),
+    ("disagreement", disagreement),
+    ("random", random_query),
+];
+
+proptest! {
+    #![proptest_config(evoi_testkit::proptest_config(16))]
+
+    #[test]
+    fn evoi_lies_between_zero_and_the_optimal_policy_query(seed in any::<u64>()) {
+        let (inst, k) = small_rock(seed);
+        let n = inst.model.num_candidates();
+        let size = QuerySize::new(k, n).unwrap();
+        let best = optimal(&inst.model, inst.model.prior(), size).unwrap().query.evoi;
+        let options = TrajectoryOptions { seed, ..TrajectoryOptions::default() };
+        for (name, method) in METHODS {
+            let r = method(&inst.model, &inst.geometry, size, &options).unwrap();
+            prop_assert!(r.evoi >= -1e-9, "{} EVOI {} < 0", name, r.evoi);
+            prop_assert!(r.evoi <= best + 1e-9, "{} EVOI {} above the optimal policy query's {}", name, r.evoi, best);
+            prop_assert!(r.query.trajectories.len() <= k && !r.query.trajectories.is_empty());
+            prop_assert!(r.query.trajectories.iter().all(|t| t.start() == r.query.start && t.len() == options.length));
+        }
+    }
+}
+
+#[test]
+fn one_thread_and_two_give_identical_queries() {
+    let inst = RockConfig::paper(5, RewardSetting::HalfTwo).generate(17).unwrap();
+    let size = QuerySize::new(3, 5).unwrap();
+    let options = TrajectoryOptions { seed: 9, ..TrajectoryOptions::default() };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            METHODS
+                .iter()
+                .map(|(_, m)| {
+                    let r = m(&inst.model, &inst.geometry, size, &options).unwrap();
+                    (r.query, r.evoi.to_bits(), r.heuristic.map(f64::to_bits))
+                })
+                .collect::<Vec<_>>()
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn expected_distances_match_enumeration_and_monte_carlo() {
+    let inst = RockConfig::paper(5, RewardSetting::One).generate(4).unwrap();
+    let (model, g) = (&inst.model, &inst.geometry);
+    let context = TrajectoryContext::new(model, g, 4).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    for &start in context.start_states().iter().step_by(17) {
+        let marginals = context.marginals(start).unwrap();
+        for (r, policy) in context.optimal_policies().iter().enumerate() {
+            let u =
+                sample_trajectory(model.mdp(), &context.optimal_policies()[(r + 1) % 5], start, 4, &mut rng)
+                    .unwrap();
+            let exact = expected_distance(g, &marginals[r], &u);
+            let paths = trajectory_distribution(model.mdp(), policy, start, 4, 81).unwrap();
+            let enumerated: f64 = paths.iter().map(|(t, p)| p * g.trajectory_distance(&u, t)).sum();
+            assert!((exact - enumerated).abs() < 1e-12, "{exact} vs {enumerated}");
+            let samples = 20_000;
+            let draws: Vec<f64> = (0..samples)
+                .map(|_| {
+                    g.trajectory_distance(
+                        &u,
+                        &sample_trajectory(model.mdp(), policy, start, 4, &mut rng).unwrap(),
+                    )
+                })
+                .collect();
+            let mean = draws.iter().sum::<f64>() / samples as f64;
+            let sd = (draws.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / samples as f64).sqrt();
+            assert!(
+                (mean - exact).abs() <= 5.0 * sd / (samples as f64).sqrt() + 1e-9,
+                "MC {mean} vs exact {exact}"
+            );
+        }
+        // The response model is a 0/1 matrix with one answer per candidate.
+        let options: Vec<_> = context.optimal_policies()[..3]
+            .iter()
+            .map(|p| sample_trajectory(model.mdp(), p, start, 4, &mut rng).unwrap())
+            .collect();
+        let responses = context.responses(&marginals, &options).unwrap();
+        for r in 0..5 {
+            assert_eq!(responses.row(r).iter().filter(|&&p| p == 1.0).count(), 1);
+        }
+    }
+}
