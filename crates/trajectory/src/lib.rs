@@ -24,6 +24,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+/// For one policy and start, the distribution of the state at each step.
+pub type StepMarginals = Vec<Vec<(StateId, f64)>>;
+
 /// Errors of trajectory-query construction.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -160,14 +163,14 @@ impl<'a> TrajectoryContext<'a> {
     }
 
     /// Per candidate, the distribution of the state at each step from `start`.
-    pub fn marginals(&self, start: StateId) -> Result<Vec<Vec<Vec<(StateId, f64)>>>, TrajectoryError> {
+    pub fn marginals(&self, start: StateId) -> Result<Vec<StepMarginals>, TrajectoryError> {
         self.optimal.iter().map(|p| Ok(state_marginals(self.model.mdp(), p, start, self.length)?)).collect()
     }
 
     /// E[d(u, u*)] for every candidate (rows) and option (columns), given the marginals.
     pub fn expected_distances(
         &self,
-        marginals: &[Vec<Vec<(StateId, f64)>>],
+        marginals: &[StepMarginals],
         options: &[Trajectory],
     ) -> Vec<Vec<f64>> {
         marginals
@@ -179,7 +182,7 @@ impl<'a> TrajectoryContext<'a> {
     /// P(option j | candidate r) for a trajectory query whose start has these marginals.
     pub fn responses(
         &self,
-        marginals: &[Vec<Vec<(StateId, f64)>>],
+        marginals: &[StepMarginals],
         options: &[Trajectory],
     ) -> Result<ResponseModel, TrajectoryError> {
         let k = options.len();
