@@ -168,11 +168,7 @@ impl<'a> TrajectoryContext<'a> {
     }
 
     /// E[d(u, u*)] for every candidate (rows) and option (columns), given the marginals.
-    pub fn expected_distances(
-        &self,
-        marginals: &[StepMarginals],
-        options: &[Trajectory],
-    ) -> Vec<Vec<f64>> {
+    pub fn expected_distances(&self, marginals: &[StepMarginals], options: &[Trajectory]) -> Vec<Vec<f64>> {
         marginals
             .iter()
             .map(|m| options.iter().map(|u| expected_distance(self.distance, m, u)).collect())

@@ -88,6 +88,12 @@ pub struct DrivingInstance {
 }
 
 impl DrivingConfig {
+    /// The road: northward deterministic moves, a move off a side becomes north, the top row
+    /// terminal.
+    pub fn grid_spec(&self) -> GridSpec {
+        GridSpec::northward(self.lanes, self.rows, self.start, 0.0)
+    }
+
     /// The instance of a seed (ChaCha8).
     pub fn generate(&self, seed: u64) -> Result<DrivingInstance, DrivingError> {
         self.generate_with(&mut ChaCha8Rng::seed_from_u64(seed))
@@ -105,7 +111,7 @@ impl DrivingConfig {
                 return Err(DrivingError::NotFinite { what, value });
             }
         }
-        let world = GridSpec::northward(self.lanes, self.rows, self.start, 0.0).build()?;
+        let world = self.grid_spec().build()?;
         let (mdp, geometry) = world.into_parts();
         let mut cells: Vec<Cell> = geometry.cells().filter(|c| c.y + 1 < self.rows).collect();
         if self.cars > cells.len() {

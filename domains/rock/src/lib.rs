@@ -161,6 +161,11 @@ impl RockConfig {
         Self { candidates, setting, ..Self::default() }
     }
 
+    /// The grid: northward moves, a move off a side becomes north, the top row terminal.
+    pub fn grid_spec(&self) -> GridSpec {
+        GridSpec::northward(self.width, self.height, self.start, self.noise)
+    }
+
     /// Number of rocks m.
     pub fn num_rocks(&self) -> usize {
         self.rocks.unwrap_or(4 * self.candidates)
@@ -192,7 +197,7 @@ impl RockConfig {
         if !self.negative.is_finite() {
             return Err(RockError::NotFinite { what: "negative value", value: self.negative });
         }
-        let world = GridSpec::northward(self.width, self.height, self.start, self.noise).build()?;
+        let world = self.grid_spec().build()?;
         let (mdp, geometry) = world.into_parts();
         let mut cells: Vec<Cell> = geometry.cells().filter(|c| c.y + 1 < self.height).collect();
         if m > cells.len() {

@@ -1,0 +1,269 @@
+//! `cargo xtask reproduce-figures`: runs the protocol of `shared/docs/experiments.md` and writes
+//! per-figure raw and summary CSVs, SVG plots and the table of the paper's claims.
+//!
+//! Resumable: after every batch of trials the raw CSVs are rewritten atomically, and a rerun
+//! skips every (cell, method, trial) row already there for the same instance seed.
+//! Deterministic: rows are keyed and sorted, and every random draw is seeded from the instance,
+//! so any thread count gives byte-identical CSVs (timing columns aside).
+
+mod claims;
+mod compute;
+mod output;
+mod plot;
+mod spec;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+
+use output::{RowKey, Rows, SummaryRow};
+use spec::{Cell, FIGURES, Method, cells, instance_seed, methods};
+
+/// Options of `reproduce-figures`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Figures to produce, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = FIGURES)]
+    figures: Vec<u8>,
+    /// Trials per data point (default 40, or 2 with --quick).
+    #[arg(long)]
+    trials: Option<usize>,
+    /// Base seed of every instance and method.
+    #[arg(long, default_value_t = 2017)]
+    seed: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// The small configuration used by CI: 2 trials per data point, every figure and method.
+    #[arg(long)]
+    quick: bool,
+    /// Regenerate the quick configuration and compare it with the committed copy in
+    /// tests/golden/, every column but the timings.
+    #[arg(long)]
+    check: bool,
+    /// Output directory (default: figures/ at the repository root).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Methods to leave out, comma-separated (for example greedy-milp).
+    #[arg(long, value_delimiter = ',')]
+    skip: Vec<String>,
+}
+
+const QUICK_TRIALS: usize = 2;
+const FULL_TRIALS: usize = 40;
+const REGENERATE_GOLDEN: &str = "cargo xtask reproduce-figures --quick --out tests/golden";
+
+pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
+    if args.check {
+        return check(&args, root);
+    }
+    let out = args.out.clone().unwrap_or_else(|| root.join("figures"));
+    let trials = args.trials.unwrap_or(if args.quick { QUICK_TRIALS } else { FULL_TRIALS });
+    let summaries = produce(&args, &out, trials)?;
+    // The default full run also refreshes the generated table of docs/REPRODUCTION.md.
+    if args.out.is_none() && !args.quick {
+        update_reproduction_doc(root, &out)?;
+    }
+    print_summary(&summaries);
+    Ok(())
+}
+
+/// One unit of work: a cell's trial and the methods still missing for it.
+struct Unit {
+    cell: Cell,
+    trial: usize,
+    seed: u64,
+    methods: Vec<Method>,
+}
+
+fn produce(args: &Args, out: &Path, trials: usize) -> anyhow::Result<Vec<(u8, Vec<SummaryRow>)>> {
+    if trials == 0 {
+        bail!("--trials must be at least 1");
+    }
+    let figures: BTreeSet<u8> = args.figures.iter().copied().collect();
+    if let Some(f) = figures.iter().find(|f| !FIGURES.contains(f)) {
+        bail!("unknown figure {f}: expected some of 3, 5, 6, 7");
+    }
+    let skip: Vec<Method> = args
+        .skip
+        .iter()
+        .map(|s| Method::from_name(s).with_context(|| format!("unknown method {s:?} in --skip")))
+        .collect::<anyhow::Result<_>>()?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+
+    // Rows of an earlier run that still belong to this configuration.
+    let mut previous = Rows::default();
+    for &f in &figures {
+        previous.load_raw(out, f)?;
+    }
+    let mut rows = Rows::default();
+    // (instance seed, methods still to run) per (cell, trial).
+    let mut wanted: BTreeMap<(Cell, usize), (u64, BTreeSet<Method>)> = BTreeMap::new();
+    for &f in &figures {
+        for cell in cells(f) {
+            for trial in 0..trials {
+                let seed = instance_seed(args.seed, &cell, trial);
+                for &method in methods(f).iter().filter(|m| !skip.contains(m)) {
+                    let key = RowKey { figure: f, cell, method, trial, seed };
+                    match previous.rows.get(&key) {
+                        Some(m) => {
+                            rows.rows.insert(key, m.clone());
+                        }
+                        None => {
+                            let entry =
+                                wanted.entry((cell, trial)).or_insert_with(|| (seed, BTreeSet::new()));
+                            entry.1.insert(method);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Which figures each (cell, method) feeds.
+    let feeds = |cell: &Cell, method: Method| -> Vec<u8> {
+        figures.iter().copied().filter(|&f| cells(f).contains(cell) && methods(f).contains(&method)).collect()
+    };
+    let units: Vec<Unit> = wanted
+        .into_iter()
+        .map(|((cell, trial), (seed, methods))| Unit {
+            cell,
+            trial,
+            seed,
+            methods: methods.into_iter().collect(),
+        })
+        .collect();
+    let kept = rows.rows.len();
+    let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    eprintln!(
+        "reproduce-figures: figures {:?}, {trials} trials, seed {}, {threads} threads, {} trial cells to run ({kept} rows kept from an earlier run) into {}",
+        figures,
+        args.seed,
+        units.len(),
+        out.display()
+    );
+    let bar = ProgressBar::new(units.len() as u64);
+    bar.set_style(ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} trial cells, {elapsed} elapsed, eta {eta}",
+    )?);
+    for batch in units.chunks(threads.max(1) * 2) {
+        let results = pool.install(|| {
+            batch
+                .par_iter()
+                .map(|u| {
+                    let r = compute::measure(&u.cell, u.seed, &u.methods);
+                    bar.inc(1);
+                    r.with_context(|| format!("{:?}, trial {}", u.cell, u.trial))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()
+        })?;
+        for (u, measured) in batch.iter().zip(results) {
+            for m in measured {
+                for f in feeds(&u.cell, m.method) {
+                    rows.rows.insert(
+                        RowKey { figure: f, cell: u.cell, method: m.method, trial: u.trial, seed: u.seed },
+                        m.clone(),
+                    );
+                }
+            }
+        }
+        for &f in &figures {
+            rows.write_raw(out, f)?;
+        }
+    }
+    bar.finish_and_clear();
+    let mut summaries = Vec::new();
+    for &f in &figures {
+        rows.write_raw(out, f)?;
+        let summary = rows.summary(f);
+        output::write_summary(out, f, &summary)?;
+        plot::plot(out, f, &summary)?;
+        summaries.push((f, summary));
+    }
+    let table = claims::claims_table(&summaries, &rows);
+    output::write_atomic(&out.join("claims.md"), table.as_bytes())?;
+    Ok(summaries)
+}
+
+fn print_summary(summaries: &[(u8, Vec<SummaryRow>)]) {
+    println!(
+        "{:<7} {:<8} {:>7} {:>3} {:>3} {:<17} {:>6} {:>22} {:>12}",
+        "figure", "domain", "setting", "n", "k", "method", "trials", "EVOI (95% CI)", "seconds"
+    );
+    for (f, rows) in summaries {
+        for r in rows {
+            println!(
+                "{:<7} {:<8} {:>7} {:>3} {:>3} {:<17} {:>6} {:>12.4} +- {:<7.4} {:>12.6}",
+                f,
+                r.cell.domain.name(),
+                r.cell.setting_label(),
+                r.cell.n,
+                r.cell.k,
+                r.method.name(),
+                r.trials,
+                r.evoi.mean,
+                r.evoi.ci95,
+                r.seconds.mean
+            );
+        }
+    }
+}
+
+/// Regenerates the quick configuration in a scratch directory and compares it with tests/golden.
+fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
+    let golden = root.join("tests").join("golden");
+    let scratch = std::env::temp_dir().join(format!("evoi-check-{}", std::process::id()));
+    if scratch.exists() {
+        std::fs::remove_dir_all(&scratch)?;
+    }
+    let quick = Args {
+        figures: FIGURES.to_vec(),
+        trials: None,
+        seed: args.seed,
+        threads: args.threads,
+        quick: true,
+        check: false,
+        out: Some(scratch.clone()),
+        skip: Vec::new(),
+    };
+    produce(&quick, &scratch, QUICK_TRIALS)?;
+    let mut problems = Vec::new();
+    for f in FIGURES {
+        for name in [format!("fig{f}_raw.csv"), format!("fig{f}_summary.csv")] {
+            let expected = golden.join(&name);
+            if !expected.exists() {
+                problems.push(format!("{} is missing", expected.display()));
+                continue;
+            }
+            if let Some(diff) = output::compare_ignoring_timings(&expected, &scratch.join(&name))? {
+                problems.push(format!("{name}: {diff}"));
+            }
+        }
+    }
+    std::fs::remove_dir_all(&scratch)?;
+    if problems.is_empty() {
+        println!("reproduce-figures --check: the quick configuration matches tests/golden (timings aside)");
+        Ok(())
+    } else {
+        bail!(
+            "reproduce-figures --check failed:\n  {}\nIf the change is intended, run `{REGENERATE_GOLDEN}` and commit the result.",
+            problems.join("\n  ")
+        )
+    }
+}
+
+const BEGIN: &str = "<!-- BEGIN GENERATED: cargo xtask reproduce-figures -->";
+const END: &str = "<!-- END GENERATED -->";
+
+/// Replaces the generated block of docs/REPRODUCTION.md with the claims table.
+fn update_reproduction_doc(root: &Path, out: &Path) -> anyhow::Result<()> {
+    let path = root.join("docs").join("REPRODUCTION.md");
+    let Ok(doc) = std::fs::read_to_string(&path) else { return Ok(()) };
+    let (Some(b), Some(e)) = (doc.find(BEGIN), doc.find(END)) else { return Ok(()) };
+    let table = std::fs::read_to_string(out.join("claims.md"))?;
+    let updated = format!("{}{BEGIN}\n{table}{}", &doc[..b], &doc[e..]);
+    output::write_atomic(&path, updated.as_bytes())
+}

@@ -1,0 +1,216 @@
+//! One SVG per figure in the paper's form: bars per method grouped by setting, with 95%
+//! intervals; EVOI on a linear axis, times on a log axis.
+
+use std::path::Path;
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+
+use super::output::{SummaryRow, write_atomic};
+use super::spec::{Cell, Domain, Method, methods};
+
+const COLORS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+fn color(method: Method) -> RGBColor {
+    COLORS[Method::ALL.iter().position(|&m| m == method).unwrap_or(0)]
+}
+
+/// Which quantity a panel shows.
+#[derive(Clone, Copy, PartialEq)]
+enum Measure {
+    Evoi,
+    Seconds,
+}
+
+/// Panels of a figure: one per (n, k), each with EVOI or time.
+fn panels(figure: u8, rows: &[SummaryRow]) -> Vec<((usize, usize), Measure)> {
+    let mut nk: Vec<(usize, usize)> = rows.iter().map(|r| (r.cell.n, r.cell.k)).collect();
+    nk.sort();
+    nk.dedup();
+    match figure {
+        3 => nk.iter().flat_map(|&p| [(p, Measure::Evoi), (p, Measure::Seconds)]).collect(),
+        6 => nk.into_iter().map(|p| (p, Measure::Seconds)).collect(),
+        _ => nk.into_iter().map(|p| (p, Measure::Evoi)).collect(),
+    }
+}
+
+/// Draws the figure's SVG.
+pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
+    let panels = panels(figure, rows);
+    if panels.is_empty() {
+        return Ok(());
+    }
+    let columns = if panels.len() > 3 { 2 } else { panels.len() };
+    let panel_rows = panels.len().div_ceil(columns);
+    let (w, h) = (520 * columns as u32, 330 * panel_rows as u32 + 60);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (title, body) = root.split_vertically(40);
+        let name = match figure {
+            3 => "Figure 3: policy queries, rock collection",
+            5 => "Figure 5: EVOI, rock collection",
+            6 => "Figure 6: computation time, rock collection",
+            _ => "Figure 7: driving",
+        };
+        title.titled(name, ("sans-serif", 22))?;
+        // Panels fill columns top to bottom, as in the paper (n = 5 left, n = 10 right).
+        let areas = body.split_evenly((panel_rows, columns));
+        for (i, ((n, k), measure)) in panels.iter().enumerate() {
+            let (col, row) =
+                if figure == 3 { (i % columns, i / columns) } else { (i / panel_rows, i % panel_rows) };
+            let area = &areas[row * columns + col];
+            let data: Vec<&SummaryRow> = rows.iter().filter(|r| r.cell.n == *n && r.cell.k == *k).collect();
+            draw_panel(area, figure, &data, *measure, *n, *k, i == 0)?;
+        }
+        root.present()?;
+    }
+    write_atomic(&dir.join(format!("fig{figure}.svg")), svg.as_bytes())
+}
+
+fn groups(data: &[&SummaryRow]) -> Vec<Cell> {
+    let mut cells: Vec<Cell> = data.iter().map(|r| r.cell).collect();
+    cells.sort();
+    cells.dedup();
+    cells
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    figure: u8,
+    data: &[&SummaryRow],
+    measure: Measure,
+    n: usize,
+    k: usize,
+    legend: bool,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let order: Vec<Method> =
+        methods(figure).iter().copied().filter(|m| data.iter().any(|r| r.method == *m)).collect();
+    let cells = groups(data);
+    let get = |r: &SummaryRow| match measure {
+        Measure::Evoi => r.evoi,
+        Measure::Seconds => r.seconds,
+    };
+    let caption = format!("n = {n}, k = {k}");
+    let x_range = 0f64..cells.len() as f64;
+    let group_label = |x: &f64| -> String {
+        let i = x.floor() as usize;
+        match cells.get(i) {
+            Some(c) if c.domain == Domain::Rock && (x - x.floor() - 0.5).abs() < 1e-6 => {
+                format!("setting #{}", c.setting_label())
+            }
+            Some(_) if (x - x.floor() - 0.5).abs() < 1e-6 => "driving".to_string(),
+            _ => String::new(),
+        }
+    };
+    let bar_width = 0.8 / order.len().max(1) as f64;
+    let bars = |r: &SummaryRow| -> Option<(f64, f64)> {
+        let g = cells.iter().position(|c| *c == r.cell)? as f64;
+        let j = order.iter().position(|m| *m == r.method)? as f64;
+        let x0 = g + 0.1 + j * bar_width;
+        Some((x0, x0 + bar_width))
+    };
+    match measure {
+        Measure::Evoi => {
+            // Headroom above the bars for the legend.
+            let top = data.iter().map(|r| get(r).mean + get(r).ci95).fold(0.0f64, f64::max).max(1e-6) * 1.6;
+            let bottom = data.iter().map(|r| get(r).mean - get(r).ci95).fold(0.0f64, f64::min);
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 16))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x_range, bottom..top)?;
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(cells.len() * 2 + 1)
+                .x_label_formatter(&group_label)
+                .y_desc("EVOI")
+                .draw()?;
+            draw_bars(&mut chart, data, &order, &bars, &get, |v| v, legend)?;
+        }
+        Measure::Seconds => {
+            let positive = |v: f64| v.max(1e-6);
+            let top = data.iter().map(|r| positive(get(r).mean + get(r).ci95)).fold(1e-6, f64::max) * 100.0;
+            let bottom =
+                data.iter().map(|r| positive(get(r).mean)).fold(f64::INFINITY, f64::min).min(top / 10.0)
+                    / 2.0;
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 16))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x_range, (bottom..top).log_scale())?;
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(cells.len() * 2 + 1)
+                .x_label_formatter(&group_label)
+                .y_desc("seconds (log scale)")
+                .draw()?;
+            let floor = bottom;
+            draw_bars(&mut chart, data, &order, &bars, &get, move |v| v.max(floor), legend)?;
+        }
+    }
+    Ok(())
+}
+
+fn draw_bars<'a, DB: DrawingBackend + 'a, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    data: &[&SummaryRow],
+    order: &[Method],
+    bars: &dyn Fn(&SummaryRow) -> Option<(f64, f64)>,
+    get: &dyn Fn(&SummaryRow) -> super::output::MeanCi,
+    clamp: impl Fn(f64) -> f64,
+    legend: bool,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+    Y: Ranged<ValueType = f64>,
+{
+    let base = clamp(0.0);
+    for &method in order {
+        let style = color(method).filled();
+        let rows: Vec<&&SummaryRow> = data.iter().filter(|r| r.method == method).collect();
+        chart
+            .draw_series(rows.iter().filter_map(|r| {
+                let (x0, x1) = bars(r)?;
+                Some(Rectangle::new([(x0, base), (x1, clamp(get(r).mean))], style))
+            }))?
+            .label(method.name())
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], color(method).filled()));
+        chart.draw_series(rows.iter().filter_map(|r| {
+            let (x0, x1) = bars(r)?;
+            let m = get(r);
+            let x = (x0 + x1) / 2.0;
+            Some(PathElement::new(vec![(x, clamp(m.mean - m.ci95)), (x, clamp(m.mean + m.ci95))], BLACK))
+        }))?;
+    }
+    if !legend {
+        return Ok(());
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 11))
+        .draw()?;
+    Ok(())
+}
