@@ -1,0 +1,181 @@
+//! `evoi`: solve a domain file, choose a query for it, or elicit the operator's reward with a
+//! person (or a simulated operator) answering a sequence of queries.
+
+use std::io::{self, BufRead, Write};
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use clap::{Parser, Subcommand, ValueEnum};
+use evoi_cli::{ElicitOptions, MethodName, Operator, choose, elicit, likely_path, render, to_json};
+use evoi_domain_file::load;
+use evoi_grid::render_panels;
+use rand::SeedableRng;
+
+#[derive(Parser)]
+#[command(
+    name = "evoi",
+    version,
+    about = "Exact value-of-information queries for planning under reward uncertainty"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum Format {
+    Text,
+    Json,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The policy optimal under the prior and its value under each candidate.
+    Solve {
+        /// A domain file (see docs/DOMAIN-FORMAT.md).
+        file: PathBuf,
+    },
+    /// Choose a k-option query and show it with its EUS, EPU, EVOI and time.
+    Query {
+        /// A domain file.
+        file: PathBuf,
+        /// Options in the query.
+        #[arg(long, short)]
+        k: usize,
+        /// How to choose it.
+        #[arg(long, value_enum, default_value = "greedy")]
+        method: MethodName,
+        /// Seed of the method's random draws.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output format.
+        #[arg(long, value_enum, default_value = "text")]
+        format: Format,
+    },
+    /// Ask a sequence of queries, update the belief after each answer, and show the final plan.
+    Elicit {
+        /// A domain file.
+        file: PathBuf,
+        /// Options per query.
+        #[arg(long, short)]
+        k: usize,
+        /// How to choose each query (default: query-projection on grid worlds, greedy otherwise).
+        #[arg(long, value_enum)]
+        method: Option<MethodName>,
+        /// At most this many rounds.
+        #[arg(long, default_value_t = 5)]
+        rounds: usize,
+        /// Stop when the next query's EVOI falls below this.
+        #[arg(long, default_value_t = 1e-9)]
+        min_evoi: f64,
+        /// `human` (answers from standard input) or `candidate:I` (a simulated operator with
+        /// candidate I's reward, 0-based).
+        #[arg(long, default_value = "human")]
+        operator: String,
+        /// Boltzmann rationality of the operator (robot's model and simulated answers); none is
+        /// the noiseless operator.
+        #[arg(long)]
+        beta: Option<f64>,
+        /// Seed of the methods' and the simulated operator's draws.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Save every question, answer and posterior as JSON.
+        #[arg(long)]
+        transcript: Option<PathBuf>,
+    },
+}
+
+/// Writes through a temporary file and a rename, so that an interrupted run leaves no torn file.
+fn write_atomic(path: &std::path::Path, contents: &[u8]) -> anyhow::Result<()> {
+    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
+    std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    let stdout = io::stdout();
+    let mut out = stdout.lock();
+    match cli.command {
+        Command::Solve { file } => {
+            let domain = load(&file)?;
+            let model = &domain.model;
+            let plan = model.optimal_for(model.prior())?.policy;
+            let values = model.values(&plan)?;
+            if let Some(name) = &domain.name {
+                writeln!(out, "{name}")?;
+            }
+            writeln!(
+                out,
+                "The policy optimal under the prior (value {:.4}) is worth, under each candidate:",
+                model.prior_value()?
+            )?;
+            for ((name, v), p) in
+                domain.candidate_names.iter().zip(&values).zip(model.prior().probabilities())
+            {
+                writeln!(out, "  {name:<24} prior {p:.3}  value {v:.4}")?;
+            }
+            match domain.geometry {
+                Some(g) => {
+                    let path = likely_path(model.mdp(), &plan).iter().skip(1).map(|&s| g.cell(s)).collect();
+                    let start = model.mdp().start_distribution().next().map(|x| g.cell(x.0));
+                    let bg = |c| if Some(c) == start { 'S' } else { '.' };
+                    write!(out, "{}", render_panels(g, &bg, &[("most likely path".into(), path, '*')]))?;
+                }
+                None => {
+                    let steps: Vec<String> =
+                        likely_path(model.mdp(), &plan).iter().map(|s| s.index().to_string()).collect();
+                    writeln!(out, "Most likely path: states {}", steps.join(" -> "))?;
+                }
+            }
+        }
+        Command::Query { file, k, method, seed, format } => {
+            let domain = load(&file)?;
+            let belief = domain.model.prior().clone();
+            let chosen = choose(&domain, &belief, k, method, seed, None)?;
+            match format {
+                Format::Json => {
+                    serde_json::to_writer_pretty(&mut out, &to_json(&domain, &belief, method, &chosen)?)?;
+                    writeln!(out)?;
+                }
+                Format::Text => {
+                    write!(out, "{}", render(&domain, &chosen))?;
+                    let eus = chosen.eus.map_or_else(|| "-".to_string(), |e| format!("{e:.6}"));
+                    writeln!(
+                        out,
+                        "EUS {eus}, EPU {:.6}, EVOI {:.6} (value without asking {:.6}), chosen in {:.4} s",
+                        chosen.epu, chosen.evoi, chosen.prior_value, chosen.seconds
+                    )?;
+                }
+            }
+        }
+        Command::Elicit { file, k, method, rounds, min_evoi, operator, beta, seed, transcript } => {
+            let domain = load(&file)?;
+            let method = method.unwrap_or(if domain.geometry.is_some() {
+                MethodName::QueryProjection
+            } else {
+                MethodName::Greedy
+            });
+            let options = ElicitOptions { k, method, rounds, min_evoi, seed, beta };
+            let stdin = io::stdin();
+            let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {
+                "human" => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },
+                other => {
+                    let index =
+                        other.strip_prefix("candidate:").and_then(|i| i.parse::<usize>().ok()).with_context(
+                            || format!("--operator {other:?}: expected `human` or `candidate:I`"),
+                        )?;
+                    Operator::Simulated {
+                        candidate: index,
+                        rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(seed)),
+                    }
+                }
+            };
+            let t = elicit(&domain, &options, &mut op, &mut out)?;
+            if let Some(path) = transcript {
+                write_atomic(&path, serde_json::to_string_pretty(&t)?.as_bytes())?;
+            }
+        }
+    }
+    Ok(())
+}

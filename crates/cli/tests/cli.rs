@@ -1,0 +1,203 @@
+//! The `evoi` command end to end (scripted stdin, JSON output) and the elicitation loop with
+//! simulated operators on seeded rock collection instances.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+use evoi_cli::{ElicitOptions, MethodName, Operator, choose, elicit, regret};
+use evoi_domain_file::{LoadedDomain, load};
+use evoi_query::posterior;
+use rand::SeedableRng;
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains").join(name)
+}
+
+fn evoi(args: &[&str], stdin: &str) -> (String, String, bool) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap(), out.status.success())
+}
+
+#[test]
+fn elicit_reads_scripted_answers_and_rejects_bad_ones() {
+    let file = example("tabular.toml");
+    let transcript = std::env::temp_dir().join(format!("evoi-transcript-{}.json", std::process::id()));
+    let (stdout, _, ok) = evoi(
+        &[
+            "elicit",
+            file.to_str().unwrap(),
+            "--k",
+            "2",
+            "--rounds",
+            "3",
+            "--transcript",
+            transcript.to_str().unwrap(),
+        ],
+        "abc\n7\n2\n",
+    );
+    assert!(ok, "{stdout}");
+    assert!(stdout.contains("Please answer with a number from 1 to 2 (got \"abc\")"), "{stdout}");
+    assert!(stdout.contains("(got \"7\")"));
+    let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&transcript).unwrap()).unwrap();
+    std::fs::remove_file(&transcript).unwrap();
+    // The expected posterior after answer 2, from the library.
+    let domain = load(&file).unwrap();
+    let chosen = choose(&domain, domain.model.prior(), 2, MethodName::Greedy, 1, None).unwrap();
+    let expected = posterior(domain.model.prior(), &chosen.responses, 1).unwrap().unwrap();
+    let rounds = t["rounds"].as_array().unwrap();
+    assert_eq!(rounds.len(), 1, "one answer, then the belief is certain or input ended");
+    assert_eq!(rounds[0]["answer"], 2);
+    let got: Vec<f64> =
+        rounds[0]["posterior"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert_eq!(got, expected.probabilities());
+    assert!(
+        t["stopped"].as_str().unwrap().contains("certain")
+            || t["stopped"].as_str().unwrap().contains("stopped")
+    );
+}
+
+#[test]
+fn end_of_input_stops_cleanly() {
+    let (stdout, stderr, ok) =
+        evoi(&["elicit", example("custom-world.toml").to_str().unwrap(), "--k", "2"], "");
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("Stopped: the operator stopped."), "{stdout}");
+    assert!(stdout.contains("Final belief: fountain 0.500, garden 0.500"));
+}
+
+#[test]
+fn query_json_matches_the_library() {
+    let file = example("rock-collection.toml");
+    for method in ["greedy", "optimal", "query-projection"] {
+        let (stdout, stderr, ok) = evoi(
+            &[
+                "query",
+                file.to_str().unwrap(),
+                "--k",
+                "3",
+                "--method",
+                method,
+                "--format",
+                "json",
+                "--seed",
+                "4",
+            ],
+            "",
+        );
+        assert!(ok, "{stderr}");
+        let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        let domain = load(&file).unwrap();
+        let m = match method {
+            "greedy" => MethodName::Greedy,
+            "optimal" => MethodName::Optimal,
+            _ => MethodName::QueryProjection,
+        };
+        let chosen = choose(&domain, domain.model.prior(), 3, m, 4, None).unwrap();
+        assert_eq!(v["schema"], "evoi-query/1");
+        assert_eq!(v["evoi"].as_f64().unwrap(), chosen.evoi);
+        assert_eq!(v["epu"].as_f64().unwrap(), chosen.epu);
+        assert_eq!(v["eus"].as_f64(), chosen.eus);
+        assert_eq!(v["options"].as_array().unwrap().len(), 3);
+        assert_eq!(v["responses"].as_array().unwrap().len(), 5);
+        let total: f64 =
+            v["answer_probabilities"].as_array().unwrap().iter().map(|p| p.as_f64().unwrap()).sum();
+        assert!((total - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn bad_arguments_are_clear_errors() {
+    let (_, stderr, ok) = evoi(
+        &["query", example("tabular.toml").to_str().unwrap(), "--k", "2", "--method", "disagreement"],
+        "",
+    );
+    assert!(!ok && stderr.contains("trajectory queries need a grid world"), "{stderr}");
+    let (_, stderr, ok) = evoi(&["query", example("tabular.toml").to_str().unwrap(), "--k", "5"], "");
+    assert!(!ok && stderr.contains("k = 5"), "{stderr}");
+    let (_, stderr, ok) = evoi(&["solve", "/nonexistent.toml"], "");
+    assert!(!ok && stderr.contains("/nonexistent.toml"), "{stderr}");
+    let (_, stderr, ok) =
+        evoi(&["elicit", example("tabular.toml").to_str().unwrap(), "--k", "2", "--operator", "robot"], "");
+    assert!(!ok && stderr.contains("expected `human` or `candidate:I`"), "{stderr}");
+}
+
+fn rock_domain(seed: u64) -> LoadedDomain {
+    let inst = evoi_rock::RockConfig::paper(5, evoi_rock::RewardSetting::ALL[seed as usize % 3])
+        .generate(seed)
+        .unwrap();
+    LoadedDomain {
+        name: None,
+        candidate_names: (0..5).map(|i| format!("c{i}")).collect(),
+        model: inst.model,
+        geometry: Some(inst.geometry),
+        moves: vec!["north".into(), "north-east".into(), "north-west".into()],
+    }
+}
+
+#[test]
+fn simulated_noiseless_operators_lower_regret() {
+    let (mut before, mut after) = (0.0, 0.0);
+    let trials = 24;
+    for seed in 0..trials {
+        let domain = rock_domain(seed);
+        let truth = seed as usize % 5;
+        let method = if seed % 2 == 0 { MethodName::Greedy } else { MethodName::QueryProjection };
+        let options = ElicitOptions { k: 2, method, rounds: 3, min_evoi: 1e-9, seed, beta: None };
+        let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated {
+            candidate: truth,
+            rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(seed)),
+        };
+        let t = elicit(&domain, &options, &mut op, &mut std::io::sink()).unwrap();
+        for r in &t.rounds {
+            assert!(r.posterior[truth] > 0.0, "the true candidate keeps positive mass");
+            if r.posterior[truth] == 1.0 {
+                assert!(r.regret.unwrap().abs() < 1e-9, "a certain belief plans optimally for the truth");
+            }
+        }
+        before += t.initial_regret.unwrap();
+        after += t.rounds.last().and_then(|r| r.regret).unwrap_or(t.initial_regret.unwrap());
+        let belief = evoi_query::Belief::new(t.final_belief.clone()).unwrap();
+        assert!(
+            (regret(&domain.model, &belief, truth).unwrap()
+                - t.rounds.last().map_or(t.initial_regret.unwrap(), |r| r.regret.unwrap()))
+            .abs()
+                < 1e-12
+        );
+    }
+    println!(
+        "mean regret over {trials} instances: before {:.4}, after 3 rounds {:.4}",
+        before / trials as f64,
+        after / trials as f64
+    );
+    assert!(after < before);
+}
+
+#[test]
+fn boltzmann_operators_are_modelled() {
+    let domain = rock_domain(3);
+    let options = ElicitOptions {
+        k: 2,
+        method: MethodName::Greedy,
+        rounds: 2,
+        min_evoi: 1e-9,
+        seed: 3,
+        beta: Some(2.0),
+    };
+    let mut op: Operator<std::io::Empty, std::io::Sink> =
+        Operator::Simulated { candidate: 1, rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(3)) };
+    let t = elicit(&domain, &options, &mut op, &mut std::io::sink()).unwrap();
+    // A noisy answer moves the belief but never rules a candidate out.
+    for r in &t.rounds {
+        assert!(r.posterior.iter().all(|&p| p > 0.0), "{:?}", r.posterior);
+    }
+    assert!(!t.rounds.is_empty());
+}
