@@ -94,13 +94,17 @@ fn backward_induction(mdp: &Mdp, reward: &[f64], order: &[u32], out: &mut Soluti
             return;
         }
         let base = s * a_count;
-        for (a, q_a) in q.iter_mut().enumerate() {
-            let (b, e) = (offsets[base + a] as usize, offsets[base + a + 1] as usize);
+        // The rows of one state are contiguous: slice them once.
+        let offs = &offsets[base..=base + a_count];
+        let first = offs[0] as usize;
+        let (succ, probs) = (&succ[first..offs[a_count] as usize], &probs[first..offs[a_count] as usize]);
+        for ((q_a, bounds), &r) in q.iter_mut().zip(offs.windows(2)).zip(&reward[base..base + a_count]) {
+            let (b, e) = (bounds[0] as usize - first, bounds[1] as usize - first);
             let mut expected = 0.0;
             for (&next, &p) in succ[b..e].iter().zip(&probs[b..e]) {
                 expected += p * values[next as usize];
             }
-            *q_a = reward[base + a] + gamma * expected;
+            *q_a = r + gamma * expected;
         }
         let a = best_action(&q);
         actions[s] = ActionId::from_usize(a);
