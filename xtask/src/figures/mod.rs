@@ -161,7 +161,7 @@ fn produce(args: &Args, out: &Path, trials: usize) -> anyhow::Result<Vec<(u8, Ve
                 .collect::<anyhow::Result<Vec<_>>>()
         })?;
         for (u, measured) in batch.iter().zip(results) {
-            for m in measured {
+            for m in measured.into_iter().map(output::as_stored) {
                 for f in feeds(&u.cell, m.method) {
                     rows.rows.insert(
                         RowKey { figure: f, cell: u.cell, method: m.method, trial: u.trial, seed: u.seed },

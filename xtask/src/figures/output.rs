@@ -42,6 +42,19 @@ pub struct Rows {
     pub rows: BTreeMap<RowKey, Measurement>,
 }
 
+/// A measurement as the raw CSV stores it, so that summaries of a fresh run and of a resumed
+/// one (whose rows are read back from the CSV) are computed from the same numbers.
+pub fn as_stored(m: Measurement) -> Measurement {
+    let round = |x: f64, s: String| s.parse().unwrap_or(x);
+    Measurement {
+        evoi: round(m.evoi, value(m.evoi)),
+        epu: round(m.epu, value(m.epu)),
+        eus: m.eus.map(|e| round(e, value(e))),
+        seconds: round(m.seconds, seconds(m.seconds)),
+        method: m.method,
+    }
+}
+
 fn value(x: f64) -> String {
     format!("{x:.9}")
 }

@@ -1,0 +1,44 @@
+//! Cross-crate checks: the README's example runs as written, and a domain file flows through
+//! every method with the orderings the theory promises.
+
+use evoi_domain_file::load;
+use evoi_policy_query::{GreedyOptions, greedy, optimal};
+use evoi_query::QuerySize;
+use evoi_rock::{RewardSetting, RockConfig};
+use evoi_trajectory::{TrajectoryOptions, belief_change, disagreement, query_projection, random_query};
+
+#[test]
+fn readme_example() -> Result<(), Box<dyn std::error::Error>> {
+    let instance = RockConfig::paper(10, RewardSetting::OneFive).generate(42)?;
+    let model = &instance.model;
+    let k = QuerySize::new(2, 10)?;
+    let g = greedy(model, model.prior(), k, &GreedyOptions::default())?;
+    let best = optimal(model, model.prior(), k)?;
+    println!("greedy EVOI {:.3}, optimal EVOI {:.3}", g.query.evoi, best.query.evoi);
+    assert!(best.query.evoi >= g.query.evoi - 1e-9 && g.query.evoi >= 0.0);
+    Ok(())
+}
+
+#[test]
+fn a_domain_file_through_every_method() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/domains/driving.toml");
+    let domain = load(&path).unwrap();
+    let (model, geometry) = (&domain.model, domain.geometry.unwrap());
+    let k = QuerySize::new(2, 5).unwrap();
+    let best = optimal(model, model.prior(), k).unwrap().query.evoi;
+    let g = greedy(model, model.prior(), k, &GreedyOptions::default()).unwrap().query.evoi;
+    assert!(best + 1e-9 >= g && g >= 0.0);
+    let options = TrajectoryOptions::default();
+    for r in [
+        query_projection(model, &geometry, k, &options).unwrap(),
+        belief_change(model, &geometry, k, &options).unwrap(),
+        disagreement(model, &geometry, k, &options).unwrap(),
+        random_query(model, &geometry, k, &options).unwrap(),
+    ] {
+        assert!(
+            r.evoi >= -1e-9 && r.evoi <= best + 1e-9,
+            "trajectory EVOI {} vs optimal policy query {best}",
+            r.evoi
+        );
+    }
+}
