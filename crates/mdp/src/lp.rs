@@ -47,8 +47,9 @@ impl OccupancyColumns {
             start[s.index()] += p;
         }
         for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
+            // Self-loops put a pair's column in its own row twice.
             let mut terms = std::mem::take(&mut rows[s.index()]);
-            merge_terms(&mut terms);
+            crate::model::merge_by_key(&mut terms);
             model.add_row(start[s.index()], start[s.index()], &terms);
         }
         Ok(Self { columns })
@@ -70,19 +71,6 @@ impl OccupancyColumns {
             self.columns.iter().map(|c| c.map_or(0.0, |c| primal[c.index()].max(0.0))).collect(),
         )
     }
-}
-
-/// Sums coefficients of repeated columns (self-loops appear twice).
-fn merge_terms(terms: &mut Vec<(ColumnId, f64)>) {
-    terms.sort_by_key(|&(c, _)| c);
-    terms.dedup_by(|later, kept| {
-        if later.0 == kept.0 {
-            kept.1 += later.1;
-            true
-        } else {
-            false
-        }
-    });
 }
 
 /// The result of the occupancy LP.

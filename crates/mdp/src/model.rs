@@ -230,8 +230,14 @@ fn normalised_distribution(
         return Err(MdpError::NotNormalised { context: context.to_string(), sum });
     }
     let mut merged: Vec<(usize, f64)> = entries.iter().copied().filter(|&(_, p)| p > 0.0).collect();
-    merged.sort_by_key(|&(s, _)| s);
-    merged.dedup_by(|later, kept| {
+    merge_by_key(&mut merged);
+    Ok(merged)
+}
+
+/// Sorts (key, weight) pairs by key and sums the weights of equal keys.
+pub(crate) fn merge_by_key<K: Ord + Copy>(entries: &mut Vec<(K, f64)>) {
+    entries.sort_by_key(|&(k, _)| k);
+    entries.dedup_by(|later, kept| {
         if later.0 == kept.0 {
             kept.1 += later.1;
             true
@@ -239,7 +245,6 @@ fn normalised_distribution(
             false
         }
     });
-    Ok(merged)
 }
 
 /// A validated finite MDP with sparse transitions.

@@ -187,15 +187,7 @@ pub fn state_marginals<'a>(
                 next.extend(succ.iter().zip(probs).map(|(&n, &q)| (StateId::new(n), p * pa * q)));
             });
         }
-        next.sort_by_key(|&(s, _)| s);
-        next.dedup_by(|later, kept| {
-            if later.0 == kept.0 {
-                kept.1 += later.1;
-                true
-            } else {
-                false
-            }
-        });
+        crate::model::merge_by_key(&mut next);
         out.push(next.clone());
         current = next;
     }

@@ -333,15 +333,25 @@ impl Heuristic for Projection {
     }
 }
 
-struct BeliefChange {
+/// U(s) for Belief Change and Disagreement: the optimal policies of k distinct candidates
+/// drawn in proportion to the belief, without replacement.
+struct ByPrior {
     k: usize,
     prior: Belief,
 }
 
+impl ByPrior {
+    fn draw(&self, rng: &mut ChaCha8Rng) -> Vec<usize> {
+        draw_without_replacement(self.prior.probabilities(), self.k, rng)
+    }
+}
+
+struct BeliefChange(ByPrior);
+
 impl Heuristic for BeliefChange {
     const MINIMISE: bool = false;
     fn draw_candidates(&self, rng: &mut ChaCha8Rng) -> Vec<usize> {
-        draw_without_replacement(self.prior.probabilities(), self.k, rng)
+        self.0.draw(rng)
     }
     fn score(
         &self,
@@ -349,8 +359,9 @@ impl Heuristic for BeliefChange {
         _: &[Trajectory],
         responses: &ResponseModel,
     ) -> Result<f64, TrajectoryError> {
-        let psi = self.prior.probabilities();
-        Ok(posteriors(&self.prior, responses)?
+        let prior = &self.0.prior;
+        let psi = prior.probabilities();
+        Ok(posteriors(prior, responses)?
             .into_iter()
             .filter_map(|(p, post)| {
                 post.map(|post| {
@@ -361,15 +372,12 @@ impl Heuristic for BeliefChange {
     }
 }
 
-struct Disagreement {
-    k: usize,
-    prior: Belief,
-}
+struct Disagreement(ByPrior);
 
 impl Heuristic for Disagreement {
     const MINIMISE: bool = false;
     fn draw_candidates(&self, rng: &mut ChaCha8Rng) -> Vec<usize> {
-        draw_without_replacement(self.prior.probabilities(), self.k, rng)
+        self.0.draw(rng)
     }
     fn score(
         &self,
@@ -465,6 +473,18 @@ fn choose<H: Heuristic>(
     Ok((TrajectoryQuery { start: chosen.state, trajectories }, chosen.mean))
 }
 
+/// A heuristic method end to end: score every start state, ask at the best, score the query.
+fn run_heuristic<H: Heuristic>(
+    context: &TrajectoryContext<'_>,
+    heuristic: &H,
+    options: &TrajectoryOptions,
+    policy_query: Option<PolicyQuery>,
+    start: std::time::Instant,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    let (query, h) = choose(context, heuristic, options)?;
+    finish(context, query, Some(h), policy_query, start)
+}
+
 fn finish(
     context: &TrajectoryContext<'_>,
     query: TrajectoryQuery,
@@ -496,8 +516,7 @@ pub fn query_projection(
         .filter(|b| !b.is_empty())
         .collect();
     let heuristic = Projection { blocks, weights: prior.probabilities().to_vec(), target, prior };
-    let (query, h) = choose(&context, &heuristic, options)?;
-    finish(&context, query, Some(h), Some(policy_query), start)
+    run_heuristic(&context, &heuristic, options, Some(policy_query), start)
 }
 
 /// Expected Belief Change (Eq. 10): the state whose sampled queries move the belief most.
@@ -509,9 +528,8 @@ pub fn belief_change(
 ) -> Result<TrajectoryResult, TrajectoryError> {
     let start = std::time::Instant::now();
     let context = TrajectoryContext::new(model, distance, options.length)?;
-    let heuristic = BeliefChange { k: k.get(), prior: model.prior().clone() };
-    let (query, h) = choose(&context, &heuristic, options)?;
-    finish(&context, query, Some(h), None, start)
+    let heuristic = BeliefChange(ByPrior { k: k.get(), prior: model.prior().clone() });
+    run_heuristic(&context, &heuristic, options, None, start)
 }
 
 /// Query by Disagreement (Eq. 11): the state where the candidates' trajectories lie farthest
@@ -524,9 +542,8 @@ pub fn disagreement(
 ) -> Result<TrajectoryResult, TrajectoryError> {
     let start = std::time::Instant::now();
     let context = TrajectoryContext::new(model, distance, options.length)?;
-    let heuristic = Disagreement { k: k.get(), prior: model.prior().clone() };
-    let (query, h) = choose(&context, &heuristic, options)?;
-    finish(&context, query, Some(h), None, start)
+    let heuristic = Disagreement(ByPrior { k: k.get(), prior: model.prior().clone() });
+    run_heuristic(&context, &heuristic, options, None, start)
 }
 
 /// Random Query: a uniformly random start state and k trajectories of uniformly random actions.

@@ -291,7 +291,7 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows) -> String 
         claims.push(Claim {
             figure: "3, 6",
             text: "(ours) greedy (subset enumeration) and greedy-milp (the paper's MILP) give the same EVOI up to ties",
-            ours: format!("{differ} of {compared} trials differ by more than 1e-9 (ties broken differently)"),
+            ours: format!("{differ} of {compared} trials differ by more than 1e-9 (a difference would come from ties broken differently)"),
             holds: None,
         });
     }
