@@ -115,6 +115,24 @@ pub enum MdpError {
         /// The cap.
         cap: usize,
     },
+    /// A cyclic model too large for the dense linear solves of policy evaluation.
+    #[error(
+        "a cyclic model with {states} states is too large for dense policy evaluation (at most {max}); make it acyclic or smaller"
+    )]
+    TooLargeForDense {
+        /// States of the model.
+        states: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// A model (after unrolling a finite horizon) too large to store.
+    #[error("the model would have {pairs} state-action pairs or transitions, more than the {max} supported")]
+    TooLarge {
+        /// Pairs or transitions it would have.
+        pairs: u128,
+        /// The limit.
+        max: u128,
+    },
     /// A linear solve in policy evaluation met a singular system (should not happen for
     /// validated models).
     #[error("policy evaluation: the linear system is singular")]

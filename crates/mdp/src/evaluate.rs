@@ -149,6 +149,9 @@ pub(crate) fn state_values_linear(
     dense_solve(mdp, policy, rhs, false)
 }
 
+/// Cyclic models up to this many states are evaluated densely (a 4096 x 4096 matrix is 128 MiB).
+pub const MAX_DENSE_STATES: usize = 4096;
+
 /// Solves `(I - gamma P_pi) v = rhs`, or its transpose, with terminal rows fixed to `v = rhs`.
 pub(crate) fn dense_solve(
     mdp: &Mdp,
@@ -157,6 +160,9 @@ pub(crate) fn dense_solve(
     transpose: bool,
 ) -> Result<Vec<f64>, MdpError> {
     let n = mdp.num_states();
+    if n > MAX_DENSE_STATES {
+        return Err(MdpError::TooLargeForDense { states: n, max: MAX_DENSE_STATES });
+    }
     let mut a = Mat::<f64>::identity(n, n);
     for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
         policy.for_each_action(s, |act, prob| {

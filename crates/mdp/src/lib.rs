@@ -34,7 +34,7 @@ mod trajectory;
 
 pub use dp::{Solution, TIE_TOLERANCE, greedy_policy, solve, solve_into};
 pub use error::MdpError;
-pub use evaluate::{Occupancy, evaluate, occupancy, occupancy_into, state_values};
+pub use evaluate::{MAX_DENSE_STATES, Occupancy, evaluate, occupancy, occupancy_into, state_values};
 pub use ids::{ActionId, StateId};
 pub use lp::{LpSolution, OccupancyColumns, policy_from_occupancy, solve_lp};
 pub use model::{Criterion, HorizonLayout, Mdp, MdpBuilder, PROBABILITY_TOLERANCE};

@@ -205,7 +205,17 @@ impl MdpBuilder {
                 Ok(mdp)
             }
             Criterion::FiniteHorizon(0) => Err(MdpError::ZeroHorizon),
-            Criterion::FiniteHorizon(steps) => Ok(flat.unroll(steps).with_order(1.0)),
+            Criterion::FiniteHorizon(steps) => {
+                // The unrolled model indexes states, pairs and transitions with u32.
+                let layers = steps as u128 + 1;
+                let max = u32::MAX as u128;
+                let pairs = layers * (s_count * a_count) as u128;
+                let transitions = layers * flat.succ_states.len() as u128;
+                if pairs.max(transitions) > max {
+                    return Err(MdpError::TooLarge { pairs: pairs.max(transitions), max });
+                }
+                Ok(flat.unroll(steps).with_order(1.0))
+            }
         }
     }
 }

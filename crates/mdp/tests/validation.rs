@@ -200,3 +200,21 @@ fn errors_are_send_and_sync() {
     fn check<T: Send + Sync + std::error::Error + 'static>() {}
     check::<MdpError>();
 }
+
+#[test]
+fn models_too_large_are_errors_not_aborts() {
+    // A horizon whose unrolled model cannot be indexed with u32.
+    let mut b = MdpBuilder::new(2, 2);
+    b.transition(s(0), A0, &[(s(1), 1.0)])
+        .transition(s(0), A1, &[(s(1), 1.0)])
+        .transition(s(1), A0, &[(s(0), 1.0)])
+        .transition(s(1), A1, &[(s(0), 1.0)])
+        .start(s(0))
+        .criterion(Criterion::FiniteHorizon(usize::MAX / 4));
+    assert!(matches!(b.build(), Err(MdpError::TooLarge { .. })));
+    // A cyclic model past the dense-evaluation limit.
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+    let big = evoi_testkit::random_discounted(&mut rng, evoi_mdp::MAX_DENSE_STATES + 1, 1, 2, 0.9);
+    let reward = Reward::new(&big, vec![0.0; big.num_pairs()]).unwrap();
+    assert!(matches!(solve(&big, &reward), Err(MdpError::TooLargeForDense { .. })));
+}

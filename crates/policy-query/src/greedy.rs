@@ -15,7 +15,7 @@ use evoi_lp::{ColumnKind, LinearModel, Sense, SolveStatus, SolverOptions};
 use evoi_mdp::{OccupancyColumns, Policy, Reward, policy_from_occupancy, solve};
 use evoi_query::{Belief, OperatorModel, QuerySize, RewardUncertainMdp, ValueMatrix, epu};
 
-use crate::subsets::{Subset, SubsetTable, subset_policy};
+use crate::subsets::{Subset, SubsetTable, check_mask_size, subset_policy};
 use crate::{PolicyQuery, PolicyQueryError};
 
 /// Relative tolerance under which two gains count as tied.
@@ -114,6 +114,7 @@ pub fn greedy(
     options: &GreedyOptions,
 ) -> Result<GreedyQuery, PolicyQueryError> {
     let start = std::time::Instant::now();
+    check_mask_size("greedy construction", model.num_candidates())?;
     let backend = options.backend.resolve(model.num_candidates());
     let steps = match backend {
         GreedyBackend::Milp => greedy_milp_steps(model, belief, k, options)?,
@@ -133,6 +134,7 @@ pub fn greedy_with_table(
     k: QuerySize,
 ) -> Result<GreedyQuery, PolicyQueryError> {
     let start = std::time::Instant::now();
+    table.check_matches(model, belief)?;
     let steps = greedy_enumeration_steps(model, belief, table, k)?;
     finish(model, belief, steps, GreedyBackend::Enumeration, start)
 }
@@ -256,7 +258,7 @@ fn greedy_milp_steps(
     let first = model.optimal_for(belief)?.policy;
     let first_values = model.values(&first)?;
     let mut steps = vec![GreedyStep {
-        subset: if n >= 64 { u64::MAX } else { (1u64 << n) - 1 },
+        subset: if n == 64 { u64::MAX } else { (1u64 << n) - 1 },
         gain: w.iter().zip(&first_values).map(|(w, v)| w * v).sum(),
         policy: first,
         status: None,

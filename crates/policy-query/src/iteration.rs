@@ -17,6 +17,7 @@ pub fn query_iteration(
     initial: &PolicyQuery,
     start: std::time::Instant,
 ) -> Result<PolicyQuery, PolicyQueryError> {
+    crate::subsets::check_mask_size("query iteration", model.num_candidates())?;
     let mut policies: Vec<Policy> = initial.policies.clone();
     let mut subsets = initial.subsets.clone();
     let mut eus = initial.eus;

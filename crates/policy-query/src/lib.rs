@@ -18,7 +18,9 @@ pub use greedy::{
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use optimal::{MAX_OPTIMAL_CANDIDATES, OptimalQuery, best_partition, optimal, optimal_from_table};
 pub use sampling::{MAX_EXHAUSTIVE_SETS, sampling};
-pub use subsets::{MAX_ENUMERATED_CANDIDATES, Subset, SubsetTable, members, subset_policy};
+pub use subsets::{
+    MAX_ENUMERATED_CANDIDATES, MAX_MASK_CANDIDATES, Subset, SubsetTable, members, subset_policy,
+};
 
 use evoi_lp::SolveStatus;
 use evoi_mdp::Policy;

@@ -42,6 +42,7 @@ pub fn optimal_from_table(
     start: std::time::Instant,
 ) -> Result<OptimalQuery, PolicyQueryError> {
     check_size(table.num_candidates())?;
+    table.check_matches(model, belief)?;
     let (eus, blocks) = best_partition(table.f_all(), table.full(), k.get());
     let policies = blocks.iter().map(|&b| table.policy(model, b)).collect::<Result<Vec<_>, _>>()?;
     let seconds = start.elapsed().as_secs_f64();

@@ -13,6 +13,17 @@ pub const MAX_ENUMERATED_CANDIDATES: usize = 24;
 /// A set of candidates as a bit mask (bit r set when candidate r is in it).
 pub type Subset = u64;
 
+/// Methods that name subsets by a [`Subset`] mask take at most this many candidates.
+pub const MAX_MASK_CANDIDATES: usize = 64;
+
+/// Checks that `n` candidates fit a [`Subset`] mask.
+pub(crate) fn check_mask_size(method: &'static str, n: usize) -> Result<(), PolicyQueryError> {
+    if n > MAX_MASK_CANDIDATES {
+        return Err(PolicyQueryError::TooManyCandidates { method, n, max: MAX_MASK_CANDIDATES });
+    }
+    Ok(())
+}
+
 /// Every non-empty subset Z of the n candidates with V_r^{pi_Z} for all r, where pi_Z is the
 /// exact DP policy of sum_{r in Z} psi_r r. Built with one DP solve, one forward pass and one
 /// matrix-vector product per subset, in parallel (each subset is independent, so the table does
@@ -72,6 +83,26 @@ impl SubsetTable {
     /// Number of candidates n.
     pub fn num_candidates(&self) -> usize {
         self.n
+    }
+
+    /// Checks that the table was built for this model's candidates and this belief.
+    pub fn check_matches(&self, model: &RewardUncertainMdp, belief: &Belief) -> Result<(), PolicyQueryError> {
+        if self.n != model.num_candidates() {
+            return Err(evoi_query::QueryError::Dimension {
+                what: "subset table candidates",
+                got: self.n,
+                expected: model.num_candidates(),
+            }
+            .into());
+        }
+        if self.weights != belief.probabilities() {
+            return Err(evoi_query::QueryError::BadParameter {
+                what: "subset table built for another belief; first weight",
+                value: self.weights[0],
+            }
+            .into());
+        }
+        Ok(())
     }
 
     /// The belief weights the table was built with.

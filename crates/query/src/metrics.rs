@@ -52,14 +52,26 @@ pub fn posteriors(belief: &Belief, model: &ResponseModel) -> Result<Vec<(f64, Op
     (0..model.num_responses()).map(|j| Ok((p[j], posterior(belief, model, j)?))).collect()
 }
 
-/// EUS (Eq. 2) from its definition: sum_j P(j) sum_r P(r | j) V_r^{pi_j}. Responses beyond the k
-/// options (a "no preference" answer) select no policy and contribute nothing.
+/// EUS (Eq. 2) from its definition: sum_j P(j) sum_r P(r | j) V_r^{pi_j}. After a response
+/// beyond the k options (a "no preference" answer) the robot follows the query's option of best
+/// posterior value, so that EUS <= EPU still holds.
 pub fn eus(belief: &Belief, model: &ResponseModel, values: &ValueMatrix) -> Result<f64, QueryError> {
     check_values(belief, values)?;
+    let k = values.num_options();
+    if model.num_responses() != k && model.num_responses() != k + 1 {
+        return Err(QueryError::Dimension {
+            what: "responses per option",
+            got: model.num_responses(),
+            expected: k,
+        });
+    }
     let mut total = 0.0;
-    for (j, (p, post)) in posteriors(belief, model)?.into_iter().enumerate().take(values.num_options()) {
+    for (j, (p, post)) in posteriors(belief, model)?.into_iter().enumerate() {
         if let Some(post) = post {
-            let v: f64 = post.probabilities().iter().enumerate().map(|(r, &q)| q * values.value(r, j)).sum();
+            let value_of = |o: usize| -> f64 {
+                post.probabilities().iter().enumerate().map(|(r, &q)| q * values.value(r, o)).sum()
+            };
+            let v = if j < k { value_of(j) } else { (0..k).map(value_of).fold(f64::NEG_INFINITY, f64::max) };
             total += p * v;
         }
     }
@@ -102,15 +114,16 @@ pub fn epu(
     let mut weights = vec![0.0; belief.len()];
     let mut total = 0.0;
     for j in 0..responses.num_responses() {
-        // P(j) V*_{post_j} = max_pi sum_r psi_r P(j | r) V_r^pi: the unnormalised posterior gives
-        // the same policy and the product directly.
         let mut pj = 0.0;
         for (r, (w, &psi)) in weights.iter_mut().zip(belief.probabilities()).enumerate() {
             *w = psi * responses.likelihood(r, j);
             pj += *w;
         }
         if pj > 0.0 {
-            total += planner.solve(&weights)?;
+            // Plan for the normalised posterior, so that the DP's relative tie tolerance means
+            // the same for likely and unlikely answers.
+            weights.iter_mut().for_each(|w| *w /= pj);
+            total += pj * planner.solve(&weights)?;
         }
     }
     Ok(total)

@@ -87,12 +87,33 @@ fn no_preference_answer() {
     assert_eq!(score.responses.num_responses(), 3);
     assert_eq!(response_probabilities(&psi, &score.responses).unwrap(), vec![0.0, 0.0, 1.0]);
     assert!(posterior(&psi, &score.responses, 0).unwrap().is_none());
-    assert!(close(score.evoi, 0.0) && close(score.eus, 0.0));
+    // Nothing is learnt; the robot keeps the query's better option under the prior, pi_0 (1.8).
+    assert!(close(score.evoi, 0.0) && close(score.eus, 1.8) && close(score.epu, 1.8), "{score:?}");
     // Below the gap the model is the noiseless one plus an unused answer.
     let none = OperatorModel::noiseless().with_no_preference(1.0).unwrap();
     let score = score_policy_query(&model, &psi, &q, none).unwrap();
     assert!(close(score.evoi, 0.8));
     assert!(OperatorModel::noiseless().with_no_preference(-1.0).is_err());
+}
+
+#[test]
+fn no_preference_keeps_eus_below_epu_with_negative_values() {
+    // Both options are worth -1 to the only candidate: she has no preference, the robot keeps
+    // one of the options, so EUS = EPU = -1 (crediting the answer with 0 would make EUS > EPU).
+    let (s0, end) = (StateId::new(0), StateId::new(1));
+    let mut b = MdpBuilder::new(2, 2);
+    b.transition(s0, ActionId::new(0), &[(end, 1.0)])
+        .transition(s0, ActionId::new(1), &[(end, 1.0)])
+        .terminal(end)
+        .start(s0);
+    let mdp = b.build().unwrap();
+    let r = Reward::new(&mdp, vec![-1.0, -1.0, 0.0, 0.0]).unwrap();
+    let q = [0, 1].map(|a| Policy::new(&mdp, vec![ActionId::new(a); 2]).unwrap());
+    let model = RewardUncertainMdp::new(mdp, &[r], Belief::uniform(1).unwrap()).unwrap();
+    let operator = OperatorModel::noiseless().with_no_preference(0.5).unwrap();
+    let score = score_policy_query(&model, model.prior(), &q, operator).unwrap();
+    assert_eq!(score.responses.row(0), &[0.0, 0.0, 1.0]);
+    assert!(close(score.eus, -1.0) && close(score.epu, -1.0), "{score:?}");
 }
 
 #[test]

@@ -46,6 +46,22 @@ pub enum GridError {
         /// Number of moves.
         moves: usize,
     },
+    /// A grid whose transition table would be too large to build.
+    #[error(
+        "a {width} x {height} grid with {moves} moves needs {entries} transition entries, more than {max}"
+    )]
+    TooLarge {
+        /// Grid width.
+        width: usize,
+        /// Grid height.
+        height: usize,
+        /// Number of moves.
+        moves: usize,
+        /// Entries it would need.
+        entries: u128,
+        /// The limit.
+        max: u128,
+    },
     /// The MDP built from the grid is invalid (for example, a policy that never terminates).
     #[error(transparent)]
     Mdp(#[from] MdpError),
@@ -163,6 +179,20 @@ impl GridSpec {
         }
         if !(0.0..=1.0).contains(&self.noise) {
             return Err(GridError::Noise(self.noise));
+        }
+        // Each row lists the intended move and, with noise, every move (merged later).
+        let per_row = 1 + if self.noise > 0.0 { self.moves.len() } else { 0 };
+        let entries =
+            (self.width as u128) * (self.height as u128) * self.moves.len() as u128 * per_row as u128;
+        const MAX_ENTRIES: u128 = 1 << 28;
+        if entries > MAX_ENTRIES {
+            return Err(GridError::TooLarge {
+                width: self.width,
+                height: self.height,
+                moves: self.moves.len(),
+                entries,
+                max: MAX_ENTRIES,
+            });
         }
         if let OffGrid::Fallback(index) = self.off_grid
             && index >= self.moves.len()
@@ -396,6 +426,10 @@ mod tests {
         let mut s = ok.clone();
         s.moves.clear();
         assert!(matches!(s.build(), Err(GridError::NoMoves)));
+        let mut s = ok.clone();
+        (s.width, s.height) = (4000, 4000);
+        s.moves = (0..64).map(|i| Move::new(&format!("m{i}"), 0, 1)).collect();
+        assert!(matches!(s.build(), Err(GridError::TooLarge { .. })));
         // Without a terminal row, the episodic grid loops at the top forever.
         let mut s = ok;
         s.terminal_rows.clear();

@@ -116,9 +116,8 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows) -> String 
             figure: "3",
             text: "A greedy policy query is much cheaper to find than the optimal query",
             ours: format!(
-                "mean seconds: {}. The paper's greedy (greedy-milp) is {:.0}x slower than our exact optimum; our subset-enumeration greedy is cheaper still",
+                "mean seconds: {}. At #1, greedy-milp (the paper's algorithm) takes {milp:.3} s and our exact optimum {opt:.4} s",
                 times.iter().map(|(l, v)| format!("{l}: {v:.4}")).collect::<Vec<_>>().join(", "),
-                milp / opt.max(1e-12)
             ),
             holds: Some(milp < opt),
         });
