@@ -10,8 +10,8 @@ use evoi_grid::{Cell, render_panels};
 use evoi_mdp::{Mdp, Policy, StateId};
 use evoi_policy_query::{GreedyOptions, greedy, optimal, sampling};
 use evoi_query::{
-    Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, epu, posterior,
-    response_probabilities,
+    Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, boltzmann_row, epu, posterior,
+    response_probabilities, score_policy_query,
 };
 use evoi_trajectory::{
     TrajectoryContext, TrajectoryOptions, TrajectoryQuery, belief_change, disagreement, query_projection,
@@ -139,16 +139,13 @@ pub fn choose(
         None => OperatorModel::noiseless(),
         Some(beta) => OperatorModel::boltzmann(beta)?,
     };
-    let values = model.value_matrix(&q.policies)?;
-    let responses = operator.responses(&values);
-    let e = epu(&model, belief, &responses)?;
-    let eus = evoi_query::eus(belief, &responses, &values)?;
+    let score = score_policy_query(&model, belief, &q.policies, operator)?;
     Ok(Chosen {
         asked: Asked::Policies { policies: q.policies, subsets: q.subsets },
-        responses,
-        eus: Some(eus),
-        epu: e,
-        evoi: e - prior_value,
+        responses: score.responses,
+        eus: Some(score.eus),
+        epu: score.epu,
+        evoi: score.evoi,
         prior_value,
         seconds: q.seconds,
     })
@@ -160,12 +157,9 @@ fn boltzmann(scores: &[Vec<f64>], beta: f64) -> anyhow::Result<ResponseModel> {
         bail!("--beta must be a finite number >= 0, got {beta}");
     }
     let m = scores.first().map_or(0, Vec::len);
-    let mut likelihood = Vec::new();
-    for row in scores {
-        let max = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let w: Vec<f64> = row.iter().map(|s| (beta * (s - max)).exp()).collect();
-        let total: f64 = w.iter().sum();
-        likelihood.extend(w.iter().map(|x| x / total));
+    let mut likelihood = vec![0.0; scores.len() * m];
+    for (row, out) in scores.iter().zip(likelihood.chunks_mut(m.max(1))) {
+        boltzmann_row(row, beta, out);
     }
     Ok(ResponseModel::from_likelihoods(scores.len(), m, likelihood)?)
 }

@@ -34,7 +34,7 @@ pub use error::QueryError;
 pub use metrics::{
     conditional_entropy, epu, eus, eus_noiseless, evoi, posterior, posteriors, response_probabilities,
 };
-pub use response::{OperatorModel, Rationality, ResponseModel, best_option};
+pub use response::{OperatorModel, Rationality, ResponseModel, best_option, boltzmann_row};
 pub use uncertain::{Planner, RewardUncertainMdp, ValueMatrix};
 
 use evoi_mdp::Policy;

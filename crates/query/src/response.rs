@@ -145,17 +145,20 @@ impl OperatorModel {
             }
             match self.rationality {
                 Rationality::Noiseless => out[best_option(row)] = 1.0,
-                Rationality::Boltzmann { beta } => {
-                    let max = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                    let weights: Vec<f64> = row.iter().map(|&v| (beta * (v - max)).exp()).collect();
-                    let total: f64 = weights.iter().sum();
-                    for (o, w) in out.iter_mut().zip(weights) {
-                        *o = w / total;
-                    }
-                }
+                Rationality::Boltzmann { beta } => boltzmann_row(row, beta, &mut out[..k]),
             }
         }
         ResponseModel { n, m, likelihood }
+    }
+}
+
+/// out[j] = exp(beta s_j) / sum_i exp(beta s_i), computed stably (shifted by the largest score).
+pub fn boltzmann_row(scores: &[f64], beta: f64, out: &mut [f64]) {
+    let max = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let weights: Vec<f64> = scores.iter().map(|&v| (beta * (v - max)).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    for (o, w) in out.iter_mut().zip(weights) {
+        *o = w / total;
     }
 }
 

@@ -50,11 +50,15 @@ pub struct Args {
     /// Methods to leave out, comma-separated (for example greedy-milp).
     #[arg(long, value_delimiter = ',')]
     skip: Vec<String>,
+    /// Recompute every row, ignoring the rows of an earlier run in the output directory
+    /// (needed after a code change: resuming keys rows by their instance seed only).
+    #[arg(long)]
+    fresh: bool,
 }
 
 const QUICK_TRIALS: usize = 2;
 const FULL_TRIALS: usize = 40;
-const REGENERATE_GOLDEN: &str = "cargo xtask reproduce-figures --quick --out tests/golden";
+const REGENERATE_GOLDEN: &str = "cargo xtask reproduce-figures --quick --fresh --out tests/golden";
 
 pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
     if args.check {
@@ -96,8 +100,10 @@ fn produce(args: &Args, out: &Path, trials: usize) -> anyhow::Result<Vec<(u8, Ve
 
     // Rows of an earlier run that still belong to this configuration.
     let mut previous = Rows::default();
-    for &f in &figures {
-        previous.load_raw(out, f)?;
+    if !args.fresh {
+        for &f in &figures {
+            previous.load_raw(out, f)?;
+        }
     }
     let mut rows = Rows::default();
     // (instance seed, methods still to run) per (cell, trial).
@@ -228,6 +234,7 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
         check: false,
         out: Some(scratch.clone()),
         skip: Vec::new(),
+        fresh: true,
     };
     produce(&quick, &scratch, QUICK_TRIALS)?;
     let mut problems = Vec::new();
