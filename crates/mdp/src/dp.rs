@@ -56,7 +56,13 @@ pub fn solve_into(mdp: &Mdp, reward: &Reward, out: &mut Solution) -> Result<f64,
 /// The lowest action whose Q-value is within tolerance of the best.
 #[inline]
 fn best_action(q: &[f64]) -> usize {
-    let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    // Q-values are finite (rewards and probabilities are validated), so plain comparisons do.
+    let mut max = f64::NEG_INFINITY;
+    for &v in q {
+        if v > max {
+            max = v;
+        }
+    }
     let tol = TIE_TOLERANCE * max.abs().max(1.0);
     q.iter().position(|&v| v >= max - tol).unwrap_or(0)
 }
