@@ -68,8 +68,8 @@ fn larger(max: f64, v: f64) -> f64 {
 
 /// The lowest action whose Q-value is within tolerance of `max`, the largest of them.
 ///
-/// Free of data-dependent branches: in backward induction a mispredicted best action would
-/// stall the loads of the successor values that follow.
+/// Written as selects, not branches: in backward induction a mispredicted best action would
+/// flush the loads of the successor values that follow.
 #[inline(always)]
 fn lowest_within_tolerance(q: &[f64], max: f64) -> usize {
     let threshold = max - TIE_TOLERANCE * max.abs().max(1.0);
@@ -88,41 +88,63 @@ fn fill_q(mdp: &Mdp, reward: &[f64], values: &[f64], s: usize, q: &mut [f64]) {
 #[inline]
 fn q_value(mdp: &Mdp, reward: &[f64], values: &[f64], pair: usize) -> f64 {
     let (succ, probs) = mdp.row(pair);
-    let mut expected = 0.0;
-    for (&s, &p) in succ.iter().zip(probs) {
-        expected += p * values[s as usize];
+    reward[pair] + mdp.gamma() * expectation(succ, probs, values)
+}
+
+/// sum_i probs[i] * values[succ[i]], added in row order from +0.0, so every caller gets the
+/// same bits.
+#[inline(always)]
+fn expectation(succ: &[u32], probs: &[f64], values: &[f64]) -> f64 {
+    // Three successors (N, NE, NW of the grids, fewer only at their edges) is the common row;
+    // unrolled, it is about 10% faster. The leading `0.0 +` is the loop's starting value: it
+    // turns a -0.0 first product (an underflow) into +0.0, as the loop does.
+    if let (&[n0, n1, n2], &[p0, p1, p2]) = (succ, probs) {
+        return 0.0 + p0 * values[n0 as usize] + p1 * values[n1 as usize] + p2 * values[n2 as usize];
     }
-    reward[pair] + mdp.gamma() * expected
+    let mut expected = 0.0;
+    for (&next, &p) in succ.iter().zip(probs) {
+        expected += p * values[next as usize];
+    }
+    expected
 }
 
 /// Above this many states the values no longer sit in the first cache levels, and backward
 /// induction asks for the values of a state's successors a few states ahead of their use.
 const PREFETCH_MIN_STATES: usize = 1 << 15;
 
+// `crates/mdp/tests/backward_induction.rs` reaches the prefetching pass with models of 35,000 states.
+const _: () = assert!(PREFETCH_MIN_STATES <= 35_000);
+
 /// How many states ahead of their use the successor values are requested.
 const PREFETCH_AHEAD: usize = 8;
 
+/// Up to this many actions, the Q-values of a state live on the stack.
+const STACK_ACTIONS: usize = 8;
+
 fn backward_induction(mdp: &Mdp, reward: &[f64], order: &[u32], out: &mut Solution) {
+    let (offsets, successors, probabilities) = mdp.transition_arrays();
     let kernel = Kernel {
-        a_count: mdp.num_actions(),
+        num_actions: mdp.num_actions(),
         gamma: mdp.gamma(),
         terminal: mdp.terminal_flags(),
-        arrays: mdp.transition_arrays(),
+        offsets,
+        successors,
+        probabilities,
         reward,
     };
     let actions = out.policy.actions_mut();
     let values = &mut out.values;
-    // Q-values of one state; on the stack for the usual handful of actions.
-    let (mut q_stack, mut q_heap) = ([0.0; 8], Vec::new());
-    let q: &mut [f64] = if kernel.a_count <= q_stack.len() {
-        &mut q_stack[..kernel.a_count]
+    let (mut q_stack, mut q_heap) = ([0.0; STACK_ACTIONS], Vec::new());
+    let q: &mut [f64] = if kernel.num_actions <= STACK_ACTIONS {
+        &mut q_stack[..kernel.num_actions]
     } else {
-        q_heap.resize(kernel.a_count, 0.0);
+        q_heap.resize(kernel.num_actions, 0.0);
         &mut q_heap
     };
     let n = mdp.num_states();
     let prefetch = n >= PREFETCH_MIN_STATES;
-    // Index order, when it is topological, reads the transition table front to back.
+    // Index order, when it is topological, reads the transition table front to back. Two loops
+    // rather than one generic over the order: the generic one measured 5-10% slower.
     if mdp.index_order_is_topological() {
         for s in (0..n).rev() {
             if prefetch && s >= PREFETCH_AHEAD {
@@ -142,44 +164,36 @@ fn backward_induction(mdp: &Mdp, reward: &[f64], order: &[u32], out: &mut Soluti
 
 /// What one backward-induction step reads.
 struct Kernel<'a> {
-    a_count: usize,
+    num_actions: usize,
     gamma: f64,
     terminal: &'a [bool],
-    arrays: (&'a [u32], &'a [u32], &'a [f64]),
+    /// The CSR transition table of the model.
+    offsets: &'a [u32],
+    successors: &'a [u32],
+    probabilities: &'a [f64],
     reward: &'a [f64],
 }
 
 impl Kernel<'_> {
-    /// The hot loop of every query method: Q-values of `s` and its best action.
+    /// The hot loop of every query method: the Q-values of `s` and its best action.
     #[inline(always)]
     fn visit(&self, s: usize, values: &mut [f64], actions: &mut [ActionId], q: &mut [f64]) {
         if self.terminal[s] {
             return;
         }
-        let (offsets, succ, probs) = self.arrays;
-        let a_count = self.a_count;
-        let base = s * a_count;
+        let base = s * self.num_actions;
         // The rows of one state are contiguous: slice them once.
-        let offs = &offsets[base..=base + a_count];
-        let first = offs[0] as usize;
-        let (succ, probs) = (&succ[first..offs[a_count] as usize], &probs[first..offs[a_count] as usize]);
+        let offs = &self.offsets[base..=base + self.num_actions];
+        let (first, last) = (offs[0] as usize, offs[self.num_actions] as usize);
+        let (succ, probs) = (&self.successors[first..last], &self.probabilities[first..last]);
         let mut max = f64::NEG_INFINITY;
-        for ((q_a, bounds), &r) in q.iter_mut().zip(offs.windows(2)).zip(&self.reward[base..base + a_count]) {
+        for ((q_a, bounds), &r) in
+            q.iter_mut().zip(offs.windows(2)).zip(&self.reward[base..base + self.num_actions])
+        {
             let (b, e) = (bounds[0] as usize - first, bounds[1] as usize - first);
-            // Three successors (the intended move and two slips of a grid) is the common row;
-            // its sum, unrolled, is added in the same order as the loop's.
-            let expected = if let (&[n0, n1, n2], &[p0, p1, p2]) = (&succ[b..e], &probs[b..e]) {
-                0.0 + p0 * values[n0 as usize] + p1 * values[n1 as usize] + p2 * values[n2 as usize]
-            } else {
-                let mut expected = 0.0;
-                for (&next, &p) in succ[b..e].iter().zip(&probs[b..e]) {
-                    expected += p * values[next as usize];
-                }
-                expected
-            };
-            let value = r + self.gamma * expected;
+            let value = r + self.gamma * expectation(&succ[b..e], &probs[b..e], values);
             *q_a = value;
-            // The running maximum, rather than a second pass in `best_action`: about 12% faster.
+            // A running maximum spares `best_action` its second pass over q.
             max = larger(max, value);
         }
         let best = lowest_within_tolerance(q, max);
@@ -190,15 +204,15 @@ impl Kernel<'_> {
     /// Asks the cache for the values of the successors of `s`.
     #[inline(always)]
     fn prefetch_successors(&self, s: usize, values: &[f64]) {
-        let (offsets, succ, _) = self.arrays;
-        let base = s * self.a_count;
-        for &next in &succ[offsets[base] as usize..offsets[base + self.a_count] as usize] {
+        let base = s * self.num_actions;
+        let rows = self.offsets[base] as usize..self.offsets[base + self.num_actions] as usize;
+        for &next in &self.successors[rows] {
             prefetch(&values[next as usize]);
         }
     }
 }
 
-/// A cache hint: no effect on results.
+/// A cache hint (x86_64 only; a no-op elsewhere): no effect on results.
 #[inline(always)]
 fn prefetch(value: &f64) {
     #[cfg(all(target_arch = "x86_64", target_feature = "sse"))]
