@@ -2,13 +2,15 @@
 //! rendering it for a person, its JSON form, and the elicitation loop (a sequence of queries,
 //! each chosen for the current posterior) with a human or a simulated operator.
 
+mod progress;
+
 use std::io::{BufRead, Write};
 
 use anyhow::{Context as _, bail};
 use evoi_domain_file::LoadedDomain;
 use evoi_grid::{Cell, render_panels};
 use evoi_mdp::{Mdp, Policy, StateId};
-use evoi_policy_query::{GreedyOptions, greedy, optimal, sampling};
+use evoi_policy_query::{CandidateSet, GreedyOptions, GreedyStep, best_known, greedy, optimal, sampling};
 use evoi_query::{
     Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, boltzmann_row, epu, posterior,
     response_probabilities, score_policy_query,
@@ -27,8 +29,10 @@ use serde::Serialize;
 pub enum MethodName {
     /// Greedy policy query (paper Eq. 6), automatic backend.
     Greedy,
-    /// The exact optimal policy query.
+    /// The exact optimal policy query (at most 18 candidates).
     Optimal,
+    /// Greedy, then query iteration, with an upper bound on the optimal EPU and the gap.
+    BestKnown,
     /// The Sampling baseline with 50 samples.
     Sampling,
     /// Trajectory query by projection of the greedy policy query (Eq. 8).
@@ -42,6 +46,11 @@ pub enum MethodName {
 }
 
 impl MethodName {
+    /// The command-line name.
+    pub fn name(self) -> String {
+        clap::ValueEnum::to_possible_value(&self).map_or_else(String::new, |v| v.get_name().to_string())
+    }
+
     /// Whether the method asks about trajectories (and needs a grid's distance).
     pub fn is_trajectory(self) -> bool {
         matches!(self, Self::QueryProjection | Self::BeliefChange | Self::Disagreement | Self::Random)
@@ -56,7 +65,9 @@ pub enum Asked {
         /// The policies.
         policies: Vec<Policy>,
         /// The candidate subsets they are optimal for.
-        subsets: Vec<u64>,
+        subsets: Vec<CandidateSet>,
+        /// The greedy steps, for greedy and best-known queries.
+        steps: Vec<GreedyStep>,
     },
     /// k trajectories from one start state.
     Trajectories(TrajectoryQuery),
@@ -79,6 +90,8 @@ pub struct Chosen {
     pub prior_value: f64,
     /// Seconds spent choosing.
     pub seconds: f64,
+    /// An upper bound on the EPU of every k-option policy query (greedy, best-known, optimal).
+    pub epu_upper_bound: Option<f64>,
 }
 
 /// Chooses a query of size k for `domain` under `belief`. With `beta`, the operator is modelled
@@ -91,6 +104,22 @@ pub fn choose(
     method: MethodName,
     seed: u64,
     beta: Option<f64>,
+    greedy_options: &GreedyOptions,
+) -> anyhow::Result<Chosen> {
+    let label = format!("choosing a {} query over {} candidates", method.name(), belief.len());
+    crate::progress::while_running(&label, || {
+        choose_now(domain, belief, k, method, seed, beta, greedy_options)
+    })
+}
+
+fn choose_now(
+    domain: &LoadedDomain,
+    belief: &Belief,
+    k: usize,
+    method: MethodName,
+    seed: u64,
+    beta: Option<f64>,
+    greedy_options: &GreedyOptions,
 ) -> anyhow::Result<Chosen> {
     let model = domain.model.clone().with_prior(belief.clone())?;
     let n = model.num_candidates();
@@ -99,7 +128,8 @@ pub fn choose(
     if method.is_trajectory() {
         let geometry =
             domain.geometry.context("trajectory queries need a grid world (its distance between cells)")?;
-        let options = TrajectoryOptions { seed, ..TrajectoryOptions::default() };
+        let options =
+            TrajectoryOptions { seed, greedy: greedy_options.clone(), ..TrajectoryOptions::default() };
         let r = match method {
             MethodName::QueryProjection => query_projection(&model, &geometry, size, &options)?,
             MethodName::BeliefChange => belief_change(&model, &geometry, size, &options)?,
@@ -128,12 +158,20 @@ pub fn choose(
             evoi: epu_value - prior_value,
             prior_value,
             seconds: r.seconds,
+            epu_upper_bound: None,
         });
     }
-    let q = match method {
-        MethodName::Greedy => greedy(&model, belief, size, &GreedyOptions::default())?.query,
-        MethodName::Optimal => optimal(&model, belief, size)?.query,
-        _ => sampling(&model, belief, size, 50, &mut ChaCha8Rng::seed_from_u64(seed))?,
+    let (q, steps) = match method {
+        MethodName::Greedy => {
+            let g = greedy(&model, belief, size, greedy_options)?;
+            (g.query, g.steps)
+        }
+        MethodName::BestKnown => {
+            let b = best_known(&model, belief, size, greedy_options)?;
+            (b.query, b.greedy.steps)
+        }
+        MethodName::Optimal => (optimal(&model, belief, size)?.query, Vec::new()),
+        _ => (sampling(&model, belief, size, 50, &mut ChaCha8Rng::seed_from_u64(seed))?, Vec::new()),
     };
     let operator = match beta {
         None => OperatorModel::noiseless(),
@@ -141,13 +179,15 @@ pub fn choose(
     };
     let score = score_policy_query(&model, belief, &q.policies, operator)?;
     Ok(Chosen {
-        asked: Asked::Policies { policies: q.policies, subsets: q.subsets },
+        asked: Asked::Policies { policies: q.policies, subsets: q.subsets, steps },
         responses: score.responses,
         eus: Some(score.eus),
         epu: score.epu,
         evoi: score.evoi,
         prior_value,
         seconds: q.seconds,
+        // The bound is on noiseless EPU; a Boltzmann operator's EPU is never above it.
+        epu_upper_bound: q.epu_upper_bound,
     })
 }
 
@@ -299,6 +339,32 @@ pub struct QueryJson {
     pub value_without_asking: f64,
     /// Seconds spent choosing.
     pub seconds: f64,
+    /// Policy queries of greedy, best-known and optimal: an upper bound on the EPU of every
+    /// policy query of at most k options (null otherwise).
+    pub epu_upper_bound: Option<f64>,
+    /// (epu_upper_bound - epu) / |epu_upper_bound|: 0 when the query is certified optimal.
+    pub relative_gap: Option<f64>,
+    /// Greedy and best-known: the greedy steps after the first, with their bounds.
+    pub steps: Option<Vec<StepJson>>,
+}
+
+/// One greedy step after the first.
+#[derive(Debug, Clone, Serialize)]
+pub struct StepJson {
+    /// The gain sum_r psi_r max(V_r - b_r, 0) of the added policy.
+    pub gain: f64,
+    /// The tightest upper bound on the best gain of the step.
+    pub upper_bound: Option<f64>,
+    /// sum_r psi_r max(0, V*_r - b_r).
+    pub cheap_bound: Option<f64>,
+    /// The LP relaxation of the step's MILP.
+    pub lp_bound: Option<f64>,
+    /// The bound HiGHS proved, when the MILP ran.
+    pub milp_bound: Option<f64>,
+    /// (upper_bound - gain) / upper_bound.
+    pub relative_gap: Option<f64>,
+    /// The MILP's status, when it ran (`Optimal`, `TimeLimit`, ...).
+    pub milp_status: Option<String>,
 }
 
 /// One option of a query.
@@ -330,18 +396,18 @@ pub fn to_json(
             .map(|g| states.iter().map(|&s| g.cell(StateId::new(s as u32))).map(|c| [c.x, c.y]).collect())
     };
     let (kind, start, options): (&str, Option<usize>, Vec<OptionJson>) = match &chosen.asked {
-        Asked::Policies { policies, subsets } => (
+        Asked::Policies { policies, subsets, .. } => (
             "policy",
             None,
             policies
                 .iter()
                 .zip(subsets)
                 .enumerate()
-                .map(|(j, (p, &z))| {
+                .map(|(j, (p, z))| {
                     let states: Vec<usize> = likely_path(mdp, p).iter().map(|s| s.index()).collect();
                     OptionJson {
                         number: j + 1,
-                        subset: Some((0..64).filter(|r| z >> r & 1 == 1).collect()),
+                        subset: Some(z.to_vec()),
                         cells: cells(&states),
                         states,
                         moves: None,
@@ -368,6 +434,24 @@ pub fn to_json(
                 .collect(),
         ),
     };
+    let steps = match &chosen.asked {
+        Asked::Policies { steps, .. } if !steps.is_empty() => Some(
+            steps
+                .iter()
+                .skip(1)
+                .map(|st| StepJson {
+                    gain: st.gain,
+                    upper_bound: st.bounds.map(|b| b.best()),
+                    cheap_bound: st.bounds.map(|b| b.cheap),
+                    lp_bound: st.bounds.map(|b| b.lp),
+                    milp_bound: st.bounds.and_then(|b| b.milp),
+                    relative_gap: st.relative_gap(),
+                    milp_status: st.status.as_ref().map(|s| format!("{s:?}")),
+                })
+                .collect(),
+        ),
+        _ => None,
+    };
     let r = &chosen.responses;
     Ok(QueryJson {
         schema: "evoi-query/1",
@@ -385,6 +469,9 @@ pub fn to_json(
         evoi: chosen.evoi,
         value_without_asking: chosen.prior_value,
         seconds: chosen.seconds,
+        epu_upper_bound: chosen.epu_upper_bound,
+        relative_gap: chosen.epu_upper_bound.map(|b| evoi_policy_query::relative_gap(b, chosen.epu)),
+        steps,
     })
 }
 
@@ -460,6 +547,8 @@ pub struct ElicitOptions {
     pub seed: u64,
     /// Boltzmann rationality of the operator model (none: noiseless).
     pub beta: Option<f64>,
+    /// Options of greedy (and of what builds on it).
+    pub greedy: GreedyOptions,
 }
 
 /// One round of elicitation.
@@ -536,6 +625,7 @@ pub fn elicit<R: BufRead, W: Write>(
             options.method,
             options.seed.wrapping_add(round as u64),
             options.beta,
+            &options.greedy,
         )?;
         if chosen.evoi < options.min_evoi {
             stopped = format!("the next query's EVOI {:.6} is below {}", chosen.evoi, options.min_evoi);

@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use evoi_cli::{ElicitOptions, MethodName, Operator, choose, elicit, likely_path, render, to_json};
 use evoi_domain_file::load;
 use evoi_grid::render_panels;
+use evoi_policy_query::{GreedyBackend, GreedyOptions};
 use rand::SeedableRng;
 
 #[derive(Parser)]
@@ -26,6 +27,54 @@ struct Cli {
 enum Format {
     Text,
     Json,
+}
+
+/// How greedy steps are found.
+#[derive(Clone, Copy, ValueEnum)]
+enum Backend {
+    /// Enumeration while it is cheap (about 16 candidates on the paper's grid), ascent above.
+    Auto,
+    /// Exact subset enumeration (at most 24 candidates).
+    Enumeration,
+    /// Local ascent with certified bounds (any number of candidates).
+    Ascent,
+    /// The paper's MILP, started from the ascent's policy: certifies or improves each step
+    /// within --time-limit.
+    Milp,
+}
+
+/// Options of greedy steps shared by `query` and `elicit`.
+#[derive(clap::Args)]
+struct GreedyArgs {
+    /// How each greedy step is found (greedy, best-known, and query-projection).
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: Backend,
+    /// Seconds the MILP may spend on one step (`--backend milp`); it then keeps the best policy
+    /// found, never worse than the ascent's.
+    #[arg(long)]
+    time_limit: Option<f64>,
+}
+
+impl GreedyArgs {
+    fn options(&self) -> anyhow::Result<GreedyOptions> {
+        let mut options = GreedyOptions {
+            backend: match self.backend {
+                Backend::Auto => GreedyBackend::Auto,
+                Backend::Enumeration => GreedyBackend::Enumeration,
+                Backend::Ascent => GreedyBackend::Ascent,
+                Backend::Milp => GreedyBackend::Milp,
+            },
+            warm_start: true,
+            ..GreedyOptions::default()
+        };
+        if let Some(seconds) = self.time_limit {
+            if !(seconds.is_finite() && seconds > 0.0 && seconds <= 1e9) {
+                anyhow::bail!("--time-limit {seconds}: expected a number of seconds in (0, 1e9]");
+            }
+            options.solver = options.solver.with_time_limit(std::time::Duration::from_secs_f64(seconds))?;
+        }
+        Ok(options)
+    }
 }
 
 #[derive(Subcommand)]
@@ -51,6 +100,8 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value = "text")]
         format: Format,
+        #[command(flatten)]
+        greedy: GreedyArgs,
     },
     /// Ask a sequence of queries, update the belief after each answer, and show the final plan.
     Elicit {
@@ -82,6 +133,8 @@ enum Command {
         /// Save every question, answer and posterior as JSON.
         #[arg(long)]
         transcript: Option<PathBuf>,
+        #[command(flatten)]
+        greedy: GreedyArgs,
     },
 }
 
@@ -129,10 +182,11 @@ fn main() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Query { file, k, method, seed, format } => {
+        Command::Query { file, k, method, seed, format, greedy } => {
+            let options = greedy.options()?;
             let domain = load(&file)?;
             let belief = domain.model.prior().clone();
-            let chosen = choose(&domain, &belief, k, method, seed, None)?;
+            let chosen = choose(&domain, &belief, k, method, seed, None, &options)?;
             match format {
                 Format::Json => {
                     serde_json::to_writer_pretty(&mut out, &to_json(&domain, &belief, method, &chosen)?)?;
@@ -146,17 +200,25 @@ fn main() -> anyhow::Result<()> {
                         "EUS {eus}, EPU {:.6}, EVOI {:.6} (value without asking {:.6}), chosen in {:.4} s",
                         chosen.epu, chosen.evoi, chosen.prior_value, chosen.seconds
                     )?;
+                    if let Some(bound) = chosen.epu_upper_bound {
+                        let gap = evoi_policy_query::relative_gap(bound, chosen.epu);
+                        writeln!(
+                            out,
+                            "No {k}-option policy query has EPU above {bound:.6} (relative gap {gap:.2e})"
+                        )?;
+                    }
                 }
             }
         }
-        Command::Elicit { file, k, method, rounds, min_evoi, operator, beta, seed, transcript } => {
+        Command::Elicit { file, k, method, rounds, min_evoi, operator, beta, seed, transcript, greedy } => {
             let domain = load(&file)?;
             let method = method.unwrap_or(if domain.geometry.is_some() {
                 MethodName::QueryProjection
             } else {
                 MethodName::Greedy
             });
-            let options = ElicitOptions { k, method, rounds, min_evoi, seed, beta };
+            let options =
+                ElicitOptions { k, method, rounds, min_evoi, seed, beta, greedy: greedy.options()? };
             let stdin = io::stdin();
             let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {
                 "human" => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },

@@ -7,6 +7,7 @@ use std::process::{Command, Stdio};
 
 use evoi_cli::{ElicitOptions, MethodName, Operator, choose, elicit, regret};
 use evoi_domain_file::{LoadedDomain, load};
+use evoi_policy_query::GreedyOptions;
 use evoi_query::posterior;
 use rand::SeedableRng;
 
@@ -51,7 +52,9 @@ fn elicit_reads_scripted_answers_and_rejects_bad_ones() {
     std::fs::remove_file(&transcript).unwrap();
     // The expected posterior after answer 2, from the library.
     let domain = load(&file).unwrap();
-    let chosen = choose(&domain, domain.model.prior(), 2, MethodName::Greedy, 1, None).unwrap();
+    let chosen =
+        choose(&domain, domain.model.prior(), 2, MethodName::Greedy, 1, None, &GreedyOptions::default())
+            .unwrap();
     let expected = posterior(domain.model.prior(), &chosen.responses, 1).unwrap().unwrap();
     let rounds = t["rounds"].as_array().unwrap();
     assert_eq!(rounds.len(), 1, "one answer, then the belief is certain or input ended");
@@ -101,7 +104,7 @@ fn query_json_matches_the_library() {
             "optimal" => MethodName::Optimal,
             _ => MethodName::QueryProjection,
         };
-        let chosen = choose(&domain, domain.model.prior(), 3, m, 4, None).unwrap();
+        let chosen = choose(&domain, domain.model.prior(), 3, m, 4, None, &GreedyOptions::default()).unwrap();
         assert_eq!(v["schema"], "evoi-query/1");
         assert_eq!(v["evoi"].as_f64().unwrap(), chosen.evoi);
         assert_eq!(v["epu"].as_f64().unwrap(), chosen.epu);
@@ -151,7 +154,15 @@ fn simulated_noiseless_operators_lower_regret() {
         let domain = rock_domain(seed);
         let truth = seed as usize % 5;
         let method = if seed % 2 == 0 { MethodName::Greedy } else { MethodName::QueryProjection };
-        let options = ElicitOptions { k: 2, method, rounds: 3, min_evoi: 1e-9, seed, beta: None };
+        let options = ElicitOptions {
+            k: 2,
+            method,
+            rounds: 3,
+            min_evoi: 1e-9,
+            seed,
+            beta: None,
+            greedy: GreedyOptions::default(),
+        };
         let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated {
             candidate: truth,
             rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(seed)),
@@ -185,6 +196,7 @@ fn simulated_noiseless_operators_lower_regret() {
 fn boltzmann_operators_are_modelled() {
     let domain = rock_domain(3);
     let options = ElicitOptions {
+        greedy: GreedyOptions::default(),
         k: 2,
         method: MethodName::Greedy,
         rounds: 2,

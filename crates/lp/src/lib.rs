@@ -54,6 +54,14 @@ pub enum LpError {
         /// Number of columns of the model.
         columns: usize,
     },
+    /// A start point whose length is not the number of columns.
+    #[error("a start point of {got} values for a model of {expected} columns")]
+    StartLength {
+        /// Values given.
+        got: usize,
+        /// Columns of the model.
+        expected: usize,
+    },
     /// A solver option outside its valid range.
     #[error("option {option} = {value}: {expected}")]
     InvalidOption {
@@ -215,6 +223,22 @@ impl LinearModel {
 
     /// Solves the model with HiGHS.
     pub fn solve(&self, options: &SolverOptions) -> Result<Outcome, LpError> {
+        self.solve_inner(options, None)
+    }
+
+    /// Solves the model with HiGHS, starting from a known point (one value per column): for a
+    /// MILP, a feasible `start` is HiGHS's first incumbent, so the result is never worse.
+    pub fn solve_from(&self, options: &SolverOptions, start: &[f64]) -> Result<Outcome, LpError> {
+        if start.len() != self.columns.len() {
+            return Err(LpError::StartLength { got: start.len(), expected: self.columns.len() });
+        }
+        if let Some(i) = start.iter().position(|v| !v.is_finite()) {
+            return Err(LpError::NotFinite { what: format!("start value of column {i}"), value: start[i] });
+        }
+        self.solve_inner(options, Some(start))
+    }
+
+    fn solve_inner(&self, options: &SolverOptions, start: Option<&[f64]>) -> Result<Outcome, LpError> {
         self.validate()?;
         let mut problem = RowProblem::default();
         let cols: Vec<highs::Col> = self
@@ -239,6 +263,12 @@ impl LinearModel {
             .try_optimise(sense)
             .map_err(|s| LpError::Solver { stage: "loading the model", status: format!("{s:?}") })?;
         options.apply(&mut model)?;
+        if let Some(start) = start {
+            model.try_set_solution(Some(start), None, None, None).map_err(|s| LpError::Solver {
+                stage: "setting the start point",
+                status: format!("{s:?}"),
+            })?;
+        }
         let solved =
             model.try_solve().map_err(|s| LpError::Solver { stage: "solving", status: format!("{s:?}") })?;
         Ok(Outcome::read(&solved, self.is_mip(), self.columns.is_empty()))
@@ -385,6 +415,9 @@ pub struct Outcome {
     pub objective: Option<f64>,
     /// Relative MIP gap of the incumbent (MILPs only).
     pub mip_gap: Option<f64>,
+    /// The best bound on the objective that HiGHS proved (MILPs only): no feasible point is
+    /// better than it.
+    pub dual_bound: Option<f64>,
 }
 
 impl Outcome {
@@ -404,7 +437,12 @@ impl Outcome {
         let primal = has_point.then(|| solved.get_solution().columns().to_vec());
         let objective = has_point.then(|| solved.objective_value());
         let mip_gap = (has_point && is_mip).then(|| solved.mip_gap());
-        Self { status, primal, objective, mip_gap }
+        let dual_bound = if is_mip {
+            solved.double_info_value(c"mip_dual_bound").ok().filter(|b| b.is_finite())
+        } else {
+            None
+        };
+        Self { status, primal, objective, mip_gap, dual_bound }
     }
 
     /// The primal solution if the status is [`SolveStatus::Optimal`].
@@ -457,6 +495,25 @@ mod tests {
         let x = out.primal.unwrap();
         assert!(x[0] < 0.5 && x[1] > 0.5 && x[2] > 0.5);
         assert!(out.mip_gap.unwrap() <= 1e-9);
+        assert!((out.dual_bound.unwrap() - 13.0).abs() < 1e-6, "{:?}", out.dual_bound);
+    }
+
+    #[test]
+    fn a_start_point_is_kept_when_the_time_runs_out() {
+        // The knapsack again, from the start point {item 1} (value 10), with no time to search:
+        // HiGHS keeps the start as its incumbent, and the proven bound is at least the optimum.
+        let mut m = LinearModel::new(Sense::Maximise);
+        let items = [(10.0, 5.0), (7.0, 4.0), (6.0, 3.0)];
+        let cols: Vec<_> =
+            items.iter().map(|&(v, _)| m.add_column(ColumnKind::Binary, v, 0.0, 1.0)).collect();
+        let terms: Vec<_> = cols.iter().zip(&items).map(|(&c, &(_, w))| (c, w)).collect();
+        m.add_row(f64::NEG_INFINITY, 7.0, &terms);
+        let options = SolverOptions::default().with_mip_rel_gap(0.0).unwrap();
+        let out = m.solve_from(&options, &[1.0, 0.0, 0.0]).unwrap();
+        assert!(out.objective.unwrap() >= 10.0 - 1e-9);
+        assert!(out.dual_bound.unwrap() >= 13.0 - 1e-6);
+        assert_eq!(m.solve_from(&options, &[1.0]).unwrap_err(), LpError::StartLength { got: 1, expected: 3 });
+        assert!(matches!(m.solve_from(&options, &[f64::NAN, 0.0, 0.0]), Err(LpError::NotFinite { .. })));
     }
 
     #[test]

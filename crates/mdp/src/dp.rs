@@ -1,7 +1,9 @@
 //! Exact dynamic programming: backward induction on acyclic models, policy iteration otherwise.
 //!
 //! **Invariant:** the optimal action of a state is the lowest-indexed action whose Q-value lies
-//! within [`TIE_TOLERANCE`] (relative) of the best, so results never depend on float noise.
+//! within [`TIE_TOLERANCE`] of the best, relative to the larger of the best Q-value's magnitude
+//! and the reward's scale ([`Reward::scale`]), so results never depend on float noise and do not
+//! change when the reward is scaled by a positive factor.
 
 use crate::evaluate::state_values_linear;
 use crate::{ActionId, Mdp, MdpError, Policy, Reward, StateId};
@@ -47,16 +49,22 @@ pub fn solve_into(mdp: &Mdp, reward: &Reward, out: &mut Solution) -> Result<f64,
     actions.clear();
     actions.resize(mdp.num_states(), ActionId::new(0));
     match mdp.topological_order() {
-        Some(order) => backward_induction(mdp, reward.values(), order, out),
-        None => policy_iteration(mdp, reward.values(), out)?,
+        Some(order) => backward_induction(mdp, reward.values(), reward.scale(), order, out),
+        None => policy_iteration(mdp, reward.values(), reward.scale(), out)?,
     }
     Ok(out.start_value(mdp))
 }
 
 /// The lowest action whose Q-value is within tolerance of the best.
 #[inline]
-fn best_action(q: &[f64]) -> usize {
-    lowest_within_tolerance(q, q.iter().fold(f64::NEG_INFINITY, |max, &v| larger(max, v)))
+fn best_action(q: &[f64], scale: f64) -> usize {
+    lowest_within_tolerance(q, q.iter().fold(f64::NEG_INFINITY, |max, &v| larger(max, v)), scale)
+}
+
+/// The tie tolerance at a best Q-value `max` for a reward of scale `scale`.
+#[inline(always)]
+fn tolerance(max: f64, scale: f64) -> f64 {
+    TIE_TOLERANCE * max.abs().max(scale)
 }
 
 /// The larger of two finite numbers (Q-values are finite: rewards and probabilities are
@@ -71,8 +79,8 @@ fn larger(max: f64, v: f64) -> f64 {
 /// Written as selects, not branches: in backward induction a mispredicted best action would
 /// flush the loads of the successor values that follow.
 #[inline(always)]
-fn lowest_within_tolerance(q: &[f64], max: f64) -> usize {
-    let threshold = max - TIE_TOLERANCE * max.abs().max(1.0);
+fn lowest_within_tolerance(q: &[f64], max: f64, scale: f64) -> usize {
+    let threshold = max - tolerance(max, scale);
     q.iter().enumerate().rev().fold(0, |best, (a, &v)| if v >= threshold { a } else { best })
 }
 
@@ -121,7 +129,7 @@ const PREFETCH_AHEAD: usize = 8;
 /// Up to this many actions, the Q-values of a state live on the stack.
 const STACK_ACTIONS: usize = 8;
 
-fn backward_induction(mdp: &Mdp, reward: &[f64], order: &[u32], out: &mut Solution) {
+fn backward_induction(mdp: &Mdp, reward: &[f64], scale: f64, order: &[u32], out: &mut Solution) {
     let (offsets, successors, probabilities) = mdp.transition_arrays();
     let kernel = Kernel {
         num_actions: mdp.num_actions(),
@@ -131,6 +139,7 @@ fn backward_induction(mdp: &Mdp, reward: &[f64], order: &[u32], out: &mut Soluti
         successors,
         probabilities,
         reward,
+        scale,
     };
     let actions = out.policy.actions_mut();
     let values = &mut out.values;
@@ -172,6 +181,8 @@ struct Kernel<'a> {
     successors: &'a [u32],
     probabilities: &'a [f64],
     reward: &'a [f64],
+    /// The reward's scale (tie tolerance).
+    scale: f64,
 }
 
 impl Kernel<'_> {
@@ -196,7 +207,7 @@ impl Kernel<'_> {
             // A running maximum spares `best_action` its second pass over q.
             max = larger(max, value);
         }
-        let best = lowest_within_tolerance(q, max);
+        let best = lowest_within_tolerance(q, max, self.scale);
         actions[s] = ActionId::from_usize(best);
         values[s] = q[best];
     }
@@ -223,7 +234,7 @@ fn prefetch(value: &f64) {
 
 /// Howard's policy iteration with exact (dense LU) evaluation; used for discounted models and
 /// cyclic episodic models, where every policy is proper and the evaluation system is regular.
-fn policy_iteration(mdp: &Mdp, reward: &[f64], out: &mut Solution) -> Result<(), MdpError> {
+fn policy_iteration(mdp: &Mdp, reward: &[f64], scale: f64, out: &mut Solution) -> Result<(), MdpError> {
     let terminal = mdp.terminal_flags();
     let mut q = vec![0.0; mdp.num_actions()];
     // Each improvement strictly increases the value, so the number of rounds is bounded by the
@@ -236,9 +247,9 @@ fn policy_iteration(mdp: &Mdp, reward: &[f64], out: &mut Solution) -> Result<(),
                 continue;
             }
             fill_q(mdp, reward, &out.values, s, &mut q);
-            let (best, current) = (best_action(&q), out.policy.actions()[s].index());
+            let (best, current) = (best_action(&q, scale), out.policy.actions()[s].index());
             // Switch only on a strict improvement, so the iteration cannot cycle among ties.
-            if q[best] > q[current] + TIE_TOLERANCE * q[best].abs().max(1.0) {
+            if q[best] > q[current] + tolerance(q[best], scale) {
                 out.policy.actions_mut()[s] = ActionId::from_usize(best);
                 changed = true;
             }
@@ -247,7 +258,7 @@ fn policy_iteration(mdp: &Mdp, reward: &[f64], out: &mut Solution) -> Result<(),
             // Final pass: among tied actions take the lowest index (values are unchanged).
             for s in (0..mdp.num_states()).filter(|&s| !terminal[s]) {
                 fill_q(mdp, reward, &out.values, s, &mut q);
-                out.policy.actions_mut()[s] = ActionId::from_usize(best_action(&q));
+                out.policy.actions_mut()[s] = ActionId::from_usize(best_action(&q, scale));
             }
             out.values = state_values_linear(mdp, reward, (&out.policy).into())?;
             return Ok(());
@@ -269,7 +280,7 @@ pub fn greedy_policy(mdp: &Mdp, reward: &Reward, values: &[f64]) -> Result<Polic
                 return ActionId::new(0);
             }
             fill_q(mdp, reward.values(), values, s.index(), &mut q);
-            ActionId::from_usize(best_action(&q))
+            ActionId::from_usize(best_action(&q, reward.scale()))
         })
         .collect();
     Ok(Policy::from_raw(actions))

@@ -10,6 +10,12 @@ use crate::{Mdp, MdpError, Occupancy};
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reward {
     values: Vec<f64>,
+    /// max |r(s, a)|: the unit of the solvers' relative tie tolerance.
+    scale: f64,
+}
+
+fn scale_of(values: &[f64]) -> f64 {
+    values.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
 }
 
 impl Reward {
@@ -18,7 +24,7 @@ impl Reward {
     pub fn new(mdp: &Mdp, values: Vec<f64>) -> Result<Self, MdpError> {
         let values = expand(mdp, values, mdp.num_actions(), "reward")?;
         check_finite(&values, "reward of pair")?;
-        Ok(Self { values })
+        Ok(Self { scale: scale_of(&values), values })
     }
 
     /// A reward collected on occupying a state, whatever the action: r(s, a) = values[s].
@@ -27,12 +33,22 @@ impl Reward {
         let values = expand(mdp, values.to_vec(), 1, "state reward")?;
         check_finite(&values, "reward of state")?;
         let a = mdp.num_actions();
-        Ok(Self { values: values.iter().flat_map(|&v| std::iter::repeat_n(v, a)).collect() })
+        Ok(Self {
+            scale: scale_of(&values),
+            values: values.iter().flat_map(|&v| std::iter::repeat_n(v, a)).collect(),
+        })
     }
 
     /// The reward of every pair.
     pub fn values(&self) -> &[f64] {
         &self.values
+    }
+
+    /// The largest magnitude of any entry, max |r(s, a)|: two Q-values tie when they differ by
+    /// at most [`crate::TIE_TOLERANCE`] times the larger of this and their own magnitude, so
+    /// solutions do not change when a reward is scaled.
+    pub fn scale(&self) -> f64 {
+        self.scale
     }
 
     /// Number of pairs.
@@ -112,12 +128,13 @@ impl RewardSet {
 
     /// Reward `j` as a vector.
     pub fn reward(&self, j: usize) -> Reward {
-        Reward { values: self.matrix.col(j).iter().copied().collect() }
+        let values: Vec<f64> = self.matrix.col(j).iter().copied().collect();
+        Reward { scale: scale_of(&values), values }
     }
 
     /// The weighted sum `sum_j weights[j] * r_j` (for example the mean reward under a belief).
     pub fn weighted_sum(&self, weights: &[f64]) -> Result<Reward, MdpError> {
-        let mut out = Reward { values: Vec::new() };
+        let mut out = Reward { values: Vec::new(), scale: 0.0 };
         self.weighted_sum_into(weights, &mut out)?;
         Ok(out)
     }
@@ -136,6 +153,7 @@ impl RewardSet {
                 }
             }
         }
+        out.scale = scale_of(&out.values);
         Ok(())
     }
 

@@ -33,7 +33,7 @@ fn reference(mdp: &Mdp, reward: &Reward, order: &[usize]) -> (Vec<f64>, Vec<Acti
             })
             .collect();
         let max = q.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let best = q.iter().position(|&v| v >= max - TIE_TOLERANCE * max.abs().max(1.0)).unwrap();
+        let best = q.iter().position(|&v| v >= max - TIE_TOLERANCE * max.abs().max(reward.scale())).unwrap();
         actions[s] = ActionId::new(best as u32);
         values[s] = q[best];
     }

@@ -162,3 +162,24 @@ fn finite_horizon_is_non_stationary() {
         assert!(close(lp.objective.unwrap(), expected));
     }
 }
+
+/// Ties are relative to the reward's scale: a reward scaled by 1e-12 (or 1e12) gives the same
+/// policy and values scaled by the same factor, where an absolute tolerance would call every
+/// action of the tiny reward tied.
+#[test]
+fn solutions_scale_with_the_reward() {
+    // One decision between two actions worth 1.0 and 1.5, then a terminal state.
+    let mut b = MdpBuilder::new(2, 2);
+    b.transition(StateId::new(0), ActionId::new(0), &[(StateId::new(1), 1.0)])
+        .transition(StateId::new(0), ActionId::new(1), &[(StateId::new(1), 1.0)])
+        .terminal(StateId::new(1))
+        .start(StateId::new(0));
+    let mdp = b.build().unwrap();
+    for scale in [1e-300, 1e-12, 1.0, 1e12, 1e300] {
+        let reward = Reward::new(&mdp, vec![1.0 * scale, 1.5 * scale, 0.0, 0.0]).unwrap();
+        assert_eq!(reward.scale(), 1.5 * scale);
+        let solution = solve(&mdp, &reward).unwrap();
+        assert_eq!(solution.policy.action(StateId::new(0)), ActionId::new(1), "scale {scale}");
+        assert_eq!(solution.values[0], 1.5 * scale);
+    }
+}

@@ -7,7 +7,9 @@ use evoi_lp::SolveStatus;
 #[non_exhaustive]
 pub enum PolicyQueryError {
     /// Too many candidates for a method that enumerates subsets of them.
-    #[error("{method} enumerates the 2^n subsets of candidates: n = {n} is above the limit of {max}")]
+    #[error(
+        "{method} enumerates the 2^n subsets of candidates: n = {n} is above its limit of {max}; use {instead}"
+    )]
     TooManyCandidates {
         /// Which method.
         method: &'static str,
@@ -15,6 +17,8 @@ pub enum PolicyQueryError {
         n: usize,
         /// The limit.
         max: usize,
+        /// The method that serves this n instead.
+        instead: &'static str,
     },
     /// The MILP of a greedy step ended without an optimal solution.
     #[error("greedy step {step}: the MILP ended with status {status:?}")]

@@ -1,48 +1,76 @@
 //! Greedy construction of a k-response policy query (paper Eq. 6): q_1 is the policy optimal for
 //! the belief's mean reward, and each step adds the policy that maximises
-//! sum_r psi_r max(V_r^pi - b_r, 0), with b_r the best value the query so far gives candidate r.
+//! g(pi) = sum_r psi_r max(V_r^pi - b_r, 0), with b_r the best value the query so far gives
+//! candidate r.
 //!
-//! Two exact backends find that policy: the paper's MILP over occupancy measures (Eq. 7) and
-//! enumeration of the subsets of Theorem 2 (max over Z of f(Z) - sum_{r in Z} psi_r b_r).
+//! Three backends find that policy: enumeration of the subsets of Theorem 2 (exact, 2^n solves),
+//! a local ascent over candidate sets (any n, with a certified bound; see `ascent.rs`), and the
+//! paper's MILP over occupancy measures (Eq. 7), optionally warm-started from the ascent.
 //!
 //! **Ties.** Several subsets (or policies) can reach the same maximal gain while giving queries
-//! of different EPU. The enumeration backend takes, among the subsets within 1e-9 (relative) of
-//! the best gain, the one whose query has the highest EPU, then the lowest mask. The MILP backend
-//! takes the policy HiGHS returns. Both follow the paper's definition: q_1 is always the prior's
-//! optimal policy, even where another first policy would give a better query.
+//! of different EPU. Among the sets within the gain tolerance of the best, with distinct value
+//! vectors, enumeration and ascent take the one whose query has the highest EPU, then the lowest
+//! set. The MILP backend takes the policy HiGHS returns. All follow the paper's definition: q_1
+//! is always the prior's optimal policy, even where another first policy would give a better
+//! query.
+//!
+//! **Fewer than k options.** When no policy raises any candidate's value (the step's upper bound
+//! is within tolerance of 0: identical candidates, or a query that already serves everyone
+//! best), greedy stops: the query has fewer options than k, never duplicates.
 
-use evoi_lp::{ColumnKind, LinearModel, Sense, SolveStatus, SolverOptions};
-use evoi_mdp::{OccupancyColumns, Policy, Reward, policy_from_occupancy, solve};
-use evoi_query::{Belief, OperatorModel, QuerySize, RewardUncertainMdp, ValueMatrix, epu};
+use evoi_lp::{SolveStatus, SolverOptions};
+use evoi_mdp::Policy;
+use evoi_query::{
+    Belief, CandidateOptima, CandidateSet, OperatorModel, Planner, QuerySize, RewardUncertainMdp,
+    ValueMatrix, epu,
+};
 
-use crate::subsets::{Subset, SubsetTable, check_mask_size, subset_policy};
+use crate::ascent::{Flips, Search, gain_of};
+use crate::bounds::{StepBounds, step_bounds, submodular_bound};
+use crate::milp::milp_step;
+use crate::subsets::{MAX_ENUMERATED_CANDIDATES, SubsetTable, subset_policy};
 use crate::{PolicyQuery, PolicyQueryError};
 
-/// Relative tolerance under which two gains count as tied.
+/// Tolerance under which two gains (or values) count as tied, relative to the candidates' value
+/// scale ([`CandidateOptima::value_scale`]).
 pub const GAIN_TOLERANCE: f64 = 1e-9;
 
-/// With at most this many candidates, [`GreedyBackend::Auto`] enumerates subsets.
-pub const AUTO_ENUMERATION_MAX_CANDIDATES: usize = 16;
+/// [`GreedyBackend::Auto`] enumerates subsets while that costs at most this many
+/// state-action-pair updates ((2^n - 1) solves of the model's pairs): n = 16 on the paper's
+/// 5 x 30 grid, about half a second.
+pub const AUTO_ENUMERATION_BUDGET: f64 = 65_536.0 * 512.0;
 
 /// How each greedy step finds its policy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum GreedyBackend {
-    /// Enumeration up to [`AUTO_ENUMERATION_MAX_CANDIDATES`] candidates, the MILP above.
+    /// The exact enumeration when its estimated cost is within [`AUTO_ENUMERATION_BUDGET`] or
+    /// below the ascent's, the ascent otherwise. Never the MILP.
     Auto,
-    /// Subset enumeration: 2^n - 1 DP solves shared by all steps, then a scan per step.
+    /// Subset enumeration: 2^n - 1 exact solves shared by all steps, then a scan per step.
+    /// Exact; at most [`MAX_ENUMERATED_CANDIDATES`] candidates.
     Enumeration,
-    /// The paper's MILP (Eq. 7), one per step.
+    /// Local ascent over candidate sets from several starts, with one-flip moves: any n, each
+    /// step reported with an upper bound on its best gain.
+    Ascent,
+    /// The paper's MILP (Eq. 7), one per step (see [`GreedyOptions::warm_start`]).
     Milp,
 }
 
 impl GreedyBackend {
-    /// The backend `Auto` picks for n candidates.
-    pub fn resolve(self, n: usize) -> Self {
-        match self {
-            Self::Auto if n <= AUTO_ENUMERATION_MAX_CANDIDATES => Self::Enumeration,
-            Self::Auto => Self::Milp,
-            other => other,
+    /// The backend `Auto` picks for this model and query size.
+    pub fn resolve(self, model: &RewardUncertainMdp, k: usize) -> Self {
+        if self != Self::Auto {
+            return self;
         }
+        let n = model.num_candidates();
+        if n > MAX_ENUMERATED_CANDIDATES {
+            return Self::Ascent;
+        }
+        let pairs = model.mdp().num_pairs() as f64;
+        let enumeration = ((1u64 << n) - 1) as f64 * (pairs + n as f64);
+        // Starts and one flip pass per step, about 3n solves each.
+        let ascent = 3.0 * n as f64 * k.saturating_sub(1) as f64 * (pairs + n as f64);
+        if enumeration <= AUTO_ENUMERATION_BUDGET.max(ascent) { Self::Enumeration } else { Self::Ascent }
     }
 }
 
@@ -51,7 +79,7 @@ impl GreedyBackend {
 pub enum BigM {
     /// One M for every constraint, as in the paper.
     Uniform(f64),
-    /// Per candidate and per constraint from bounds on V_r (see [`milp_step`]).
+    /// Per candidate and per constraint from bounds on V_r (see `milp.rs`).
     Tight,
 }
 
@@ -60,10 +88,17 @@ pub enum BigM {
 pub struct GreedyOptions {
     /// Which backend finds each step's policy.
     pub backend: GreedyBackend,
-    /// HiGHS options for the MILP backend (default: one thread, relative gap 1e-9).
+    /// HiGHS options for the MILP backend (default: one thread, relative gap 1e-9, no time
+    /// limit).
     pub solver: SolverOptions,
     /// The big-M of the MILP backend.
     pub big_m: BigM,
+    /// MILP backend: run the ascent first and hand its policy to HiGHS as the first incumbent,
+    /// so that the step is never worse than the ascent's, even when the time limit cuts the
+    /// search short (certification). Off by default: the paper's cold MILP.
+    pub warm_start: bool,
+    /// Ascent backend: how much of the one-flip neighbourhood is searched.
+    pub flips: Flips,
 }
 
 impl Default for GreedyOptions {
@@ -72,6 +107,8 @@ impl Default for GreedyOptions {
             backend: GreedyBackend::Auto,
             solver: SolverOptions::default().with_mip_rel_gap(1e-9).expect("valid gap"),
             big_m: BigM::Tight,
+            warm_start: false,
+            flips: Flips::default(),
         }
     }
 }
@@ -80,27 +117,39 @@ impl Default for GreedyOptions {
 #[derive(Debug, Clone, PartialEq)]
 pub struct GreedyStep {
     /// The subset Z whose mean reward the added policy is optimal for.
-    pub subset: Subset,
+    pub subset: CandidateSet,
     /// The added policy (exact DP for Z's mean reward).
     pub policy: Policy,
     /// Its gain sum_r psi_r max(V_r^pi - b_r, 0); for the first step, its EUS.
     pub gain: f64,
     /// The MILP's status, for the MILP backend.
     pub status: Option<SolveStatus>,
+    /// Upper bounds on the best gain any policy could add at this step (none for the first
+    /// step, which is fixed).
+    pub bounds: Option<StepBounds>,
+}
+
+impl GreedyStep {
+    /// (best bound - gain) / bound: 0 when the step is certified optimal.
+    pub fn relative_gap(&self) -> Option<f64> {
+        self.bounds.map(|b| crate::relative_gap(b.best(), self.gain))
+    }
 }
 
 /// The greedy query and how it was built.
 #[derive(Debug, Clone)]
 pub struct GreedyQuery {
-    /// The query and its scores.
+    /// The query and its scores (with `epu_upper_bound` set).
     pub query: PolicyQuery,
     /// Each step.
     pub steps: Vec<GreedyStep>,
     /// The backend that was used.
     pub backend: GreedyBackend,
+    /// Exact solves of mean rewards made by the ascent (0 for other backends).
+    pub ascent_solves: usize,
 }
 
-/// eta = 1 - ((k - 1) / k)^k: greedy EUS >= eta * optimal EUS.
+/// eta = 1 - ((k - 1) / k)^k: greedy EUS >= eta * optimal EUS when every step is exact.
 pub fn greedy_bound(k: usize) -> f64 {
     let k = k as f64;
     1.0 - ((k - 1.0) / k).powf(k)
@@ -114,16 +163,13 @@ pub fn greedy(
     options: &GreedyOptions,
 ) -> Result<GreedyQuery, PolicyQueryError> {
     let start = std::time::Instant::now();
-    check_mask_size("greedy construction", model.num_candidates())?;
-    let backend = options.backend.resolve(model.num_candidates());
-    let steps = match backend {
-        GreedyBackend::Milp => greedy_milp_steps(model, belief, k, options)?,
-        _ => {
-            let table = SubsetTable::build(model, belief)?;
-            greedy_enumeration_steps(model, belief, &table, k)?
-        }
+    check_size(model, belief, k)?;
+    let backend = options.backend.resolve(model, k.get());
+    let table = match backend {
+        GreedyBackend::Enumeration => Some(SubsetTable::build(model, belief)?),
+        _ => None,
     };
-    finish(model, belief, steps, backend, start)
+    run(model, belief, k, options, backend, table.as_ref(), start)
 }
 
 /// The greedy query from a prebuilt subset table (enumeration backend).
@@ -134,208 +180,248 @@ pub fn greedy_with_table(
     k: QuerySize,
 ) -> Result<GreedyQuery, PolicyQueryError> {
     let start = std::time::Instant::now();
+    check_size(model, belief, k)?;
     table.check_matches(model, belief)?;
-    let steps = greedy_enumeration_steps(model, belief, table, k)?;
-    finish(model, belief, steps, GreedyBackend::Enumeration, start)
+    run(model, belief, k, &GreedyOptions::default(), GreedyBackend::Enumeration, Some(table), start)
 }
 
-fn finish(
-    model: &RewardUncertainMdp,
-    belief: &Belief,
-    steps: Vec<GreedyStep>,
-    backend: GreedyBackend,
-    start: std::time::Instant,
-) -> Result<GreedyQuery, PolicyQueryError> {
-    let seconds = start.elapsed().as_secs_f64();
-    let policies = steps.iter().map(|s| s.policy.clone()).collect();
-    let subsets = steps.iter().map(|s| s.subset).collect();
-    let statuses = steps.iter().filter_map(|s| s.status.clone()).collect();
-    let mut query = PolicyQuery::score(model, belief, policies, subsets, seconds)?;
-    query.statuses = statuses;
-    query.bound = Some(greedy_bound(steps.len()));
-    Ok(GreedyQuery { query, steps, backend })
+fn check_size(model: &RewardUncertainMdp, belief: &Belief, k: QuerySize) -> Result<(), PolicyQueryError> {
+    if belief.len() != model.num_candidates() {
+        return Err(evoi_query::QueryError::Dimension {
+            what: "belief length",
+            got: belief.len(),
+            expected: model.num_candidates(),
+        }
+        .into());
+    }
+    // A size checked for another n.
+    QuerySize::new(k.get(), model.num_candidates())?;
+    Ok(())
 }
 
 /// b_r = max_j V_r^{q_j} over the columns of a value matrix.
-fn best_values(columns: &[Vec<f64>], n: usize) -> Vec<f64> {
+pub(crate) fn best_values(columns: &[Vec<f64>], n: usize) -> Vec<f64> {
     (0..n).map(|r| columns.iter().map(|c| c[r]).fold(f64::NEG_INFINITY, f64::max)).collect()
 }
 
-fn gain_of(values: &[f64], best: &[f64], weights: &[f64]) -> f64 {
-    values.iter().zip(best).zip(weights).map(|((v, b), w)| w * (v - b).max(0.0)).sum()
+/// What every step needs.
+struct Steps<'a> {
+    model: &'a RewardUncertainMdp,
+    belief: &'a Belief,
+    optima: &'a CandidateOptima,
+    /// Tolerance on values and gains.
+    tol: f64,
+    planner: Planner<'a>,
+    columns: Vec<Vec<f64>>,
+    steps: Vec<GreedyStep>,
+    /// min over prefixes S of EUS(S) + k U(S).
+    query_bound: f64,
 }
 
-fn greedy_enumeration_steps(
+fn run(
     model: &RewardUncertainMdp,
     belief: &Belief,
-    table: &SubsetTable,
     k: QuerySize,
-) -> Result<Vec<GreedyStep>, PolicyQueryError> {
+    options: &GreedyOptions,
+    backend: GreedyBackend,
+    table: Option<&SubsetTable>,
+    start: std::time::Instant,
+) -> Result<GreedyQuery, PolicyQueryError> {
     let n = model.num_candidates();
-    let w = table.weights();
-    let full = table.full();
-    let mut columns = vec![table.values(full).to_vec()];
-    let mut steps = vec![GreedyStep {
-        subset: full,
-        policy: table.policy(model, full)?,
-        gain: w.iter().zip(table.values(full)).map(|(w, v)| w * v).sum(),
-        status: None,
-    }];
-    for _ in 1..k.get() {
-        let best = best_values(&columns, n);
-        // f(Z) - sum_{r in Z} psi_r b_r for every Z.
-        let scores: Vec<f64> = (1..=full)
-            .map(|z| table.f(z) - (0..n).filter(|r| z >> r & 1 == 1).map(|r| w[r] * best[r]).sum::<f64>())
-            .collect();
-        let top = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let tol = GAIN_TOLERANCE * top.abs().max(1.0);
-        // Tied subsets, one per distinct value vector (the same values give the same query).
-        let mut tied: Vec<Subset> = Vec::new();
-        for (i, &s) in scores.iter().enumerate() {
-            let z = i as Subset + 1;
-            if s >= top - tol && !tied.iter().any(|&t| table.values(t) == table.values(z)) {
-                tied.push(z);
-            }
+    let optima = model.candidate_optima()?;
+    let w = belief.probabilities();
+    let full = CandidateSet::full(n);
+    let (first, first_values) = match table {
+        Some(t) => (t.policy(model, &full)?, t.values(&full)?.to_vec()),
+        None => {
+            let policy = model.optimal_for(belief)?.policy;
+            let values = model.values(&policy)?;
+            (policy, values)
         }
-        let chosen = if tied.len() == 1 {
-            tied[0]
-        } else {
-            let mut best_z = tied[0];
-            let mut best_epu = f64::NEG_INFINITY;
-            for &z in &tied {
-                let mut cols = columns.clone();
-                cols.push(table.values(z).to_vec());
-                let values = ValueMatrix::from_columns(n, &cols)?;
-                let e = epu(model, belief, &OperatorModel::noiseless().responses(&values))?;
-                if e > best_epu + 1e-12 * e.abs().max(1.0) {
-                    best_epu = e;
-                    best_z = z;
+    };
+    let perfect_information: f64 = w.iter().zip(optima.max_values()).map(|(w, v)| w * v).sum();
+    let mut s = Steps {
+        model,
+        belief,
+        optima,
+        tol: GAIN_TOLERANCE * optima.value_scale(),
+        planner: Planner::new(model),
+        columns: vec![first_values.clone()],
+        steps: vec![GreedyStep {
+            gain: w.iter().zip(&first_values).map(|(w, v)| w * v).sum(),
+            subset: full,
+            policy: first,
+            status: None,
+            bounds: None,
+        }],
+        query_bound: perfect_information,
+    };
+    let mut search = Search::new(model, belief, optima.max_values(), s.tol);
+    loop {
+        let best = best_values(&s.columns, n);
+        let (bounds, lp_policy) = step_bounds(w, optima, &best, &mut s.planner)?;
+        let eus: f64 = w.iter().zip(&best).map(|(w, b)| w * b).sum();
+        s.query_bound = s.query_bound.min(submodular_bound(eus, k.get(), bounds.best()));
+        if s.steps.len() == k.get() || bounds.best() <= s.tol {
+            break;
+        }
+        let step = match backend {
+            GreedyBackend::Enumeration => {
+                let table = table.expect("the enumeration backend has a table");
+                enumeration_step(&s, table, &best, bounds)?
+            }
+            GreedyBackend::Milp if !options.warm_start => {
+                let m = milp_step(model, belief, &best, optima, options, s.steps.len(), None)?;
+                let values = model.values(&m.policy)?;
+                GreedyStep {
+                    gain: gain_of(&values, &best, w),
+                    subset: m.subset,
+                    policy: m.policy,
+                    status: Some(m.status),
+                    bounds: Some(StepBounds { milp: m.dual_bound, ..bounds }),
                 }
             }
-            best_z
+            _ => {
+                let lp_values = model.values(&lp_policy)?;
+                let incumbent = ascent_step(&s, &mut search, &best, &lp_values, bounds, options)?;
+                if backend == GreedyBackend::Milp {
+                    certify(&s, incumbent, &best, options)?
+                } else {
+                    incumbent
+                }
+            }
         };
-        let values = table.values(chosen).to_vec();
-        steps.push(GreedyStep {
-            subset: chosen,
-            policy: table.policy(model, chosen)?,
-            gain: gain_of(&values, &best, w),
-            status: None,
-        });
-        columns.push(values);
-    }
-    Ok(steps)
-}
-
-/// Per-candidate bounds on V_r over all policies, for big-M.
-struct ValueBounds {
-    max: Vec<f64>,
-    min: Vec<f64>,
-}
-
-impl ValueBounds {
-    fn new(model: &RewardUncertainMdp) -> Result<Self, PolicyQueryError> {
-        let mdp = model.mdp();
-        let mut max = Vec::new();
-        let mut min = Vec::new();
-        for r in 0..model.num_candidates() {
-            let reward = model.rewards().reward(r);
-            max.push(solve(mdp, &reward)?.start_value(mdp));
-            let negated = Reward::new(mdp, reward.values().iter().map(|v| -v).collect())?;
-            min.push(-solve(mdp, &negated)?.start_value(mdp));
+        if step.gain <= s.tol {
+            break;
         }
-        Ok(Self { max, min })
+        s.columns.push(model.values(&step.policy)?);
+        s.steps.push(step);
     }
+    let seconds = start.elapsed().as_secs_f64();
+    let policies = s.steps.iter().map(|st| st.policy.clone()).collect();
+    let subsets = s.steps.iter().map(|st| st.subset.clone()).collect();
+    let statuses = s.steps.iter().filter_map(|st| st.status.clone()).collect();
+    let mut query = PolicyQuery::score(model, belief, policies, subsets, seconds)?;
+    query.statuses = statuses;
+    let exact = s.steps.iter().all(|st| st.relative_gap().is_none_or(|g| g <= GAIN_TOLERANCE))
+        || backend == GreedyBackend::Enumeration;
+    query.bound = exact.then(|| greedy_bound(s.steps.len()));
+    query.epu_upper_bound = Some(s.query_bound.max(query.epu));
+    Ok(GreedyQuery { query, steps: s.steps, backend, ascent_solves: search.solves })
 }
 
-fn greedy_milp_steps(
-    model: &RewardUncertainMdp,
-    belief: &Belief,
-    k: QuerySize,
-    options: &GreedyOptions,
-) -> Result<Vec<GreedyStep>, PolicyQueryError> {
-    let n = model.num_candidates();
-    let w = belief.probabilities();
-    let first = model.optimal_for(belief)?.policy;
-    let first_values = model.values(&first)?;
-    let mut steps = vec![GreedyStep {
-        subset: if n == 64 { u64::MAX } else { (1u64 << n) - 1 },
-        gain: w.iter().zip(&first_values).map(|(w, v)| w * v).sum(),
-        policy: first,
-        status: None,
-    }];
-    let mut columns = vec![first_values];
-    let bounds = ValueBounds::new(model)?;
-    for step in 1..k.get() {
-        let best = best_values(&columns, n);
-        let (policy, subset, status) = milp_step(model, belief, &best, &bounds, options, step)?;
-        let values = model.values(&policy)?;
-        steps.push(GreedyStep { subset, gain: gain_of(&values, &best, w), policy, status: Some(status) });
-        columns.push(values);
-    }
-    Ok(steps)
-}
-
-/// One greedy step as the MILP of Eq. 7, with y_r >= 0:
-///
-/// max sum_r psi_r y_r  s.t.  y_r <= V_r(x) - b_r + M^a_r (1 - z_r),  y_r <= M^b_r z_r,
-/// x in the occupancy polytope, z_r binary.
-///
-/// With [`BigM::Tight`], M^a_r = b_r - min_pi V_r^pi (7a must not bind when z_r = 0, where
-/// y_r = 0) and M^b_r = max_pi V_r^pi - b_r (7b must not bind when z_r = 1, where
-/// y_r <= V_r - b_r); candidates with max_pi V_r^pi <= b_r cannot gain and are left out.
-/// Both bounds hold for every x of the polytope, so the MILP's optimum is unchanged.
-fn milp_step(
-    model: &RewardUncertainMdp,
-    belief: &Belief,
+fn enumeration_step(
+    s: &Steps<'_>,
+    table: &SubsetTable,
     best: &[f64],
-    bounds: &ValueBounds,
+    bounds: StepBounds,
+) -> Result<GreedyStep, PolicyQueryError> {
+    let n = s.model.num_candidates();
+    let w = table.weights();
+    // f(Z) - sum_{r in Z} psi_r b_r for every Z.
+    let full = table.full_mask();
+    let scores: Vec<f64> = (1..=full)
+        .map(|z| {
+            table.f_all()[z as usize]
+                - (0..n).filter(|r| z >> r & 1 == 1).map(|r| w[r] * best[r]).sum::<f64>()
+        })
+        .collect();
+    let top = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let tied = (1..=full)
+        .filter(|&z| scores[z as usize - 1] >= top - s.tol)
+        .map(|z| (table.set_of(z), table.values_of_mask(z).to_vec()));
+    let (subset, values) = pick_tied(s, tied)?;
+    let exact = StepBounds { milp: None, ..bounds };
+    Ok(GreedyStep {
+        gain: gain_of(&values, best, w),
+        policy: table.policy(s.model, &subset)?,
+        subset,
+        status: None,
+        bounds: Some(exact),
+    })
+}
+
+/// Among tied sets (in increasing set order), one per distinct value vector, the one whose
+/// query has the highest EPU, then the lowest set.
+fn pick_tied(
+    s: &Steps<'_>,
+    tied: impl Iterator<Item = (CandidateSet, Vec<f64>)>,
+) -> Result<(CandidateSet, Vec<f64>), PolicyQueryError> {
+    let mut distinct: Vec<(CandidateSet, Vec<f64>)> = Vec::new();
+    for (z, v) in tied {
+        if !distinct.iter().any(|(_, u)| *u == v) {
+            distinct.push((z, v));
+        }
+    }
+    if distinct.len() == 1 {
+        return Ok(distinct.remove(0));
+    }
+    let n = s.model.num_candidates();
+    let mut best_i = 0;
+    let mut best_epu = f64::NEG_INFINITY;
+    for (i, (_, v)) in distinct.iter().enumerate() {
+        let mut cols = s.columns.clone();
+        cols.push(v.clone());
+        let values = ValueMatrix::from_columns(n, &cols)?;
+        let e = epu(s.model, s.belief, &OperatorModel::noiseless().responses(&values))?;
+        if e > best_epu + 1e-12 * e.abs().max(s.optima.value_scale()) {
+            best_epu = e;
+            best_i = i;
+        }
+    }
+    Ok(distinct.swap_remove(best_i))
+}
+
+fn ascent_step(
+    s: &Steps<'_>,
+    search: &mut Search<'_>,
+    best: &[f64],
+    lp_values: &[f64],
+    bounds: StepBounds,
     options: &GreedyOptions,
-    step: usize,
-) -> Result<(Policy, Subset, SolveStatus), PolicyQueryError> {
-    let mdp = model.mdp();
-    let n = model.num_candidates();
-    let mut lp = LinearModel::new(Sense::Maximise);
-    let x = OccupancyColumns::add_to(mdp, &mut lp, None)?;
-    let mut z_columns = Vec::new();
-    for r in 0..n {
-        let (m_a, m_b) = match options.big_m {
-            BigM::Uniform(m) => (m, m),
-            BigM::Tight => ((best[r] - bounds.min[r]).max(0.0), bounds.max[r] - best[r]),
-        };
-        if options.big_m == BigM::Tight && m_b <= GAIN_TOLERANCE * best[r].abs().max(1.0) {
-            continue;
-        }
-        let psi = belief.probabilities()[r];
-        let y = lp.add_column(ColumnKind::Continuous, psi, 0.0, m_b);
-        let z = lp.add_column(ColumnKind::Binary, 0.0, 0.0, 1.0);
-        let reward = model.rewards().reward(r);
-        let mut terms: Vec<_> = x
-            .iter()
-            .filter(|&(p, _)| reward.values()[p] != 0.0)
-            .map(|(p, c)| (c, -reward.values()[p]))
-            .collect();
-        terms.push((y, 1.0));
-        terms.push((z, m_a));
-        lp.add_row(f64::NEG_INFINITY, m_a - best[r], &terms);
-        lp.add_row(f64::NEG_INFINITY, 0.0, &[(y, 1.0), (z, -m_b)]);
-        z_columns.push((r, z));
-    }
-    let outcome = lp.solve(&options.solver)?;
-    let Some(primal) = outcome.primal.as_deref() else {
-        return Err(PolicyQueryError::Milp { step, status: outcome.status });
-    };
-    let occupancy = x.occupancy(primal);
-    let values = model.rewards().values(&occupancy)?;
-    let mut subset: Subset = 0;
-    for &(r, z) in &z_columns {
-        if primal[z.index()] > 0.5 && values[r] >= best[r] - GAIN_TOLERANCE * best[r].abs().max(1.0) {
-            subset |= 1 << r;
-        }
-    }
-    let policy = if subset == 0 {
-        policy_from_occupancy(mdp, &occupancy)
+) -> Result<GreedyStep, PolicyQueryError> {
+    // Starts: every candidate's own optimum, the belief's optimum (the first column), the
+    // query's policies so far, and the policy of the LP bound.
+    let starts: Vec<CandidateSet> = (0..s.optima.distinct_policies().len())
+        .map(|i| search.gaining(s.optima.values_of_distinct(i), best))
+        .chain(s.columns.iter().map(|c| search.gaining(c, best)))
+        .chain(std::iter::once(search.gaining(lp_values, best)))
+        .collect();
+    let points = search.step(best, starts, options.flips, bounds.best(), s.tol)?;
+    let top = points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+    let mut tied: Vec<CandidateSet> =
+        points.into_iter().filter(|p| p.1 >= top - s.tol).map(|p| p.0).collect();
+    tied.sort();
+    tied.dedup();
+    let with_values = tied
+        .into_iter()
+        .map(|z| search.values(&z).map(|v| (z, v.to_vec())))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (subset, values) = pick_tied(s, with_values.into_iter())?;
+    Ok(GreedyStep {
+        gain: gain_of(&values, best, s.belief.probabilities()),
+        policy: subset_policy(s.model, s.belief.probabilities(), &subset)?,
+        subset,
+        status: None,
+        bounds: Some(bounds),
+    })
+}
+
+/// The MILP started from the ascent's incumbent: its policy when it gains more, the
+/// incumbent otherwise; the step's bounds gain the MILP's proven bound.
+fn certify(
+    s: &Steps<'_>,
+    incumbent: GreedyStep,
+    best: &[f64],
+    options: &GreedyOptions,
+) -> Result<GreedyStep, PolicyQueryError> {
+    let m = milp_step(s.model, s.belief, best, s.optima, options, s.steps.len(), Some(&incumbent.policy))?;
+    let values = s.model.values(&m.policy)?;
+    let gain = gain_of(&values, best, s.belief.probabilities());
+    let bounds = incumbent.bounds.map(|b| StepBounds { milp: m.dual_bound, ..b });
+    if gain > incumbent.gain + s.tol {
+        Ok(GreedyStep { gain, subset: m.subset, policy: m.policy, status: Some(m.status), bounds })
     } else {
-        subset_policy(model, belief.probabilities(), subset)?
-    };
-    Ok((policy, subset, outcome.status))
+        Ok(GreedyStep { status: Some(m.status), bounds, ..incumbent })
+    }
 }

@@ -3,7 +3,7 @@
 //! at the fixed point EPU equals EUS.
 
 use evoi_mdp::Policy;
-use evoi_query::{Belief, OperatorModel, RewardUncertainMdp, posterior};
+use evoi_query::{Belief, CandidateSet, OperatorModel, RewardUncertainMdp, posterior};
 
 use crate::{PolicyQuery, PolicyQueryError};
 
@@ -17,7 +17,6 @@ pub fn query_iteration(
     initial: &PolicyQuery,
     start: std::time::Instant,
 ) -> Result<PolicyQuery, PolicyQueryError> {
-    crate::subsets::check_mask_size("query iteration", model.num_candidates())?;
     let mut policies: Vec<Policy> = initial.policies.clone();
     let mut subsets = initial.subsets.clone();
     let mut eus = initial.eus;
@@ -30,9 +29,8 @@ pub fn query_iteration(
             if let Some(post) = posterior(belief, &responses, j)? {
                 *policy = model.optimal_for(&post)?.policy;
                 // A noiseless answer's posterior is the prior on the candidates that give it.
-                next_subsets[j] = (0..model.num_candidates())
-                    .filter(|&r| responses.likelihood(r, j) > 0.0)
-                    .fold(0, |z, r| z | 1 << r);
+                next_subsets[j] =
+                    CandidateSet::from_fn(model.num_candidates(), |r| responses.likelihood(r, j) > 0.0);
             }
         }
         let next_values = model.value_matrix(&next)?;

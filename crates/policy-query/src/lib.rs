@@ -1,38 +1,51 @@
-//! Policy queries for reward-uncertain MDPs: the paper's greedy construction (Eq. 6-7) with two
-//! exact backends, the exact optimal query (Theorem 2 and a partition dynamic program), query
-//! iteration, and the Sampling baseline. Every method returns a [`PolicyQuery`] scored by the
-//! query math crate.
+//! Policy queries for reward-uncertain MDPs: the paper's greedy construction (Eq. 6-7) with
+//! exact backends (subset enumeration, the MILP) and a scalable one (local ascent with certified
+//! bounds), the exact optimal query (Theorem 2 and a partition dynamic program), the best-known
+//! query with its gap where the optimum is out of reach, query iteration, and the Sampling
+//! baseline. Every method returns a [`PolicyQuery`] scored by the query math crate.
+//!
+//! Subsets of candidates are [`CandidateSet`]s at every size.
 
+mod ascent;
+mod best_known;
+mod bounds;
 mod error;
 mod greedy;
 mod iteration;
+mod milp;
 mod optimal;
 mod sampling;
 mod subsets;
 
+pub use ascent::{Flips, local_ascent};
+pub use best_known::{BestKnownQuery, best_known};
+pub use bounds::{StepBounds, relative_gap, submodular_bound};
 pub use error::PolicyQueryError;
+pub use evoi_query::CandidateSet;
 pub use greedy::{
-    AUTO_ENUMERATION_MAX_CANDIDATES, BigM, GAIN_TOLERANCE, GreedyBackend, GreedyOptions, GreedyQuery,
-    GreedyStep, greedy, greedy_bound, greedy_with_table,
+    AUTO_ENUMERATION_BUDGET, BigM, GAIN_TOLERANCE, GreedyBackend, GreedyOptions, GreedyQuery, GreedyStep,
+    greedy, greedy_bound, greedy_with_table,
 };
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use optimal::{MAX_OPTIMAL_CANDIDATES, OptimalQuery, best_partition, optimal, optimal_from_table};
 pub use sampling::{MAX_EXHAUSTIVE_SETS, sampling};
-pub use subsets::{
-    MAX_ENUMERATED_CANDIDATES, MAX_MASK_CANDIDATES, Subset, SubsetTable, members, subset_policy,
-};
+pub use subsets::{MAX_ENUMERATED_CANDIDATES, SubsetTable, subset_policy};
 
 use evoi_lp::SolveStatus;
 use evoi_mdp::Policy;
 use evoi_query::{Belief, OperatorModel, RewardUncertainMdp, score_policy_query};
 
 /// A policy query with its scores under the noiseless operator.
+///
+/// A query may hold fewer than the k policies asked for: greedy stops when no further policy
+/// serves any candidate better, and the optimal query uses fewer blocks when more do not raise
+/// EUS. Its policies are then all distinct in value.
 #[derive(Debug, Clone)]
 pub struct PolicyQuery {
     /// The policies, in response order.
     pub policies: Vec<Policy>,
     /// For each policy, the subset of candidates whose mean reward it is optimal for.
-    pub subsets: Vec<Subset>,
+    pub subsets: Vec<CandidateSet>,
     /// Expected utility of selection (Eq. 2).
     pub eus: f64,
     /// Expected posterior utility (Eq. 1).
@@ -43,8 +56,12 @@ pub struct PolicyQuery {
     pub seconds: f64,
     /// Solver statuses met on the way (MILP steps).
     pub statuses: Vec<SolveStatus>,
-    /// For greedy queries, eta = 1 - ((k - 1)/k)^k: EUS >= eta * optimal EUS.
+    /// For greedy queries whose every step is exact, eta = 1 - ((k - 1)/k)^k: EUS >= eta *
+    /// optimal EUS.
     pub bound: Option<f64>,
+    /// An upper bound on the EPU of every query of at most k policies (for greedy and
+    /// best-known queries; for the optimal query it is its own EPU).
+    pub epu_upper_bound: Option<f64>,
 }
 
 impl PolicyQuery {
@@ -53,7 +70,7 @@ impl PolicyQuery {
         model: &RewardUncertainMdp,
         belief: &Belief,
         policies: Vec<Policy>,
-        subsets: Vec<Subset>,
+        subsets: Vec<CandidateSet>,
         seconds: f64,
     ) -> Result<Self, PolicyQueryError> {
         let score = score_policy_query(model, belief, &policies, OperatorModel::noiseless())?;
@@ -66,6 +83,13 @@ impl PolicyQuery {
             seconds,
             statuses: Vec::new(),
             bound: None,
+            epu_upper_bound: None,
         })
+    }
+
+    /// (upper bound - EPU) / upper bound, when the query has a bound: how far its EPU may lie
+    /// below the optimal query's.
+    pub fn relative_gap(&self) -> Option<f64> {
+        self.epu_upper_bound.map(|b| relative_gap(b, self.epu))
     }
 }

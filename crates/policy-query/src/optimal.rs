@@ -2,13 +2,14 @@
 //! the candidates into at most k blocks, of sum_blocks f(block) (Theorem 2 and the closed form
 //! of EUS), found by a dynamic program over subsets in O(k 3^n) after the 2^n - 1 DP solves.
 
-use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
+use evoi_query::{Belief, CandidateSet, QuerySize, RewardUncertainMdp};
 use rayon::prelude::*;
 
-use crate::subsets::{Subset, SubsetTable};
+use crate::subsets::SubsetTable;
 use crate::{PolicyQuery, PolicyQueryError};
 
 /// The partition dynamic program is run up to this many candidates (3^18 / 2 steps per level).
+/// Above it, [`crate::best_known`] gives a query with a certified upper bound on the optimum.
 pub const MAX_OPTIMAL_CANDIDATES: usize = 18;
 
 /// The optimal query, its blocks and how long it took.
@@ -43,10 +44,11 @@ pub fn optimal_from_table(
 ) -> Result<OptimalQuery, PolicyQueryError> {
     check_size(table.num_candidates())?;
     table.check_matches(model, belief)?;
-    let (eus, blocks) = best_partition(table.f_all(), table.full(), k.get());
-    let policies = blocks.iter().map(|&b| table.policy(model, b)).collect::<Result<Vec<_>, _>>()?;
+    let (eus, blocks) = best_partition(table, k.get());
+    let policies = blocks.iter().map(|b| table.policy(model, b)).collect::<Result<Vec<_>, _>>()?;
     let seconds = start.elapsed().as_secs_f64();
-    let query = PolicyQuery::score(model, belief, policies, blocks, seconds)?;
+    let mut query = PolicyQuery::score(model, belief, policies, blocks, seconds)?;
+    query.epu_upper_bound = Some(query.epu);
     Ok(OptimalQuery { query, eus })
 }
 
@@ -56,25 +58,33 @@ fn check_size(n: usize) -> Result<(), PolicyQueryError> {
             method: "the optimal query",
             n,
             max: MAX_OPTIMAL_CANDIDATES,
+            instead: "the best-known query (greedy, then query iteration, with an upper bound)",
         });
     }
     Ok(())
 }
 
-/// max over partitions of `full` into at most `k` blocks of sum f(block), and the blocks.
+/// max over partitions of all candidates into at most `k` blocks of sum f(block), and the
+/// blocks in increasing order.
+pub fn best_partition(table: &SubsetTable, k: usize) -> (f64, Vec<CandidateSet>) {
+    let (total, blocks) = partition_masks(table.f_all(), table.full_mask(), k);
+    (total, blocks.into_iter().map(|b| table.set_of(b)).collect())
+}
+
+/// The partition DP over masks.
 ///
 /// g_1(S) = f(S); g_j(S) = max(g_{j-1}(S), max over T in S holding S's lowest member, T != S,
 /// of f(T) + g_{j-1}(S \ T)). Ties keep the first candidate in a fixed order, so the result does
 /// not depend on the thread count.
-pub fn best_partition(f: &[f64], full: Subset, k: usize) -> (f64, Vec<Subset>) {
+fn partition_masks(f: &[f64], full: u64, k: usize) -> (f64, Vec<u64>) {
     let count = full as usize + 1;
     let mut g = f.to_vec();
     // choice[j][S]: the block holding S's lowest member at level j + 2 (0: fewer blocks).
-    let mut choice: Vec<Vec<Subset>> = Vec::new();
+    let mut choice: Vec<Vec<u64>> = Vec::new();
     for level in 2..=k {
         let previous = &g;
         let last = level == k;
-        let step = |s: usize| -> (f64, Subset) {
+        let step = |s: usize| -> (f64, u64) {
             if s == 0 || (last && s != count - 1) {
                 return (previous[s], 0);
             }
@@ -91,7 +101,7 @@ pub fn best_partition(f: &[f64], full: Subset, k: usize) -> (f64, Vec<Subset>) {
                 let v = f[t] + previous[s ^ t];
                 if v > best {
                     best = v;
-                    arg = t as Subset;
+                    arg = t as u64;
                 }
                 if sub == 0 {
                     break;
@@ -100,7 +110,7 @@ pub fn best_partition(f: &[f64], full: Subset, k: usize) -> (f64, Vec<Subset>) {
             }
             (best, arg)
         };
-        let (values, args): (Vec<f64>, Vec<Subset>) = (0..count).into_par_iter().map(step).unzip();
+        let (values, args): (Vec<f64>, Vec<u64>) = (0..count).into_par_iter().map(step).unzip();
         g = values;
         choice.push(args);
     }

@@ -1,17 +1,18 @@
 //! The paper's Sampling baseline (APRIL-like): the policies optimal for the mean rewards of N
 //! random subsets of candidates, and the k of them with the largest EUS.
 
-use evoi_query::{Belief, QuerySize, RewardUncertainMdp, ValueMatrix, eus_noiseless};
+use evoi_query::{Belief, CandidateSet, QuerySize, RewardUncertainMdp, ValueMatrix, eus_noiseless};
 use rand::RngExt;
 
-use crate::subsets::{Subset, subset_policy};
+use crate::subsets::subset_policy;
 use crate::{PolicyQuery, PolicyQueryError};
 
 /// Above this many k-sets of sampled policies, the best set is chosen greedily instead of
 /// exhaustively.
 pub const MAX_EXHAUSTIVE_SETS: u64 = 200_000;
 
-/// Samples `samples` subsets uniformly among the 2^n - 1 non-empty ones (seeded), solves each,
+/// Samples `samples` subsets uniformly among the 2^n - 1 non-empty ones (seeded: one draw of a
+/// mask for n <= 63, one fair coin per candidate, redrawn while empty, above), solves each,
 /// and returns the k-set of distinct sampled policies of largest EUS (exhaustively when there are
 /// at most [`MAX_EXHAUSTIVE_SETS`] sets, else greedily).
 pub fn sampling<R: rand::Rng>(
@@ -26,13 +27,19 @@ pub fn sampling<R: rand::Rng>(
         return Err(PolicyQueryError::NoSamples);
     }
     let n = model.num_candidates();
-    if n > 63 {
-        return Err(PolicyQueryError::TooManyCandidates { method: "sampling", n, max: 63 });
-    }
-    let mut pool: Vec<(Subset, evoi_mdp::Policy, Vec<f64>)> = Vec::new();
+    let mut pool: Vec<(CandidateSet, evoi_mdp::Policy, Vec<f64>)> = Vec::new();
     for _ in 0..samples {
-        let z: Subset = rng.random_range(1..(1u64 << n));
-        let policy = subset_policy(model, belief.probabilities(), z)?;
+        let z = if n <= 63 {
+            CandidateSet::from_mask(n, rng.random_range(1..(1u64 << n)))?
+        } else {
+            loop {
+                let members: Vec<usize> = (0..n).filter(|_| rng.random::<bool>()).collect();
+                if !members.is_empty() {
+                    break CandidateSet::from_members(n, members)?;
+                }
+            }
+        };
+        let policy = subset_policy(model, belief.probabilities(), &z)?;
         if pool.iter().any(|(_, p, _)| *p == policy) {
             continue;
         }
@@ -74,7 +81,7 @@ pub fn sampling<R: rand::Rng>(
         set
     };
     let policies = chosen.iter().map(|&i| pool[i].1.clone()).collect();
-    let subsets = chosen.iter().map(|&i| pool[i].0).collect();
+    let subsets = chosen.iter().map(|&i| pool[i].0.clone()).collect();
     PolicyQuery::score(model, belief, policies, subsets, start.elapsed().as_secs_f64())
 }
 

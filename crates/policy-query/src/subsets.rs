@@ -2,27 +2,14 @@
 //! for Z's (psi-weighted) mean reward and its value under every candidate.
 
 use evoi_mdp::{Occupancy, Policy, occupancy_into};
-use evoi_query::{Belief, Planner, RewardUncertainMdp};
+use evoi_query::{Belief, CandidateSet, Planner, RewardUncertainMdp};
 use rayon::prelude::*;
 
 use crate::PolicyQueryError;
 
-/// Above this many candidates, the 2^n subsets are not enumerated.
+/// Above this many candidates, the 2^n subsets are not enumerated (greedy's ascent backend and
+/// the best-known query serve any n).
 pub const MAX_ENUMERATED_CANDIDATES: usize = 24;
-
-/// A set of candidates as a bit mask (bit r set when candidate r is in it).
-pub type Subset = u64;
-
-/// Methods that name subsets by a [`Subset`] mask take at most this many candidates.
-pub const MAX_MASK_CANDIDATES: usize = 64;
-
-/// Checks that `n` candidates fit a [`Subset`] mask.
-pub(crate) fn check_mask_size(method: &'static str, n: usize) -> Result<(), PolicyQueryError> {
-    if n > MAX_MASK_CANDIDATES {
-        return Err(PolicyQueryError::TooManyCandidates { method, n, max: MAX_MASK_CANDIDATES });
-    }
-    Ok(())
-}
 
 /// Every non-empty subset Z of the n candidates with V_r^{pi_Z} for all r, where pi_Z is the
 /// exact DP policy of sum_{r in Z} psi_r r. Built with one DP solve, one forward pass and one
@@ -47,6 +34,7 @@ impl SubsetTable {
                 method: "subset enumeration",
                 n,
                 max: MAX_ENUMERATED_CANDIDATES,
+                instead: "the greedy ascent backend",
             });
         }
         let weights = belief.probabilities().to_vec();
@@ -110,29 +98,61 @@ impl SubsetTable {
         &self.weights
     }
 
-    /// The mask of all candidates.
-    pub fn full(&self) -> Subset {
+    /// The set of all candidates.
+    pub fn full(&self) -> CandidateSet {
+        CandidateSet::full(self.n)
+    }
+
+    /// Every non-empty set of the table, in increasing order.
+    pub fn sets(&self) -> impl Iterator<Item = CandidateSet> + '_ {
+        (1..=self.full_mask()).map(|z| self.set_of(z))
+    }
+
+    /// The mask of all candidates (the table's own indexing).
+    pub(crate) fn full_mask(&self) -> u64 {
         (1u64 << self.n) - 1
     }
 
+    /// The table index of a set; fails for a set over another number of candidates.
+    fn index(&self, z: &CandidateSet) -> Result<usize, PolicyQueryError> {
+        match z.to_mask() {
+            Some(mask) if z.universe() == self.n => Ok(mask as usize),
+            _ => Err(evoi_query::QueryError::Dimension {
+                what: "candidate set size",
+                got: z.universe(),
+                expected: self.n,
+            }
+            .into()),
+        }
+    }
+
     /// V_r^{pi_Z} for every candidate r.
-    pub fn values(&self, z: Subset) -> &[f64] {
+    pub fn values(&self, z: &CandidateSet) -> Result<&[f64], PolicyQueryError> {
+        Ok(self.values_of_mask(self.index(z)? as u64))
+    }
+
+    pub(crate) fn values_of_mask(&self, z: u64) -> &[f64] {
         let z = z as usize;
         &self.values[z * self.n..(z + 1) * self.n]
     }
 
     /// f(Z) = max_pi sum_{r in Z} psi_r V_r^pi (0 for the empty set).
-    pub fn f(&self, z: Subset) -> f64 {
-        self.f[z as usize]
+    pub fn f(&self, z: &CandidateSet) -> Result<f64, PolicyQueryError> {
+        Ok(self.f[self.index(z)?])
     }
 
-    /// All of f, indexed by mask.
+    /// All of f, indexed by the mask of Z (bit r for candidate r).
     pub fn f_all(&self) -> &[f64] {
         &self.f
     }
 
+    /// The set of a table mask.
+    pub(crate) fn set_of(&self, mask: u64) -> CandidateSet {
+        CandidateSet::from_fn(self.n, |r| mask >> r & 1 == 1)
+    }
+
     /// pi_Z, re-solved by exact DP.
-    pub fn policy(&self, model: &RewardUncertainMdp, z: Subset) -> Result<Policy, PolicyQueryError> {
+    pub fn policy(&self, model: &RewardUncertainMdp, z: &CandidateSet) -> Result<Policy, PolicyQueryError> {
         subset_policy(model, &self.weights, z)
     }
 }
@@ -141,16 +161,9 @@ impl SubsetTable {
 pub fn subset_policy(
     model: &RewardUncertainMdp,
     weights: &[f64],
-    z: Subset,
+    z: &CandidateSet,
 ) -> Result<Policy, PolicyQueryError> {
-    let w: Vec<f64> =
-        weights.iter().enumerate().map(|(r, &w)| if z >> r & 1 == 1 { w } else { 0.0 }).collect();
     let mut planner = Planner::new(model);
-    planner.solve(&w)?;
+    planner.solve(&z.mask_weights(weights))?;
     Ok(planner.solution().policy.clone())
-}
-
-/// The candidates of a subset, in increasing order.
-pub fn members(z: Subset) -> Vec<usize> {
-    (0..64).filter(|r| z >> r & 1 == 1).collect()
 }

@@ -47,7 +47,7 @@ fn greedy_is_suboptimal_and_breaks_the_tie_by_epu() {
     let g = greedy(&m, m.prior(), k, &GreedyOptions::default()).unwrap();
     assert_eq!(g.backend, GreedyBackend::Enumeration);
     assert_eq!(g.query.policies.iter().map(action).collect::<Vec<_>>(), vec![0, 1], "x, then u");
-    assert_eq!(g.query.subsets, vec![0b111, 0b110]);
+    assert_eq!(g.query.subsets.iter().map(|z| z.to_mask().unwrap()).collect::<Vec<_>>(), vec![0b111, 0b110]);
     assert!(close(g.steps[0].gain, 0.7) && close(g.steps[1].gain, 0.2));
     assert!(close(g.query.eus, 0.9), "{}", g.query.eus);
     assert!(close(g.query.epu, 3.2 / 3.0), "{}", g.query.epu);
@@ -76,20 +76,4 @@ fn milp_backend_finds_a_step_of_the_same_gain() {
     assert_eq!(milp.backend, GreedyBackend::Milp);
     assert!(close(milp.steps[1].gain, 0.2), "{:?}", milp.steps[1]);
     assert!(milp.steps.iter().skip(1).all(|s| s.status == Some(evoi_lp::SolveStatus::Optimal)));
-}
-
-#[test]
-fn more_candidates_than_a_mask_holds_is_an_error() {
-    let (s0, end) = (StateId::new(0), StateId::new(1));
-    let mut b = MdpBuilder::new(2, 1);
-    b.transition(s0, ActionId::new(0), &[(end, 1.0)]).terminal(end).start(s0);
-    let mdp = b.build().unwrap();
-    let rewards: Vec<Reward> = (0..65).map(|i| Reward::new(&mdp, vec![i as f64, 0.0]).unwrap()).collect();
-    let m = RewardUncertainMdp::new(mdp, &rewards, Belief::uniform(65).unwrap()).unwrap();
-    let k = QuerySize::new(2, 65).unwrap();
-    let err = greedy(&m, m.prior(), k, &GreedyOptions::default()).unwrap_err();
-    assert!(
-        matches!(err, evoi_policy_query::PolicyQueryError::TooManyCandidates { n: 65, max: 64, .. }),
-        "{err}"
-    );
 }

@@ -57,7 +57,7 @@ proptest! {
         let model = random_model(&mut rng, n, states);
         let k = rng.random_range(1..=3usize).min(n);
         let table = SubsetTable::build(&model, model.prior()).unwrap();
-        let pool: Vec<Vec<f64>> = (1..=table.full()).map(|z| table.values(z).to_vec()).collect();
+        let pool: Vec<Vec<f64>> = table.sets().map(|z| table.values(&z).unwrap().to_vec()).collect();
         // Every k-multiset of subset-optimal policies.
         let mut best = f64::NEG_INFINITY;
         let mut idx = vec![0usize; k];
@@ -128,7 +128,11 @@ fn thread_count_does_not_change_the_table_or_the_optimum() {
         pool.install(|| {
             let t = SubsetTable::build(&model, model.prior()).unwrap();
             let o = optimal(&model, model.prior(), k).unwrap();
-            ((1..=t.full()).flat_map(|z| t.values(z).to_vec()).collect::<Vec<f64>>(), o.query.subsets, o.eus)
+            (
+                t.sets().flat_map(|z| t.values(&z).unwrap().to_vec()).collect::<Vec<f64>>(),
+                o.query.subsets,
+                o.eus,
+            )
         })
     };
     let (one, two) = (run(1), run(2));

@@ -55,6 +55,14 @@ pub enum QueryError {
         /// The value.
         value: f64,
     },
+    /// A candidate index outside 0..n.
+    #[error("candidate {index} does not exist: there are {n} candidates (0-based)")]
+    CandidateIndex {
+        /// The index given.
+        index: usize,
+        /// Candidates.
+        n: usize,
+    },
     /// An error of the underlying MDP.
     #[error(transparent)]
     Mdp(#[from] evoi_mdp::MdpError),

@@ -24,18 +24,20 @@
 //! ```
 
 mod belief;
+mod candidates;
 mod error;
 mod metrics;
 mod response;
 mod uncertain;
 
 pub use belief::{BELIEF_TOLERANCE, Belief};
+pub use candidates::CandidateSet;
 pub use error::QueryError;
 pub use metrics::{
     conditional_entropy, epu, eus, eus_noiseless, evoi, posterior, posteriors, response_probabilities,
 };
 pub use response::{OperatorModel, Rationality, ResponseModel, best_option, boltzmann_row};
-pub use uncertain::{Planner, RewardUncertainMdp, ValueMatrix};
+pub use uncertain::{CandidateOptima, Planner, RewardUncertainMdp, ValueMatrix};
 
 use evoi_mdp::Policy;
 

@@ -162,10 +162,13 @@ pub fn boltzmann_row(scores: &[f64], beta: f64, out: &mut [f64]) {
     }
 }
 
-/// The option a noiseless operator picks: highest value, ties (relative 1e-9) to the lowest index.
+/// The option a noiseless operator picks: highest value, ties to the lowest index. Two values tie
+/// when they differ by at most 1e-9 of the row's largest magnitude, so the choice does not change
+/// when every value is scaled by the same positive factor.
 pub fn best_option(values: &[f64]) -> usize {
     let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let tol = TIE_TOLERANCE * max.abs().max(1.0);
+    let scale = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let tol = TIE_TOLERANCE * scale;
     values.iter().position(|&v| v >= max - tol).unwrap_or(0)
 }
 

@@ -1,6 +1,9 @@
 //! The reward-uncertain MDP: one MDP, n candidate rewards and a prior belief over them.
 
-use evoi_mdp::{Mdp, Policy, Reward, RewardSet, Solution, occupancy, solve_into};
+use std::sync::OnceLock;
+
+use evoi_mdp::{Mdp, Occupancy, Policy, Reward, RewardSet, Solution, occupancy, occupancy_into, solve_into};
+use rayon::prelude::*;
 
 use crate::{Belief, QueryError};
 
@@ -10,6 +13,109 @@ pub struct RewardUncertainMdp {
     mdp: Mdp,
     rewards: RewardSet,
     prior: Belief,
+    /// Solved on first use and kept with the model (the rewards never change).
+    optima: OnceLock<CandidateOptima>,
+}
+
+/// Each candidate's own optimal policy, the range of its value over all policies, and the value
+/// of every distinct candidate optimum under every candidate. Built once per model
+/// ([`RewardUncertainMdp::candidate_optima`]): 2n exact solves and one evaluation per distinct
+/// optimum, in parallel; the value table takes 8 n d bytes for d distinct optima.
+#[derive(Debug, Clone)]
+pub struct CandidateOptima {
+    n: usize,
+    /// The distinct optimal policies, in order of their first candidate.
+    distinct: Vec<Policy>,
+    /// `optimum[r]`: the index in `distinct` of candidate r's optimal policy.
+    optimum: Vec<usize>,
+    max: Vec<f64>,
+    min: Vec<f64>,
+    /// `values[i * n + r]` = V_r of the distinct optimum i.
+    values: Vec<f64>,
+}
+
+impl CandidateOptima {
+    fn build(model: &RewardUncertainMdp) -> Result<Self, QueryError> {
+        let n = model.num_candidates();
+        // Small models are solved in one task: splitting them costs more than it saves.
+        let chunk = (4096 / model.mdp.num_pairs().max(1)).max(1);
+        let solved = (0..n)
+            .into_par_iter()
+            .with_min_len(chunk)
+            .map_init(
+                || (Planner::new(model), vec![0.0; n]),
+                |(planner, w), r| -> Result<(Policy, f64, f64), QueryError> {
+                    w.iter_mut().for_each(|v| *v = 0.0);
+                    w[r] = -1.0;
+                    let min = -planner.solve(w)?;
+                    w[r] = 1.0;
+                    let max = planner.solve(w)?;
+                    Ok((planner.solution().policy.clone(), max, min))
+                },
+            )
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut index: std::collections::HashMap<Policy, usize> = std::collections::HashMap::new();
+        let mut out = Self {
+            n,
+            distinct: Vec::new(),
+            optimum: Vec::with_capacity(n),
+            max: Vec::with_capacity(n),
+            min: Vec::with_capacity(n),
+            values: Vec::new(),
+        };
+        for (policy, max, min) in solved {
+            let next = out.distinct.len();
+            let i = *index.entry(policy.clone()).or_insert(next);
+            if i == next {
+                out.distinct.push(policy);
+            }
+            out.optimum.push(i);
+            out.max.push(max);
+            out.min.push(min);
+        }
+        let rows = out
+            .distinct
+            .par_iter()
+            .with_min_len(chunk)
+            .map_init(Occupancy::empty, |x, policy| -> Result<Vec<f64>, QueryError> {
+                occupancy_into(&model.mdp, policy, x)?;
+                Ok(model.rewards.values(x)?)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        out.values = rows.concat();
+        Ok(out)
+    }
+
+    /// pi*_r: the policy optimal for candidate r alone (ties to the lowest action).
+    pub fn policy(&self, r: usize) -> &Policy {
+        &self.distinct[self.optimum[r]]
+    }
+
+    /// The distinct optimal policies, in order of the first candidate they are optimal for.
+    pub fn distinct_policies(&self) -> &[Policy] {
+        &self.distinct
+    }
+
+    /// V*_r = max over policies of V_r^pi, for every r.
+    pub fn max_values(&self) -> &[f64] {
+        &self.max
+    }
+
+    /// min over policies of V_r^pi, for every r.
+    pub fn min_values(&self) -> &[f64] {
+        &self.min
+    }
+
+    /// V_r of the distinct optimum `i` ([`CandidateOptima::distinct_policies`]) for every r.
+    pub fn values_of_distinct(&self, i: usize) -> &[f64] {
+        &self.values[i * self.n..(i + 1) * self.n]
+    }
+
+    /// The scale of the candidates' values: max over r of |V*_r| and |min_r|, the unit of every
+    /// relative tolerance on values (0 only when every candidate's reward is 0).
+    pub fn value_scale(&self) -> f64 {
+        self.max.iter().chain(&self.min).fold(0.0_f64, |m, v| m.max(v.abs()))
+    }
 }
 
 impl RewardUncertainMdp {
@@ -23,7 +129,7 @@ impl RewardUncertainMdp {
             });
         }
         let rewards = RewardSet::new(&mdp, rewards)?;
-        Ok(Self { mdp, rewards, prior })
+        Ok(Self { mdp, rewards, prior, optima: OnceLock::new() })
     }
 
     /// The same model with another prior.
@@ -63,6 +169,15 @@ impl RewardUncertainMdp {
                 expected: self.num_candidates(),
             })
         }
+    }
+
+    /// Each candidate's optimum and value range, solved on the first call and kept.
+    pub fn candidate_optima(&self) -> Result<&CandidateOptima, QueryError> {
+        if let Some(optima) = self.optima.get() {
+            return Ok(optima);
+        }
+        let built = CandidateOptima::build(self)?;
+        Ok(self.optima.get_or_init(|| built))
     }
 
     /// The mean reward under a belief, sum_r psi_r r.

@@ -1,0 +1,186 @@
+//! The ascent backend of a greedy step: Theorem 2 used as a local search over candidate sets,
+//! with a one-flip neighbourhood at the best fixed points.
+//!
+//! A step maximises g(pi) = sum_r psi_r max(V_r^pi - b_r, 0). With Z(pi) = {r : V_r^pi > b_r}
+//! and pi' optimal for the psi-weighted mean reward of Z(pi),
+//! g(pi') >= sum_{r in Z} psi_r (V_r^pi' - b_r) >= sum_{r in Z} psi_r (V_r^pi - b_r) = g(pi),
+//! so the alternation Z -> pi_Z -> Z(pi_Z) never lowers the gain and stops where
+//! Z(pi_Z) = Z (a fixed point). One move costs one exact solve and one evaluation of all n
+//! candidates; the values of pi_Z are kept per Z, so later steps and other climbs that meet
+//! the same set pay nothing.
+
+use std::collections::{HashMap, HashSet};
+use std::rc::Rc;
+
+use evoi_mdp::{Occupancy, occupancy_into};
+use evoi_query::{Belief, CandidateSet, Planner, RewardUncertainMdp};
+
+use crate::PolicyQueryError;
+
+/// The values of pi_Z for the sets met so far, and the buffers to solve more.
+#[derive(Debug)]
+pub(crate) struct Search<'a> {
+    model: &'a RewardUncertainMdp,
+    weights: Vec<f64>,
+    /// max_r V*_r: a candidate whose best value is within `tol` of b_r cannot gain.
+    max: Vec<f64>,
+    /// Absolute tolerance on values (relative to the candidates' value scale).
+    tol: f64,
+    planner: Planner<'a>,
+    occupancy: Occupancy,
+    memo: HashMap<CandidateSet, Rc<[f64]>>,
+    /// Exact solves done.
+    pub(crate) solves: usize,
+}
+
+impl<'a> Search<'a> {
+    pub(crate) fn new(model: &'a RewardUncertainMdp, belief: &Belief, max: &[f64], tol: f64) -> Self {
+        Self {
+            model,
+            weights: belief.probabilities().to_vec(),
+            max: max.to_vec(),
+            tol,
+            planner: Planner::new(model),
+            occupancy: Occupancy::empty(),
+            memo: HashMap::new(),
+            solves: 0,
+        }
+    }
+
+    /// V_r of pi_Z (the exact policy of Z's psi-weighted mean reward) for every r.
+    pub(crate) fn values(&mut self, z: &CandidateSet) -> Result<Rc<[f64]>, PolicyQueryError> {
+        if let Some(v) = self.memo.get(z) {
+            return Ok(Rc::clone(v));
+        }
+        self.planner.solve(&z.mask_weights(&self.weights))?;
+        occupancy_into(self.model.mdp(), &self.planner.solution().policy, &mut self.occupancy)?;
+        let values: Rc<[f64]> = self.model.rewards().values(&self.occupancy)?.into();
+        self.solves += 1;
+        self.memo.insert(z.clone(), Rc::clone(&values));
+        Ok(values)
+    }
+
+    /// Z(pi): the candidates of positive weight that pi serves better than b, beyond tolerance.
+    pub(crate) fn gaining(&self, values: &[f64], best: &[f64]) -> CandidateSet {
+        CandidateSet::from_fn(self.weights.len(), |r| self.weights[r] > 0.0 && values[r] > best[r] + self.tol)
+    }
+
+    /// g(pi) = sum_r psi_r max(V_r^pi - b_r, 0).
+    pub(crate) fn gain(&self, values: &[f64], best: &[f64]) -> f64 {
+        gain_of(values, best, &self.weights)
+    }
+
+    /// Follows Z -> Z(pi_Z) from `z` until a fixed point. `None` when the climb reaches a set
+    /// already in `visited` (its climb is known) or a set nobody gains on.
+    fn climb(
+        &mut self,
+        mut z: CandidateSet,
+        best: &[f64],
+        visited: &mut HashSet<CandidateSet>,
+    ) -> Result<Option<(CandidateSet, f64)>, PolicyQueryError> {
+        loop {
+            let values = self.values(&z)?;
+            let next = self.gaining(&values, best);
+            if next == z {
+                return Ok(Some((z, self.gain(&values, best))));
+            }
+            if next.is_empty() || !visited.insert(next.clone()) {
+                return Ok(None);
+            }
+            z = next;
+        }
+    }
+
+    /// The fixed points reached from the sets `starts`, then improved by one-flip moves at the
+    /// `flips.points` best of them: add or remove one candidate, climb again, and move when
+    /// the gain rises. Each pass tries the `flips.width` candidates nearest the boundary of Z,
+    /// |psi_r (V_r - b_r)| smallest first: those whose flip changes the least, and so is most
+    /// likely to lead to a neighbouring fixed point. Stops early once a gain is within
+    /// `gain_tol` of `upper`, a bound on the step's best gain. Returns every fixed point met,
+    /// in the order found.
+    pub(crate) fn step(
+        &mut self,
+        best: &[f64],
+        starts: Vec<CandidateSet>,
+        flips: Flips,
+        upper: f64,
+        gain_tol: f64,
+    ) -> Result<Vec<(CandidateSet, f64)>, PolicyQueryError> {
+        let mut visited = HashSet::new();
+        let mut points: Vec<(CandidateSet, f64)> = Vec::new();
+        for z in starts {
+            if z.is_empty() || !visited.insert(z.clone()) {
+                continue;
+            }
+            if let Some(point) = self.climb(z, best, &mut visited)? {
+                points.push(point);
+            }
+        }
+        let mut seeds = points.clone();
+        seeds.sort_by(|a, b| b.1.total_cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+        seeds.truncate(flips.points);
+        for (mut z, mut g) in seeds {
+            'passes: while g < upper - gain_tol {
+                let values = self.values(&z)?;
+                let mut order: Vec<(f64, usize)> = (0..self.weights.len())
+                    .filter(|&r| self.weights[r] > 0.0 && (z.contains(r) || self.max[r] > best[r] + self.tol))
+                    .map(|r| ((self.weights[r] * (values[r] - best[r])).abs(), r))
+                    .collect();
+                order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                for &(_, r) in order.iter().take(flips.width) {
+                    let flipped = z.toggled(r);
+                    if flipped.is_empty() || !visited.insert(flipped.clone()) {
+                        continue;
+                    }
+                    if let Some((z2, g2)) = self.climb(flipped, best, &mut visited)? {
+                        points.push((z2.clone(), g2));
+                        if g2 > g + gain_tol {
+                            (z, g) = (z2, g2);
+                            continue 'passes;
+                        }
+                    }
+                }
+                break;
+            }
+        }
+        Ok(points)
+    }
+}
+
+/// How much of the one-flip neighbourhood the ascent searches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Flips {
+    /// The number of best fixed points the moves start from (0: plain ascent).
+    pub points: usize,
+    /// The candidates tried per pass, nearest the boundary of Z first.
+    pub width: usize,
+}
+
+impl Default for Flips {
+    /// Three fixed points, 48 candidates a pass: every flip up to 48 candidates.
+    fn default() -> Self {
+        Self { points: 3, width: 48 }
+    }
+}
+
+/// g = sum_r psi_r max(V_r - b_r, 0).
+pub(crate) fn gain_of(values: &[f64], best: &[f64], weights: &[f64]) -> f64 {
+    values.iter().zip(best).zip(weights).map(|((v, b), w)| w * (v - b).max(0.0)).sum()
+}
+
+/// One climb of the ascent from the set `start` against the baseline `best`, as the greedy
+/// step runs it: the fixed point Z with Z(pi_Z) = Z that it reaches, and its gain. `None` if
+/// the climb meets a set it has seen before without a fixed point (possible only through
+/// ties), or a set on which no candidate gains.
+pub fn local_ascent(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    best: &[f64],
+    start: &CandidateSet,
+) -> Result<Option<(CandidateSet, f64)>, PolicyQueryError> {
+    let optima = model.candidate_optima()?;
+    let tol = crate::GAIN_TOLERANCE * optima.value_scale();
+    let mut search = Search::new(model, belief, optima.max_values(), tol);
+    let mut visited = HashSet::from([start.clone()]);
+    search.climb(start.clone(), best, &mut visited)
+}

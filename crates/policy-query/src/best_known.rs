@@ -1,0 +1,59 @@
+//! The best-known query where the exact optimum is out of reach: greedy, then query iteration,
+//! with an upper bound on the optimal query's EPU and the gap to it.
+
+use evoi_query::{Belief, Planner, QuerySize, RewardUncertainMdp};
+
+use crate::bounds::{step_bounds, submodular_bound};
+use crate::greedy::best_values;
+use crate::{GreedyOptions, GreedyQuery, PolicyQuery, PolicyQueryError, greedy, query_iteration};
+
+/// A best-known query, the greedy query it started from, and the certificate.
+#[derive(Debug, Clone)]
+pub struct BestKnownQuery {
+    /// The query (distinct policies) with `epu_upper_bound` set.
+    pub query: PolicyQuery,
+    /// The greedy query that query iteration started from.
+    pub greedy: GreedyQuery,
+}
+
+impl BestKnownQuery {
+    /// The upper bound on every k-query's EPU.
+    pub fn upper_bound(&self) -> f64 {
+        self.query.epu_upper_bound.unwrap_or(f64::INFINITY)
+    }
+}
+
+/// Greedy (with `options`), then query iteration: each candidate goes to its best policy in the
+/// query, each block is re-solved for its mean reward, until the blocks stop changing (EUS never
+/// drops). The bound on the optimal EPU is the least of the perfect-information value
+/// sum_r psi_r V*_r and EUS(S) + k U(S) over the greedy prefixes S and the final query, where
+/// U(S) bounds the best gain of one more policy (the LP relaxation of the step MILP).
+pub fn best_known(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    k: QuerySize,
+    options: &GreedyOptions,
+) -> Result<BestKnownQuery, PolicyQueryError> {
+    let start = std::time::Instant::now();
+    let g = greedy(model, belief, k, options)?;
+    let iterated = query_iteration(model, belief, &g.query, start)?;
+    // Drop repeated policies (an answer never goes to a later copy of an earlier option).
+    let (mut policies, mut subsets) = (Vec::new(), Vec::new());
+    for (p, z) in iterated.policies.into_iter().zip(iterated.subsets) {
+        if !policies.contains(&p) {
+            policies.push(p);
+            subsets.push(z);
+        }
+    }
+    let mut query = PolicyQuery::score(model, belief, policies, subsets, 0.0)?;
+    let n = model.num_candidates();
+    let columns = query.policies.iter().map(|p| model.values(p)).collect::<Result<Vec<_>, _>>()?;
+    let optima = model.candidate_optima()?;
+    let (bounds, _) =
+        step_bounds(belief.probabilities(), optima, &best_values(&columns, n), &mut Planner::new(model))?;
+    let greedy_bound = g.query.epu_upper_bound.unwrap_or(f64::INFINITY);
+    let bound = greedy_bound.min(submodular_bound(query.eus, k.get(), bounds.best()));
+    query.epu_upper_bound = Some(bound.max(query.epu));
+    query.seconds = start.elapsed().as_secs_f64();
+    Ok(BestKnownQuery { query, greedy: g })
+}

@@ -1,0 +1,114 @@
+//! One greedy step as the paper's MILP over occupancy measures (Eq. 7), optionally started from
+//! a known policy (the ascent's incumbent) so that HiGHS only has to prove or improve it.
+
+use evoi_lp::{ColumnKind, LinearModel, Sense, SolveStatus};
+use evoi_mdp::{OccupancyColumns, Policy, occupancy, policy_from_occupancy};
+use evoi_query::{Belief, CandidateOptima, CandidateSet, RewardUncertainMdp};
+
+use crate::greedy::{BigM, GreedyOptions};
+use crate::subsets::subset_policy;
+use crate::{GAIN_TOLERANCE, PolicyQueryError};
+
+/// What one MILP step found.
+#[derive(Debug)]
+pub(crate) struct MilpStep {
+    pub(crate) policy: Policy,
+    pub(crate) subset: CandidateSet,
+    pub(crate) status: SolveStatus,
+    /// The objective bound HiGHS proved (at least the step's best gain).
+    pub(crate) dual_bound: Option<f64>,
+}
+
+/// max sum_r psi_r y_r  s.t.  y_r <= V_r(x) - b_r + M^a_r (1 - z_r),  y_r <= M^b_r z_r,
+/// x in the occupancy polytope, z_r binary, y_r >= 0.
+///
+/// With [`BigM::Tight`], M^a_r = b_r - min_pi V_r^pi (7a must not bind when z_r = 0, where
+/// y_r = 0) and M^b_r = max_pi V_r^pi - b_r (7b must not bind when z_r = 1, where
+/// y_r <= V_r - b_r); candidates with max_pi V_r^pi <= b_r cannot gain and are left out.
+/// Both bounds hold for every x of the polytope, so the MILP's optimum is unchanged.
+///
+/// `start`, when given, is a policy whose point (x, y, z) is handed to HiGHS as its first
+/// incumbent. The result has no solution only when HiGHS found none (then `policy` is the
+/// start, if any).
+pub(crate) fn milp_step(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    best: &[f64],
+    optima: &CandidateOptima,
+    options: &GreedyOptions,
+    step: usize,
+    start: Option<&Policy>,
+) -> Result<MilpStep, PolicyQueryError> {
+    let mdp = model.mdp();
+    let n = model.num_candidates();
+    let mut lp = LinearModel::new(Sense::Maximise);
+    let x = OccupancyColumns::add_to(mdp, &mut lp, None)?;
+    let scale = optima.value_scale();
+    let mut z_columns = Vec::new();
+    for r in 0..n {
+        let (m_a, m_b) = match options.big_m {
+            BigM::Uniform(m) => (m, m),
+            BigM::Tight => ((best[r] - optima.min_values()[r]).max(0.0), optima.max_values()[r] - best[r]),
+        };
+        if options.big_m == BigM::Tight && m_b <= GAIN_TOLERANCE * scale {
+            continue;
+        }
+        let psi = belief.probabilities()[r];
+        let y = lp.add_column(ColumnKind::Continuous, psi, 0.0, m_b);
+        let z = lp.add_column(ColumnKind::Binary, 0.0, 0.0, 1.0);
+        let reward = model.rewards().reward(r);
+        let mut terms: Vec<_> = x
+            .iter()
+            .filter(|&(p, _)| reward.values()[p] != 0.0)
+            .map(|(p, c)| (c, -reward.values()[p]))
+            .collect();
+        terms.push((y, 1.0));
+        terms.push((z, m_a));
+        lp.add_row(f64::NEG_INFINITY, m_a - best[r], &terms);
+        lp.add_row(f64::NEG_INFINITY, 0.0, &[(y, 1.0), (z, -m_b)]);
+        z_columns.push((r, y, z, m_b));
+    }
+    let outcome = match start {
+        None => lp.solve(&options.solver)?,
+        Some(policy) => {
+            let occupancy = occupancy(mdp, policy)?;
+            let values = model.rewards().values(&occupancy)?;
+            let mut point = vec![0.0; lp.num_columns()];
+            for (p, c) in x.iter() {
+                point[c.index()] = occupancy.values()[p];
+            }
+            for &(r, y, z, m_b) in &z_columns {
+                if values[r] > best[r] {
+                    point[z.index()] = 1.0;
+                    point[y.index()] = (values[r] - best[r]).min(m_b);
+                }
+            }
+            lp.solve_from(&options.solver, &point)?
+        }
+    };
+    let Some(primal) = outcome.primal.as_deref() else {
+        return match start {
+            Some(policy) => Ok(MilpStep {
+                policy: policy.clone(),
+                subset: CandidateSet::empty(n),
+                status: outcome.status,
+                dual_bound: outcome.dual_bound,
+            }),
+            None => Err(PolicyQueryError::Milp { step, status: outcome.status }),
+        };
+    };
+    let occupancy = x.occupancy(primal);
+    let values = model.rewards().values(&occupancy)?;
+    let mut subset = CandidateSet::empty(n);
+    for &(r, _, z, _) in &z_columns {
+        if primal[z.index()] > 0.5 && values[r] >= best[r] - GAIN_TOLERANCE * scale {
+            subset.insert(r);
+        }
+    }
+    let policy = if subset.is_empty() {
+        policy_from_occupancy(mdp, &occupancy)
+    } else {
+        subset_policy(model, belief.probabilities(), &subset)?
+    };
+    Ok(MilpStep { policy, subset, status: outcome.status, dual_bound: outcome.dual_bound })
+}
