@@ -96,6 +96,9 @@ fn expand(mdp: &Mdp, values: Vec<f64>, per_state: usize, what: &'static str) -> 
 #[derive(Debug, Clone)]
 pub struct RewardSet {
     matrix: Mat<f64>,
+    /// The same numbers pair by pair (`by_pair[p * n + j]`), built on the first call of
+    /// [`RewardSet::values_sparse`].
+    by_pair: std::sync::OnceLock<Vec<f64>>,
 }
 
 impl RewardSet {
@@ -108,7 +111,7 @@ impl RewardSet {
             r.check_len(mdp)?;
         }
         let matrix = Mat::from_fn(mdp.num_pairs(), rewards.len(), |i, j| rewards[j].values[i]);
-        Ok(Self { matrix })
+        Ok(Self { matrix, by_pair: std::sync::OnceLock::new() })
     }
 
     /// Number of rewards n.
@@ -163,5 +166,33 @@ impl RewardSet {
         let x = faer::ColRef::from_slice(occupancy.values());
         let v = self.matrix.transpose() * x;
         Ok(v.iter().copied().collect())
+    }
+
+    /// [`RewardSet::values`] summed over the visited pairs only, pair by pair: for a
+    /// deterministic policy at most one pair per state is visited, so this reads a fraction of
+    /// the rewards. The sums run in another order, so the result may differ from
+    /// [`RewardSet::values`] in the last bits. The first call stores a pair-major copy of the
+    /// rewards (8 n pairs bytes more).
+    pub fn values_sparse(&self, occupancy: &Occupancy) -> Result<Vec<f64>, MdpError> {
+        check_len(occupancy.values().len(), self.num_pairs(), "occupancy")?;
+        let n = self.len();
+        let by_pair = self.by_pair.get_or_init(|| {
+            let mut out = vec![0.0; self.num_pairs() * n];
+            for j in 0..n {
+                for (p, &r) in self.matrix.col(j).iter().enumerate() {
+                    out[p * n + j] = r;
+                }
+            }
+            out
+        });
+        let mut values = vec![0.0; n];
+        for (p, &x) in occupancy.values().iter().enumerate() {
+            if x != 0.0 {
+                for (v, &r) in values.iter_mut().zip(&by_pair[p * n..(p + 1) * n]) {
+                    *v += x * r;
+                }
+            }
+        }
+        Ok(values)
     }
 }

@@ -10,10 +10,11 @@
 //! the same set pay nothing.
 
 use std::collections::{HashMap, HashSet};
-use std::rc::Rc;
+use std::sync::Arc;
 
 use evoi_mdp::{Occupancy, occupancy_into};
 use evoi_query::{Belief, CandidateSet, Planner, RewardUncertainMdp};
+use rayon::prelude::*;
 
 use crate::PolicyQueryError;
 
@@ -28,7 +29,7 @@ pub(crate) struct Search<'a> {
     tol: f64,
     planner: Planner<'a>,
     occupancy: Occupancy,
-    memo: HashMap<CandidateSet, Rc<[f64]>>,
+    memo: HashMap<CandidateSet, Arc<[f64]>>,
     /// Exact solves done.
     pub(crate) solves: usize,
 }
@@ -48,16 +49,44 @@ impl<'a> Search<'a> {
     }
 
     /// V_r of pi_Z (the exact policy of Z's psi-weighted mean reward) for every r.
-    pub(crate) fn values(&mut self, z: &CandidateSet) -> Result<Rc<[f64]>, PolicyQueryError> {
+    pub(crate) fn values(&mut self, z: &CandidateSet) -> Result<Arc<[f64]>, PolicyQueryError> {
         if let Some(v) = self.memo.get(z) {
-            return Ok(Rc::clone(v));
+            return Ok(Arc::clone(v));
         }
         self.planner.solve(&z.mask_weights(&self.weights))?;
         occupancy_into(self.model.mdp(), &self.planner.solution().policy, &mut self.occupancy)?;
-        let values: Rc<[f64]> = self.model.rewards().values(&self.occupancy)?.into();
+        let values: Arc<[f64]> = self.model.rewards().values_sparse(&self.occupancy)?.into();
         self.solves += 1;
-        self.memo.insert(z.clone(), Rc::clone(&values));
+        self.memo.insert(z.clone(), Arc::clone(&values));
         Ok(values)
+    }
+
+    /// Solves the sets of `sets` not yet known, in parallel (each is independent, so the
+    /// values do not depend on the thread count).
+    fn prefetch(&mut self, sets: &[CandidateSet]) -> Result<(), PolicyQueryError> {
+        let mut missing: Vec<&CandidateSet> = sets.iter().filter(|z| !self.memo.contains_key(*z)).collect();
+        missing.sort();
+        missing.dedup();
+        if missing.len() < 2 {
+            return Ok(());
+        }
+        let (model, weights) = (self.model, &self.weights);
+        let solved = missing
+            .par_iter()
+            .map_init(
+                || (Planner::new(model), Occupancy::empty()),
+                |(planner, x), z| -> Result<Arc<[f64]>, PolicyQueryError> {
+                    planner.solve(&z.mask_weights(weights))?;
+                    occupancy_into(model.mdp(), &planner.solution().policy, x)?;
+                    Ok(model.rewards().values_sparse(x)?.into())
+                },
+            )
+            .collect::<Result<Vec<_>, _>>()?;
+        self.solves += missing.len();
+        for (z, values) in missing.into_iter().zip(solved) {
+            self.memo.insert(z.clone(), values);
+        }
+        Ok(())
     }
 
     /// Z(pi): the candidates of positive weight that pi serves better than b, beyond tolerance.
@@ -108,6 +137,7 @@ impl<'a> Search<'a> {
     ) -> Result<Vec<(CandidateSet, f64)>, PolicyQueryError> {
         let mut visited = HashSet::new();
         let mut points: Vec<(CandidateSet, f64)> = Vec::new();
+        self.prefetch(&starts)?;
         for z in starts {
             if z.is_empty() || !visited.insert(z.clone()) {
                 continue;
@@ -127,9 +157,17 @@ impl<'a> Search<'a> {
                     .map(|r| ((self.weights[r] * (values[r] - best[r])).abs(), r))
                     .collect();
                 order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-                for &(_, r) in order.iter().take(flips.width) {
-                    let flipped = z.toggled(r);
-                    if flipped.is_empty() || !visited.insert(flipped.clone()) {
+                order.truncate(flips.width);
+                let mut flipped_sets: Vec<CandidateSet> = order
+                    .iter()
+                    .map(|&(_, r)| z.toggled(r))
+                    .filter(|f| !f.is_empty() && !visited.contains(f))
+                    .collect();
+                for chunk in flipped_sets.chunks_mut(FLIP_BATCH) {
+                    self.prefetch(chunk)?;
+                }
+                for flipped in flipped_sets {
+                    if !visited.insert(flipped.clone()) {
                         continue;
                     }
                     if let Some((z2, g2)) = self.climb(flipped, best, &mut visited)? {
@@ -146,6 +184,9 @@ impl<'a> Search<'a> {
         Ok(points)
     }
 }
+
+/// Flipped sets solved together (in parallel) before their climbs are followed in order.
+const FLIP_BATCH: usize = 16;
 
 /// How much of the one-flip neighbourhood the ascent searches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

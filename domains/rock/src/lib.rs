@@ -32,6 +32,14 @@ pub enum RockError {
         /// Cells available.
         cells: usize,
     },
+    /// More bonus rocks per candidate than rocks.
+    #[error("{per_candidate} bonus rocks per candidate but only {rocks} rocks")]
+    TooManyBonusRocks {
+        /// Bonus rocks asked for each candidate.
+        per_candidate: usize,
+        /// Rocks on the grid.
+        rocks: usize,
+    },
     /// A positive-value list whose length is not the number of candidates.
     #[error("{got} positive values given for {expected} candidates")]
     PositiveValues {
@@ -120,6 +128,21 @@ pub struct RockConfig {
     pub positive: Option<Vec<f64>>,
     /// The value of every other candidate's rock (-1).
     pub negative: f64,
+    /// How each candidate's own rocks are chosen.
+    pub bonus: BonusRocks,
+}
+
+/// How the rocks a candidate rewards are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BonusRocks {
+    /// The paper's text: the m rocks are split into n disjoint groups of m / n.
+    Partition,
+    /// Each candidate draws its own `per_candidate` rocks uniformly without replacement, so
+    /// the sets may overlap: any n fits on any grid (the scaling runs use it).
+    Independent {
+        /// Rocks each candidate rewards.
+        per_candidate: usize,
+    },
 }
 
 impl Default for RockConfig {
@@ -134,6 +157,7 @@ impl Default for RockConfig {
             setting: RewardSetting::One,
             positive: None,
             negative: -1.0,
+            bonus: BonusRocks::Partition,
         }
     }
 }
@@ -147,8 +171,11 @@ pub struct RockInstance {
     pub geometry: Geometry,
     /// Rock cells.
     pub rocks: Vec<Cell>,
-    /// `owner[i]` is the candidate that rewards rock i.
+    /// `owner[i]` is the candidate that rewards rock i (with [`BonusRocks::Partition`]; with
+    /// independent bonus sets, the lowest candidate that rewards it, or `usize::MAX`).
     pub owner: Vec<usize>,
+    /// `bonus[i]`: the rocks candidate i rewards, in increasing order.
+    pub bonus: Vec<Vec<usize>>,
     /// Each candidate's positive value.
     pub positive: Vec<f64>,
     /// The value of other candidates' rocks.
@@ -159,6 +186,19 @@ impl RockConfig {
     /// The paper's configuration for n candidates and a setting.
     pub fn paper(candidates: usize, setting: RewardSetting) -> Self {
         Self { candidates, setting, ..Self::default() }
+    }
+
+    /// The scaling runs' configuration for n candidates on the paper's grid: the paper's
+    /// partition of m = 4n rocks while they fit in the 145 rock cells (n <= 36), and above that
+    /// a rock on every one of those cells with 4 bonus rocks drawn independently per candidate.
+    pub fn scaling(candidates: usize, setting: RewardSetting) -> Self {
+        let paper = Self::paper(candidates, setting);
+        let cells = paper.width * (paper.height - 1);
+        if 4 * candidates <= cells {
+            paper
+        } else {
+            Self { rocks: Some(cells), bonus: BonusRocks::Independent { per_candidate: 4 }, ..paper }
+        }
     }
 
     /// The grid: northward moves, a move off a side becomes north, the top row terminal.
@@ -184,8 +224,14 @@ impl RockConfig {
             return Err(RockError::NoCandidates);
         }
         let m = self.num_rocks();
-        if !m.is_multiple_of(n) {
-            return Err(RockError::UnevenPartition { rocks: m, candidates: n });
+        match self.bonus {
+            BonusRocks::Partition if !m.is_multiple_of(n) => {
+                return Err(RockError::UnevenPartition { rocks: m, candidates: n });
+            }
+            BonusRocks::Independent { per_candidate } if per_candidate > m => {
+                return Err(RockError::TooManyBonusRocks { per_candidate, rocks: m });
+            }
+            _ => {}
         }
         let positive = self.positive.clone().unwrap_or_else(|| self.setting.positive_values(n));
         if positive.len() != n {
@@ -205,25 +251,42 @@ impl RockConfig {
         }
         cells.shuffle(rng);
         let rocks: Vec<Cell> = cells.into_iter().take(m).collect();
-        let mut order: Vec<usize> = (0..m).collect();
-        order.shuffle(rng);
-        let mut owner = vec![0; m];
-        for (position, &rock) in order.iter().enumerate() {
-            owner[rock] = position / (m / n);
+        let mut owner = vec![usize::MAX; m];
+        let mut bonus = vec![Vec::new(); n];
+        match self.bonus {
+            BonusRocks::Partition => {
+                let mut order: Vec<usize> = (0..m).collect();
+                order.shuffle(rng);
+                for (position, &rock) in order.iter().enumerate() {
+                    owner[rock] = position / (m / n);
+                    bonus[position / (m / n)].push(rock);
+                }
+            }
+            BonusRocks::Independent { per_candidate } => {
+                for (i, own) in bonus.iter_mut().enumerate() {
+                    *own = rand::seq::index::sample(rng, m, per_candidate).into_vec();
+                    for &rock in own.iter() {
+                        owner[rock] = owner[rock].min(i);
+                    }
+                }
+            }
+        }
+        for own in &mut bonus {
+            own.sort_unstable();
         }
         let rewards = (0..n)
             .map(|i| {
                 let mut cells = vec![0.0; mdp.num_states()];
                 for (rock, &cell) in rocks.iter().enumerate() {
                     cells[geometry.state(cell).index()] =
-                        if owner[rock] == i { positive[i] } else { self.negative };
+                        if bonus[i].binary_search(&rock).is_ok() { positive[i] } else { self.negative };
                 }
                 Reward::from_state_values(&mdp, &cells)
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(QueryError::from)?;
         let model = RewardUncertainMdp::new(mdp, &rewards, Belief::uniform(n)?)?;
-        Ok(RockInstance { model, geometry, rocks, owner, positive, negative: self.negative })
+        Ok(RockInstance { model, geometry, rocks, owner, bonus, positive, negative: self.negative })
     }
 }
 
@@ -237,6 +300,7 @@ impl RockInstance {
                 return 'S';
             }
             match self.rocks.iter().position(|&r| r == c) {
+                Some(i) if self.owner[i] == usize::MAX => '-',
                 Some(i) => char::from_digit(self.owner[i] as u32 % 36, 36).unwrap_or('#'),
                 None => '.',
             }
@@ -278,6 +342,36 @@ mod tests {
                 assert_eq!(nonzero, 3 * m, "only rock cells carry reward (3 actions each)");
             }
         }
+    }
+
+    #[test]
+    fn independent_bonus_sets_overlap_and_serve_any_n() {
+        let config = RockConfig {
+            candidates: 1000,
+            rocks: Some(145),
+            bonus: BonusRocks::Independent { per_candidate: 4 },
+            ..RockConfig::default()
+        };
+        let inst = config.generate(5).unwrap();
+        assert_eq!(inst.model.num_candidates(), 1000);
+        assert!(inst.bonus.iter().all(|b| b.len() == 4 && b.windows(2).all(|w| w[0] < w[1])));
+        let mut count = vec![0; 145];
+        for b in &inst.bonus {
+            for &rock in b {
+                count[rock] += 1;
+            }
+        }
+        assert!(count.iter().any(|&c| c > 1), "1000 sets of 4 among 145 rocks overlap");
+        let a = evoi_mdp::ActionId::new(0);
+        for (i, b) in inst.bonus.iter().enumerate().take(20) {
+            let r = inst.model.rewards().reward(i);
+            for (rock, &cell) in inst.rocks.iter().enumerate() {
+                let v = r.values()[inst.model.mdp().pair(inst.geometry.state(cell), a)];
+                assert_eq!(v, if b.contains(&rock) { 1.0 } else { -1.0 });
+            }
+        }
+        let bad = RockConfig { bonus: BonusRocks::Independent { per_candidate: 200 }, ..config };
+        assert!(matches!(bad.generate(0), Err(RockError::TooManyBonusRocks { .. })));
     }
 
     #[test]
