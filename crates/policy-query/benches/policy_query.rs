@@ -1,14 +1,24 @@
 //! Policy-query construction on the 5 x 30 rock collection grid: greedy (automatic backend),
-//! the exact optimal query, and single MILP steps with the paper's uniform big-M and with ours.
+//! the exact optimal query, single MILP steps with the paper's uniform big-M and with ours, and
+//! greedy and best-known queries for 20 to 1,000 candidates (`RockConfig::scaling`).
+//!
+//! A model keeps its candidates' optima once solved, so every greedy iteration gets a fresh
+//! model (built outside the timing) and pays for them.
 
-use criterion::{Criterion, criterion_group, criterion_main};
-use evoi_policy_query::{BigM, GreedyBackend, GreedyOptions, greedy, optimal};
-use evoi_query::QuerySize;
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use evoi_policy_query::{BigM, GreedyBackend, GreedyOptions, best_known, greedy, optimal};
+use evoi_query::{QuerySize, RewardUncertainMdp};
 use evoi_rock::{RewardSetting, RockConfig};
 use std::hint::black_box;
 
-fn instance(n: usize) -> evoi_query::RewardUncertainMdp {
+fn instance(n: usize) -> RewardUncertainMdp {
     RockConfig::paper(n, RewardSetting::One).generate(3).unwrap().model
+}
+
+/// The same model without its solved candidate optima.
+fn fresh(m: &RewardUncertainMdp) -> RewardUncertainMdp {
+    let rewards: Vec<_> = (0..m.num_candidates()).map(|r| m.rewards().reward(r)).collect();
+    RewardUncertainMdp::new(m.mdp().clone(), &rewards, m.prior().clone()).unwrap()
 }
 
 fn bench(c: &mut Criterion) {
@@ -17,9 +27,36 @@ fn bench(c: &mut Criterion) {
         let m = instance(n);
         let size = QuerySize::new(k, n).unwrap();
         c.bench_function(&format!("greedy_auto_n{n}_k{k}"), |b| {
-            b.iter(|| greedy(&m, m.prior(), black_box(size), &auto).unwrap())
+            b.iter_batched(
+                || fresh(&m),
+                |m| greedy(&m, m.prior(), black_box(size), &auto).unwrap(),
+                BatchSize::LargeInput,
+            )
         });
     }
+    let mut scale = c.benchmark_group("scale");
+    scale.sample_size(10);
+    for (n, k) in [(20, 3), (100, 4), (1000, 8)] {
+        let m = RockConfig::scaling(n, RewardSetting::One).generate(1).unwrap().model;
+        let size = QuerySize::new(k, n).unwrap();
+        scale.bench_function(format!("greedy_auto_n{n}_k{k}"), |b| {
+            b.iter_batched(
+                || fresh(&m),
+                |m| greedy(&m, m.prior(), black_box(size), &auto).unwrap(),
+                BatchSize::LargeInput,
+            )
+        });
+        if n == 100 {
+            scale.bench_function(format!("best_known_n{n}_k{k}"), |b| {
+                b.iter_batched(
+                    || fresh(&m),
+                    |m| best_known(&m, m.prior(), black_box(size), &auto).unwrap(),
+                    BatchSize::LargeInput,
+                )
+            });
+        }
+    }
+    scale.finish();
     let m = instance(10);
     let size = QuerySize::new(8, 10).unwrap();
     c.bench_function("optimal_n10_k8", |b| b.iter(|| optimal(&m, m.prior(), black_box(size)).unwrap()));
@@ -35,7 +72,11 @@ fn bench(c: &mut Criterion) {
         for (name, big_m) in [("uniform_m1e4", BigM::Uniform(1e4)), ("tight", BigM::Tight)] {
             let options = GreedyOptions { backend: GreedyBackend::Milp, big_m, ..GreedyOptions::default() };
             slow.bench_function(format!("milp_step_n{n}_{name}"), |b| {
-                b.iter(|| greedy(&m, m.prior(), black_box(size), &options).unwrap())
+                b.iter_batched(
+                    || fresh(&m),
+                    |m| greedy(&m, m.prior(), black_box(size), &options).unwrap(),
+                    BatchSize::LargeInput,
+                )
             });
         }
     }

@@ -27,6 +27,7 @@ pub use greedy::{
     greedy, greedy_bound, greedy_with_table,
 };
 pub use iteration::{MAX_ROUNDS, query_iteration};
+pub use milp::relaxed_step_bound;
 pub use optimal::{MAX_OPTIMAL_CANDIDATES, OptimalQuery, best_partition, optimal, optimal_from_table};
 pub use sampling::{MAX_EXHAUSTIVE_SETS, sampling};
 pub use subsets::{MAX_ENUMERATED_CANDIDATES, SubsetTable, subset_policy};

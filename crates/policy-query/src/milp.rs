@@ -1,7 +1,7 @@
 //! One greedy step as the paper's MILP over occupancy measures (Eq. 7), optionally started from
 //! a known policy (the ascent's incumbent) so that HiGHS only has to prove or improve it.
 
-use evoi_lp::{ColumnKind, LinearModel, Sense, SolveStatus};
+use evoi_lp::{ColumnId, ColumnKind, LinearModel, Sense, SolveStatus};
 use evoi_mdp::{OccupancyColumns, Policy, occupancy, policy_from_occupancy};
 use evoi_query::{Belief, CandidateOptima, CandidateSet, RewardUncertainMdp};
 
@@ -39,6 +39,34 @@ pub(crate) fn milp_step(
     step: usize,
     start: Option<&Policy>,
 ) -> Result<MilpStep, PolicyQueryError> {
+    let (lp, x, z_columns) = build(model, belief, best, optima, options.big_m, ColumnKind::Binary)?;
+    solve_step(model, belief, best, optima, options, step, start, lp, x, z_columns)
+}
+
+/// The LP relaxation of the step MILP (tight big-M, z_r in [0, 1]) as HiGHS solves it, for
+/// checking the closed form [`crate::StepBounds::lp`] that greedy uses: `best` is b_r.
+pub fn relaxed_step_bound(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    best: &[f64],
+) -> Result<f64, PolicyQueryError> {
+    let optima = model.candidate_optima()?;
+    let (lp, _, _) = build(model, belief, best, optima, BigM::Tight, ColumnKind::Continuous)?;
+    let outcome = lp.solve(&evoi_lp::SolverOptions::default())?;
+    outcome.objective.ok_or(PolicyQueryError::Milp { step: 0, status: outcome.status })
+}
+
+/// Columns (y_r, z_r) and M^b_r of the candidates that can gain.
+type GainColumns = Vec<(usize, ColumnId, ColumnId, f64)>;
+
+fn build(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    best: &[f64],
+    optima: &CandidateOptima,
+    big_m: BigM,
+    z_kind: ColumnKind,
+) -> Result<(LinearModel, OccupancyColumns, GainColumns), PolicyQueryError> {
     let mdp = model.mdp();
     let n = model.num_candidates();
     let mut lp = LinearModel::new(Sense::Maximise);
@@ -46,16 +74,16 @@ pub(crate) fn milp_step(
     let scale = optima.value_scale();
     let mut z_columns = Vec::new();
     for r in 0..n {
-        let (m_a, m_b) = match options.big_m {
+        let (m_a, m_b) = match big_m {
             BigM::Uniform(m) => (m, m),
             BigM::Tight => ((best[r] - optima.min_values()[r]).max(0.0), optima.max_values()[r] - best[r]),
         };
-        if options.big_m == BigM::Tight && m_b <= GAIN_TOLERANCE * scale {
+        if big_m == BigM::Tight && m_b <= GAIN_TOLERANCE * scale {
             continue;
         }
         let psi = belief.probabilities()[r];
         let y = lp.add_column(ColumnKind::Continuous, psi, 0.0, m_b);
-        let z = lp.add_column(ColumnKind::Binary, 0.0, 0.0, 1.0);
+        let z = lp.add_column(z_kind, 0.0, 0.0, 1.0);
         let reward = model.rewards().reward(r);
         let mut terms: Vec<_> = x
             .iter()
@@ -68,6 +96,22 @@ pub(crate) fn milp_step(
         lp.add_row(f64::NEG_INFINITY, 0.0, &[(y, 1.0), (z, -m_b)]);
         z_columns.push((r, y, z, m_b));
     }
+    Ok((lp, x, z_columns))
+}
+
+fn solve_step(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    best: &[f64],
+    optima: &CandidateOptima,
+    options: &GreedyOptions,
+    step: usize,
+    start: Option<&Policy>,
+    lp: LinearModel,
+    x: OccupancyColumns,
+    z_columns: GainColumns,
+) -> Result<MilpStep, PolicyQueryError> {
+    let (mdp, n, scale) = (model.mdp(), model.num_candidates(), optima.value_scale());
     let outcome = match start {
         None => lp.solve(&options.solver)?,
         Some(policy) => {

@@ -29,6 +29,25 @@ fn bench(c: &mut Criterion) {
         });
     }
     group.finish();
+    // Projection of the greedy query for 100 candidates (`RockConfig::scaling`); each iteration
+    // gets a model without solved candidate optima.
+    let mut scale = c.benchmark_group("scale");
+    scale.sample_size(10);
+    let inst = RockConfig::scaling(100, RewardSetting::One).generate(1).unwrap();
+    let size = QuerySize::new(4, 100).unwrap();
+    let fresh = || {
+        let m = &inst.model;
+        let rewards: Vec<_> = (0..m.num_candidates()).map(|r| m.rewards().reward(r)).collect();
+        evoi_query::RewardUncertainMdp::new(m.mdp().clone(), &rewards, m.prior().clone()).unwrap()
+    };
+    scale.bench_function("query_projection_n100_k4", |b| {
+        b.iter_batched(
+            fresh,
+            |m| query_projection(&m, &inst.geometry, black_box(size), &options).unwrap(),
+            criterion::BatchSize::LargeInput,
+        )
+    });
+    scale.finish();
 }
 
 criterion_group!(benches, bench);
