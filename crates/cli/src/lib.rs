@@ -10,7 +10,9 @@ use anyhow::{Context as _, bail};
 use evoi_domain_file::LoadedDomain;
 use evoi_grid::{Cell, render_panels};
 use evoi_mdp::{Mdp, Policy, StateId};
-use evoi_policy_query::{CandidateSet, GreedyOptions, GreedyStep, best_known, greedy, optimal, sampling};
+use evoi_policy_query::{
+    CandidateSet, GreedyOptions, GreedyStep, MAX_OPTIMAL_CANDIDATES, best_known, greedy, optimal, sampling,
+};
 use evoi_query::{
     Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, boltzmann_row, epu, posterior,
     response_probabilities, score_policy_query,
@@ -170,6 +172,11 @@ fn choose_now(
             let b = best_known(&model, belief, size, greedy_options)?;
             (b.query, b.greedy.steps)
         }
+        MethodName::Optimal if n > MAX_OPTIMAL_CANDIDATES => bail!(
+            "--method optimal is exact up to {MAX_OPTIMAL_CANDIDATES} candidates and this belief has {n}: \
+             use --method best-known (greedy, then query iteration, with an upper bound on the optimum and the gap) \
+             or --method greedy"
+        ),
         MethodName::Optimal => (optimal(&model, belief, size)?.query, Vec::new()),
         _ => (sampling(&model, belief, size, 50, &mut ChaCha8Rng::seed_from_u64(seed))?, Vec::new()),
     };

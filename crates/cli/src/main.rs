@@ -43,6 +43,7 @@ enum Backend {
     Milp,
 }
 
+
 /// Options of greedy steps shared by `query` and `elicit`.
 #[derive(clap::Args)]
 struct GreedyArgs {
@@ -51,7 +52,7 @@ struct GreedyArgs {
     backend: Backend,
     /// Seconds the MILP may spend on one step (`--backend milp`); it then keeps the best policy
     /// found, never worse than the ascent's.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     time_limit: Option<f64>,
 }
 

@@ -213,3 +213,99 @@ fn boltzmann_operators_are_modelled() {
     }
     assert!(!t.rounds.is_empty());
 }
+
+/// A chain of `steps` binary choices; candidate i likes choice i mod 2^steps... spread as
+/// state rewards, so that many candidates have distinct optimal plans.
+fn many_candidates_file(n: usize) -> PathBuf {
+    let states = 1 + 2 * 6 + 1;
+    let mut text = String::from("name = \"many\"\n[tabular]\n");
+    text.push_str(&format!("states = {states}\nactions = 2\nstart = 0\nterminal = [{}]\ncriterion = \"episodic\"\ntransitions = [\n", states - 1));
+    // Layer l has states 1 + 2l and 2 + 2l; each action picks one state of the next layer.
+    for from in 0..states - 1 {
+        let layer = if from == 0 { 0 } else { (from - 1) / 2 + 1 };
+        for a in 0..2 {
+            let to = if layer == 6 { states - 1 } else { 1 + 2 * layer + a };
+            text.push_str(&format!(
+                "  {{ state = {from}, action = {a}, to = [{{ state = {to}, p = 1.0 }}] }},\n"
+            ));
+        }
+    }
+    text.push_str("]\n");
+    for i in 0..n {
+        let values: Vec<String> = (0..states)
+            .map(|s| {
+                if s == 0 || s == states - 1 {
+                    "0.0".into()
+                } else {
+                    format!("{:.3}", ((i * 7 + s * 13) % 11) as f64 / 10.0 - 0.4)
+                }
+            })
+            .collect();
+        text.push_str(&format!("[[candidates]]\nname = \"c{i}\"\nstate_rewards = [{}]\n", values.join(", ")));
+    }
+    let path = std::env::temp_dir().join(format!("evoi-many-{n}-{}.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn many_candidates_best_known_and_backends() {
+    let file = many_candidates_file(40);
+    let f = file.to_str().unwrap();
+    // optimal refuses above its limit and names the method to use instead.
+    let (_, stderr, ok) = evoi(&["query", f, "--k", "3", "--method", "optimal"], "");
+    assert!(!ok && stderr.contains("--method best-known"), "{stderr}");
+    for (method, backend) in
+        [("greedy", "ascent"), ("greedy", "auto"), ("best-known", "auto"), ("greedy", "milp")]
+    {
+        let (stdout, stderr, ok) = evoi(
+            &[
+                "query",
+                f,
+                "--k",
+                "3",
+                "--method",
+                method,
+                "--backend",
+                backend,
+                "--time-limit",
+                "20",
+                "--format",
+                "json",
+            ],
+            "",
+        );
+        assert!(ok, "{method} {backend}: {stderr}");
+        let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        let (epu, bound) = (v["epu"].as_f64().unwrap(), v["epu_upper_bound"].as_f64().unwrap());
+        assert!(bound >= epu, "{bound} < {epu}");
+        let gap = v["relative_gap"].as_f64().unwrap();
+        assert!((gap - (bound - epu) / bound.abs().max(epu.abs())).abs() <= 1e-12, "{gap}");
+        let steps = v["steps"].as_array().unwrap();
+        assert_eq!(steps.len() + 1, v["k"].as_u64().unwrap() as usize);
+        for st in steps {
+            assert!(st["upper_bound"].as_f64().unwrap() >= st["gain"].as_f64().unwrap() - 1e-12);
+            assert!(st["lp_bound"].as_f64().unwrap() <= st["cheap_bound"].as_f64().unwrap() + 1e-12);
+            assert_eq!(st["milp_status"].is_null(), backend != "milp", "{st}");
+        }
+        // The library gives the same numbers.
+        let domain = load(&file).unwrap();
+        let m = if method == "greedy" { MethodName::Greedy } else { MethodName::BestKnown };
+        let options = evoi_policy_query::GreedyOptions {
+            backend: match backend {
+                "ascent" => evoi_policy_query::GreedyBackend::Ascent,
+                "milp" => evoi_policy_query::GreedyBackend::Milp,
+                _ => evoi_policy_query::GreedyBackend::Auto,
+            },
+            warm_start: true,
+            ..GreedyOptions::default()
+        };
+        let chosen = choose(&domain, domain.model.prior(), 3, m, 0, None, &options).unwrap();
+        assert_eq!(v["evoi"].as_f64().unwrap(), chosen.evoi, "{method} {backend}");
+    }
+    let (_, stderr, ok) = evoi(&["query", f, "--k", "3", "--time-limit", "-1"], "");
+    assert!(!ok && stderr.contains("--time-limit"), "{stderr}");
+    let (stdout, _, ok) = evoi(&["query", f, "--k", "3", "--method", "best-known"], "");
+    assert!(ok && stdout.contains("No 3-option policy query has EPU above"), "{stdout}");
+    std::fs::remove_file(&file).unwrap();
+}
