@@ -1,34 +1,95 @@
-//! Project task runner: `cargo xtask reproduce-figures` regenerates the paper's evaluation.
+//! Project task runner: makes sure the build tools are there, then runs the real work.
+//!
+//! - `cargo xtask reproduce-figures [ARGS]`: the paper's figures (`evoi-reproduce ARGS`);
+//! - `cargo xtask test`: the test suite and the figures' regression check;
+//! - `cargo xtask clippy`: the lints, with the same tools.
+//!
+//! It depends on no crate that builds HiGHS, so it compiles on a machine without cmake or
+//! libclang, and runs everything in the one `dev` profile, so HiGHS compiles once.
 
-// A binary exports nothing: `pub` inside it only marks the modules' interfaces.
-#![allow(unreachable_pub)]
+mod tools;
 
-mod figures;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
 
-use std::path::PathBuf;
+const USAGE: &str = "\
+usage: cargo xtask [--no-install] <task> [ARGS]
 
-use clap::{Parser, Subcommand};
+tasks:
+  reproduce-figures [ARGS]  Figures 3, 5, 6 and 7 as CSVs, SVGs and a claims table
+                            (ARGS: see `cargo xtask reproduce-figures --help`)
+  test                      cargo test --workspace, then reproduce-figures --check
+  clippy                    cargo clippy --workspace --all-targets -- -D warnings
 
-#[derive(Parser)]
-#[command(name = "xtask", about = "Project tasks")]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Regenerate Figures 3, 5, 6 and 7 of the paper as CSVs, SVG plots and a claims table.
-    ReproduceFigures(figures::Args),
-}
+Each task first makes sure cmake and libclang (needed to build HiGHS) can be found, and
+installs what is missing into target/build-tools (PyPI wheels with pip, or Debian's packages
+with apt-get when running as root). --no-install (or XTASK_NO_INSTALL=1) turns installing off.";
 
 /// The repository root: the parent of this crate's manifest directory.
 fn project_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the repository").to_path_buf()
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf)
 }
 
-fn main() -> anyhow::Result<()> {
-    match Cli::parse().command {
-        Command::ReproduceFigures(args) => figures::run(args, &project_root()),
+fn cargo(root: &Path, env: &tools::Env, args: &[&str]) -> Result<(), String> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut command = Command::new(cargo);
+    command.current_dir(root).args(args);
+    for (key, value) in env {
+        command.env(key, value);
+    }
+    let status = command.status().map_err(|e| format!("running cargo {}: {e}", args.join(" ")))?;
+    if status.success() { Ok(()) } else { Err(format!("cargo {} failed ({status})", args.join(" "))) }
+}
+
+fn run(args: &[String]) -> Result<(), String> {
+    let mut install = std::env::var_os("XTASK_NO_INSTALL").is_none_or(|v| v.is_empty() || v == "0");
+    let mut rest = args;
+    while let Some(first) = rest.first() {
+        match first.as_str() {
+            "--no-install" => install = false,
+            "-h" | "--help" | "help" => {
+                println!("{USAGE}");
+                return Ok(());
+            }
+            _ => break,
+        }
+        rest = &rest[1..];
+    }
+    let Some((task, task_args)) = rest.split_first() else {
+        return Err(format!("no task given\n\n{USAGE}"));
+    };
+    let root = project_root();
+    let reproduce = |extra: &[&str], env: &tools::Env| {
+        let mut a = vec!["run", "--quiet", "-p", "evoi-reproduce", "--bin", "evoi-reproduce", "--"];
+        a.extend_from_slice(extra);
+        cargo(&root, env, &a)
+    };
+    match task.as_str() {
+        "reproduce-figures" => {
+            let env = tools::ensure(&root, install)?;
+            let extra: Vec<&str> = task_args.iter().map(String::as_str).collect();
+            reproduce(&extra, &env)
+        }
+        "test" => {
+            let env = tools::ensure(&root, install)?;
+            cargo(&root, &env, &["test", "--workspace"])?;
+            reproduce(&["--check"], &env)
+        }
+        "clippy" => {
+            let env = tools::ensure(&root, install)?;
+            cargo(&root, &env, &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])
+        }
+        other => Err(format!("unknown task {other:?}\n\n{USAGE}")),
+    }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("xtask: {message}");
+            ExitCode::FAILURE
+        }
     }
 }

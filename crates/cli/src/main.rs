@@ -43,7 +43,6 @@ enum Backend {
     Milp,
 }
 
-
 /// Options of greedy steps shared by `query` and `elicit`.
 #[derive(clap::Args)]
 struct GreedyArgs {

@@ -1,4 +1,4 @@
-//! The discrete driving domain of the paper (Figure 7), as `shared/docs/experiments.md`
+//! The discrete driving domain of the paper (Figure 7), as `docs/PROTOCOL.md`
 //! specifies it: a 5-lane, 30-row road with deterministic northward moves, 5 other cars, and five
 //! drivers (nice, nasty, dangerous, nice in the left lane, nice in the right lane).
 

@@ -1,4 +1,4 @@
-//! The rock collection domain of the paper (Figures 3, 5, 6), as `shared/docs/experiments.md`
+//! The rock collection domain of the paper (Figures 3, 5, 6), as `docs/PROTOCOL.md`
 //! specifies it: a 5 x 30 northward grid with noise 0.05, m = 4n rocks in rows 0..28 partitioned
 //! into n groups, and candidate i rewarding its own group and penalising every other rock.
 

@@ -1,16 +1,19 @@
-//! `cargo xtask reproduce-figures`: runs the protocol of `shared/docs/experiments.md` and writes
-//! per-figure raw and summary CSVs, SVG plots and the table of the paper's claims.
+//! The reproduction of the paper's Figures 3, 5, 6 and 7 (`cargo xtask reproduce-figures` runs
+//! it): the protocol of `docs/PROTOCOL.md`, per-figure raw and summary CSVs, SVG plots and the
+//! table of the paper's claims.
 //!
-//! Resumable: after every batch of trials the raw CSVs are rewritten atomically, and a rerun
-//! skips every (cell, method, trial) row already there for the same instance seed.
+//! Resumable: after every batch of trials the raw CSVs are rewritten atomically, and a rerun of
+//! the same code and settings (the output's manifest) skips every (cell, method, trial) row
+//! already there. Any other rerun recomputes every row and says why.
 //! Deterministic: rows are keyed and sorted, and every random draw is seeded from the instance,
 //! so any thread count gives byte-identical CSVs (timing columns aside).
 
-mod claims;
-mod compute;
-mod output;
-mod plot;
-mod spec;
+pub mod claims;
+pub mod compute;
+pub mod manifest;
+pub mod output;
+pub mod plot;
+pub mod spec;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -44,14 +47,16 @@ pub struct Args {
     /// tests/golden/, every column but the timings.
     #[arg(long)]
     check: bool,
-    /// Output directory (default: figures/ at the repository root).
+    /// Output directory (default: target/figures). `--out figures` replaces the committed
+    /// figures, and a full 40-trial run there also rewrites the generated table of
+    /// docs/REPRODUCTION.md.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Methods to leave out, comma-separated (for example greedy-milp).
     #[arg(long, value_delimiter = ',')]
     skip: Vec<String>,
-    /// Recompute every row, ignoring the rows of an earlier run in the output directory
-    /// (needed after a code change: resuming keys rows by their instance seed only).
+    /// Recompute every row, ignoring the rows of an earlier run in the output directory (an
+    /// earlier run of other code or settings is never resumed in any case).
     #[arg(long)]
     fresh: bool,
 }
@@ -60,18 +65,29 @@ const QUICK_TRIALS: usize = 2;
 const FULL_TRIALS: usize = 40;
 const REGENERATE_GOLDEN: &str = "cargo xtask reproduce-figures --quick --fresh --out tests/golden";
 
+/// Runs `reproduce-figures` for the repository at `root`.
 pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
     if args.check {
         return check(&args, root);
     }
-    let out = args.out.clone().unwrap_or_else(|| root.join("figures"));
+    let out = args.out.clone().unwrap_or_else(|| root.join("target").join("figures"));
     let trials = args.trials.unwrap_or(if args.quick { QUICK_TRIALS } else { FULL_TRIALS });
-    let summaries = produce(&args, &out, trials)?;
-    // The default full run also refreshes the generated table of docs/REPRODUCTION.md.
-    if args.out.is_none() && !args.quick {
-        update_reproduction_doc(root, &out)?;
-    }
+    let (summaries, mut written) = produce(&args, root, &out, trials)?;
     print_summary(&summaries);
+    // A full run into the committed figures/ also refreshes the generated table of
+    // docs/REPRODUCTION.md.
+    let committed = root.join("figures");
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if trials == FULL_TRIALS && same(&out, &committed) && update_reproduction_doc(root, &out)? {
+        written.push(root.join("docs").join("REPRODUCTION.md"));
+    }
+    println!("\nWrote:");
+    for f in &written {
+        println!("  {}", f.display());
+    }
     Ok(())
 }
 
@@ -83,7 +99,10 @@ struct Unit {
     methods: Vec<Method>,
 }
 
-fn produce(args: &Args, out: &Path, trials: usize) -> anyhow::Result<Vec<(u8, Vec<SummaryRow>)>> {
+/// What a run produced: each figure's summary, and the files written.
+type Produced = (Vec<(u8, Vec<SummaryRow>)>, Vec<PathBuf>);
+
+fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Result<Produced> {
     if trials == 0 {
         bail!("--trials must be at least 1");
     }
@@ -97,10 +116,31 @@ fn produce(args: &Args, out: &Path, trials: usize) -> anyhow::Result<Vec<(u8, Ve
         .map(|s| Method::from_name(s).with_context(|| format!("unknown method {s:?} in --skip")))
         .collect::<anyhow::Result<_>>()?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut skipped: Vec<&str> = skip.iter().map(|m| m.name()).collect();
+    skipped.sort_unstable();
+    let settings = vec![
+        format!("figures {figures:?}"),
+        format!("trials {trials}"),
+        format!("seed {}", args.seed),
+        format!("skip {skipped:?}"),
+    ];
+    let current = manifest::Manifest::current(root, settings)?;
+    let mut fresh = args.fresh;
+    if !fresh {
+        let earlier = manifest::Manifest::read(out);
+        let any_rows = figures.iter().any(|f| out.join(format!("fig{f}_raw.csv")).exists());
+        if let Some(why) = current.mismatch(earlier.as_ref()).filter(|_| any_rows) {
+            eprintln!("reproduce-figures: recomputing every row, not resuming: {why}");
+            fresh = true;
+        }
+    }
+    let manifest_path = out.join(manifest::MANIFEST);
+    output::write_atomic(&manifest_path, current.to_text(root).as_bytes())?;
+    let mut written = vec![manifest_path];
 
     // Rows of an earlier run that still belong to this configuration.
     let mut previous = Rows::default();
-    if !args.fresh {
+    if !fresh {
         for &f in &figures {
             previous.load_raw(out, f)?;
         }
@@ -187,11 +227,15 @@ fn produce(args: &Args, out: &Path, trials: usize) -> anyhow::Result<Vec<(u8, Ve
         let summary = rows.summary(f);
         output::write_summary(out, f, &summary)?;
         plot::plot(out, f, &summary)?;
+        for name in [format!("fig{f}_raw.csv"), format!("fig{f}_summary.csv"), format!("fig{f}.svg")] {
+            written.push(out.join(name));
+        }
         summaries.push((f, summary));
     }
-    let table = claims::claims_table(&summaries, &rows);
+    let table = claims::claims_table(&summaries, &rows, trials, FULL_TRIALS);
     output::write_atomic(&out.join("claims.md"), table.as_bytes())?;
-    Ok(summaries)
+    written.push(out.join("claims.md"));
+    Ok((summaries, written))
 }
 
 fn print_summary(summaries: &[(u8, Vec<SummaryRow>)]) {
@@ -236,7 +280,7 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
         skip: Vec::new(),
         fresh: true,
     };
-    produce(&quick, &scratch, QUICK_TRIALS)?;
+    produce(&quick, root, &scratch, QUICK_TRIALS)?;
     let mut problems = Vec::new();
     for f in FIGURES {
         for name in [format!("fig{f}_raw.csv"), format!("fig{f}_summary.csv")] {
@@ -265,12 +309,14 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
 const BEGIN: &str = "<!-- BEGIN GENERATED: cargo xtask reproduce-figures -->";
 const END: &str = "<!-- END GENERATED -->";
 
-/// Replaces the generated block of docs/REPRODUCTION.md with the claims table.
-fn update_reproduction_doc(root: &Path, out: &Path) -> anyhow::Result<()> {
+/// Replaces the generated block of docs/REPRODUCTION.md with the claims table; false when the
+/// document or its markers are missing.
+fn update_reproduction_doc(root: &Path, out: &Path) -> anyhow::Result<bool> {
     let path = root.join("docs").join("REPRODUCTION.md");
-    let Ok(doc) = std::fs::read_to_string(&path) else { return Ok(()) };
-    let (Some(b), Some(e)) = (doc.find(BEGIN), doc.find(END)) else { return Ok(()) };
+    let Ok(doc) = std::fs::read_to_string(&path) else { return Ok(false) };
+    let (Some(b), Some(e)) = (doc.find(BEGIN), doc.find(END)) else { return Ok(false) };
     let table = std::fs::read_to_string(out.join("claims.md"))?;
     let updated = format!("{}{BEGIN}\n{table}{}", &doc[..b], &doc[e..]);
-    output::write_atomic(&path, updated.as_bytes())
+    output::write_atomic(&path, updated.as_bytes())?;
+    Ok(true)
 }

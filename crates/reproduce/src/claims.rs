@@ -54,7 +54,9 @@ fn fmt_list(items: &[(String, f64)]) -> String {
 }
 
 /// Builds the markdown table of claims from the summaries (and raw rows, for counts).
-pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows) -> String {
+/// The claims table. With fewer `trials` than the paper's `full`, the last column says
+/// "(N trials: indicative)" rather than judging.
+pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows, trials: usize, full: usize) -> String {
     use Method::*;
     let table = Table::new(summaries);
     let t = &table;
@@ -325,9 +327,10 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows) -> String 
     let mut out = String::from("| figure | the paper says | we measure | holds here |\n|---|---|---|---|\n");
     for c in claims {
         let holds = match c.holds {
-            Some(true) => "yes",
-            Some(false) => "no",
-            None => "-",
+            Some(_) if trials < full => format!("({trials} trials: indicative)"),
+            Some(true) => "yes".into(),
+            Some(false) => "no".into(),
+            None => "-".into(),
         };
         let _ = writeln!(out, "| {} | {} | {} | {} |", c.figure, c.text, c.ours, holds);
     }
