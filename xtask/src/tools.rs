@@ -150,6 +150,8 @@ fn find_libclang(dir: &Path) -> Option<Found> {
 fn pip_install(dir: &Path, missing: &[&str]) -> bool {
     let python = if has("python3") { "python3" } else { "python" };
     let status = Command::new(python)
+        // Installing into a folder of the checkout as root is what is meant here.
+        .env("PIP_ROOT_USER_ACTION", "ignore")
         .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "--no-input", "--target"])
         .arg(dir)
         .args(missing)
