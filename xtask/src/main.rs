@@ -2,7 +2,8 @@
 //!
 //! - `cargo xtask reproduce-figures [ARGS]`: the paper's figures (`evoi-reproduce ARGS`);
 //! - `cargo xtask test`: the test suite and the figures' regression check;
-//! - `cargo xtask clippy`: the lints, with the same tools.
+//! - `cargo xtask clippy`: the lints, with the same tools;
+//! - `cargo xtask bench [ARGS]`: `cargo bench ARGS` (criterion), with the same tools.
 //!
 //! It depends on no crate that builds HiGHS, so it compiles on a machine without cmake or
 //! libclang, and runs everything in the one `dev` profile, so HiGHS compiles once.
@@ -20,6 +21,7 @@ tasks:
                             (ARGS: see `cargo xtask reproduce-figures --help`)
   test                      cargo test --workspace, then reproduce-figures --check
   clippy                    cargo clippy --workspace --all-targets -- -D warnings
+  bench [ARGS]              cargo bench ARGS (for example: bench -p evoi-policy-query)
 
 Each task first makes sure cmake and libclang (needed to build HiGHS) can be found, and
 installs what is missing into target/build-tools (PyPI wheels with pip, or Debian's packages
@@ -78,6 +80,12 @@ fn run(args: &[String]) -> Result<(), String> {
         "clippy" => {
             let env = tools::ensure(&root, install)?;
             cargo(&root, &env, &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])
+        }
+        "bench" => {
+            let env = tools::ensure(&root, install)?;
+            let mut a = vec!["bench"];
+            a.extend(task_args.iter().map(String::as_str));
+            cargo(&root, &env, &a)
         }
         other => Err(format!("unknown task {other:?}\n\n{USAGE}")),
     }

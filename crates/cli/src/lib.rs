@@ -364,7 +364,7 @@ pub struct StepJson {
     pub upper_bound: Option<f64>,
     /// sum_r psi_r max(0, V*_r - b_r).
     pub cheap_bound: Option<f64>,
-    /// The LP relaxation of the step's MILP.
+    /// The LP relaxation of the step's MILP (not computed for exact enumeration steps).
     pub lp_bound: Option<f64>,
     /// The bound HiGHS proved, when the MILP ran.
     pub milp_bound: Option<f64>,
@@ -450,7 +450,7 @@ pub fn to_json(
                     gain: st.gain,
                     upper_bound: st.bounds.map(|b| b.best()),
                     cheap_bound: st.bounds.map(|b| b.cheap),
-                    lp_bound: st.bounds.map(|b| b.lp),
+                    lp_bound: st.bounds.and_then(|b| b.lp),
                     milp_bound: st.bounds.and_then(|b| b.milp),
                     relative_gap: st.relative_gap(),
                     milp_status: st.status.as_ref().map(|s| format!("{s:?}")),

@@ -285,7 +285,9 @@ fn many_candidates_best_known_and_backends() {
         assert_eq!(steps.len() + 1, v["k"].as_u64().unwrap() as usize);
         for st in steps {
             assert!(st["upper_bound"].as_f64().unwrap() >= st["gain"].as_f64().unwrap() - 1e-12);
-            assert!(st["lp_bound"].as_f64().unwrap() <= st["cheap_bound"].as_f64().unwrap() + 1e-12);
+            if let Some(lp) = st["lp_bound"].as_f64() {
+                assert!(lp <= st["cheap_bound"].as_f64().unwrap() + 1e-12);
+            }
             assert_eq!(st["milp_status"].is_null(), backend != "milp", "{st}");
         }
         // The library gives the same numbers.

@@ -13,16 +13,29 @@ pub struct StepBounds {
     /// sum_r psi_r max(0, V*_r - b_r): every candidate gains its most on its own.
     pub cheap: f64,
     /// The LP relaxation of the step's MILP (Eq. 7 with the tight big-M): never above `cheap`.
-    pub lp: f64,
+    /// Not computed by the enumeration backend, whose steps are exact.
+    pub lp: Option<f64>,
     /// The bound HiGHS proved for the MILP, when the MILP backend ran.
     pub milp: Option<f64>,
+    /// The step's best gain itself, when subset enumeration proved it.
+    pub exact: Option<f64>,
 }
 
 impl StepBounds {
     /// The tightest of the bounds.
     pub fn best(&self) -> f64 {
-        self.milp.map_or(self.lp, |m| m.min(self.lp)).min(self.cheap)
+        [self.lp, self.milp, self.exact].into_iter().flatten().fold(self.cheap, f64::min)
     }
+}
+
+/// sum_r psi_r max(0, V*_r - b_r) for the candidates' best values `max`.
+pub(crate) fn cheap_bound(weights: &[f64], max: &[f64], best: &[f64]) -> f64 {
+    weights
+        .iter()
+        .zip(max)
+        .zip(best)
+        .map(|((w, m), b)| if *w > 0.0 { w * (m - b).max(0.0) } else { 0.0 })
+        .sum()
 }
 
 /// (upper - value) / |upper|, at least 0, and 0 when both are 0: how far `value` may lie below
@@ -46,19 +59,18 @@ pub(crate) fn step_bounds(
     planner: &mut Planner<'_>,
 ) -> Result<(StepBounds, Policy), PolicyQueryError> {
     let (max, min) = (optima.max_values(), optima.min_values());
-    let mut cheap = 0.0;
+    let cheap = cheap_bound(weights, max, best);
     let mut offset = 0.0;
     let mut c = vec![0.0; weights.len()];
     for r in 0..weights.len() {
         let room = max[r] - best[r];
         if weights[r] > 0.0 && room > 0.0 {
-            cheap += weights[r] * room;
             c[r] = weights[r] * room / (max[r] - min[r]);
             offset += c[r] * min[r];
         }
     }
     let lp = (planner.solve(&c)? - offset).max(0.0).min(cheap);
-    Ok((StepBounds { cheap, lp, milp: None }, planner.solution().policy.clone()))
+    Ok((StepBounds { cheap, lp: Some(lp), milp: None, exact: None }, planner.solution().policy.clone()))
 }
 
 /// An upper bound on the EUS (so on the EPU, for the noiseless operator) of every query of at

@@ -26,7 +26,7 @@ use evoi_query::{
 };
 
 use crate::ascent::{Flips, Search, gain_of};
-use crate::bounds::{StepBounds, step_bounds, submodular_bound};
+use crate::bounds::{StepBounds, cheap_bound, step_bounds, submodular_bound};
 use crate::milp::milp_step;
 use crate::subsets::{MAX_ENUMERATED_CANDIDATES, SubsetTable, subset_policy};
 use crate::{PolicyQuery, PolicyQueryError};
@@ -208,7 +208,13 @@ pub(crate) fn best_values(columns: &[Vec<f64>], n: usize) -> Vec<f64> {
 struct Steps<'a> {
     model: &'a RewardUncertainMdp,
     belief: &'a Belief,
-    optima: &'a CandidateOptima,
+    /// Each candidate's optimum (not solved for the enumeration backend, which reads what it
+    /// needs from its table).
+    optima: Option<&'a CandidateOptima>,
+    /// V*_r for every r.
+    max_values: Vec<f64>,
+    /// The candidates' value scale.
+    scale: f64,
     /// Tolerance on values and gains.
     tol: f64,
     planner: Planner<'a>,
@@ -228,9 +234,21 @@ fn run(
     start: std::time::Instant,
 ) -> Result<GreedyQuery, PolicyQueryError> {
     let n = model.num_candidates();
-    let optima = model.candidate_optima()?;
     let w = belief.probabilities();
     let full = CandidateSet::full(n);
+    // The table holds V*_r (the singletons' policies) and a value scale; other backends solve
+    // every candidate's optimum and range.
+    let optima = if table.is_some() { None } else { Some(model.candidate_optima()?) };
+    let (max_values, scale) = match (table, optima) {
+        (Some(t), _) => (
+            (0..n).map(|r| t.values_of_mask(1 << r)[r]).collect::<Vec<f64>>(),
+            t.sets()
+                .flat_map(|z| t.values_of_mask(z.to_mask().unwrap_or(0)).to_vec())
+                .fold(0.0_f64, |m, v| m.max(v.abs())),
+        ),
+        (None, Some(o)) => (o.max_values().to_vec(), o.value_scale()),
+        (None, None) => unreachable!("optima are solved when there is no table"),
+    };
     let (first, first_values) = match table {
         Some(t) => (t.policy(model, &full)?, t.values(&full)?.to_vec()),
         None => {
@@ -239,12 +257,14 @@ fn run(
             (policy, values)
         }
     };
-    let perfect_information: f64 = w.iter().zip(optima.max_values()).map(|(w, v)| w * v).sum();
+    let perfect_information: f64 = w.iter().zip(&max_values).map(|(w, v)| w * v).sum();
     let mut s = Steps {
         model,
         belief,
         optima,
-        tol: GAIN_TOLERANCE * optima.value_scale(),
+        tol: GAIN_TOLERANCE * scale,
+        max_values,
+        scale,
         planner: Planner::new(model),
         columns: vec![first_values.clone()],
         steps: vec![GreedyStep {
@@ -256,10 +276,22 @@ fn run(
         }],
         query_bound: perfect_information,
     };
-    let mut search = Search::new(model, belief, optima.max_values(), s.tol);
+    let mut search = Search::new(model, belief, &s.max_values, s.tol);
     loop {
         let best = best_values(&s.columns, n);
-        let (bounds, lp_policy) = step_bounds(w, optima, &best, &mut s.planner)?;
+        let (bounds, lp_policy, scores) = match (table, s.optima) {
+            (Some(t), _) => {
+                let scores = enumeration_scores(t, &best);
+                let top = scores.iter().copied().fold(0.0, f64::max);
+                let cheap = cheap_bound(w, &s.max_values, &best);
+                (StepBounds { cheap, lp: None, milp: None, exact: Some(top) }, None, scores)
+            }
+            (None, Some(optima)) => {
+                let (bounds, policy) = step_bounds(w, optima, &best, &mut s.planner)?;
+                (bounds, Some(policy), Vec::new())
+            }
+            (None, None) => unreachable!("optima are solved when there is no table"),
+        };
         let eus: f64 = w.iter().zip(&best).map(|(w, b)| w * b).sum();
         s.query_bound = s.query_bound.min(submodular_bound(eus, k.get(), bounds.best()));
         if s.steps.len() == k.get() || bounds.best() <= s.tol {
@@ -268,9 +300,10 @@ fn run(
         let step = match backend {
             GreedyBackend::Enumeration => {
                 let table = table.expect("the enumeration backend has a table");
-                enumeration_step(&s, table, &best, bounds)?
+                enumeration_step(&s, table, &scores, &best, bounds)?
             }
             GreedyBackend::Milp if !options.warm_start => {
+                let optima = s.optima.expect("the MILP backend solves the optima");
                 let m = milp_step(model, belief, &best, optima, options, s.steps.len(), None)?;
                 let values = model.values(&m.policy)?;
                 GreedyStep {
@@ -282,6 +315,7 @@ fn run(
                 }
             }
             _ => {
+                let lp_policy = lp_policy.expect("the LP bound is computed without a table");
                 let lp_values = model.values(&lp_policy)?;
                 let incumbent = ascent_step(&s, &mut search, &best, &lp_values, bounds, options)?;
                 if backend == GreedyBackend::Milp {
@@ -310,34 +344,38 @@ fn run(
     Ok(GreedyQuery { query, steps: s.steps, backend, ascent_solves: search.solves })
 }
 
-fn enumeration_step(
-    s: &Steps<'_>,
-    table: &SubsetTable,
-    best: &[f64],
-    bounds: StepBounds,
-) -> Result<GreedyStep, PolicyQueryError> {
-    let n = s.model.num_candidates();
+/// f(Z) - sum_{r in Z} psi_r b_r for every non-empty Z, by mask - 1.
+fn enumeration_scores(table: &SubsetTable, best: &[f64]) -> Vec<f64> {
+    let n = table.num_candidates();
     let w = table.weights();
-    // f(Z) - sum_{r in Z} psi_r b_r for every Z.
-    let full = table.full_mask();
-    let scores: Vec<f64> = (1..=full)
+    (1..=table.full_mask())
         .map(|z| {
             table.f_all()[z as usize]
                 - (0..n).filter(|r| z >> r & 1 == 1).map(|r| w[r] * best[r]).sum::<f64>()
         })
-        .collect();
+        .collect()
+}
+
+fn enumeration_step(
+    s: &Steps<'_>,
+    table: &SubsetTable,
+    scores: &[f64],
+    best: &[f64],
+    bounds: StepBounds,
+) -> Result<GreedyStep, PolicyQueryError> {
+    let w = table.weights();
+    let full = table.full_mask();
     let top = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let tied = (1..=full)
         .filter(|&z| scores[z as usize - 1] >= top - s.tol)
         .map(|z| (table.set_of(z), table.values_of_mask(z).to_vec()));
     let (subset, values) = pick_tied(s, tied)?;
-    let exact = StepBounds { milp: None, ..bounds };
     Ok(GreedyStep {
         gain: gain_of(&values, best, w),
         policy: table.policy(s.model, &subset)?,
         subset,
         status: None,
-        bounds: Some(exact),
+        bounds: Some(bounds),
     })
 }
 
@@ -364,7 +402,7 @@ fn pick_tied(
         cols.push(v.clone());
         let values = ValueMatrix::from_columns(n, &cols)?;
         let e = epu(s.model, s.belief, &OperatorModel::noiseless().responses(&values))?;
-        if e > best_epu + 1e-12 * e.abs().max(s.optima.value_scale()) {
+        if e > best_epu + 1e-12 * e.abs().max(s.scale) {
             best_epu = e;
             best_i = i;
         }
@@ -382,8 +420,9 @@ fn ascent_step(
 ) -> Result<GreedyStep, PolicyQueryError> {
     // Starts: every candidate's own optimum, the belief's optimum (the first column), the
     // query's policies so far, and the policy of the LP bound.
-    let starts: Vec<CandidateSet> = (0..s.optima.distinct_policies().len())
-        .map(|i| search.gaining(s.optima.values_of_distinct(i), best))
+    let optima = s.optima.expect("the ascent solves the optima");
+    let starts: Vec<CandidateSet> = (0..optima.distinct_policies().len())
+        .map(|i| search.gaining(optima.values_of_distinct(i), best))
         .chain(s.columns.iter().map(|c| search.gaining(c, best)))
         .chain(std::iter::once(search.gaining(lp_values, best)))
         .collect();
@@ -415,7 +454,8 @@ fn certify(
     best: &[f64],
     options: &GreedyOptions,
 ) -> Result<GreedyStep, PolicyQueryError> {
-    let m = milp_step(s.model, s.belief, best, s.optima, options, s.steps.len(), Some(&incumbent.policy))?;
+    let optima = s.optima.expect("the MILP backend solves the optima");
+    let m = milp_step(s.model, s.belief, best, optima, options, s.steps.len(), Some(&incumbent.policy))?;
     let values = s.model.values(&m.policy)?;
     let gain = gain_of(&values, best, s.belief.probabilities());
     let bounds = incumbent.bounds.map(|b| StepBounds { milp: m.dual_bound, ..b });

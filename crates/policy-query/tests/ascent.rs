@@ -100,8 +100,13 @@ proptest! {
                 let best: Vec<f64> = (0..n).map(|r| columns.iter().map(|c| c[r]).fold(f64::NEG_INFINITY, f64::max)).collect();
                 let exact = exact_step(&table, &best);
                 let b = step.bounds.unwrap();
-                prop_assert!(b.cheap >= exact - slack && b.lp >= exact - slack, "{backend:?}: {b:?} < {exact}");
-                prop_assert!(b.lp <= b.cheap + slack);
+                prop_assert!(b.cheap >= exact - slack && b.best() >= exact - slack, "{backend:?}: {b:?} < {exact}");
+                if let Some(lp) = b.lp {
+                    prop_assert!(lp >= exact - slack && lp <= b.cheap + slack, "{backend:?}: {b:?} vs {exact}");
+                }
+                if let Some(e) = b.exact {
+                    prop_assert!((e - exact).abs() <= slack, "{backend:?}: {e} vs {exact}");
+                }
                 if let Some(m) = b.milp {
                     prop_assert!(m >= exact - 1e-6 * exact.abs().max(1.0), "{backend:?}: MILP bound {m} < {exact}");
                 }
@@ -168,7 +173,7 @@ fn lp_bound_equals_the_relaxed_milp() {
             &model.values(&g.steps[0].policy).unwrap(),
         )
         .unwrap();
-        let lp = step.bounds.unwrap().lp;
+        let lp = step.bounds.unwrap().lp.unwrap();
         assert!(
             (relaxed - lp).abs() <= 1e-7 * lp.abs().max(1.0),
             "seed {seed}: HiGHS {relaxed} vs closed form {lp}"

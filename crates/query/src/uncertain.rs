@@ -17,6 +17,9 @@ pub struct RewardUncertainMdp {
     optima: OnceLock<CandidateOptima>,
 }
 
+/// Below this many candidate-pair products, [`CandidateOptima`] are solved on the calling thread.
+const PARALLEL_WORK: usize = 1 << 16;
+
 /// Each candidate's own optimal policy, the range of its value over all policies, and the value
 /// of every distinct candidate optimum under every candidate. Built once per model
 /// ([`RewardUncertainMdp::candidate_optima`]): 2n exact solves and one evaluation per distinct
@@ -37,23 +40,29 @@ pub struct CandidateOptima {
 impl CandidateOptima {
     fn build(model: &RewardUncertainMdp) -> Result<Self, QueryError> {
         let n = model.num_candidates();
-        // Small models are solved in one task: splitting them costs more than it saves.
-        let chunk = (4096 / model.mdp.num_pairs().max(1)).max(1);
-        let solved = (0..n)
-            .into_par_iter()
-            .with_min_len(chunk)
-            .map_init(
-                || (Planner::new(model), vec![0.0; n]),
-                |(planner, w), r| -> Result<(Policy, f64, f64), QueryError> {
-                    w.iter_mut().for_each(|v| *v = 0.0);
-                    w[r] = -1.0;
-                    let min = -planner.solve(w)?;
-                    w[r] = 1.0;
-                    let max = planner.solve(w)?;
-                    Ok((planner.solution().policy.clone(), max, min))
-                },
-            )
-            .collect::<Result<Vec<_>, _>>()?;
+        let solve = |planner: &mut Planner<'_>,
+                     w: &mut Vec<f64>,
+                     r: usize|
+         -> Result<(Policy, f64, f64), QueryError> {
+            w.iter_mut().for_each(|v| *v = 0.0);
+            w[r] = -1.0;
+            let min = -planner.solve(w)?;
+            w[r] = 1.0;
+            let max = planner.solve(w)?;
+            Ok((planner.solution().policy.clone(), max, min))
+        };
+        // Small models are solved on this thread: handing them to the pool costs more than the
+        // solves (results are the same either way).
+        let parallel = n * model.mdp.num_pairs() >= PARALLEL_WORK;
+        let solved = if parallel {
+            (0..n)
+                .into_par_iter()
+                .map_init(|| (Planner::new(model), vec![0.0; n]), |(planner, w), r| solve(planner, w, r))
+                .collect::<Result<Vec<_>, _>>()?
+        } else {
+            let (mut planner, mut w) = (Planner::new(model), vec![0.0; n]);
+            (0..n).map(|r| solve(&mut planner, &mut w, r)).collect::<Result<Vec<_>, _>>()?
+        };
         let mut index: std::collections::HashMap<Policy, usize> = std::collections::HashMap::new();
         let mut out = Self {
             n,
@@ -73,15 +82,16 @@ impl CandidateOptima {
             out.max.push(max);
             out.min.push(min);
         }
-        let rows = out
-            .distinct
-            .par_iter()
-            .with_min_len(chunk)
-            .map_init(Occupancy::empty, |x, policy| -> Result<Vec<f64>, QueryError> {
-                occupancy_into(&model.mdp, policy, x)?;
-                Ok(model.rewards.values(x)?)
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+        let evaluate = |x: &mut Occupancy, policy: &Policy| -> Result<Vec<f64>, QueryError> {
+            occupancy_into(&model.mdp, policy, x)?;
+            Ok(model.rewards.values(x)?)
+        };
+        let rows = if parallel {
+            out.distinct.par_iter().map_init(Occupancy::empty, evaluate).collect::<Result<Vec<_>, _>>()?
+        } else {
+            let mut x = Occupancy::empty();
+            out.distinct.iter().map(|p| evaluate(&mut x, p)).collect::<Result<Vec<_>, _>>()?
+        };
         out.values = rows.concat();
         Ok(out)
     }
