@@ -83,13 +83,15 @@ enum Found {
 }
 
 fn find_cmake(dir: &Path) -> Option<Found> {
-    if let Some(path) = std::env::var_os("CMAKE").map(PathBuf::from)
-        && runs(&path)
+    let set = std::env::var_os("CMAKE").map(PathBuf::from);
+    if let Some(path) = &set
+        && runs(path)
     {
         return Some(Found::Default);
     }
     if runs(Path::new("cmake")) {
-        return Some(Found::Default);
+        // A `CMAKE` that does not run would be used by the build all the same: override it.
+        return Some(if set.is_some() { Found::At(PathBuf::from("cmake")) } else { Found::Default });
     }
     let wheel = dir.join("cmake").join("data").join("bin").join("cmake");
     runs(&wheel).then_some(Found::At(wheel))
@@ -113,8 +115,9 @@ fn has_libclang(dir: &Path) -> bool {
 }
 
 fn find_libclang(dir: &Path) -> Option<Found> {
+    // LIBCLANG_PATH may name the folder or the library itself.
     if let Some(path) = std::env::var_os("LIBCLANG_PATH").map(PathBuf::from)
-        && has_libclang(&path)
+        && (has_libclang(&path) || path.parent().is_some_and(has_libclang) && path.is_file())
     {
         return Some(Found::Default);
     }
@@ -140,6 +143,12 @@ fn find_libclang(dir: &Path) -> Option<Found> {
         }
     }
     dirs.push(PathBuf::from("/Library/Developer/CommandLineTools/usr/lib"));
+    dirs.push(PathBuf::from("/opt/homebrew/opt/llvm/lib"));
+    if let Ok(o) = Command::new("llvm-config").arg("--libdir").output()
+        && o.status.success()
+    {
+        dirs.push(PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
+    }
     if dirs.iter().any(|d| has_libclang(d)) {
         return Some(Found::Default);
     }

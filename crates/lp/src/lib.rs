@@ -480,15 +480,21 @@ mod tests {
         assert_eq!(out.mip_gap, None);
     }
 
-    #[test]
-    fn binary_knapsack_is_solved_exactly() {
-        // Items (value, weight): (10, 5), (7, 4), (6, 3), capacity 7: best is items 2 and 3 = 13.
+    /// Items (value, weight): (10, 5), (7, 4), (6, 3), capacity 7.
+    fn knapsack() -> LinearModel {
         let mut m = LinearModel::new(Sense::Maximise);
         let items = [(10.0, 5.0), (7.0, 4.0), (6.0, 3.0)];
         let cols: Vec<_> =
             items.iter().map(|&(v, _)| m.add_column(ColumnKind::Binary, v, 0.0, 1.0)).collect();
         let terms: Vec<_> = cols.iter().zip(&items).map(|(&c, &(_, w))| (c, w)).collect();
         m.add_row(f64::NEG_INFINITY, 7.0, &terms);
+        m
+    }
+
+    #[test]
+    fn binary_knapsack_is_solved_exactly() {
+        // Items (value, weight): (10, 5), (7, 4), (6, 3), capacity 7: best is items 2 and 3 = 13.
+        let m = knapsack();
         let out = m.solve(&SolverOptions::default().with_mip_rel_gap(0.0).unwrap()).unwrap();
         assert_eq!(out.status, SolveStatus::Optimal);
         assert!((out.objective.unwrap() - 13.0).abs() < 1e-9);
@@ -502,12 +508,7 @@ mod tests {
     fn a_start_point_is_kept_when_the_time_runs_out() {
         // The knapsack again, from the start point {item 1} (value 10), with no time to search:
         // HiGHS keeps the start as its incumbent, and the proven bound is at least the optimum.
-        let mut m = LinearModel::new(Sense::Maximise);
-        let items = [(10.0, 5.0), (7.0, 4.0), (6.0, 3.0)];
-        let cols: Vec<_> =
-            items.iter().map(|&(v, _)| m.add_column(ColumnKind::Binary, v, 0.0, 1.0)).collect();
-        let terms: Vec<_> = cols.iter().zip(&items).map(|(&c, &(_, w))| (c, w)).collect();
-        m.add_row(f64::NEG_INFINITY, 7.0, &terms);
+        let m = knapsack();
         let options = SolverOptions::default().with_mip_rel_gap(0.0).unwrap();
         let out = m.solve_from(&options, &[1.0, 0.0, 0.0]).unwrap();
         assert!(out.objective.unwrap() >= 10.0 - 1e-9);

@@ -311,13 +311,17 @@ fn run(
                     subset: m.subset,
                     policy: m.policy,
                     status: Some(m.status),
-                    bounds: Some(StepBounds { milp: m.dual_bound, ..bounds }),
+                    bounds: Some(StepBounds { milp: proven(options, m.dual_bound), ..bounds }),
                 }
             }
             _ => {
                 let lp_policy = lp_policy.expect("the LP bound is computed without a table");
                 let lp_values = model.values(&lp_policy)?;
-                let incumbent = ascent_step(&s, &mut search, &best, &lp_values, bounds, options)?;
+                // No fixed point with a gain: no further option is worth asking about.
+                let Some(incumbent) = ascent_step(&s, &mut search, &best, &lp_values, bounds, options)?
+                else {
+                    break;
+                };
                 if backend == GreedyBackend::Milp {
                     certify(&s, incumbent, &best, options)?
                 } else {
@@ -417,7 +421,7 @@ fn ascent_step(
     lp_values: &[f64],
     bounds: StepBounds,
     options: &GreedyOptions,
-) -> Result<GreedyStep, PolicyQueryError> {
+) -> Result<Option<GreedyStep>, PolicyQueryError> {
     // Starts: every candidate's own optimum, the belief's optimum (the first column), the
     // query's policies so far, and the policy of the LP bound.
     let optima = s.optima.expect("the ascent solves the optima");
@@ -427,6 +431,9 @@ fn ascent_step(
         .chain(std::iter::once(search.gaining(lp_values, best)))
         .collect();
     let points = search.step(best, starts, options.flips, bounds.best(), s.tol)?;
+    if points.is_empty() {
+        return Ok(None);
+    }
     let top = points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     let mut tied: Vec<CandidateSet> =
         points.into_iter().filter(|p| p.1 >= top - s.tol).map(|p| p.0).collect();
@@ -437,13 +444,19 @@ fn ascent_step(
         .map(|z| search.values(&z).map(|v| (z, v.to_vec())))
         .collect::<Result<Vec<_>, _>>()?;
     let (subset, values) = pick_tied(s, with_values.into_iter())?;
-    Ok(GreedyStep {
+    Ok(Some(GreedyStep {
         gain: gain_of(&values, best, s.belief.probabilities()),
         policy: subset_policy(s.model, s.belief.probabilities(), &subset)?,
         subset,
         status: None,
         bounds: Some(bounds),
-    })
+    }))
+}
+
+/// HiGHS's bound bounds the step only with the tight big-M: a uniform M smaller than a
+/// candidate's value range cuts off policies.
+fn proven(options: &GreedyOptions, dual_bound: Option<f64>) -> Option<f64> {
+    dual_bound.filter(|_| options.big_m == BigM::Tight)
 }
 
 /// The MILP started from the ascent's incumbent: its policy when it gains more, the
@@ -458,7 +471,7 @@ fn certify(
     let m = milp_step(s.model, s.belief, best, optima, options, s.steps.len(), Some(&incumbent.policy))?;
     let values = s.model.values(&m.policy)?;
     let gain = gain_of(&values, best, s.belief.probabilities());
-    let bounds = incumbent.bounds.map(|b| StepBounds { milp: m.dual_bound, ..b });
+    let bounds = incumbent.bounds.map(|b| StepBounds { milp: proven(options, m.dual_bound), ..b });
     if gain > incumbent.gain + s.tol {
         Ok(GreedyStep { gain, subset: m.subset, policy: m.policy, status: Some(m.status), bounds })
     } else {

@@ -2,29 +2,20 @@
 //! random instances: climbs never lose gain and end at fixed points, step and query bounds are
 //! never below the exact optimum, and the ascent greedy matches the enumeration greedy.
 
-use evoi_mdp::Reward;
 use evoi_policy_query::{
     CandidateSet, GreedyBackend, GreedyOptions, SubsetTable, best_known, greedy, local_ascent,
     optimal_from_table, subset_policy,
 };
-use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
+use evoi_query::{QuerySize, RewardUncertainMdp};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod common;
+
 /// Rewards uniform in [low, 1), random positive belief weights, some of them zero.
 fn random_model(rng: &mut ChaCha8Rng, n: usize, states: usize, low: f64) -> RewardUncertainMdp {
-    let actions = rng.random_range(2..4);
-    let mdp = evoi_testkit::random_acyclic(rng, states, actions, 2, 1);
-    let rewards: Vec<Reward> = (0..n)
-        .map(|_| {
-            Reward::new(&mdp, (0..mdp.num_pairs()).map(|_| rng.random_range(low..1.0)).collect()).unwrap()
-        })
-        .collect();
-    let weights: Vec<f64> = (0..n)
-        .map(|r| if r > 0 && rng.random_bool(0.15) { 0.0 } else { rng.random_range(0.05..1.0) })
-        .collect();
-    RewardUncertainMdp::new(mdp, &rewards, Belief::from_weights(weights).unwrap()).unwrap()
+    common::random_model(rng, n, states, low, true)
 }
 
 fn gain(values: &[f64], best: &[f64], w: &[f64]) -> f64 {

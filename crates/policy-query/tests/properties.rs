@@ -1,30 +1,22 @@
 //! Cross-checks on seeded random instances: the MILP against subset enumeration, the partition
 //! DP against brute force, the greedy bound, and the order optimal >= greedy-qi >= greedy.
 
-use evoi_mdp::Reward;
 use evoi_policy_query::{
     GreedyBackend, GreedyOptions, SubsetTable, greedy, greedy_bound, optimal, query_iteration, sampling,
 };
-use evoi_query::{Belief, QuerySize, RewardUncertainMdp, ValueMatrix, eus_noiseless};
+use evoi_query::{QuerySize, RewardUncertainMdp, ValueMatrix, eus_noiseless};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+mod common;
+
 fn random_model(rng: &mut ChaCha8Rng, n: usize, states: usize) -> RewardUncertainMdp {
-    random_model_in(rng, n, states, -1.0)
+    common::random_model(rng, n, states, -1.0, false)
 }
 
-/// Rewards uniform in [low, 1).
 fn random_model_in(rng: &mut ChaCha8Rng, n: usize, states: usize, low: f64) -> RewardUncertainMdp {
-    let actions = rng.random_range(2..4);
-    let mdp = evoi_testkit::random_acyclic(rng, states, actions, 2, 1);
-    let rewards: Vec<Reward> = (0..n)
-        .map(|_| {
-            Reward::new(&mdp, (0..mdp.num_pairs()).map(|_| rng.random_range(low..1.0)).collect()).unwrap()
-        })
-        .collect();
-    let weights = (0..n).map(|_| rng.random_range(0.05..1.0)).collect();
-    RewardUncertainMdp::new(mdp, &rewards, Belief::from_weights(weights).unwrap()).unwrap()
+    common::random_model(rng, n, states, low, false)
 }
 
 proptest! {

@@ -134,6 +134,16 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
             fresh = true;
         }
     }
+    if fresh {
+        // Rows of another run must not sit beside this run's manifest, or an interruption
+        // before the first batch is written would let the next run resume them.
+        for &f in &figures {
+            let raw = out.join(format!("fig{f}_raw.csv"));
+            if raw.exists() {
+                std::fs::remove_file(&raw).with_context(|| format!("removing {}", raw.display()))?;
+            }
+        }
+    }
     let manifest_path = out.join(manifest::MANIFEST);
     output::write_atomic(&manifest_path, current.to_text(root).as_bytes())?;
     let mut written = vec![manifest_path];
