@@ -2,10 +2,10 @@
 //! every method with the orderings the theory promises.
 
 use evoi_domain_file::load;
+use evoi_methods::{Method, MethodOptions, Runner};
 use evoi_policy_query::{GreedyOptions, greedy, optimal};
 use evoi_query::QuerySize;
 use evoi_rock::{RewardSetting, RockConfig};
-use evoi_trajectory::{TrajectoryOptions, belief_change, disagreement, query_projection, random_query};
 
 #[test]
 fn readme_example() -> Result<(), Box<dyn std::error::Error>> {
@@ -28,17 +28,17 @@ fn a_domain_file_through_every_method() {
     let best = optimal(model, model.prior(), k).unwrap().query.evoi;
     let g = greedy(model, model.prior(), k, &GreedyOptions::default()).unwrap().query.evoi;
     assert!(best + 1e-9 >= g && g >= 0.0);
-    let options = TrajectoryOptions::default();
-    for r in [
-        query_projection(model, &geometry, k, &options).unwrap(),
-        belief_change(model, &geometry, k, &options).unwrap(),
-        disagreement(model, &geometry, k, &options).unwrap(),
-        random_query(model, &geometry, k, &options).unwrap(),
-    ] {
+    let runner = Runner::new(model, Some(&geometry), MethodOptions::default());
+    for method in Method::EXAMPLES {
+        let r = runner.run(method, model.prior(), k, 5).unwrap();
+        let tol = 1e-9 * best.abs().max(r.value_without_asking.abs());
         assert!(
-            r.evoi >= -1e-9 && r.evoi <= best + 1e-9,
-            "trajectory EVOI {} vs optimal policy query {best}",
+            r.evoi >= -tol && r.evoi <= best + tol,
+            "{method} EVOI {} vs optimal policy query {best}",
             r.evoi
         );
+        if let Some(bound) = r.epu_upper_bound {
+            assert!(bound >= r.epu - tol && bound + tol >= best + r.value_without_asking, "{method}");
+        }
     }
 }

@@ -6,10 +6,12 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
-use evoi_cli::{ElicitOptions, MethodName, Operator, choose, elicit, likely_path, render, to_json};
+use evoi_cli::{ElicitOptions, Operator, choose, elicit, likely_path, render, runner, to_json};
 use evoi_domain_file::load;
 use evoi_grid::render_panels;
+use evoi_methods::{Method, MethodOptions};
 use evoi_policy_query::{GreedyBackend, GreedyOptions};
+use evoi_query::OperatorModel;
 use rand::SeedableRng;
 
 #[derive(Parser)]
@@ -91,9 +93,10 @@ enum Command {
         /// Options in the query.
         #[arg(long, short)]
         k: usize,
-        /// How to choose it.
-        #[arg(long, value_enum, default_value = "greedy")]
-        method: MethodName,
+        /// How to choose it: optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N,
+        /// query-projection, belief-change, disagreement or random.
+        #[arg(long, default_value = "greedy")]
+        method: Method,
         /// Seed of the method's random draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -110,9 +113,10 @@ enum Command {
         /// Options per query.
         #[arg(long, short)]
         k: usize,
-        /// How to choose each query (default: query-projection on grid worlds, greedy otherwise).
-        #[arg(long, value_enum)]
-        method: Option<MethodName>,
+        /// How to choose each query, as for `query` (default: query-projection on grid worlds,
+        /// greedy otherwise).
+        #[arg(long)]
+        method: Option<Method>,
         /// At most this many rounds.
         #[arg(long, default_value_t = 5)]
         rounds: usize,
@@ -136,13 +140,6 @@ enum Command {
         #[command(flatten)]
         greedy: GreedyArgs,
     },
-}
-
-/// Writes through a temporary file and a rename, so that an interrupted run leaves no torn file.
-fn write_atomic(path: &std::path::Path, contents: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
 }
 
 fn main() -> anyhow::Result<()> {
@@ -183,25 +180,25 @@ fn main() -> anyhow::Result<()> {
             }
         }
         Command::Query { file, k, method, seed, format, greedy } => {
-            let options = greedy.options()?;
+            let options = MethodOptions { greedy: greedy.options()?, ..MethodOptions::default() };
             let domain = load(&file)?;
             let belief = domain.model.prior().clone();
-            let chosen = choose(&domain, &belief, k, method, seed, None, &options)?;
+            let chosen = choose(&runner(&domain, options), &belief, k, method, seed)?;
+            let r = &chosen.result;
             match format {
                 Format::Json => {
-                    serde_json::to_writer_pretty(&mut out, &to_json(&domain, &belief, method, &chosen)?)?;
+                    serde_json::to_writer_pretty(&mut out, &to_json(&domain, &belief, &chosen)?)?;
                     writeln!(out)?;
                 }
                 Format::Text => {
                     write!(out, "{}", render(&domain, &chosen))?;
-                    let eus = chosen.eus.map_or_else(|| "-".to_string(), |e| format!("{e:.6}"));
+                    let eus = r.eus.map_or_else(|| "-".to_string(), |e| format!("{e:.6}"));
                     writeln!(
                         out,
                         "EUS {eus}, EPU {:.6}, EVOI {:.6} (value without asking {:.6}), chosen in {:.4} s",
-                        chosen.epu, chosen.evoi, chosen.prior_value, chosen.seconds
+                        r.epu, r.evoi, r.value_without_asking, chosen.seconds
                     )?;
-                    if let Some(bound) = chosen.epu_upper_bound {
-                        let gap = evoi_policy_query::relative_gap(bound, chosen.epu);
+                    if let (Some(bound), Some(gap)) = (r.epu_upper_bound, r.relative_gap()) {
                         writeln!(
                             out,
                             "No {k}-option policy query has EPU above {bound:.6} (relative gap {gap:.2e})"
@@ -213,12 +210,17 @@ fn main() -> anyhow::Result<()> {
         Command::Elicit { file, k, method, rounds, min_evoi, operator, beta, seed, transcript, greedy } => {
             let domain = load(&file)?;
             let method = method.unwrap_or(if domain.geometry.is_some() {
-                MethodName::QueryProjection
+                Method::QueryProjection
             } else {
-                MethodName::Greedy
+                Method::Greedy
             });
-            let options =
-                ElicitOptions { k, method, rounds, min_evoi, seed, beta, greedy: greedy.options()? };
+            let model = match beta {
+                None => OperatorModel::noiseless(),
+                Some(beta) => OperatorModel::boltzmann(beta).context("--beta")?,
+            };
+            let methods =
+                MethodOptions { greedy: greedy.options()?, operator: model, ..MethodOptions::default() };
+            let options = ElicitOptions { k, method, rounds, min_evoi, seed, methods };
             let stdin = io::stdin();
             let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {
                 "human" => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },
@@ -235,7 +237,7 @@ fn main() -> anyhow::Result<()> {
             };
             let t = elicit(&domain, &options, &mut op, &mut out)?;
             if let Some(path) = transcript {
-                write_atomic(&path, serde_json::to_string_pretty(&t)?.as_bytes())?;
+                evoi_io::write_atomic(&path, serde_json::to_string_pretty(&t)?.as_bytes())?;
             }
         }
     }

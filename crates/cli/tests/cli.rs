@@ -5,8 +5,9 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
-use evoi_cli::{ElicitOptions, MethodName, Operator, choose, elicit, regret};
+use evoi_cli::{ElicitOptions, Operator, choose, elicit, regret, runner};
 use evoi_domain_file::{LoadedDomain, load};
+use evoi_methods::{Method, MethodOptions};
 use evoi_policy_query::GreedyOptions;
 use evoi_query::posterior;
 use rand::SeedableRng;
@@ -52,9 +53,8 @@ fn elicit_reads_scripted_answers_and_rejects_bad_ones() {
     std::fs::remove_file(&transcript).unwrap();
     // The expected posterior after answer 2, from the library.
     let domain = load(&file).unwrap();
-    let chosen =
-        choose(&domain, domain.model.prior(), 2, MethodName::Greedy, 1, None, &GreedyOptions::default())
-            .unwrap();
+    let runner = runner(&domain, MethodOptions::default());
+    let chosen = choose(&runner, domain.model.prior(), 2, Method::Greedy, 1).unwrap().result;
     let expected = posterior(domain.model.prior(), &chosen.responses, 1).unwrap().unwrap();
     let rounds = t["rounds"].as_array().unwrap();
     assert_eq!(rounds.len(), 1, "one answer, then the belief is certain or input ended");
@@ -99,12 +99,9 @@ fn query_json_matches_the_library() {
         assert!(ok, "{stderr}");
         let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
         let domain = load(&file).unwrap();
-        let m = match method {
-            "greedy" => MethodName::Greedy,
-            "optimal" => MethodName::Optimal,
-            _ => MethodName::QueryProjection,
-        };
-        let chosen = choose(&domain, domain.model.prior(), 3, m, 4, None, &GreedyOptions::default()).unwrap();
+        let m: Method = method.parse().unwrap();
+        let runner = runner(&domain, MethodOptions::default());
+        let chosen = choose(&runner, domain.model.prior(), 3, m, 4).unwrap().result;
         assert_eq!(v["schema"], "evoi-query/1");
         assert_eq!(v["evoi"].as_f64().unwrap(), chosen.evoi);
         assert_eq!(v["epu"].as_f64().unwrap(), chosen.epu);
@@ -153,15 +150,14 @@ fn simulated_noiseless_operators_lower_regret() {
     for seed in 0..trials {
         let domain = rock_domain(seed);
         let truth = seed as usize % 5;
-        let method = if seed % 2 == 0 { MethodName::Greedy } else { MethodName::QueryProjection };
+        let method = if seed % 2 == 0 { Method::Greedy } else { Method::QueryProjection };
         let options = ElicitOptions {
             k: 2,
             method,
             rounds: 3,
             min_evoi: 1e-9,
             seed,
-            beta: None,
-            greedy: GreedyOptions::default(),
+            methods: MethodOptions::default(),
         };
         let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated {
             candidate: truth,
@@ -196,13 +192,15 @@ fn simulated_noiseless_operators_lower_regret() {
 fn boltzmann_operators_are_modelled() {
     let domain = rock_domain(3);
     let options = ElicitOptions {
-        greedy: GreedyOptions::default(),
         k: 2,
-        method: MethodName::Greedy,
+        method: Method::Greedy,
         rounds: 2,
         min_evoi: 1e-9,
         seed: 3,
-        beta: Some(2.0),
+        methods: MethodOptions {
+            operator: evoi_query::OperatorModel::boltzmann(2.0).unwrap(),
+            ..MethodOptions::default()
+        },
     };
     let mut op: Operator<std::io::Empty, std::io::Sink> =
         Operator::Simulated { candidate: 1, rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(3)) };
@@ -292,7 +290,7 @@ fn many_candidates_best_known_and_backends() {
         }
         // The library gives the same numbers.
         let domain = load(&file).unwrap();
-        let m = if method == "greedy" { MethodName::Greedy } else { MethodName::BestKnown };
+        let m: Method = method.parse().unwrap();
         let options = evoi_policy_query::GreedyOptions {
             backend: match backend {
                 "ascent" => evoi_policy_query::GreedyBackend::Ascent,
@@ -302,7 +300,8 @@ fn many_candidates_best_known_and_backends() {
             warm_start: true,
             ..GreedyOptions::default()
         };
-        let chosen = choose(&domain, domain.model.prior(), 3, m, 0, None, &options).unwrap();
+        let runner = runner(&domain, MethodOptions { greedy: options, ..MethodOptions::default() });
+        let chosen = choose(&runner, domain.model.prior(), 3, m, 0).unwrap().result;
         assert_eq!(v["evoi"].as_f64().unwrap(), chosen.evoi, "{method} {backend}");
     }
     let (_, stderr, ok) = evoi(&["query", f, "--k", "3", "--time-limit", "-1"], "");

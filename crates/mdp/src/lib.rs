@@ -41,5 +41,5 @@ pub use model::{Criterion, HorizonLayout, Mdp, MdpBuilder, PROBABILITY_TOLERANCE
 pub use policy::{Policy, PolicyRef, StochasticPolicy};
 pub use reward::{Reward, RewardSet};
 pub use trajectory::{
-    StateDistance, Trajectory, sample_trajectory, state_marginals, trajectory_distribution,
+    StateDistance, Trajectory, sample_trajectory, state_marginals, trajectory_distribution, weighted_index,
 };

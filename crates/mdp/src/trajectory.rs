@@ -78,21 +78,27 @@ pub fn sample_trajectory<'a, R: Rng + ?Sized>(
     Ok(Trajectory { start, steps })
 }
 
-/// Index drawn from a distribution (the last positive entry absorbs round-off).
-fn draw<R: Rng + ?Sized>(probs: &[f64], rng: &mut R) -> usize {
-    let u: f64 = rng.random();
-    let mut acc = 0.0;
-    let mut last = 0;
-    for (i, &p) in probs.iter().enumerate() {
-        if p > 0.0 {
-            acc += p;
-            last = i;
-            if u < acc {
-                return i;
+/// Draws an index with probability proportional to `weights` (each >= 0), from one uniform
+/// number of `rng`; `None` when no weight is positive. Zero weights are never drawn, and round-off
+/// at the end of the scan falls on the last positive weight.
+pub fn weighted_index<R: Rng + ?Sized>(weights: &[f64], rng: &mut R) -> Option<usize> {
+    let last = weights.iter().rposition(|&w| w > 0.0)?;
+    let total: f64 = weights.iter().filter(|&&w| w > 0.0).sum();
+    let mut u = rng.random::<f64>() * total;
+    for (i, &w) in weights.iter().enumerate() {
+        if w > 0.0 {
+            if u < w {
+                return Some(i);
             }
+            u -= w;
         }
     }
-    last
+    Some(last)
+}
+
+/// Index drawn from a distribution with a positive entry.
+fn draw<R: Rng + ?Sized>(probs: &[f64], rng: &mut R) -> usize {
+    weighted_index(probs, rng).unwrap_or(0)
 }
 
 /// The exact distribution of `len`-step trajectories of `policy` from `start`, in a

@@ -69,7 +69,7 @@ fn bench(c: &mut Criterion) {
     for n in [5, 10] {
         let m = instance(n);
         let size = QuerySize::new(2, n).unwrap();
-        for (name, big_m) in [("uniform_m1e4", BigM::Uniform(1e4)), ("tight", BigM::Tight)] {
+        for (name, big_m) in [("uniform_m1e4", BigM::uniform(1e4).unwrap()), ("tight", BigM::Tight)] {
             let options = GreedyOptions { backend: GreedyBackend::Milp, big_m, ..GreedyOptions::default() };
             slow.bench_function(format!("milp_step_n{n}_{name}"), |b| {
                 b.iter_batched(

@@ -76,8 +76,7 @@ fn exact() {
                     greedy_tallies[i].add(seed, fast.query.evoi, reference.query.evoi);
                     all.add(seed, fast.query.evoi, reference.query.evoi);
                     if n >= 10 {
-                        let opt =
-                            optimal_from_table(m, m.prior(), &table, size, Instant::now()).expect("optimal");
+                        let opt = optimal_from_table(m, m.prior(), &table, size).expect("optimal");
                         let b =
                             best_known(m, m.prior(), size, &GreedyOptions::default()).expect("best-known");
                         assert!(b.upper_bound() >= opt.query.epu - 1e-9 * opt.query.epu.abs().max(1.0));

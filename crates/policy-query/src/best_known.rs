@@ -34,9 +34,8 @@ pub fn best_known(
     k: QuerySize,
     options: &GreedyOptions,
 ) -> Result<BestKnownQuery, PolicyQueryError> {
-    let start = std::time::Instant::now();
     let g = greedy(model, belief, k, options)?;
-    let iterated = query_iteration(model, belief, &g.query, start)?;
+    let iterated = query_iteration(model, belief, &g.query)?;
     // Drop repeated policies (an answer never goes to a later copy of an earlier option).
     let (mut policies, mut subsets) = (Vec::new(), Vec::new());
     for (p, z) in iterated.policies.into_iter().zip(iterated.subsets) {
@@ -45,7 +44,7 @@ pub fn best_known(
             subsets.push(z);
         }
     }
-    let mut query = PolicyQuery::score(model, belief, policies, subsets, 0.0)?;
+    let mut query = PolicyQuery::score(model, belief, policies, subsets)?;
     let n = model.num_candidates();
     let columns = query.policies.iter().map(|p| model.values(p)).collect::<Result<Vec<_>, _>>()?;
     let optima = model.candidate_optima()?;
@@ -54,6 +53,5 @@ pub fn best_known(
     let greedy_bound = g.query.epu_upper_bound.unwrap_or(f64::INFINITY);
     let bound = greedy_bound.min(submodular_bound(query.eus, k.get(), bounds.best()));
     query.epu_upper_bound = Some(bound.max(query.epu));
-    query.seconds = start.elapsed().as_secs_f64();
     Ok(BestKnownQuery { query, greedy: g })
 }

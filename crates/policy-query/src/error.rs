@@ -28,6 +28,9 @@ pub enum PolicyQueryError {
         /// HiGHS's status.
         status: SolveStatus,
     },
+    /// A uniform big-M that is not a finite positive number.
+    #[error("big-M = {0}: expected a finite number > 0")]
+    BadBigM(f64),
     /// A sample count of zero.
     #[error("sampling needs at least one sample")]
     NoSamples,

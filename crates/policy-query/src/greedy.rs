@@ -77,10 +77,32 @@ impl GreedyBackend {
 /// How big-M is chosen in the MILP.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum BigM {
-    /// One M for every constraint, as in the paper.
-    Uniform(f64),
+    /// One M for every constraint, as in the paper (build it with [`BigM::uniform`]).
+    Uniform(UniformBigM),
     /// Per candidate and per constraint from bounds on V_r (see `milp.rs`).
     Tight,
+}
+
+/// A finite positive big-M.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UniformBigM(f64);
+
+impl UniformBigM {
+    /// The value.
+    pub fn get(self) -> f64 {
+        self.0
+    }
+}
+
+impl BigM {
+    /// One M for every constraint: a finite number > 0.
+    pub fn uniform(m: f64) -> Result<Self, PolicyQueryError> {
+        if m.is_finite() && m > 0.0 {
+            Ok(Self::Uniform(UniformBigM(m)))
+        } else {
+            Err(PolicyQueryError::BadBigM(m))
+        }
+    }
 }
 
 /// Options of the greedy construction.
@@ -162,14 +184,13 @@ pub fn greedy(
     k: QuerySize,
     options: &GreedyOptions,
 ) -> Result<GreedyQuery, PolicyQueryError> {
-    let start = std::time::Instant::now();
     check_size(model, belief, k)?;
     let backend = options.backend.resolve(model, k.get());
     let table = match backend {
         GreedyBackend::Enumeration => Some(SubsetTable::build(model, belief)?),
         _ => None,
     };
-    run(model, belief, k, options, backend, table.as_ref(), start)
+    run(model, belief, k, options, backend, table.as_ref())
 }
 
 /// The greedy query from a prebuilt subset table (enumeration backend).
@@ -179,10 +200,9 @@ pub fn greedy_with_table(
     table: &SubsetTable,
     k: QuerySize,
 ) -> Result<GreedyQuery, PolicyQueryError> {
-    let start = std::time::Instant::now();
     check_size(model, belief, k)?;
     table.check_matches(model, belief)?;
-    run(model, belief, k, &GreedyOptions::default(), GreedyBackend::Enumeration, Some(table), start)
+    run(model, belief, k, &GreedyOptions::default(), GreedyBackend::Enumeration, Some(table))
 }
 
 fn check_size(model: &RewardUncertainMdp, belief: &Belief, k: QuerySize) -> Result<(), PolicyQueryError> {
@@ -231,7 +251,6 @@ fn run(
     options: &GreedyOptions,
     backend: GreedyBackend,
     table: Option<&SubsetTable>,
-    start: std::time::Instant,
 ) -> Result<GreedyQuery, PolicyQueryError> {
     let n = model.num_candidates();
     let w = belief.probabilities();
@@ -335,11 +354,10 @@ fn run(
         s.columns.push(model.values(&step.policy)?);
         s.steps.push(step);
     }
-    let seconds = start.elapsed().as_secs_f64();
     let policies = s.steps.iter().map(|st| st.policy.clone()).collect();
     let subsets = s.steps.iter().map(|st| st.subset.clone()).collect();
     let statuses = s.steps.iter().filter_map(|st| st.status.clone()).collect();
-    let mut query = PolicyQuery::score(model, belief, policies, subsets, seconds)?;
+    let mut query = PolicyQuery::score(model, belief, policies, subsets)?;
     query.statuses = statuses;
     let exact = s.steps.iter().all(|st| st.relative_gap().is_none_or(|g| g <= GAIN_TOLERANCE))
         || backend == GreedyBackend::Enumeration;

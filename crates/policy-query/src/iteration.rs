@@ -10,12 +10,11 @@ use crate::{PolicyQuery, PolicyQueryError};
 /// Rounds after which iteration stops even if policies still change (numerical cycling).
 pub const MAX_ROUNDS: usize = 100;
 
-/// Improves a policy query by query iteration; `start` is when the time counted began.
+/// Improves a policy query by query iteration.
 pub fn query_iteration(
     model: &RewardUncertainMdp,
     belief: &Belief,
     initial: &PolicyQuery,
-    start: std::time::Instant,
 ) -> Result<PolicyQuery, PolicyQueryError> {
     let mut policies: Vec<Policy> = initial.policies.clone();
     let mut subsets = initial.subsets.clone();
@@ -43,6 +42,5 @@ pub fn query_iteration(
         subsets = next_subsets;
         eus = next_eus;
     }
-    let seconds = start.elapsed().as_secs_f64();
-    PolicyQuery::score(model, belief, policies, subsets, seconds)
+    PolicyQuery::score(model, belief, policies, subsets)
 }

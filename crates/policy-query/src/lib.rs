@@ -24,7 +24,7 @@ pub use error::PolicyQueryError;
 pub use evoi_query::CandidateSet;
 pub use greedy::{
     AUTO_ENUMERATION_BUDGET, BigM, GAIN_TOLERANCE, GreedyBackend, GreedyOptions, GreedyQuery, GreedyStep,
-    greedy, greedy_bound, greedy_with_table,
+    UniformBigM, greedy, greedy_bound, greedy_with_table,
 };
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use milp::relaxed_step_bound;
@@ -53,8 +53,6 @@ pub struct PolicyQuery {
     pub epu: f64,
     /// EPU - V*(psi).
     pub evoi: f64,
-    /// Wall-clock seconds spent choosing the query (not scoring it).
-    pub seconds: f64,
     /// Solver statuses met on the way (MILP steps).
     pub statuses: Vec<SolveStatus>,
     /// For greedy queries whose every step is exact, eta = 1 - ((k - 1)/k)^k: EUS >= eta *
@@ -66,13 +64,12 @@ pub struct PolicyQuery {
 }
 
 impl PolicyQuery {
-    /// Scores policies chosen in `seconds`.
+    /// Scores chosen policies under the noiseless operator.
     pub fn score(
         model: &RewardUncertainMdp,
         belief: &Belief,
         policies: Vec<Policy>,
         subsets: Vec<CandidateSet>,
-        seconds: f64,
     ) -> Result<Self, PolicyQueryError> {
         let score = score_policy_query(model, belief, &policies, OperatorModel::noiseless())?;
         Ok(Self {
@@ -81,7 +78,6 @@ impl PolicyQuery {
             eus: score.eus,
             epu: score.epu,
             evoi: score.evoi,
-            seconds,
             statuses: Vec::new(),
             bound: None,
             epu_upper_bound: None,

@@ -75,7 +75,7 @@ fn build(
     let mut z_columns = Vec::new();
     for r in 0..n {
         let (m_a, m_b) = match big_m {
-            BigM::Uniform(m) => (m, m),
+            BigM::Uniform(m) => (m.get(), m.get()),
             BigM::Tight => ((best[r] - optima.min_values()[r]).max(0.0), optima.max_values()[r] - best[r]),
         };
         if big_m == BigM::Tight && m_b <= GAIN_TOLERANCE * scale {

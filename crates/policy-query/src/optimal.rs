@@ -28,26 +28,23 @@ pub fn optimal(
     belief: &Belief,
     k: QuerySize,
 ) -> Result<OptimalQuery, PolicyQueryError> {
-    let start = std::time::Instant::now();
     check_size(model.num_candidates())?;
     let table = SubsetTable::build(model, belief)?;
-    optimal_from_table(model, belief, &table, k, start)
+    optimal_from_table(model, belief, &table, k)
 }
 
-/// [`optimal`] from a prebuilt subset table; the time counted starts at `start`.
+/// [`optimal`] from a prebuilt subset table.
 pub fn optimal_from_table(
     model: &RewardUncertainMdp,
     belief: &Belief,
     table: &SubsetTable,
     k: QuerySize,
-    start: std::time::Instant,
 ) -> Result<OptimalQuery, PolicyQueryError> {
     check_size(table.num_candidates())?;
     table.check_matches(model, belief)?;
     let (eus, blocks) = best_partition(table, k.get());
     let policies = blocks.iter().map(|b| table.policy(model, b)).collect::<Result<Vec<_>, _>>()?;
-    let seconds = start.elapsed().as_secs_f64();
-    let mut query = PolicyQuery::score(model, belief, policies, blocks, seconds)?;
+    let mut query = PolicyQuery::score(model, belief, policies, blocks)?;
     query.epu_upper_bound = Some(query.epu);
     Ok(OptimalQuery { query, eus })
 }

@@ -22,7 +22,6 @@ pub fn sampling<R: rand::Rng>(
     samples: usize,
     rng: &mut R,
 ) -> Result<PolicyQuery, PolicyQueryError> {
-    let start = std::time::Instant::now();
     if samples == 0 {
         return Err(PolicyQueryError::NoSamples);
     }
@@ -82,7 +81,7 @@ pub fn sampling<R: rand::Rng>(
     };
     let policies = chosen.iter().map(|&i| pool[i].1.clone()).collect();
     let subsets = chosen.iter().map(|&i| pool[i].0.clone()).collect();
-    PolicyQuery::score(model, belief, policies, subsets, start.elapsed().as_secs_f64())
+    PolicyQuery::score(model, belief, policies, subsets)
 }
 
 fn binomial(n: u64, k: u64) -> u64 {

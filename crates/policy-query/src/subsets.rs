@@ -83,10 +83,21 @@ impl SubsetTable {
             }
             .into());
         }
-        if self.weights != belief.probabilities() {
-            return Err(evoi_query::QueryError::BadParameter {
-                what: "subset table built for another belief; first weight",
-                value: self.weights[0],
+        let given = belief.probabilities();
+        if given.len() != self.n {
+            return Err(evoi_query::QueryError::Dimension {
+                what: "belief length",
+                got: given.len(),
+                expected: self.n,
+            }
+            .into());
+        }
+        if let Some(candidate) = (0..self.n).find(|&r| self.weights[r].to_bits() != given[r].to_bits()) {
+            return Err(evoi_query::QueryError::BeliefMismatch {
+                what: "the subset table",
+                candidate,
+                built: self.weights[candidate],
+                given: given[candidate],
             }
             .into());
         }

@@ -80,7 +80,7 @@ proptest! {
         let model = random_model(&mut rng, n, states, low);
         let k = QuerySize::new(rng.random_range(2..=4usize).min(n), n).unwrap();
         let table = SubsetTable::build(&model, model.prior()).unwrap();
-        let opt = optimal_from_table(&model, model.prior(), &table, k, std::time::Instant::now()).unwrap();
+        let opt = optimal_from_table(&model, model.prior(), &table, k).unwrap();
         let slack = 1e-9 * model.candidate_optima().unwrap().value_scale().max(1e-300) * n as f64;
         for backend in [GreedyBackend::Enumeration, GreedyBackend::Ascent, GreedyBackend::Milp] {
             let warm = backend == GreedyBackend::Milp && rng.random_bool(0.5);

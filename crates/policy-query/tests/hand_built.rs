@@ -62,7 +62,7 @@ fn greedy_is_suboptimal_and_breaks_the_tie_by_epu() {
     assert_eq!(actions, vec![1, 3], "the optimum is {{u, v}}");
     assert!(g.query.eus < opt.eus - 0.1 && g.query.eus >= greedy_bound(2) * opt.eus);
 
-    let qi = query_iteration(&m, m.prior(), &g.query, std::time::Instant::now()).unwrap();
+    let qi = query_iteration(&m, m.prior(), &g.query).unwrap();
     assert_eq!(qi.policies.iter().map(action).collect::<Vec<_>>(), vec![3, 1], "x is replaced by v");
     assert!(close(qi.eus, 3.2 / 3.0) && close(qi.epu, qi.eus));
 }

@@ -49,7 +49,7 @@ fn ten_thousand_candidates() {
     }
     let b = best_known(&m, m.prior(), k, &GreedyOptions::default()).unwrap();
     assert!(b.query.eus >= g.query.eus - 1e-12 && b.upper_bound() >= b.query.epu);
-    let qi = query_iteration(&m, m.prior(), &g.query, std::time::Instant::now()).unwrap();
+    let qi = query_iteration(&m, m.prior(), &g.query).unwrap();
     assert!(qi.eus >= g.query.eus - 1e-12);
     let s = sampling(&m, m.prior(), k, 20, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
     assert!(s.evoi >= 0.0 && s.subsets.iter().all(|z| z.universe() == n && !z.is_empty()));

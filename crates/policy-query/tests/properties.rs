@@ -76,7 +76,7 @@ proptest! {
         let k = QuerySize::new(rng.random_range(2..=n.min(5)), n).unwrap();
         let opt = optimal(&model, model.prior(), k).unwrap();
         let g = greedy(&model, model.prior(), k, &GreedyOptions::default()).unwrap();
-        let qi = query_iteration(&model, model.prior(), &g.query, std::time::Instant::now()).unwrap();
+        let qi = query_iteration(&model, model.prior(), &g.query).unwrap();
         let s = sampling(&model, model.prior(), k, 10, &mut rng).unwrap();
         let tol = 1e-9 * opt.eus.abs().max(1.0);
         prop_assert!(g.query.eus >= greedy_bound(k.get()) * opt.eus - tol, "greedy {} < eta * optimal {}", g.query.eus, opt.eus);

@@ -55,6 +55,26 @@ pub enum QueryError {
         /// The value.
         value: f64,
     },
+    /// A number that must be finite (of any sign) is NaN or infinite.
+    #[error("{what} = {value}: expected a finite number")]
+    NotFinite {
+        /// Which number.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A precomputed table used with another belief than the one it was built for.
+    #[error("{what} was built for another belief (candidate {candidate}: {built} there, {given} here)")]
+    BeliefMismatch {
+        /// What was precomputed.
+        what: &'static str,
+        /// The first candidate whose probability differs.
+        candidate: usize,
+        /// Its probability in the table's belief.
+        built: f64,
+        /// Its probability in the belief given.
+        given: f64,
+    },
     /// A candidate index outside 0..n.
     #[error("candidate {index} does not exist: there are {n} candidates (0-based)")]
     CandidateIndex {

@@ -25,6 +25,7 @@
 
 mod belief;
 mod candidates;
+mod draw;
 mod error;
 mod metrics;
 mod response;
@@ -32,7 +33,9 @@ mod uncertain;
 
 pub use belief::{BELIEF_TOLERANCE, Belief};
 pub use candidates::CandidateSet;
+pub use draw::weighted_sample_without_replacement;
 pub use error::QueryError;
+pub use evoi_mdp::weighted_index;
 pub use metrics::{
     conditional_entropy, epu, eus, eus_noiseless, evoi, posterior, posteriors, response_probabilities,
 };

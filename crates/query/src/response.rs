@@ -131,10 +131,35 @@ impl OperatorModel {
     /// P(j | r) for a policy query whose values are `values`.
     pub fn responses(&self, values: &ValueMatrix) -> ResponseModel {
         let (n, k) = (values.num_candidates(), values.num_options());
+        self.responses_to(n, k, |r| values.row(r))
+    }
+
+    /// P(j | r) for any query from each candidate's scores of its k options (row-major
+    /// `scores[r * k + j]`, higher is better): a policy's value, or minus a trajectory's expected
+    /// distance.
+    pub fn responses_from_scores(
+        &self,
+        n: usize,
+        k: usize,
+        scores: &[f64],
+    ) -> Result<ResponseModel, QueryError> {
+        if k == 0 {
+            return Err(QueryError::EmptyQuery);
+        }
+        if scores.len() != n * k {
+            return Err(QueryError::Dimension { what: "score count", got: scores.len(), expected: n * k });
+        }
+        if let Some(&v) = scores.iter().find(|v| !v.is_finite()) {
+            return Err(QueryError::NotFinite { what: "option score", value: v });
+        }
+        Ok(self.responses_to(n, k, |r| &scores[r * k..(r + 1) * k]))
+    }
+
+    fn responses_to<'s>(&self, n: usize, k: usize, row: impl Fn(usize) -> &'s [f64]) -> ResponseModel {
         let m = k + usize::from(self.no_preference.is_some());
         let mut likelihood = vec![0.0; n * m];
         for r in 0..n {
-            let row = values.row(r);
+            let row = row(r);
             let out = &mut likelihood[r * m..(r + 1) * m];
             if let Some(threshold) = self.no_preference
                 && k >= 2

@@ -1,6 +1,7 @@
 //! The reward-uncertain MDP: one MDP, n candidate rewards and a prior belief over them.
 
 use std::sync::OnceLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use evoi_mdp::{Mdp, Occupancy, Policy, Reward, RewardSet, Solution, occupancy, occupancy_into, solve_into};
 use rayon::prelude::*;
@@ -15,6 +16,18 @@ pub struct RewardUncertainMdp {
     prior: Belief,
     /// Solved on first use and kept with the model (the rewards never change).
     optima: OnceLock<CandidateOptima>,
+    /// Candidates whose optimum this model (or the one it was cloned from) has solved.
+    solves: SolveCount,
+}
+
+/// A counter that a clone copies.
+#[derive(Debug, Default)]
+struct SolveCount(AtomicUsize);
+
+impl Clone for SolveCount {
+    fn clone(&self) -> Self {
+        Self(AtomicUsize::new(self.0.load(Ordering::Relaxed)))
+    }
 }
 
 /// Below this many candidate-pair products, [`CandidateOptima`] are solved on the calling thread.
@@ -139,7 +152,7 @@ impl RewardUncertainMdp {
             });
         }
         let rewards = RewardSet::new(&mdp, rewards)?;
-        Ok(Self { mdp, rewards, prior, optima: OnceLock::new() })
+        Ok(Self { mdp, rewards, prior, optima: OnceLock::new(), solves: SolveCount::default() })
     }
 
     /// The same model with another prior.
@@ -187,7 +200,14 @@ impl RewardUncertainMdp {
             return Ok(optima);
         }
         let built = CandidateOptima::build(self)?;
+        self.solves.0.fetch_add(built.n, Ordering::Relaxed);
         Ok(self.optima.get_or_init(|| built))
+    }
+
+    /// How many candidate optima this model has solved so far ([`Self::candidate_optima`] solves
+    /// all n once, on its first call): a check that callers share the cached optima.
+    pub fn candidate_solves(&self) -> usize {
+        self.solves.0.load(Ordering::Relaxed)
     }
 
     /// The mean reward under a belief, sum_r psi_r r.
@@ -282,7 +302,7 @@ impl ValueMatrix {
             }
             for (r, &v) in col.iter().enumerate() {
                 if !v.is_finite() {
-                    return Err(QueryError::BadParameter { what: "policy value", value: v });
+                    return Err(QueryError::NotFinite { what: "policy value", value: v });
                 }
                 values[r * k + j] = v;
             }

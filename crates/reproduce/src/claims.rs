@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use super::output::{Rows, SummaryRow};
-use super::spec::Method;
+use super::spec::{Method, SAMPLING_10, SAMPLING_50};
 
 /// Mean EVOI and seconds by (figure, setting label, n, k, method).
 struct Table {
@@ -83,7 +83,7 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows, trials: us
     }
     let wins: Vec<(String, f64)> = SETTINGS
         .iter()
-        .filter_map(|s| Some((format!("#{s}"), t.e(3, s, 10, 2, Greedy)? - t.e(3, s, 10, 2, Sampling10)?)))
+        .filter_map(|s| Some((format!("#{s}"), t.e(3, s, 10, 2, Greedy)? - t.e(3, s, 10, 2, SAMPLING_10)?)))
         .collect();
     if !wins.is_empty() {
         claims.push(Claim {
@@ -94,7 +94,7 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows, trials: us
         });
     }
     if let (Some(g), Some(s50), Some(o)) =
-        (t.e(3, "3", 10, 2, Greedy), t.e(3, "3", 10, 2, Sampling50), t.e(3, "3", 10, 2, Optimal))
+        (t.e(3, "3", 10, 2, Greedy), t.e(3, "3", 10, 2, SAMPLING_50), t.e(3, "3", 10, 2, Optimal))
     {
         claims.push(Claim {
             figure: "3",
@@ -103,14 +103,9 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows, trials: us
             holds: Some(g > s50 && g >= 0.99 * o),
         });
     }
-    let times: Vec<(String, f64)> = [Optimal, Greedy, GreedyMilp, Sampling10, Sampling50]
+    let times: Vec<(String, f64)> = [Optimal, Greedy, GreedyMilp, SAMPLING_10, SAMPLING_50]
         .iter()
-        .map(|&m| {
-            (
-                m.name().to_string(),
-                mean(&SETTINGS.iter().filter_map(|s| t.t(3, s, 10, 2, m)).collect::<Vec<_>>()),
-            )
-        })
+        .map(|&m| (m.name(), mean(&SETTINGS.iter().filter_map(|s| t.t(3, s, 10, 2, m)).collect::<Vec<_>>())))
         .filter(|(_, v)| *v > 0.0)
         .collect();
     if let (Some(milp), Some(opt)) = (t.t(3, "1", 10, 2, GreedyMilp), t.t(3, "1", 10, 2, Optimal)) {

@@ -113,10 +113,10 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
     let skip: Vec<Method> = args
         .skip
         .iter()
-        .map(|s| Method::from_name(s).with_context(|| format!("unknown method {s:?} in --skip")))
+        .map(|s| s.parse::<Method>().with_context(|| format!("--skip {s:?}")))
         .collect::<anyhow::Result<_>>()?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let mut skipped: Vec<&str> = skip.iter().map(|m| m.name()).collect();
+    let mut skipped: Vec<String> = skip.iter().map(|m| m.name()).collect();
     skipped.sort_unstable();
     let settings = vec![
         format!("figures {figures:?}"),

@@ -63,13 +63,7 @@ fn seconds(x: f64) -> String {
     format!("{x:.6}")
 }
 
-/// Writes `contents` to `path` through a temporary file and a rename, so that an interrupted
-/// run never leaves a half-written file.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&tmp, contents).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
-}
+pub use evoi_io::write_atomic;
 
 fn csv_bytes(header: &[&str], records: impl Iterator<Item = Vec<String>>) -> anyhow::Result<Vec<u8>> {
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -95,7 +89,7 @@ impl Rows {
                 k.cell.setting_label(),
                 k.cell.n.to_string(),
                 k.cell.k.to_string(),
-                k.method.name().to_string(),
+                k.method.name(),
                 k.trial.to_string(),
                 k.seed.to_string(),
                 value(m.evoi),
@@ -104,7 +98,7 @@ impl Rows {
                 seconds(m.seconds),
             ]
         });
-        write_atomic(&dir.join(format!("fig{figure}_raw.csv")), &csv_bytes(&RAW_HEADER, records)?)
+        Ok(write_atomic(&dir.join(format!("fig{figure}_raw.csv")), &csv_bytes(&RAW_HEADER, records)?)?)
     }
 
     /// Reads back the rows of an earlier run of `figure` that belong to the current cells.
@@ -130,7 +124,7 @@ impl Rows {
             }) else {
                 continue;
             };
-            let Some(method) = Method::from_name(get(5)?) else { continue };
+            let Ok(method) = get(5)?.parse::<Method>() else { continue };
             let key = RowKey { figure, cell, method, trial: get(6)?.parse()?, seed: get(7)?.parse()? };
             let eus = get(10)?;
             let m = Measurement {
@@ -206,7 +200,7 @@ pub fn write_summary(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Res
             r.cell.setting_label(),
             r.cell.n.to_string(),
             r.cell.k.to_string(),
-            r.method.name().to_string(),
+            r.method.name(),
             r.trials.to_string(),
             value(r.evoi.mean),
             value(r.evoi.ci95),
@@ -214,7 +208,7 @@ pub fn write_summary(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Res
             seconds(r.seconds.ci95),
         ]
     });
-    write_atomic(&dir.join(format!("fig{figure}_summary.csv")), &csv_bytes(&SUMMARY_HEADER, records)?)
+    Ok(write_atomic(&dir.join(format!("fig{figure}_summary.csv")), &csv_bytes(&SUMMARY_HEADER, records)?)?)
 }
 
 /// Compares two CSV files column by column, skipping timing columns; the first difference.

@@ -7,7 +7,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::output::{SummaryRow, write_atomic};
-use super::spec::{Cell, Domain, Method, methods};
+use super::spec::{Cell, Domain, FIGURE_METHODS, Method, methods};
 
 const COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
@@ -23,7 +23,7 @@ const COLORS: [RGBColor; 10] = [
 ];
 
 fn color(method: Method) -> RGBColor {
-    COLORS[Method::ALL.iter().position(|&m| m == method).unwrap_or(0)]
+    COLORS[FIGURE_METHODS.iter().position(|&m| m == method).unwrap_or(0)]
 }
 
 /// Which quantity a panel shows.
@@ -77,7 +77,7 @@ pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
         }
         root.present()?;
     }
-    write_atomic(&dir.join(format!("fig{figure}.svg")), svg.as_bytes())
+    Ok(write_atomic(&dir.join(format!("fig{figure}.svg")), svg.as_bytes())?)
 }
 
 fn groups(data: &[&SummaryRow]) -> Vec<Cell> {

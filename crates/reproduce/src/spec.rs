@@ -2,54 +2,25 @@
 
 use evoi_rock::RewardSetting;
 
-/// A query method of the evaluation, named as in the CSVs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Method {
-    Optimal,
-    Greedy,
-    GreedyMilp,
-    GreedyQi,
-    Sampling10,
-    Sampling50,
-    QueryProjection,
-    BeliefChange,
-    Disagreement,
-    Random,
-}
+pub use evoi_methods::Method;
 
-impl Method {
-    pub const ALL: [Method; 10] = [
-        Method::Optimal,
-        Method::Greedy,
-        Method::GreedyMilp,
-        Method::GreedyQi,
-        Method::Sampling10,
-        Method::Sampling50,
-        Method::QueryProjection,
-        Method::BeliefChange,
-        Method::Disagreement,
-        Method::Random,
-    ];
+/// Sampling with N = 10 and N = 50 subsets, the paper's two baselines.
+pub const SAMPLING_10: Method = Method::Sampling(std::num::NonZeroUsize::new(10).unwrap());
+pub const SAMPLING_50: Method = Method::Sampling(std::num::NonZeroUsize::new(50).unwrap());
 
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Optimal => "optimal",
-            Method::Greedy => "greedy",
-            Method::GreedyMilp => "greedy-milp",
-            Method::GreedyQi => "greedy-qi",
-            Method::Sampling10 => "sampling-10",
-            Method::Sampling50 => "sampling-50",
-            Method::QueryProjection => "query-projection",
-            Method::BeliefChange => "belief-change",
-            Method::Disagreement => "disagreement",
-            Method::Random => "random",
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == name)
-    }
-}
+/// Every method a figure shows, in the order of the plots' colours.
+pub const FIGURE_METHODS: [Method; 10] = [
+    Method::Optimal,
+    Method::Greedy,
+    Method::GreedyMilp,
+    Method::GreedyQi,
+    SAMPLING_10,
+    SAMPLING_50,
+    Method::QueryProjection,
+    Method::BeliefChange,
+    Method::Disagreement,
+    Method::Random,
+];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Domain {
@@ -88,7 +59,7 @@ pub const FIGURES: [u8; 4] = [3, 5, 6, 7];
 pub fn methods(figure: u8) -> &'static [Method] {
     use Method::*;
     match figure {
-        3 => &[Optimal, Greedy, GreedyMilp, GreedyQi, Sampling10, Sampling50],
+        3 => &[Optimal, Greedy, GreedyMilp, GreedyQi, SAMPLING_10, SAMPLING_50],
         5 => &[Optimal, Greedy, GreedyQi, QueryProjection, BeliefChange, Disagreement, Random],
         6 => &[Optimal, Greedy, GreedyMilp, QueryProjection, BeliefChange, Disagreement, Random],
         7 => &[Optimal, Greedy, GreedyQi, QueryProjection, BeliefChange, Disagreement, Random],
@@ -127,7 +98,17 @@ pub fn instance_seed(base: u64, cell: &Cell, trial: usize) -> u64 {
         .fold(mix(base), |acc, v| mix(acc ^ v))
 }
 
-/// The seed of a method's own random draws on an instance.
+/// The seed of a method's own random draws on an instance: distinct per method, and for the
+/// figures' methods fixed by their place in [`FIGURE_METHODS`].
 pub fn method_seed(instance: u64, method: Method) -> u64 {
-    mix(instance ^ (method as u64 + 1))
+    let index = match FIGURE_METHODS.iter().position(|&m| m == method) {
+        Some(i) => i as u64,
+        None => match method {
+            Method::Sampling(n) => 1000 + n.get() as u64,
+            other => {
+                100 + other.name().bytes().fold(0u64, |h, b| h.wrapping_mul(31).wrapping_add(u64::from(b)))
+            }
+        },
+    };
+    mix(instance ^ (index + 1))
 }

@@ -40,7 +40,7 @@ fn driver_trajectories(
     context
         .optimal_policies()
         .iter()
-        .map(|p| sample_trajectory(model.mdp(), p, start, 4, &mut rng).unwrap())
+        .map(|&p| sample_trajectory(model.mdp(), p, start, 4, &mut rng).unwrap())
         .collect()
 }
 
@@ -60,7 +60,8 @@ fn projection_asks_middle_and_a_side_and_disagreement_the_extremes() {
     let k = QuerySize::new(2, 3).unwrap();
     let options = TrajectoryOptions { seed: 3, ..TrajectoryOptions::default() };
 
-    let qp = query_projection(&model, &g, k, &options).unwrap();
+    let context = TrajectoryContext::new(&model, &g, 4).unwrap();
+    let qp = query_projection(&context, model.prior(), k, &options).unwrap();
     let at = driver_trajectories(&model, &g, qp.query.start);
     let asked = &qp.query.trajectories;
     assert_eq!(asked.len(), 2);
@@ -70,7 +71,7 @@ fn projection_asks_middle_and_a_side_and_disagreement_the_extremes() {
     assert!(qp.evoi > 0.0);
 
     let best = TrajectoryOptions { final_query: FinalQuery::BestSample, ..options };
-    let d = disagreement(&model, &g, k, &best).unwrap();
+    let d = disagreement(&context, model.prior(), k, &best).unwrap();
     let at = driver_trajectories(&model, &g, d.query.start);
     let farthest = [(0, 1), (0, 2), (1, 2)]
         .into_iter()

@@ -24,8 +24,8 @@ fn small_rock(seed: u64) -> (evoi_rock::RockInstance, usize) {
 }
 
 type Method = fn(
-    &evoi_query::RewardUncertainMdp,
-    &(dyn StateDistance + Sync),
+    &TrajectoryContext<'_>,
+    &evoi_query::Belief,
     QuerySize,
     &TrajectoryOptions,
 ) -> Result<TrajectoryResult, evoi_trajectory::TrajectoryError>;
@@ -47,12 +47,13 @@ proptest! {
         let size = QuerySize::new(k, n).unwrap();
         let best = optimal(&inst.model, inst.model.prior(), size).unwrap().query.evoi;
         let options = TrajectoryOptions { seed, ..TrajectoryOptions::default() };
+        let context = TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap();
         for (name, method) in METHODS {
-            let r = method(&inst.model, &inst.geometry, size, &options).unwrap();
+            let r = method(&context, inst.model.prior(), size, &options).unwrap();
             prop_assert!(r.evoi >= -1e-9, "{} EVOI {} < 0", name, r.evoi);
             prop_assert!(r.evoi <= best + 1e-9, "{} EVOI {} above the optimal policy query's {}", name, r.evoi, best);
             prop_assert!(r.query.trajectories.len() <= k && !r.query.trajectories.is_empty());
-            prop_assert!(r.query.trajectories.iter().all(|t| t.start() == r.query.start && t.len() == options.length));
+            prop_assert!(r.query.trajectories.iter().all(|t| t.start() == r.query.start && t.len() == context.length()));
         }
     }
 }
@@ -68,7 +69,8 @@ fn one_thread_and_two_give_identical_queries() {
             METHODS
                 .iter()
                 .map(|(_, m)| {
-                    let r = m(&inst.model, &inst.geometry, size, &options).unwrap();
+                    let context = TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap();
+                    let r = m(&context, inst.model.prior(), size, &options).unwrap();
                     (r.query, r.evoi.to_bits(), r.heuristic.map(f64::to_bits))
                 })
                 .collect::<Vec<_>>()
@@ -85,9 +87,9 @@ fn expected_distances_match_enumeration_and_monte_carlo() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for &start in context.start_states().iter().step_by(17) {
         let marginals = context.marginals(start).unwrap();
-        for (r, policy) in context.optimal_policies().iter().enumerate() {
+        for (r, &policy) in context.optimal_policies().iter().enumerate() {
             let u =
-                sample_trajectory(model.mdp(), &context.optimal_policies()[(r + 1) % 5], start, 4, &mut rng)
+                sample_trajectory(model.mdp(), context.optimal_policies()[(r + 1) % 5], start, 4, &mut rng)
                     .unwrap();
             let exact = expected_distance(g, &marginals[r], &u);
             let paths = trajectory_distribution(model.mdp(), policy, start, 4, 81).unwrap();
@@ -112,7 +114,7 @@ fn expected_distances_match_enumeration_and_monte_carlo() {
         // The response model is a 0/1 matrix with one answer per candidate.
         let options: Vec<_> = context.optimal_policies()[..3]
             .iter()
-            .map(|p| sample_trajectory(model.mdp(), p, start, 4, &mut rng).unwrap())
+            .map(|&p| sample_trajectory(model.mdp(), p, start, 4, &mut rng).unwrap())
             .collect();
         let responses = context.responses(&marginals, &options).unwrap();
         for r in 0..5 {

@@ -1,0 +1,136 @@
+//! The query as text for a person: plans drawn along their most likely paths, trajectories
+//! drawn cell by cell on the grid, and beliefs as names with probabilities.
+
+use evoi_domain_file::LoadedDomain;
+use evoi_grid::{Cell, render_panels};
+use evoi_mdp::{Mdp, Policy, StateId};
+use evoi_methods::Asked;
+use evoi_query::Belief;
+
+use crate::Chosen;
+
+/// The most likely path of a policy from the start: the most probable successor at each step,
+/// until a terminal state (or as many steps as there are states).
+pub fn likely_path(mdp: &Mdp, policy: &Policy) -> Vec<StateId> {
+    let mut s = mdp.start_distribution().max_by(|a, b| a.1.total_cmp(&b.1)).map_or(StateId::new(0), |x| x.0);
+    let mut path = vec![s];
+    for _ in 0..mdp.num_states() {
+        if mdp.is_terminal(s) {
+            break;
+        }
+        let (succ, probs) = mdp.successors(s, policy.action(s));
+        let best =
+            probs.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0))).map_or(0, |x| x.0);
+        s = StateId::new(succ[best]);
+        path.push(s);
+    }
+    path
+}
+
+/// The background of a grid drawing: `S` at the start, `+` where some candidate has a positive
+/// reward, `-` where all rewards are negative, `.` elsewhere.
+pub(crate) fn background(
+    domain: &LoadedDomain,
+    geometry: evoi_grid::Geometry,
+    start: Option<StateId>,
+) -> impl Fn(Cell) -> char + '_ {
+    let model = &domain.model;
+    let a = model.mdp().num_actions();
+    move |c: Cell| {
+        let s = geometry.state(c);
+        if Some(s) == start {
+            return 'S';
+        }
+        let values: Vec<f64> =
+            (0..model.num_candidates()).map(|r| model.rewards().reward(r).values()[s.index() * a]).collect();
+        if values.iter().any(|&v| v > 0.0) {
+            '+'
+        } else if values.iter().any(|&v| v < 0.0) {
+            '-'
+        } else {
+            '.'
+        }
+    }
+}
+
+fn mark(j: usize) -> char {
+    char::from_digit((j + 1) as u32 % 36, 36).unwrap_or('#')
+}
+
+/// The query as text for a person.
+pub fn render(domain: &LoadedDomain, chosen: &Chosen) -> String {
+    let mdp = domain.model.mdp();
+    let describe = |states: &[StateId]| -> Vec<Cell> {
+        domain.geometry.map(|g| states.iter().map(|&s| g.cell(s)).collect()).unwrap_or_default()
+    };
+    match &chosen.result.asked {
+        Asked::Policies { policies, .. } => {
+            let paths: Vec<Vec<StateId>> = policies.iter().map(|p| likely_path(mdp, p)).collect();
+            match domain.geometry {
+                Some(g) => {
+                    let start = paths.first().and_then(|p| p.first().copied());
+                    let panels: Vec<(String, Vec<Cell>, char)> = paths
+                        .iter()
+                        .enumerate()
+                        .map(|(j, p)| (format!("plan {}", j + 1), describe(&p[1..]), mark(j)))
+                        .collect();
+                    let mut text = render_panels(g, &background(domain, g, start), &panels);
+                    text.push_str("Each plan is drawn along its most likely path; S is the start.\n");
+                    text
+                }
+                None => paths
+                    .iter()
+                    .enumerate()
+                    .map(|(j, p)| {
+                        let steps: Vec<String> = p.iter().map(|s| s.index().to_string()).collect();
+                        format!("plan {}: states {}\n", j + 1, steps.join(" -> "))
+                    })
+                    .collect(),
+            }
+        }
+        Asked::Trajectories { query: q, .. } => {
+            let Some(g) = domain.geometry else {
+                // Trajectory methods need a grid's distance, so this is not reached; say what
+                // was asked rather than fail.
+                let states: Vec<String> = q
+                    .trajectories
+                    .iter()
+                    .map(|t| format!("{:?}", t.states().map(|s| s.index()).collect::<Vec<_>>()))
+                    .collect();
+                return format!("trajectories from state {}: {}\n", q.start.index(), states.join(", "));
+            };
+            let panels: Vec<(String, Vec<Cell>, char)> = q
+                .trajectories
+                .iter()
+                .enumerate()
+                .map(|(j, t)| {
+                    (format!("option {}", j + 1), describe(&t.states().collect::<Vec<_>>()), mark(j))
+                })
+                .collect();
+            let mut text = render_panels(g, &background(domain, g, Some(q.start)), &panels);
+            let c = g.cell(q.start);
+            text.push_str(&format!(
+                "Starting at S = ({}, {}), which of these short plans is most like what you would do?\n",
+                c.x, c.y
+            ));
+            for (j, t) in q.trajectories.iter().enumerate() {
+                let moves: Vec<&str> =
+                    t.steps().iter().map(|(a, _)| domain.moves[a.index()].as_str()).collect();
+                text.push_str(&format!("  {}: {}\n", j + 1, moves.join(", ")));
+            }
+            text
+        }
+    }
+}
+
+/// `name: p` for every candidate with positive probability.
+pub fn format_belief(domain: &LoadedDomain, belief: &Belief) -> String {
+    domain
+        .candidate_names
+        .iter()
+        .zip(belief.probabilities())
+        .filter(|(_, p)| **p > 0.0)
+        .map(|(n, p)| format!("{n} {p:.3}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}

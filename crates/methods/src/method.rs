@@ -1,0 +1,133 @@
+//! The methods by name: what each is called in the CSVs and on the command line.
+
+use std::fmt;
+use std::num::NonZeroUsize;
+use std::str::FromStr;
+
+use crate::MethodError;
+
+/// A query method. Its name ([`Method::name`], [`FromStr`]) is the same in the figures' CSVs,
+/// on the command line and in JSON.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[non_exhaustive]
+pub enum Method {
+    /// `optimal`: the exact optimal policy query (Theorem 2), at most 18 candidates.
+    Optimal,
+    /// `greedy`: the greedy policy query (Eq. 6) with the configured backend.
+    Greedy,
+    /// `greedy-milp`: greedy with the paper's cold MILP for every step (Eq. 7).
+    GreedyMilp,
+    /// `greedy-qi`: greedy, then query iteration.
+    GreedyQi,
+    /// `best-known`: greedy, then query iteration, with an upper bound on the optimal EPU.
+    BestKnown,
+    /// `sampling-N`: the Sampling baseline with N sampled subsets.
+    Sampling(NonZeroUsize),
+    /// `query-projection`: the trajectory query projected from the greedy query (Eq. 8).
+    QueryProjection,
+    /// `belief-change`: the trajectory query of Expected Belief Change (Eq. 10).
+    BeliefChange,
+    /// `disagreement`: the trajectory query of Query by Disagreement (Eq. 11).
+    Disagreement,
+    /// `random`: a random trajectory query.
+    Random,
+}
+
+/// Whether a method asks about policies or trajectories.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum QueryKind {
+    /// k policies, each drawn along its most likely path.
+    Policy,
+    /// k short trajectories from one start state (needs a distance between states).
+    Trajectory,
+}
+
+impl Method {
+    /// Every method with a fixed name, and `sampling-N` for N = 10 and 50, in the order they are
+    /// listed.
+    pub const EXAMPLES: [Method; 11] = [
+        Method::Optimal,
+        Method::Greedy,
+        Method::GreedyMilp,
+        Method::GreedyQi,
+        Method::BestKnown,
+        Method::Sampling(NonZeroUsize::new(10).unwrap()),
+        Method::Sampling(NonZeroUsize::new(50).unwrap()),
+        Method::QueryProjection,
+        Method::BeliefChange,
+        Method::Disagreement,
+        Method::Random,
+    ];
+
+    /// The names accepted by [`FromStr`], for help texts.
+    pub const NAMES: &'static str = "optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N (N >= 1, \
+         for example sampling-50), query-projection, belief-change, disagreement, random";
+
+    /// The Sampling baseline with `samples` >= 1 subsets.
+    pub fn sampling(samples: usize) -> Result<Self, MethodError> {
+        NonZeroUsize::new(samples).map(Method::Sampling).ok_or(MethodError::NoSamples)
+    }
+
+    /// The method's name.
+    pub fn name(&self) -> String {
+        match self {
+            Method::Sampling(n) => format!("sampling-{n}"),
+            other => other.fixed_name().to_string(),
+        }
+    }
+
+    fn fixed_name(&self) -> &'static str {
+        match self {
+            Method::Optimal => "optimal",
+            Method::Greedy => "greedy",
+            Method::GreedyMilp => "greedy-milp",
+            Method::GreedyQi => "greedy-qi",
+            Method::BestKnown => "best-known",
+            Method::Sampling(_) => "sampling-N",
+            Method::QueryProjection => "query-projection",
+            Method::BeliefChange => "belief-change",
+            Method::Disagreement => "disagreement",
+            Method::Random => "random",
+        }
+    }
+
+    /// Whether it asks about policies or trajectories.
+    pub fn kind(&self) -> QueryKind {
+        match self {
+            Method::QueryProjection | Method::BeliefChange | Method::Disagreement | Method::Random => {
+                QueryKind::Trajectory
+            }
+            _ => QueryKind::Policy,
+        }
+    }
+
+    /// Whether its queries are certified: an upper bound on the EPU of every k-option policy
+    /// query comes with them.
+    pub fn has_bound(&self) -> bool {
+        matches!(self, Method::Optimal | Method::Greedy | Method::GreedyMilp | Method::BestKnown)
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = MethodError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if let Some(count) = s.strip_prefix("sampling-") {
+            return match count.parse::<usize>() {
+                // One spelling per method: `sampling-10`, not `sampling-010` or `sampling-+10`.
+                Ok(n) if n.to_string() == count => Method::sampling(n),
+                _ => Err(MethodError::Unknown { name: s.to_string() }),
+            };
+        }
+        Method::EXAMPLES
+            .into_iter()
+            .find(|m| !matches!(m, Method::Sampling(_)) && m.fixed_name() == s)
+            .ok_or_else(|| MethodError::Unknown { name: s.to_string() })
+    }
+}

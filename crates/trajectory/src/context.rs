@@ -1,0 +1,209 @@
+//! The per-model part of trajectory queries: candidate optima, start states, the operator model
+//! and the cached state marginals, built once and shared by every query on the model.
+
+use std::borrow::Cow;
+use std::sync::OnceLock;
+
+use evoi_mdp::{Policy, StateDistance, StateId, Trajectory, state_marginals};
+use evoi_query::{Belief, OperatorModel, ResponseModel, RewardUncertainMdp, epu};
+
+use crate::{StepMarginals, TrajectoryError, TrajectoryQuery};
+
+/// Marginals are cached while candidates x start states x steps stays within this many entries
+/// (a few hundred megabytes at worst); above it they are recomputed for each query.
+const MARGINAL_CACHE_LIMIT: usize = 1 << 22;
+
+/// What trajectory queries need from a model, built once and reused by every query on it: each
+/// candidate's optimal policy (from [`RewardUncertainMdp::candidate_optima`]), the distance, the
+/// start states that leave room for `length` steps, the operator model, and each start state's
+/// step marginals once computed.
+///
+/// **Operator model.** Candidate r scores option u by -E[d(u, u*)], u* drawn from her optimal
+/// policy's trajectories from the same start. A noiseless operator answers with the best score
+/// (ties, relative to the scores' scale, to the lowest index); a Boltzmann operator answers j
+/// with probability proportional to exp(-beta E[d(u_j, u*)]). Every method chooses and scores its
+/// queries under this one model.
+pub struct TrajectoryContext<'a> {
+    model: &'a RewardUncertainMdp,
+    distance: &'a (dyn StateDistance + Sync),
+    optimal: Vec<&'a Policy>,
+    length: usize,
+    operator: OperatorModel,
+    starts: Vec<StateId>,
+    /// Per state, its marginals under every candidate (empty when over the cache limit).
+    cache: Vec<OnceLock<Vec<StepMarginals>>>,
+}
+
+impl std::fmt::Debug for TrajectoryContext<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TrajectoryContext")
+            .field("length", &self.length)
+            .field("operator", &self.operator)
+            .field("starts", &self.starts.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> TrajectoryContext<'a> {
+    /// The context of `model` for trajectories of `length` >= 1 steps, with the paper's noiseless
+    /// operator.
+    pub fn new(
+        model: &'a RewardUncertainMdp,
+        distance: &'a (dyn StateDistance + Sync),
+        length: usize,
+    ) -> Result<Self, TrajectoryError> {
+        if length == 0 {
+            return Err(TrajectoryError::Zero { what: "trajectory length" });
+        }
+        let optima = model.candidate_optima()?;
+        let optimal = (0..model.num_candidates()).map(|r| optima.policy(r)).collect();
+        let mdp = model.mdp();
+        let steps = steps_to_terminal(mdp);
+        let starts: Vec<StateId> = mdp.states().filter(|s| steps[s.index()] >= length).collect();
+        let entries = model.num_candidates().saturating_mul(starts.len()).saturating_mul(length);
+        let cache = if entries <= MARGINAL_CACHE_LIMIT {
+            (0..mdp.num_states()).map(|_| OnceLock::new()).collect()
+        } else {
+            Vec::new()
+        };
+        Ok(Self { model, distance, optimal, length, operator: OperatorModel::noiseless(), starts, cache })
+    }
+
+    /// The same context with another operator model (the cached marginals are kept).
+    pub fn with_operator(mut self, operator: OperatorModel) -> Self {
+        self.operator = operator;
+        self
+    }
+
+    /// The model.
+    pub fn model(&self) -> &'a RewardUncertainMdp {
+        self.model
+    }
+
+    /// The distance between states.
+    pub fn distance(&self) -> &'a (dyn StateDistance + Sync) {
+        self.distance
+    }
+
+    /// Steps per trajectory.
+    pub fn length(&self) -> usize {
+        self.length
+    }
+
+    /// The operator model the queries are chosen and scored under.
+    pub fn operator(&self) -> OperatorModel {
+        self.operator
+    }
+
+    /// The candidates' optimal policies.
+    pub fn optimal_policies(&self) -> &[&'a Policy] {
+        &self.optimal
+    }
+
+    /// States with at least `length` steps to every terminal state, in index order.
+    pub fn start_states(&self) -> &[StateId] {
+        &self.starts
+    }
+
+    /// Per candidate, the distribution of the state at each step from `start`.
+    pub fn marginals(&self, start: StateId) -> Result<Cow<'_, [StepMarginals]>, TrajectoryError> {
+        let compute = || -> Result<Vec<StepMarginals>, TrajectoryError> {
+            self.optimal
+                .iter()
+                .map(|p| Ok(state_marginals(self.model.mdp(), *p, start, self.length)?))
+                .collect()
+        };
+        match self.cache.get(start.index()) {
+            Some(slot) => {
+                if let Some(m) = slot.get() {
+                    return Ok(Cow::Borrowed(m));
+                }
+                let built = compute()?;
+                Ok(Cow::Borrowed(slot.get_or_init(|| built)))
+            }
+            None => Ok(Cow::Owned(compute()?)),
+        }
+    }
+
+    /// E[d(u, u*)] for every candidate (rows) and option (columns), given the marginals.
+    pub fn expected_distances(&self, marginals: &[StepMarginals], options: &[Trajectory]) -> Vec<Vec<f64>> {
+        marginals
+            .iter()
+            .map(|m| options.iter().map(|u| expected_distance(self.distance, m, u)).collect())
+            .collect()
+    }
+
+    /// P(answer j | candidate r) under the context's operator model, for a trajectory query whose
+    /// start has these marginals.
+    pub fn responses(
+        &self,
+        marginals: &[StepMarginals],
+        options: &[Trajectory],
+    ) -> Result<ResponseModel, TrajectoryError> {
+        let k = options.len();
+        let mut scores = Vec::with_capacity(marginals.len() * k);
+        for row in self.expected_distances(marginals, options) {
+            scores.extend(row.iter().map(|d| -d));
+        }
+        Ok(self.operator.responses_from_scores(marginals.len(), k, &scores)?)
+    }
+
+    /// The exact response model, EPU and EVOI of a trajectory query under `belief`.
+    pub fn score(
+        &self,
+        belief: &Belief,
+        query: &TrajectoryQuery,
+    ) -> Result<(ResponseModel, f64, f64), TrajectoryError> {
+        let marginals = self.marginals(query.start)?;
+        let responses = self.responses(&marginals, &query.trajectories)?;
+        let e = epu(self.model, belief, &responses)?;
+        Ok((responses, e, e - self.model.best_value(belief)?))
+    }
+}
+
+/// sum_t E[d(u_t, u*_t)] from the marginals of u*; a trajectory that ended early stays at its
+/// last state, as in [`StateDistance::trajectory_distance`].
+pub fn expected_distance(
+    distance: &dyn StateDistance,
+    marginals: &[Vec<(StateId, f64)>],
+    u: &Trajectory,
+) -> f64 {
+    let states: Vec<StateId> = u.states().collect();
+    marginals
+        .iter()
+        .enumerate()
+        .map(|(t, m)| {
+            let ut = states.get(t).or(states.last()).copied().unwrap_or(u.start());
+            m.iter().map(|&(s, p)| p * distance.distance(ut, s)).sum::<f64>()
+        })
+        .sum()
+}
+
+/// Fewest steps from each state to a terminal state under any actions and outcomes
+/// (`usize::MAX` where none is reachable).
+fn steps_to_terminal(mdp: &evoi_mdp::Mdp) -> Vec<usize> {
+    let n = mdp.num_states();
+    let mut predecessors: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
+        for a in mdp.actions() {
+            for &next in mdp.successors(s, a).0 {
+                predecessors[next as usize].push(s.index() as u32);
+            }
+        }
+    }
+    let mut steps = vec![usize::MAX; n];
+    let mut queue: std::collections::VecDeque<usize> =
+        mdp.states().filter(|&s| mdp.is_terminal(s)).map(|s| s.index()).collect();
+    for &t in &queue {
+        steps[t] = 0;
+    }
+    while let Some(s) = queue.pop_front() {
+        for &p in &predecessors[s] {
+            if steps[p as usize] == usize::MAX {
+                steps[p as usize] = steps[s] + 1;
+                queue.push_back(p as usize);
+            }
+        }
+    }
+    steps
+}

@@ -1,0 +1,120 @@
+//! The four trajectory methods: Query Projection (Eq. 8), Expected Belief Change (Eq. 10), Query
+//! by Disagreement (Eq. 11) and Random, each for a belief on a shared [`TrajectoryContext`].
+
+use evoi_mdp::{StochasticPolicy, sample_trajectory};
+use evoi_policy_query::{PolicyQuery, greedy};
+use evoi_query::{Belief, OperatorModel, QuerySize};
+use rand::RngExt;
+
+use crate::heuristics::{BeliefChange, ByBelief, Disagreement, Heuristic, Projection, choose, stream};
+use crate::{TrajectoryContext, TrajectoryError, TrajectoryOptions, TrajectoryQuery, TrajectoryResult};
+
+fn check(context: &TrajectoryContext<'_>, belief: &Belief, k: QuerySize) -> Result<(), TrajectoryError> {
+    let n = context.model().num_candidates();
+    if belief.len() != n {
+        return Err(evoi_query::QueryError::Dimension {
+            what: "belief length",
+            got: belief.len(),
+            expected: n,
+        }
+        .into());
+    }
+    // A size checked for another n.
+    QuerySize::new(k.get(), n)?;
+    Ok(())
+}
+
+/// A heuristic method end to end: score every start state, ask at the best, score the query.
+fn run_heuristic<H: Heuristic>(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    heuristic: &H,
+    options: &TrajectoryOptions,
+    policy_query: Option<PolicyQuery>,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    let (query, h) = choose(context, heuristic, options)?;
+    finish(context, belief, query, Some(h), policy_query)
+}
+
+fn finish(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    query: TrajectoryQuery,
+    heuristic: Option<f64>,
+    policy_query: Option<PolicyQuery>,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    let (responses, epu, evoi) = context.score(belief, &query)?;
+    Ok(TrajectoryResult { query, responses, epu, evoi, heuristic, policy_query })
+}
+
+/// Query Projection (Eq. 8, h^QP): project the greedy policy query for `belief` onto trajectory
+/// queries, minimising the expected conditional entropy of the policy query's answer. The policy
+/// query's answer is the noiseless operator's (the target of the projection); the trajectory
+/// answers follow the context's operator model.
+pub fn query_projection(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    k: QuerySize,
+    options: &TrajectoryOptions,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    check(context, belief, k)?;
+    let model = context.model();
+    let policy_query = greedy(model, belief, k, &options.greedy)?.query;
+    let values = model.value_matrix(&policy_query.policies)?;
+    let target = OperatorModel::noiseless().responses(&values);
+    let blocks: Vec<Vec<usize>> = (0..policy_query.policies.len())
+        .map(|j| (0..model.num_candidates()).filter(|&r| target.likelihood(r, j) > 0.0).collect::<Vec<_>>())
+        .filter(|b| !b.is_empty())
+        .collect();
+    let heuristic = Projection { blocks, target, belief: belief.clone() };
+    run_heuristic(context, belief, &heuristic, options, Some(policy_query))
+}
+
+/// Expected Belief Change (Eq. 10): the state whose sampled queries move the belief most, the
+/// answers following the context's operator model.
+pub fn belief_change(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    k: QuerySize,
+    options: &TrajectoryOptions,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    check(context, belief, k)?;
+    let heuristic = BeliefChange(ByBelief { k: k.get(), belief: belief.clone() });
+    run_heuristic(context, belief, &heuristic, options, None)
+}
+
+/// Query by Disagreement (Eq. 11): the state where the candidates' trajectories lie farthest
+/// apart. The choice depends only on the distances, not on the operator model.
+pub fn disagreement(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    k: QuerySize,
+    options: &TrajectoryOptions,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    check(context, belief, k)?;
+    let heuristic = Disagreement(ByBelief { k: k.get(), belief: belief.clone() });
+    run_heuristic(context, belief, &heuristic, options, None)
+}
+
+/// Random Query: a uniformly random start state and k trajectories of uniformly random actions
+/// (the choice ignores the belief and the operator model; the score uses both).
+pub fn random_query(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    k: QuerySize,
+    options: &TrajectoryOptions,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    check(context, belief, k)?;
+    let starts = context.start_states();
+    if starts.is_empty() {
+        return Err(TrajectoryError::NoStartState { length: context.length() });
+    }
+    let mdp = context.model().mdp();
+    let mut rng = stream(options.seed, 0);
+    let state = starts[rng.random_range(0..starts.len())];
+    let uniform = StochasticPolicy::uniform(mdp);
+    let trajectories = (0..k.get())
+        .map(|_| sample_trajectory(mdp, &uniform, state, context.length(), &mut rng))
+        .collect::<Result<Vec<_>, _>>()?;
+    finish(context, belief, TrajectoryQuery { start: state, trajectories }, None, None)
+}
