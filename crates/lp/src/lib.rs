@@ -3,8 +3,8 @@
 //! Build a [`LinearModel`] column by column and row by row, pick [`SolverOptions`], and call
 //! [`LinearModel::solve`]. A solver outcome (optimal, infeasible, time limit, ...) is not an
 //! error: it is the [`SolveStatus`] of the returned [`Outcome`], together with whatever primal
-//! solution HiGHS has. A malformed model (NaN coefficient, crossed bounds, a column of another
-//! model) or an option HiGHS rejects is an [`LpError`].
+//! solution HiGHS has. A malformed model (NaN coefficient, crossed bounds, a row naming a column
+//! the model does not have) or an option HiGHS rejects is an [`LpError`].
 //!
 //! ```
 //! use evoi_lp::{ColumnKind, LinearModel, Sense, SolverOptions, SolveStatus};
@@ -102,7 +102,9 @@ pub enum ColumnKind {
     Integer,
 }
 
-/// A column of one [`LinearModel`]; only that model creates it.
+/// A column of a [`LinearModel`], created by [`LinearModel::add_column`]. It is the column's
+/// position: a row naming a position the model does not have is an error, but an id taken from
+/// another model whose position exists here is not detected, so keep ids with their model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ColumnId(usize);
 
@@ -400,8 +402,14 @@ pub enum SolveStatus {
     UnboundedOrInfeasible,
     /// The time limit was reached; [`Outcome::primal`] holds the incumbent if there is one.
     TimeLimit,
-    /// Anything else HiGHS reported (iteration limit, numerical trouble, ...).
-    Other(String),
+    /// The iteration limit was reached first.
+    IterationLimit,
+    /// Another limit stopped the search: an objective bound or target, a solution count, an
+    /// interrupt, or memory.
+    OtherLimit,
+    /// HiGHS could not solve the model (a load, model, presolve, solve or postsolve error, or
+    /// a status it does not name).
+    SolverError,
 }
 
 /// The result of a solve.
@@ -430,7 +438,21 @@ impl Outcome {
             HighsModelStatus::Unbounded => SolveStatus::Unbounded,
             HighsModelStatus::UnboundedOrInfeasible => SolveStatus::UnboundedOrInfeasible,
             HighsModelStatus::ReachedTimeLimit => SolveStatus::TimeLimit,
-            other => SolveStatus::Other(format!("{other:?}")),
+            HighsModelStatus::ReachedIterationLimit => SolveStatus::IterationLimit,
+            HighsModelStatus::ObjectiveBound
+            | HighsModelStatus::ObjectiveTarget
+            | HighsModelStatus::ReachedSolutionLimit
+            | HighsModelStatus::ReachedInterrupt
+            | HighsModelStatus::ReachedMemoryLimit => SolveStatus::OtherLimit,
+            HighsModelStatus::NotSet
+            | HighsModelStatus::LoadError
+            | HighsModelStatus::ModelError
+            | HighsModelStatus::PresolveError
+            | HighsModelStatus::SolveError
+            | HighsModelStatus::PostsolveError
+            | HighsModelStatus::Unknown => SolveStatus::SolverError,
+            // The enum is non-exhaustive: a status of a later HiGHS is not understood.
+            _ => SolveStatus::SolverError,
         };
         let feasible = empty || solved.primal_solution_status() == HighsSolutionStatus::Feasible;
         let has_point = feasible && !matches!(status, SolveStatus::Infeasible | SolveStatus::Unbounded);

@@ -61,6 +61,14 @@ fn best_action(q: &[f64], scale: f64) -> usize {
     lowest_within_tolerance(q, q.iter().fold(f64::NEG_INFINITY, |max, &v| larger(max, v)), scale)
 }
 
+/// The one tie rule of the workspace: the lowest index whose value is within
+/// [`TIE_TOLERANCE`] x max(|largest value|, `scale`) of the largest, for finite values. Actions
+/// of a solve, answers of a noiseless operator and actions read from occupancies all use it, so
+/// every choice is unchanged when the numbers are scaled together.
+pub fn lowest_near_max(values: &[f64], scale: f64) -> usize {
+    best_action(values, scale)
+}
+
 /// The tie tolerance at a best Q-value `max` for a reward of scale `scale`.
 #[inline(always)]
 fn tolerance(max: f64, scale: f64) -> f64 {
@@ -232,6 +240,9 @@ fn prefetch(value: &f64) {
     let _ = value;
 }
 
+/// The round limit of policy iteration.
+const POLICY_ITERATION_ROUNDS: usize = 10_000;
+
 /// Howard's policy iteration with exact (dense LU) evaluation; used for discounted models and
 /// cyclic episodic models, where every policy is proper and the evaluation system is regular.
 fn policy_iteration(mdp: &Mdp, reward: &[f64], scale: f64, out: &mut Solution) -> Result<(), MdpError> {
@@ -239,7 +250,7 @@ fn policy_iteration(mdp: &Mdp, reward: &[f64], scale: f64, out: &mut Solution) -
     let mut q = vec![0.0; mdp.num_actions()];
     // Each improvement strictly increases the value, so the number of rounds is bounded by the
     // number of policies; the cap only guards against numerical cycling.
-    for _round in 0..10_000 {
+    for _round in 0..POLICY_ITERATION_ROUNDS {
         out.values = state_values_linear(mdp, reward, (&out.policy).into())?;
         let mut changed = false;
         for s in 0..mdp.num_states() {
@@ -264,8 +275,8 @@ fn policy_iteration(mdp: &Mdp, reward: &[f64], scale: f64, out: &mut Solution) -
             return Ok(());
         }
     }
-    // Unreachable in exact arithmetic; report as a numerical failure rather than loop forever.
-    Err(MdpError::Singular)
+    // Unreachable in exact arithmetic; report it rather than loop forever.
+    Err(MdpError::NoConvergence { rounds: POLICY_ITERATION_ROUNDS })
 }
 
 /// The greedy policy with respect to given state values (ties to the lowest action).

@@ -137,6 +137,13 @@ pub enum MdpError {
     /// validated models).
     #[error("policy evaluation: the linear system is singular")]
     Singular,
+    /// Policy iteration still improved after its round limit (numerical cycling among
+    /// near-equal policies; exact arithmetic ends far sooner).
+    #[error("policy iteration did not converge within {rounds} rounds")]
+    NoConvergence {
+        /// The limit.
+        rounds: usize,
+    },
     /// The LP solver rejected the occupancy LP.
     #[error("occupancy LP: {0}")]
     Lp(#[from] evoi_lp::LpError),

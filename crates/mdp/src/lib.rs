@@ -32,7 +32,7 @@ mod policy;
 mod reward;
 mod trajectory;
 
-pub use dp::{Solution, TIE_TOLERANCE, greedy_policy, solve, solve_into};
+pub use dp::{Solution, TIE_TOLERANCE, greedy_policy, lowest_near_max, solve, solve_into};
 pub use error::MdpError;
 pub use evaluate::{MAX_DENSE_STATES, Occupancy, evaluate, occupancy, occupancy_into, state_values};
 pub use ids::{ActionId, StateId};

@@ -3,7 +3,7 @@
 
 use evoi_lp::{ColumnId, ColumnKind, LinearModel, Sense, SolveStatus, SolverOptions};
 
-use crate::{ActionId, Mdp, MdpError, Occupancy, Policy, Reward, StateId};
+use crate::{ActionId, Mdp, MdpError, Occupancy, Policy, Reward, StateId, lowest_near_max};
 
 /// The x(s, a) columns of the occupancy polytope inside a [`LinearModel`].
 #[derive(Debug, Clone)]
@@ -112,9 +112,8 @@ pub fn policy_from_occupancy(mdp: &Mdp, occupancy: &Occupancy) -> Policy {
             if mdp.is_terminal(s) || total <= VISIT_TOLERANCE {
                 return ActionId::new(0);
             }
-            let max = row.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let a = row.iter().position(|&v| v >= max - VISIT_TOLERANCE * total.max(1.0)).unwrap_or(0);
-            ActionId::new(a as u32)
+            // Visits are probability mass (the start distribution has mass 1).
+            ActionId::from_usize(lowest_near_max(row, total.max(1.0)))
         })
         .collect();
     Policy::from_raw(actions)

@@ -206,17 +206,7 @@ pub fn greedy_with_table(
 }
 
 fn check_size(model: &RewardUncertainMdp, belief: &Belief, k: QuerySize) -> Result<(), PolicyQueryError> {
-    if belief.len() != model.num_candidates() {
-        return Err(evoi_query::QueryError::Dimension {
-            what: "belief length",
-            got: belief.len(),
-            expected: model.num_candidates(),
-        }
-        .into());
-    }
-    // A size checked for another n.
-    QuerySize::new(k.get(), model.num_candidates())?;
-    Ok(())
+    Ok(model.check_query(belief, k)?)
 }
 
 /// b_r = max_j V_r^{q_j} over the columns of a value matrix.

@@ -1,6 +1,6 @@
 //! Response models: P(response j | candidate r) for every candidate, whatever the query type.
 
-use evoi_mdp::TIE_TOLERANCE;
+use evoi_mdp::lowest_near_max;
 
 use crate::belief::BELIEF_TOLERANCE;
 use crate::{QueryError, ValueMatrix};
@@ -76,7 +76,7 @@ impl ResponseModel {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Rationality {
     /// The highest value, ties to the lowest index (the paper's model). Values within
-    /// [`TIE_TOLERANCE`] (relative) of the best count as tied.
+    /// [`evoi_mdp::TIE_TOLERANCE`] (relative) of the best count as tied.
     Noiseless,
     /// P(j | r) proportional to exp(beta * V_r^j); as beta grows this tends to the noiseless
     /// model wherever the best option is unique.
@@ -191,10 +191,8 @@ pub fn boltzmann_row(scores: &[f64], beta: f64, out: &mut [f64]) {
 /// when they differ by at most 1e-9 of the row's largest magnitude, so the choice does not change
 /// when every value is scaled by the same positive factor.
 pub fn best_option(values: &[f64]) -> usize {
-    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let scale = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let tol = TIE_TOLERANCE * scale;
-    values.iter().position(|&v| v >= max - tol).unwrap_or(0)
+    lowest_near_max(values, scale)
 }
 
 fn top_two_gap(values: &[f64]) -> f64 {

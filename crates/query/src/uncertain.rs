@@ -182,7 +182,15 @@ impl RewardUncertainMdp {
         self.rewards.len()
     }
 
-    pub(crate) fn check_belief(&self, belief: &Belief) -> Result<(), QueryError> {
+    /// Checks that `belief` is over this model's n candidates and that `k` (checked for some n)
+    /// is at most this model's n.
+    pub fn check_query(&self, belief: &Belief, k: crate::QuerySize) -> Result<(), QueryError> {
+        self.check_belief(belief)?;
+        crate::QuerySize::new(k.get(), self.num_candidates()).map(|_| ())
+    }
+
+    /// Checks that `belief` is over this model's n candidates.
+    pub fn check_belief(&self, belief: &Belief) -> Result<(), QueryError> {
         if belief.len() == self.num_candidates() {
             Ok(())
         } else {

@@ -325,7 +325,7 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows, trials: us
             Some(_) if trials < full => format!("({trials} trials: indicative)"),
             Some(true) => "yes".into(),
             Some(false) => "no".into(),
-            None => "-".into(),
+            None => "reports only (no claim to judge)".into(),
         };
         let _ = writeln!(out, "| {} | {} | {} | {} |", c.figure, c.text, c.ours, holds);
     }

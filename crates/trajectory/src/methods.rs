@@ -10,18 +10,7 @@ use crate::heuristics::{BeliefChange, ByBelief, Disagreement, Heuristic, Project
 use crate::{TrajectoryContext, TrajectoryError, TrajectoryOptions, TrajectoryQuery, TrajectoryResult};
 
 fn check(context: &TrajectoryContext<'_>, belief: &Belief, k: QuerySize) -> Result<(), TrajectoryError> {
-    let n = context.model().num_candidates();
-    if belief.len() != n {
-        return Err(evoi_query::QueryError::Dimension {
-            what: "belief length",
-            got: belief.len(),
-            expected: n,
-        }
-        .into());
-    }
-    // A size checked for another n.
-    QuerySize::new(k.get(), n)?;
-    Ok(())
+    Ok(context.model().check_query(belief, k)?)
 }
 
 /// A heuristic method end to end: score every start state, ask at the best, score the query.

@@ -1,0 +1,184 @@
+//! The claims table on synthetic summaries: from one set of numbers where every claim of the
+//! paper holds, each case changes a few numbers so that exactly its claim fails, and the table
+//! must say so. Claims that only report are marked as such, and short runs only indicate.
+
+use std::collections::BTreeMap;
+
+use evoi_reproduce::claims::claims_table;
+use evoi_reproduce::compute::Measurement;
+use evoi_reproduce::output::{MeanCi, RowKey, Rows, SummaryRow};
+use evoi_reproduce::spec::{Cell, Domain, Method, SAMPLING_10, SAMPLING_50};
+use evoi_rock::RewardSetting;
+
+use Method::*;
+
+/// (figure, setting 1-3 or 0 for driving, n, k, method) -> (EVOI, seconds).
+type World = BTreeMap<(u8, u8, usize, usize, Method), (f64, f64)>;
+
+const FIG5_CELLS: [(usize, usize); 6] = [(5, 2), (5, 3), (5, 4), (10, 2), (10, 5), (10, 8)];
+
+/// Numbers under which every judged claim holds.
+fn holding() -> World {
+    let mut w = World::new();
+    for s in 1..=3 {
+        for (m, e, t) in [
+            (Optimal, 1.0, 0.1),
+            (Greedy, 1.0, 0.01),
+            (GreedyMilp, 1.0, 0.02),
+            (GreedyQi, 1.0, 0.01),
+            (SAMPLING_10, 0.5, 0.001),
+            (SAMPLING_50, 0.8, 0.005),
+        ] {
+            w.insert((3, s, 10, 2, m), (e, t));
+        }
+        for (n, k) in FIG5_CELLS {
+            // QP's advantage over the best of BC and D: larger at k = 2, growing with the setting.
+            let advantage = if k == 2 { 0.1 * f64::from(s) } else { 0.05 };
+            for (m, e) in [
+                (Optimal, 2.0),
+                (Greedy, 2.0),
+                (GreedyQi, 2.0),
+                (QueryProjection, 1.0 + advantage),
+                (BeliefChange, 1.0),
+                (Disagreement, 1.0),
+                (Random, 0.1),
+            ] {
+                w.insert((5, s, n, k, m), (e, 0.0));
+            }
+            for (m, t) in [
+                (Optimal, 1.0),
+                (Greedy, 0.1),
+                (GreedyMilp, 2.0),
+                (QueryProjection, 0.5),
+                (BeliefChange, 0.01),
+                (Disagreement, 0.01),
+                (Random, 0.001),
+            ] {
+                w.insert((6, s, n, k, m), (1.0, t));
+            }
+        }
+    }
+    for (k, bc) in [(2, 0.5), (3, 0.8), (4, 0.9)] {
+        for (m, e) in
+            [(Optimal, 1.2), (Greedy, 1.0), (GreedyQi, 1.0), (QueryProjection, 1.0), (BeliefChange, bc)]
+        {
+            w.insert((7, 0, 5, k, m), (e, 0.0));
+        }
+    }
+    w
+}
+
+fn summaries(w: &World) -> Vec<(u8, Vec<SummaryRow>)> {
+    let mut by_figure: BTreeMap<u8, Vec<SummaryRow>> = BTreeMap::new();
+    for (&(figure, s, n, k, method), &(evoi, seconds)) in w {
+        let cell = if s == 0 {
+            Cell { domain: Domain::Driving, setting: None, n, k }
+        } else {
+            Cell { domain: Domain::Rock, setting: Some(RewardSetting::ALL[usize::from(s) - 1]), n, k }
+        };
+        let at = |mean| MeanCi { mean, ci95: 0.0 };
+        by_figure.entry(figure).or_default().push(SummaryRow {
+            cell,
+            method,
+            trials: 40,
+            evoi: at(evoi),
+            seconds: at(seconds),
+        });
+    }
+    by_figure.into_iter().collect()
+}
+
+/// The last column of the row whose claim contains `text`.
+fn verdict(table: &str, text: &str) -> String {
+    let line =
+        table.lines().find(|l| l.contains(text)).unwrap_or_else(|| panic!("no row for {text:?}:\n{table}"));
+    line.trim_end_matches(" |").rsplit(" | ").next().unwrap_or_default().to_string()
+}
+
+type Change = fn(&mut World);
+
+/// Each judged claim, and a change of the numbers that makes it fail.
+const CASES: [(&str, Change); 14] = [
+    ("Greedy's EVOI is comparable to the optimal", |w| set(w, (3, 1, 10, 2, Greedy), 0.5)),
+    ("Greedy always outperforms Sampling with N = 10", |w| set(w, (3, 2, 10, 2, SAMPLING_10), 1.0)),
+    ("In setting #3 greedy outperforms Sampling with N = 50", |w| set(w, (3, 3, 10, 2, SAMPLING_50), 1.0)),
+    ("much cheaper to find than the optimal", |w| time(w, (3, 1, 10, 2, GreedyMilp), 1.0)),
+    ("With n = 5 the gap between the optimal and the greedy", |w| {
+        for k in 2..=4 {
+            for s in 1..=3 {
+                set(w, (5, s, 5, k, Greedy), 1.0);
+            }
+        }
+    }),
+    ("At k = 2, query projection outperforms", |w| set(w, (5, 1, 5, 2, BeliefChange), 2.0)),
+    ("That advantage grows in reward settings", |w| {
+        set(w, (5, 1, 5, 2, QueryProjection), 1.5);
+        set(w, (5, 1, 10, 2, QueryProjection), 1.5);
+    }),
+    ("advantage of query projection decreases as k grows", |w| {
+        for s in 1..=3 {
+            set(w, (5, s, 10, 8, QueryProjection), 1.5);
+        }
+    }),
+    ("gap between the greedy policy query and the trajectory queries grows", |w| {
+        for s in 1..=3 {
+            set(w, (5, s, 10, 8, QueryProjection), 2.0);
+        }
+    }),
+    ("Time: optimal > query projection > greedy", |w| {
+        for (n, k) in FIG5_CELLS.into_iter().filter(|c| c.0 == 5) {
+            for s in 1..=3 {
+                time(w, (6, s, n, k, Greedy), 0.001);
+            }
+        }
+    }),
+    ("Time ordering at n = 10", |w| {
+        for (n, k) in FIG5_CELLS.into_iter().filter(|c| c.0 == 10) {
+            for s in 1..=3 {
+                time(w, (6, s, n, k, QueryProjection), 5.0);
+            }
+        }
+    }),
+    ("Query projection performs as well as the greedy policy query", |w| {
+        set(w, (7, 0, 5, 3, QueryProjection), 0.5)
+    }),
+    ("Belief Change is worse at k = 2 but catches up", |w| set(w, (7, 0, 5, 4, BeliefChange), 0.4)),
+    ("never lowers EVOI", |w| set(w, (3, 1, 10, 2, GreedyQi), 0.9)),
+];
+
+fn set(w: &mut World, key: (u8, u8, usize, usize, Method), evoi: f64) {
+    w.get_mut(&key).unwrap_or_else(|| panic!("no {key:?}")).0 = evoi;
+}
+
+fn time(w: &mut World, key: (u8, u8, usize, usize, Method), seconds: f64) {
+    w.get_mut(&key).unwrap_or_else(|| panic!("no {key:?}")).1 = seconds;
+}
+
+#[test]
+fn every_claim_holds_on_the_holding_numbers_and_fails_when_they_break_it() {
+    let table = claims_table(&summaries(&holding()), &Rows::default(), 40, 40);
+    for (text, _) in CASES {
+        assert_eq!(verdict(&table, text), "yes", "{text}:\n{table}");
+    }
+    for (text, change) in CASES {
+        let mut w = holding();
+        change(&mut w);
+        let table = claims_table(&summaries(&w), &Rows::default(), 40, 40);
+        assert_eq!(verdict(&table, text), "no", "{text} should fail:\n{table}");
+    }
+}
+
+#[test]
+fn fewer_trials_only_indicate_and_reporting_rows_say_so() {
+    let mut rows = Rows::default();
+    let cell = Cell { domain: Domain::Rock, setting: Some(RewardSetting::One), n: 10, k: 2 };
+    for (method, evoi) in [(Greedy, 1.0), (GreedyMilp, 0.5)] {
+        let key = RowKey { figure: 3, cell, method, trial: 0, seed: 1 };
+        rows.rows.insert(key, Measurement { method, evoi, epu: evoi, eus: Some(evoi), seconds: 0.0 });
+    }
+    let table = claims_table(&summaries(&holding()), &rows, 2, 40);
+    assert_eq!(verdict(&table, CASES[0].0), "(2 trials: indicative)");
+    let ties = "give the same EVOI up to ties";
+    assert_eq!(verdict(&table, ties), "reports only (no claim to judge)");
+    assert!(table.lines().any(|l| l.contains(ties) && l.contains("1 of 1 trials differ")), "{table}");
+}

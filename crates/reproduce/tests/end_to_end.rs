@@ -1,0 +1,52 @@
+//! One small figure end to end through the library: Figure 7 (driving) with 2 trials, on one
+//! thread and on two, gives the same CSVs but for the timings; a second run resumes every row;
+//! the files hold what the figure specifies.
+
+use std::path::{Path, PathBuf};
+
+use clap::Parser;
+use evoi_reproduce::output::compare_ignoring_timings;
+use evoi_reproduce::spec::{cells, methods};
+
+#[derive(Parser)]
+struct Cli {
+    #[command(flatten)]
+    args: evoi_reproduce::Args,
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+}
+
+fn run(out: &Path, extra: &[&str]) {
+    let mut argv = vec!["t", "--figures", "7", "--trials", "2", "--out", out.to_str().unwrap()];
+    argv.extend_from_slice(extra);
+    evoi_reproduce::run(Cli::parse_from(argv).args, &root()).unwrap();
+}
+
+#[test]
+fn figure_7_end_to_end_is_deterministic_and_resumes() {
+    let base = std::env::temp_dir().join(format!("evoi-reproduce-e2e-{}", std::process::id()));
+    let (one, two) = (base.join("one"), base.join("two"));
+    run(&one, &["--threads", "1"]);
+    run(&two, &["--threads", "2"]);
+    for file in ["fig7_raw.csv", "fig7_summary.csv"] {
+        let diff = compare_ignoring_timings(&one.join(file), &two.join(file)).unwrap();
+        assert_eq!(diff, None, "{file}: one thread and two differ");
+    }
+    let raw = std::fs::read_to_string(one.join("fig7_raw.csv")).unwrap();
+    let expected_rows = cells(7).len() * methods(7).len() * 2;
+    assert_eq!(raw.lines().count(), 1 + expected_rows, "header and one row per cell, method and trial");
+    for m in methods(7) {
+        assert!(raw.contains(&format!(",{},", m.name())), "{m} has rows");
+    }
+    let summary = std::fs::read_to_string(one.join("fig7_summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + cells(7).len() * methods(7).len());
+    let claims = std::fs::read_to_string(one.join("claims.md")).unwrap();
+    assert!(claims.contains("| 7 |") && claims.contains("(2 trials: indicative)"), "{claims}");
+    assert!(one.join("fig7.svg").exists() && one.join("manifest.txt").exists());
+    // A second run keeps every row: the raw CSV is unchanged, timings included.
+    run(&one, &["--threads", "2"]);
+    assert_eq!(std::fs::read_to_string(one.join("fig7_raw.csv")).unwrap(), raw);
+    std::fs::remove_dir_all(&base).unwrap();
+}

@@ -1,0 +1,177 @@
+//! The serde schema of domain files: what a file may say, before validation.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// A domain file: exactly one of `grid` or `tabular`, the candidates and an optional prior.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainFile {
+    /// A name shown to users.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// A grid world.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub grid: Option<GridSection>,
+    /// A general tabular model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tabular: Option<TabularSection>,
+    /// Named sets of cells (grid worlds), for candidates given by feature weights.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub features: BTreeMap<String, Vec<[i64; 2]>>,
+    /// The reward candidates.
+    #[serde(default)]
+    pub candidates: Vec<CandidateSection>,
+    /// Prior probabilities, one per candidate (default: uniform).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior: Option<Vec<f64>>,
+}
+
+/// How rewards accumulate: `episodic` (default), `discounted` with `discount`, or
+/// `finite-horizon` with `horizon`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct CriterionFields {
+    /// `episodic`, `discounted` or `finite-horizon`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub criterion: Option<String>,
+    /// The discount factor of `discounted`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub discount: Option<f64>,
+    /// The number of decisions of `finite-horizon`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub horizon: Option<i64>,
+}
+
+/// `[grid]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSection {
+    /// Columns.
+    pub width: i64,
+    /// Rows.
+    pub height: i64,
+    /// Start cell `[x, y]`.
+    pub start: [i64; 2],
+    /// Probability that the move is one of all moves uniformly at random.
+    #[serde(default)]
+    pub noise: f64,
+    /// What a move off the grid does: `stay`, or the name of the move it becomes.
+    #[serde(default = "default_off_grid")]
+    pub off_grid: String,
+    /// Rows whose cells are terminal.
+    #[serde(default)]
+    pub terminal_rows: Vec<i64>,
+    /// Further terminal cells.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub terminal_cells: Vec<[i64; 2]>,
+    /// The criterion.
+    #[serde(flatten)]
+    pub criterion: CriterionFields,
+    /// The moves, in action order.
+    pub moves: Vec<MoveSection>,
+}
+
+fn default_off_grid() -> String {
+    "stay".to_string()
+}
+
+/// `[[grid.moves]]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MoveSection {
+    /// Name.
+    pub name: String,
+    /// Offset `[dx, dy]`.
+    pub offset: [i64; 2],
+}
+
+/// `[tabular]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TabularSection {
+    /// Number of states.
+    pub states: i64,
+    /// Number of actions.
+    pub actions: i64,
+    /// The start state (or use `start_distribution`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<i64>,
+    /// A start distribution.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub start_distribution: Vec<Outcome>,
+    /// Terminal states.
+    #[serde(default)]
+    pub terminal: Vec<i64>,
+    /// The criterion.
+    #[serde(flatten)]
+    pub criterion: CriterionFields,
+    /// One entry per (state, action) of every non-terminal state.
+    pub transitions: Vec<TransitionSection>,
+}
+
+/// A state and its probability.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Outcome {
+    /// State index.
+    pub state: i64,
+    /// Probability.
+    pub p: f64,
+}
+
+/// `[[tabular.transitions]]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransitionSection {
+    /// From state.
+    pub state: i64,
+    /// Action.
+    pub action: i64,
+    /// Successors.
+    pub to: Vec<Outcome>,
+}
+
+/// `[[candidates]]`: the reward is the sum of every part given.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct CandidateSection {
+    /// Name shown to users.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Grid worlds: values of single cells, collected on occupying the cell.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cells: Vec<CellValue>,
+    /// Grid worlds: a weight per feature of `[features]`, collected on each of its cells.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub weights: BTreeMap<String, f64>,
+    /// Tabular models: one value per state, whatever the action.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub state_rewards: Vec<f64>,
+    /// Tabular models: values of single state-action pairs.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub pairs: Vec<PairValue>,
+}
+
+/// A cell's value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellValue {
+    /// `[x, y]`.
+    pub at: [i64; 2],
+    /// The reward.
+    pub value: f64,
+}
+
+/// A state-action pair's value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairValue {
+    /// State index.
+    pub state: i64,
+    /// Action index.
+    pub action: i64,
+    /// The reward.
+    pub value: f64,
+}
