@@ -50,15 +50,7 @@ pub fn random_discounted<R: Rng>(
     successors: usize,
     gamma: f64,
 ) -> Mdp {
-    let mut b = MdpBuilder::new(states, actions);
-    for s in 0..states {
-        for a in 0..actions {
-            let row = random_row(rng, 0..states, successors);
-            b.transition(StateId::new(s as u32), ActionId::new(a as u32), &row);
-        }
-    }
-    b.start(StateId::new(0)).criterion(Criterion::Discounted(gamma));
-    b.build().expect("random discounted model is valid")
+    random_cyclic(rng, states, actions, successors, Criterion::Discounted(gamma))
 }
 
 /// A cyclic episodic MDP in which every row ends the episode with probability at least 0.1, so
@@ -129,6 +121,17 @@ pub fn random_finite_horizon<R: Rng>(
     successors: usize,
     steps: usize,
 ) -> Mdp {
+    random_cyclic(rng, states, actions, successors, Criterion::FiniteHorizon(steps))
+}
+
+/// Arbitrary transitions from state 0 under `criterion`, with no terminal states.
+fn random_cyclic<R: Rng>(
+    rng: &mut R,
+    states: usize,
+    actions: usize,
+    successors: usize,
+    criterion: Criterion,
+) -> Mdp {
     let mut b = MdpBuilder::new(states, actions);
     for s in 0..states {
         for a in 0..actions {
@@ -136,8 +139,8 @@ pub fn random_finite_horizon<R: Rng>(
             b.transition(StateId::new(s as u32), ActionId::new(a as u32), &row);
         }
     }
-    b.start(StateId::new(0)).criterion(Criterion::FiniteHorizon(steps));
-    b.build().expect("random finite-horizon model is valid")
+    b.start(StateId::new(0)).criterion(criterion);
+    b.build().expect("a random cyclic model is valid")
 }
 
 /// Proptest settings for `cases` cases with a fixed seed, so that CI runs are reproducible;

@@ -5,7 +5,6 @@
 use evoi_grid::{Cell, Geometry, GridError, GridSpec, render_panels};
 use evoi_mdp::Reward;
 use evoi_query::{Belief, QueryError, RewardUncertainMdp};
-use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -113,12 +112,9 @@ impl DrivingConfig {
         }
         let world = self.grid_spec().build()?;
         let (mdp, geometry) = world.into_parts();
-        let mut cells: Vec<Cell> = geometry.cells().filter(|c| c.y + 1 < self.rows).collect();
-        if self.cars > cells.len() {
-            return Err(DrivingError::TooManyCars { cars: self.cars, cells: cells.len() });
-        }
-        cells.shuffle(rng);
-        let cars: Vec<Cell> = cells.into_iter().take(self.cars).collect();
+        let cars = geometry
+            .draw_cells_below(self.rows.saturating_sub(1), self.cars, rng)
+            .map_err(|cells| DrivingError::TooManyCars { cars: self.cars, cells })?;
         let on_road = |c: &Cell| c.y + 1 < self.rows;
         let rewards = (0..DRIVERS.len())
             .map(|driver| {

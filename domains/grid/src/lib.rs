@@ -276,6 +276,25 @@ impl Geometry {
         let (w, h) = (self.width, self.height);
         (0..h).flat_map(move |y| (0..w).map(move |x| Cell::new(x, y)))
     }
+
+    /// `count` distinct cells drawn uniformly among those below row `below` (a shuffle of them,
+    /// in row order, then the first `count`), as the generators place rocks and cars; `Err` with
+    /// the number of such cells when there are fewer than `count`.
+    pub fn draw_cells_below<R: rand::Rng + ?Sized>(
+        &self,
+        below: usize,
+        count: usize,
+        rng: &mut R,
+    ) -> Result<Vec<Cell>, usize> {
+        use rand::seq::SliceRandom;
+        let mut cells: Vec<Cell> = self.cells().filter(|c| c.y < below).collect();
+        if count > cells.len() {
+            return Err(cells.len());
+        }
+        cells.shuffle(rng);
+        cells.truncate(count);
+        Ok(cells)
+    }
 }
 
 impl StateDistance for Geometry {

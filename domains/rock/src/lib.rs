@@ -245,12 +245,9 @@ impl RockConfig {
         }
         let world = self.grid_spec().build()?;
         let (mdp, geometry) = world.into_parts();
-        let mut cells: Vec<Cell> = geometry.cells().filter(|c| c.y + 1 < self.height).collect();
-        if m > cells.len() {
-            return Err(RockError::TooManyRocks { rocks: m, cells: cells.len() });
-        }
-        cells.shuffle(rng);
-        let rocks: Vec<Cell> = cells.into_iter().take(m).collect();
+        let rocks = geometry
+            .draw_cells_below(self.height.saturating_sub(1), m, rng)
+            .map_err(|cells| RockError::TooManyRocks { rocks: m, cells })?;
         let mut owner = vec![usize::MAX; m];
         let mut bonus = vec![Vec::new(); n];
         match self.bonus {
