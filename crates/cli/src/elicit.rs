@@ -2,6 +2,7 @@
 //! by a person at a terminal or by a simulated operator.
 
 use std::io::{BufRead, Write};
+use std::path::PathBuf;
 
 use anyhow::bail;
 use evoi_domain_file::LoadedDomain;
@@ -12,6 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::render::background;
+use crate::transcript::TranscriptFile;
 use crate::{Chosen, QueryJson, choose, format_belief, likely_path, render, runner, to_json};
 
 /// Who answers the questions.
@@ -42,18 +44,17 @@ impl<R: BufRead, W: Write> Operator<R, W> {
             Operator::Human { input, output } => loop {
                 write!(output, "Your answer (1-{m}, or q to stop): ")?;
                 output.flush()?;
-                let mut line = String::new();
-                if input.read_line(&mut line)? == 0 {
+                let Some(line) = read_answer(input)? else {
                     writeln!(output)?;
                     return Ok(None);
-                }
+                };
                 let line = line.trim();
                 if line.eq_ignore_ascii_case("q") {
                     return Ok(None);
                 }
                 match line.parse::<usize>() {
                     Ok(j) if (1..=m).contains(&j) => return Ok(Some(j - 1)),
-                    _ => writeln!(output, "Please answer with a number from 1 to {m} (got {line:?}).")?,
+                    _ => writeln!(output, "Please answer with a number from 1 to {m} (got {}).", echo(line))?,
                 }
             },
             Operator::Simulated { candidate, rng } => {
@@ -78,6 +79,9 @@ pub struct ElicitOptions {
     pub seed: u64,
     /// The methods' options, with the operator model the robot assumes.
     pub methods: MethodOptions,
+    /// Where to save the transcript, rewritten after every round (checked before the first
+    /// question).
+    pub transcript: Option<PathBuf>,
 }
 
 /// One round of elicitation.
@@ -135,6 +139,10 @@ pub fn elicit<R: BufRead, W: Write>(
             domain.model.num_candidates()
         );
     }
+    if !(options.min_evoi.is_finite()) {
+        bail!("--min-evoi {}: expected a finite number", options.min_evoi);
+    }
+    let file = options.transcript.as_deref().map(TranscriptFile::new).transpose()?;
     let runner = runner(domain, options.methods.clone());
     let mut belief = domain.model.prior().clone();
     let initial_regret = truth.map(|t| regret(&domain.model, &belief, t)).transpose()?;
@@ -180,7 +188,22 @@ pub fn elicit<R: BufRead, W: Write>(
             posterior: belief.probabilities().to_vec(),
             regret,
         });
+        if let Some(file) = &file {
+            let so_far = Transcript {
+                rounds: rounds.clone(),
+                initial_regret,
+                final_belief: belief.probabilities().to_vec(),
+                stopped: format!("in progress: {round} of at most {} rounds answered", options.rounds),
+            };
+            file.write(&so_far)?;
+        }
     }
+    let transcript =
+        Transcript { rounds, initial_regret, final_belief: belief.probabilities().to_vec(), stopped };
+    if let Some(file) = &file {
+        file.write(&transcript)?;
+    }
+    let stopped = &transcript.stopped;
     writeln!(out, "\nStopped: {stopped}.\nFinal belief: {}", format_belief(domain, &belief))?;
     let plan = domain.model.optimal_for(&belief)?.policy;
     let values = domain.model.values(&plan)?;
@@ -198,5 +221,39 @@ pub fn elicit<R: BufRead, W: Write>(
             render_panels(g, &background(domain, g, start), &[("final plan".into(), path, '*')])
         )?;
     }
-    Ok(Transcript { rounds, initial_regret, final_belief: belief.probabilities().to_vec(), stopped })
+    Ok(transcript)
+}
+
+/// Longest answer line kept; the rest of a longer line is read and dropped.
+const MAX_ANSWER_BYTES: usize = 256;
+
+/// One answer line, at most [`MAX_ANSWER_BYTES`] of it kept, invalid UTF-8 replaced (so that
+/// it re-prompts like any bad answer); `None` at the end of input.
+fn read_answer(input: &mut impl BufRead) -> std::io::Result<Option<String>> {
+    let mut kept = Vec::new();
+    let mut any = false;
+    loop {
+        let chunk = input.fill_buf()?;
+        if chunk.is_empty() {
+            break;
+        }
+        any = true;
+        let (used, done) = match chunk.iter().position(|&b| b == b'\n') {
+            Some(i) => (i + 1, true),
+            None => (chunk.len(), false),
+        };
+        let room = MAX_ANSWER_BYTES.saturating_sub(kept.len());
+        kept.extend_from_slice(&chunk[..used.min(room)]);
+        input.consume(used);
+        if done {
+            break;
+        }
+    }
+    Ok(any.then(|| String::from_utf8_lossy(&kept).into_owned()))
+}
+
+/// A bad answer as echoed back: quoted, escaped, and cut at 40 characters.
+fn echo(line: &str) -> String {
+    let cut: String = line.chars().take(40).collect();
+    if cut.len() < line.len() { format!("{cut:?}...") } else { format!("{cut:?}") }
 }

@@ -7,6 +7,7 @@ mod elicit;
 mod json;
 mod progress;
 mod render;
+mod transcript;
 
 use std::time::Instant;
 
@@ -19,6 +20,7 @@ use evoi_query::{Belief, QuerySize};
 pub use elicit::{ElicitOptions, Operator, RoundRecord, Transcript, elicit, regret};
 pub use json::{OptionJson, QueryJson, StepJson, to_json};
 pub use render::{format_belief, likely_path, render};
+pub use transcript::TranscriptFile;
 
 /// A chosen query, and how long choosing and scoring it took.
 #[derive(Debug, Clone)]

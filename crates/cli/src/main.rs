@@ -142,7 +142,22 @@ enum Command {
     },
 }
 
-fn main() -> anyhow::Result<()> {
+/// Prints an error as its message and causes, one line; a stack backtrace only when
+/// `EVOI_BACKTRACE` is set (not whenever `RUST_BACKTRACE` is, as many machines have it).
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("Error: {e:#}");
+            if std::env::var_os("EVOI_BACKTRACE").is_some() {
+                eprintln!("\n{}", e.backtrace());
+            }
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     let stdout = io::stdout();
     let mut out = stdout.lock();
@@ -220,7 +235,7 @@ fn main() -> anyhow::Result<()> {
             };
             let methods =
                 MethodOptions { greedy: greedy.options()?, operator: model, ..MethodOptions::default() };
-            let options = ElicitOptions { k, method, rounds, min_evoi, seed, methods };
+            let options = ElicitOptions { k, method, rounds, min_evoi, seed, methods, transcript };
             let stdin = io::stdin();
             let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {
                 "human" => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },
@@ -235,10 +250,7 @@ fn main() -> anyhow::Result<()> {
                     }
                 }
             };
-            let t = elicit(&domain, &options, &mut op, &mut out)?;
-            if let Some(path) = transcript {
-                evoi_io::write_atomic(&path, serde_json::to_string_pretty(&t)?.as_bytes())?;
-            }
+            elicit(&domain, &options, &mut op, &mut out)?;
         }
     }
     Ok(())

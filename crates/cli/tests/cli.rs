@@ -158,6 +158,7 @@ fn simulated_noiseless_operators_lower_regret() {
             min_evoi: 1e-9,
             seed,
             methods: MethodOptions::default(),
+            transcript: None,
         };
         let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated {
             candidate: truth,
@@ -201,6 +202,7 @@ fn boltzmann_operators_are_modelled() {
             operator: evoi_query::OperatorModel::boltzmann(2.0).unwrap(),
             ..MethodOptions::default()
         },
+        transcript: None,
     };
     let mut op: Operator<std::io::Empty, std::io::Sink> =
         Operator::Simulated { candidate: 1, rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(3)) };

@@ -2,7 +2,26 @@
 
 use std::collections::BTreeMap;
 
-use serde::{Deserialize, Serialize};
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize};
+
+/// Exactly two integers `[x, y]` (a fixed-size array alone would ignore extra elements).
+fn xy<'de, D: Deserializer<'de>>(d: D) -> Result<[i64; 2], D::Error> {
+    let v = Vec::<i64>::deserialize(d)?;
+    <[i64; 2]>::try_from(v.as_slice()).map_err(|_| D::Error::invalid_length(v.len(), &"an array of length 2"))
+}
+
+#[derive(Deserialize)]
+struct Xy(#[serde(deserialize_with = "xy")] [i64; 2]);
+
+fn xy_list<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[i64; 2]>, D::Error> {
+    Ok(Vec::<Xy>::deserialize(d)?.into_iter().map(|c| c.0).collect())
+}
+
+fn xy_map<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, Vec<[i64; 2]>>, D::Error> {
+    let map = BTreeMap::<String, Vec<Xy>>::deserialize(d)?;
+    Ok(map.into_iter().map(|(k, v)| (k, v.into_iter().map(|c| c.0).collect())).collect())
+}
 
 /// A domain file: exactly one of `grid` or `tabular`, the candidates and an optional prior.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -18,7 +37,7 @@ pub struct DomainFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tabular: Option<TabularSection>,
     /// Named sets of cells (grid worlds), for candidates given by feature weights.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty", deserialize_with = "xy_map")]
     pub features: BTreeMap<String, Vec<[i64; 2]>>,
     /// The reward candidates.
     #[serde(default)]
@@ -53,6 +72,7 @@ pub struct GridSection {
     /// Rows.
     pub height: i64,
     /// Start cell `[x, y]`.
+    #[serde(deserialize_with = "xy")]
     pub start: [i64; 2],
     /// Probability that the move is one of all moves uniformly at random.
     #[serde(default)]
@@ -64,7 +84,7 @@ pub struct GridSection {
     #[serde(default)]
     pub terminal_rows: Vec<i64>,
     /// Further terminal cells.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty", deserialize_with = "xy_list")]
     pub terminal_cells: Vec<[i64; 2]>,
     /// The criterion.
     #[serde(flatten)]
@@ -84,6 +104,7 @@ pub struct MoveSection {
     /// Name.
     pub name: String,
     /// Offset `[dx, dy]`.
+    #[serde(deserialize_with = "xy")]
     pub offset: [i64; 2],
 }
 
@@ -159,6 +180,7 @@ pub struct CandidateSection {
 #[serde(deny_unknown_fields)]
 pub struct CellValue {
     /// `[x, y]`.
+    #[serde(deserialize_with = "xy")]
     pub at: [i64; 2],
     /// The reward.
     pub value: f64,

@@ -25,7 +25,7 @@ impl Validator<'_> {
         DomainFileError::Field {
             file: self.file.to_string(),
             field: field.into(),
-            value: format!("{value:?}"),
+            value: written(value),
             expected: expected.into(),
         }
     }
@@ -39,6 +39,15 @@ impl Validator<'_> {
             .ok()
             .filter(|&v| v < bound)
             .ok_or_else(|| self.field(field, value, format!("an index in 0..{bound}")))
+    }
+
+    /// A reward: finite and at most [`MAX_REWARD`] in magnitude.
+    fn reward(&self, field: &str, value: f64) -> Result<f64, DomainFileError> {
+        if value.is_finite() && value.abs() <= MAX_REWARD {
+            Ok(value)
+        } else {
+            Err(self.field(field, value, "a finite reward of magnitude at most 1e150"))
+        }
     }
 
     fn finite(&self, field: &str, value: f64) -> Result<f64, DomainFileError> {
@@ -146,13 +155,31 @@ impl Validator<'_> {
             }
         };
         let model = RewardUncertainMdp::new(mdp, &rewards, prior).map_err(|e| self.model(e))?;
-        let candidate_names = d
-            .candidates
-            .iter()
-            .enumerate()
-            .map(|(i, c)| c.name.clone().unwrap_or_else(|| format!("candidate {i}")))
-            .collect();
-        Ok(LoadedDomain { name: d.name.clone(), model, candidate_names, geometry, moves })
+        let mut candidate_names: Vec<String> = Vec::with_capacity(n);
+        for (i, c) in d.candidates.iter().enumerate() {
+            let name = match &c.name {
+                Some(name) if name.trim().is_empty() => {
+                    return Err(self.field(
+                        format!("candidates[{i}].name"),
+                        name,
+                        "a name that is not empty",
+                    ));
+                }
+                Some(name) => printable(name),
+                None => format!("candidate {i}"),
+            };
+            if candidate_names.contains(&name) {
+                return Err(self.field(
+                    format!("candidates[{i}].name"),
+                    &name,
+                    "a name no other candidate has",
+                ));
+            }
+            candidate_names.push(name);
+        }
+        let moves = moves.iter().map(|m| printable(m)).collect();
+        let name = d.name.as_deref().map(printable);
+        Ok(LoadedDomain { name, model, candidate_names, geometry, moves })
     }
 
     fn cell(&self, field: &str, at: [i64; 2], geometry: Geometry) -> Result<Cell, DomainFileError> {
@@ -184,7 +211,7 @@ impl Validator<'_> {
         }
         let mut moves = Vec::new();
         for (i, m) in g.moves.iter().enumerate() {
-            if m.offset.iter().any(|v| v.abs() > 10_000) {
+            if m.offset.iter().any(|v| v.unsigned_abs() > 10_000) {
                 return Err(self.field(
                     format!("grid.moves[{i}].offset"),
                     m.offset,
@@ -278,7 +305,7 @@ impl Validator<'_> {
                         ));
                     }
                     seen[s] = true;
-                    values[s] += self.finite(&format!("candidates[{i}].cells[{j}].value"), cv.value)?;
+                    values[s] += self.reward(&format!("candidates[{i}].cells[{j}].value"), cv.value)?;
                 }
                 for (name, &w) in &c.weights {
                     let cells = features.get(name.as_str()).ok_or_else(|| {
@@ -288,12 +315,12 @@ impl Validator<'_> {
                             "the name of a feature of [features]",
                         )
                     })?;
-                    let w = self.finite(&format!("candidates[{i}].weights.{name}"), w)?;
+                    let w = self.reward(&format!("candidates[{i}].weights.{name}"), w)?;
                     for cell in cells {
                         values[geometry.state(*cell).index()] += w;
                     }
                 }
-                Reward::from_state_values(mdp, &values).map_err(|e| self.model(e))
+                Reward::new(mdp, arrival_rewards(mdp, &values)).map_err(|e| self.model(e))
             })
             .collect()
     }
@@ -379,21 +406,85 @@ impl Validator<'_> {
                             format!("{states} values, one per state"),
                         ));
                     }
-                    for (s, &v) in c.state_rewards.iter().enumerate() {
-                        let v = self.finite(&format!("candidates[{i}].state_rewards[{s}]"), v)?;
-                        for a in 0..actions {
-                            values[s * actions + a] += v;
-                        }
-                    }
+                    let state_values = c
+                        .state_rewards
+                        .iter()
+                        .enumerate()
+                        .map(|(s, &v)| self.reward(&format!("candidates[{i}].state_rewards[{s}]"), v))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    values = arrival_rewards(mdp, &state_values);
                 }
+                let mut given = std::collections::HashSet::new();
                 for (j, p) in c.pairs.iter().enumerate() {
                     let s = self.index(&format!("candidates[{i}].pairs[{j}].state"), p.state, states)?;
                     let a = self.index(&format!("candidates[{i}].pairs[{j}].action"), p.action, actions)?;
+                    if mdp.is_terminal(StateId::new(s as u32)) {
+                        return Err(self.field(
+                            format!("candidates[{i}].pairs[{j}].state"),
+                            p.state,
+                            "a non-terminal state (a terminal state has no actions; give its reward in state_rewards, collected on arrival)",
+                        ));
+                    }
+                    if !given.insert((s, a)) {
+                        return Err(self.field(
+                            format!("candidates[{i}].pairs[{j}]"),
+                            (p.state, p.action),
+                            "a (state, action) not listed before for this candidate",
+                        ));
+                    }
                     values[s * actions + a] +=
-                        self.finite(&format!("candidates[{i}].pairs[{j}].value"), p.value)?;
+                        self.reward(&format!("candidates[{i}].pairs[{j}].value"), p.value)?;
                 }
                 Reward::new(mdp, values).map_err(|e| self.model(e))
             })
             .collect()
     }
+}
+
+/// Per pair of the original model, the reward of occupying a state (`values[s]`, collected by
+/// every action there) plus, for moves into terminal states, which have no actions, the
+/// terminal state's value times the probability of arriving there: a goal's reward is collected
+/// by the move that reaches it.
+fn arrival_rewards(mdp: &Mdp, values: &[f64]) -> Vec<f64> {
+    let actions = mdp.num_actions();
+    let base = |t: u32| mdp.layer_of(StateId::new(t)).map_or(t as usize, |(_, s)| s.index());
+    // Layer 0 of an unrolled model holds the original states, in order.
+    let terminal: Vec<bool> = (0..values.len()).map(|s| mdp.is_terminal(StateId::new(s as u32))).collect();
+    let mut out = vec![0.0; values.len() * actions];
+    for s in (0..values.len()).filter(|&s| !terminal[s]) {
+        for a in 0..actions {
+            let (succ, probs) = mdp.successors(StateId::new(s as u32), ActionId::new(a as u32));
+            let arrival: f64 = succ
+                .iter()
+                .zip(probs)
+                .filter(|&(&t, _)| terminal[base(t)])
+                .map(|(&t, &p)| p * values[base(t)])
+                .sum();
+            out[s * actions + a] = values[s] + arrival;
+        }
+    }
+    out
+}
+
+/// The largest reward magnitude a file may give: sums over any horizon the loader accepts stay
+/// far from overflow.
+pub(crate) const MAX_REWARD: f64 = 1e150;
+
+/// A value as the user wrote it: an option by its content (or "(not given)"), numbers in
+/// Rust's shortest round-trip form (1e308, not 309 digits).
+fn written(value: impl std::fmt::Debug) -> String {
+    let shown = format!("{value:?}");
+    if shown == "None" {
+        return "(not given)".to_string();
+    }
+    match shown.strip_prefix("Some(").and_then(|rest| rest.strip_suffix(')')) {
+        Some(inner) => inner.to_string(),
+        None => shown,
+    }
+}
+
+/// A name safe to print on a terminal: control characters (newlines, escape codes) are shown
+/// escaped, as `\n` or `\u{1b}`.
+fn printable(name: &str) -> String {
+    name.chars().map(|c| if c.is_control() { c.escape_debug().to_string() } else { c.to_string() }).collect()
 }
