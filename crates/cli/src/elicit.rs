@@ -26,8 +26,8 @@ pub enum Operator<R, W> {
         /// Where prompts go.
         output: W,
     },
-    /// A simulated operator holding candidate `candidate`'s reward: noiseless, or
-    /// Boltzmann-rational with the query's response model when `beta` is given.
+    /// A simulated operator holding candidate `candidate`'s reward, who answers by the query's
+    /// response model: noiseless, or Boltzmann-rational when the methods' operator model is.
     Simulated {
         /// The true candidate.
         candidate: usize,

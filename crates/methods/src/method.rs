@@ -43,6 +43,11 @@ pub enum QueryKind {
 }
 
 impl Method {
+    /// Sampling with N = 10 subsets (one of the paper's two baselines).
+    pub const SAMPLING_10: Method = Method::Sampling(NonZeroUsize::new(10).unwrap());
+    /// Sampling with N = 50 subsets.
+    pub const SAMPLING_50: Method = Method::Sampling(NonZeroUsize::new(50).unwrap());
+
     /// Every method with a fixed name, and `sampling-N` for N = 10 and 50, in the order they are
     /// listed.
     pub const EXAMPLES: [Method; 11] = [
@@ -51,8 +56,8 @@ impl Method {
         Method::GreedyMilp,
         Method::GreedyQi,
         Method::BestKnown,
-        Method::Sampling(NonZeroUsize::new(10).unwrap()),
-        Method::Sampling(NonZeroUsize::new(50).unwrap()),
+        Method::SAMPLING_10,
+        Method::SAMPLING_50,
         Method::QueryProjection,
         Method::BeliefChange,
         Method::Disagreement,

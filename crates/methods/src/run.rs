@@ -168,6 +168,7 @@ impl<'a> Runner<'a> {
         seed: u64,
     ) -> Result<MethodResult, MethodError> {
         let (model, greedy_options) = (self.model, &self.options.greedy);
+        model.check_query(belief, k)?;
         let (query, steps) = match method {
             Method::Optimal => (optimal(model, belief, k)?.query, Vec::new()),
             Method::Greedy => {

@@ -87,3 +87,40 @@ fn policy_methods_on_a_tabular_model_and_trajectory_methods_need_a_distance() {
         }
     }
 }
+
+#[test]
+fn a_query_under_a_belief_is_the_query_of_the_model_with_that_prior() {
+    let inst = RockConfig::paper(5, RewardSetting::OneFive).generate(8).unwrap();
+    let belief = Belief::from_weights(vec![0.0, 3.0, 1.0, 2.0, 0.5]).unwrap();
+    let moved = inst.model.clone().with_prior(belief.clone()).unwrap();
+    let k = QuerySize::new(2, 5).unwrap();
+    let shared = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
+    let fresh = Runner::new(&moved, Some(&inst.geometry), MethodOptions::default());
+    for method in Method::EXAMPLES {
+        let a = shared.run(method, &belief, k, 4).unwrap();
+        let b = fresh.run(method, moved.prior(), k, 4).unwrap();
+        assert_eq!(a.responses, b.responses, "{method}");
+        assert_eq!((a.epu, a.evoi), (b.epu, b.evoi), "{method}");
+        if let (
+            evoi_methods::Asked::Trajectories { query: qa, .. },
+            evoi_methods::Asked::Trajectories { query: qb, .. },
+        ) = (&a.asked, &b.asked)
+        {
+            assert_eq!(qa, qb, "{method}");
+        }
+    }
+}
+
+#[test]
+fn a_size_checked_for_another_n_is_refused_by_every_method() {
+    let inst = RockConfig::paper(5, RewardSetting::One).generate(2).unwrap();
+    let runner = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
+    let k = QuerySize::new(8, 10).unwrap();
+    for method in Method::EXAMPLES {
+        let err = runner.run(method, inst.model.prior(), k, 0).unwrap_err();
+        assert!(
+            matches!(err, MethodError::Query(evoi_query::QueryError::QueryTooLarge { k: 8, n: 5 })),
+            "{method}: {err}"
+        );
+    }
+}

@@ -29,6 +29,7 @@ pub fn optimal(
     k: QuerySize,
 ) -> Result<OptimalQuery, PolicyQueryError> {
     check_size(model.num_candidates())?;
+    model.check_query(belief, k)?;
     let table = SubsetTable::build(model, belief)?;
     optimal_from_table(model, belief, &table, k)
 }

@@ -25,6 +25,7 @@ pub fn sampling<R: rand::Rng>(
     if samples == 0 {
         return Err(PolicyQueryError::NoSamples);
     }
+    model.check_query(belief, k)?;
     let n = model.num_candidates();
     let mut pool: Vec<(CandidateSet, evoi_mdp::Policy, Vec<f64>)> = Vec::new();
     for _ in 0..samples {

@@ -72,21 +72,22 @@ impl ResponseModel {
     }
 }
 
-/// How the operator picks among k policies given her values for them.
+/// How the operator picks among k options given her score of each: her value of a policy, or
+/// minus a trajectory's expected distance from her own.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Rationality {
     /// The highest value, ties to the lowest index (the paper's model). Values within
     /// [`evoi_mdp::TIE_TOLERANCE`] (relative) of the best count as tied.
     Noiseless,
-    /// P(j | r) proportional to exp(beta * V_r^j); as beta grows this tends to the noiseless
-    /// model wherever the best option is unique.
+    /// P(j | r) proportional to exp(beta * score_rj) (for policies, exp(beta * V_r^j)); as beta
+    /// grows this tends to the noiseless model wherever the best option is unique.
     Boltzmann {
         /// Rationality, >= 0 (0: uniformly random answers).
         beta: f64,
     },
 }
 
-/// The operator's answer model for policy queries.
+/// The operator's answer model, for policy and trajectory queries alike.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OperatorModel {
     rationality: Rationality,

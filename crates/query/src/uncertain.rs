@@ -18,6 +18,25 @@ pub struct RewardUncertainMdp {
     optima: OnceLock<CandidateOptima>,
     /// Candidates whose optimum this model (or the one it was cloned from) has solved.
     solves: SolveCount,
+    /// Held while the optima are built.
+    building: BuildLock,
+}
+
+/// A lock that a clone gets afresh.
+#[derive(Debug, Default)]
+struct BuildLock(std::sync::Mutex<()>);
+
+impl Clone for BuildLock {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::ops::Deref for BuildLock {
+    type Target = std::sync::Mutex<()>;
+    fn deref(&self) -> &Self::Target {
+        &self.0
+    }
 }
 
 /// A counter that a clone copies.
@@ -152,7 +171,14 @@ impl RewardUncertainMdp {
             });
         }
         let rewards = RewardSet::new(&mdp, rewards)?;
-        Ok(Self { mdp, rewards, prior, optima: OnceLock::new(), solves: SolveCount::default() })
+        Ok(Self {
+            mdp,
+            rewards,
+            prior,
+            optima: OnceLock::new(),
+            solves: SolveCount::default(),
+            building: BuildLock::default(),
+        })
     }
 
     /// The same model with another prior.
@@ -204,6 +230,11 @@ impl RewardUncertainMdp {
 
     /// Each candidate's optimum and value range, solved on the first call and kept.
     pub fn candidate_optima(&self) -> Result<&CandidateOptima, QueryError> {
+        if let Some(optima) = self.optima.get() {
+            return Ok(optima);
+        }
+        // One build even when threads ask at once: the others wait for it.
+        let _building = self.building.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
         if let Some(optima) = self.optima.get() {
             return Ok(optima);
         }

@@ -37,17 +37,19 @@ fn instance(cell: &Cell, seed: u64) -> anyhow::Result<(RewardUncertainMdp, Geome
     })
 }
 
-/// Runs `methods` on the instance of `seed`, each with its own seed.
+/// Runs `methods` on the instance of `seed`, each with its own seed and its own runner, so that
+/// no method's time includes work another did for it (the candidates' optima aside, which are
+/// solved before any clock starts).
 pub fn measure(cell: &Cell, seed: u64, methods: &[Method]) -> anyhow::Result<Vec<Measurement>> {
     let (model, geometry) = instance(cell, seed)?;
     model.candidate_optima()?;
     let prior = model.prior();
     let k = QuerySize::new(cell.k, cell.n)?;
-    let runner = Runner::new(&model, Some(&geometry), MethodOptions::default());
     methods
         .iter()
         .map(|&method| {
             let start = Instant::now();
+            let runner = Runner::new(&model, Some(&geometry), MethodOptions::default());
             let r = runner.run(method, prior, k, method_seed(seed, method))?;
             let seconds = start.elapsed().as_secs_f64();
             Ok(Measurement { method, evoi: r.evoi, epu: r.epu, eus: r.eus, seconds })

@@ -5,8 +5,8 @@ use evoi_rock::RewardSetting;
 pub use evoi_methods::Method;
 
 /// Sampling with N = 10 and N = 50 subsets, the paper's two baselines.
-pub const SAMPLING_10: Method = Method::Sampling(std::num::NonZeroUsize::new(10).unwrap());
-pub const SAMPLING_50: Method = Method::Sampling(std::num::NonZeroUsize::new(50).unwrap());
+pub const SAMPLING_10: Method = Method::SAMPLING_10;
+pub const SAMPLING_50: Method = Method::SAMPLING_50;
 
 /// Every method a figure shows, in the order of the plots' colours.
 pub const FIGURE_METHODS: [Method; 10] = [

@@ -3,15 +3,16 @@
 
 use std::borrow::Cow;
 use std::sync::OnceLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use evoi_mdp::{Policy, StateDistance, StateId, Trajectory, state_marginals};
 use evoi_query::{Belief, OperatorModel, ResponseModel, RewardUncertainMdp, epu};
 
 use crate::{StepMarginals, TrajectoryError, TrajectoryQuery};
 
-/// Marginals are cached while candidates x start states x steps stays within this many entries
-/// (a few hundred megabytes at worst); above it they are recomputed for each query.
-const MARGINAL_CACHE_LIMIT: usize = 1 << 22;
+/// The cache of marginals holds at most this many (state, probability) entries (16 bytes each:
+/// 256 MiB); a start state whose marginals would pass it is recomputed for each query instead.
+const MARGINAL_CACHE_ENTRIES: usize = 1 << 24;
 
 /// What trajectory queries need from a model, built once and reused by every query on it: each
 /// candidate's optimal policy (from [`RewardUncertainMdp::candidate_optima`]), the distance, the
@@ -30,8 +31,10 @@ pub struct TrajectoryContext<'a> {
     length: usize,
     operator: OperatorModel,
     starts: Vec<StateId>,
-    /// Per state, its marginals under every candidate (empty when over the cache limit).
+    /// Per state, its marginals under every candidate, once computed (and within the budget).
     cache: Vec<OnceLock<Vec<StepMarginals>>>,
+    /// Entries the cache holds.
+    cached: AtomicUsize,
 }
 
 impl std::fmt::Debug for TrajectoryContext<'_> {
@@ -60,13 +63,9 @@ impl<'a> TrajectoryContext<'a> {
         let mdp = model.mdp();
         let steps = steps_to_terminal(mdp);
         let starts: Vec<StateId> = mdp.states().filter(|s| steps[s.index()] >= length).collect();
-        let entries = model.num_candidates().saturating_mul(starts.len()).saturating_mul(length);
-        let cache = if entries <= MARGINAL_CACHE_LIMIT {
-            (0..mdp.num_states()).map(|_| OnceLock::new()).collect()
-        } else {
-            Vec::new()
-        };
-        Ok(Self { model, distance, optimal, length, operator: OperatorModel::noiseless(), starts, cache })
+        let cache = (0..mdp.num_states()).map(|_| OnceLock::new()).collect();
+        let operator = OperatorModel::noiseless();
+        Ok(Self { model, distance, optimal, length, operator, starts, cache, cached: AtomicUsize::new(0) })
     }
 
     /// The same context with another operator model (the cached marginals are kept).
@@ -113,16 +112,20 @@ impl<'a> TrajectoryContext<'a> {
                 .map(|p| Ok(state_marginals(self.model.mdp(), *p, start, self.length)?))
                 .collect()
         };
-        match self.cache.get(start.index()) {
-            Some(slot) => {
-                if let Some(m) = slot.get() {
-                    return Ok(Cow::Borrowed(m));
-                }
-                let built = compute()?;
-                Ok(Cow::Borrowed(slot.get_or_init(|| built)))
-            }
-            None => Ok(Cow::Owned(compute()?)),
+        let Some(slot) = self.cache.get(start.index()) else {
+            return Ok(Cow::Owned(compute()?));
+        };
+        if let Some(m) = slot.get() {
+            return Ok(Cow::Borrowed(m));
         }
+        let built = compute()?;
+        let entries: usize = built.iter().flatten().map(Vec::len).sum();
+        let before = self.cached.fetch_add(entries, Ordering::Relaxed);
+        if before + entries > MARGINAL_CACHE_ENTRIES {
+            self.cached.fetch_sub(entries, Ordering::Relaxed);
+            return Ok(Cow::Owned(built));
+        }
+        Ok(Cow::Borrowed(slot.get_or_init(|| built)))
     }
 
     /// E[d(u, u*)] for every candidate (rows) and option (columns), given the marginals.

@@ -52,7 +52,12 @@ pub fn query_projection(
     let values = model.value_matrix(&policy_query.policies)?;
     let target = OperatorModel::noiseless().responses(&values);
     let blocks: Vec<Vec<usize>> = (0..policy_query.policies.len())
-        .map(|j| (0..model.num_candidates()).filter(|&r| target.likelihood(r, j) > 0.0).collect::<Vec<_>>())
+        .map(|j| {
+            // Candidates the belief rules out cannot be drawn.
+            (0..model.num_candidates())
+                .filter(|&r| target.likelihood(r, j) > 0.0 && belief.probabilities()[r] > 0.0)
+                .collect::<Vec<_>>()
+        })
         .filter(|b| !b.is_empty())
         .collect();
     let heuristic = Projection { blocks, target, belief: belief.clone() };
