@@ -34,22 +34,25 @@ pub(crate) fn background(
     geometry: evoi_grid::Geometry,
     start: Option<StateId>,
 ) -> impl Fn(Cell) -> char + '_ {
-    let model = &domain.model;
-    let a = model.mdp().num_actions();
+    let cells = geometry.width * geometry.height;
+    let values = &domain.cell_values;
+    let marks: Vec<char> = (0..cells)
+        .map(|i| {
+            if values.iter().any(|v| v.get(i).is_some_and(|&x| x > 0.0)) {
+                '+'
+            } else if values.iter().any(|v| v.get(i).is_some_and(|&x| x < 0.0)) {
+                '-'
+            } else {
+                '.'
+            }
+        })
+        .collect();
     move |c: Cell| {
         let s = geometry.state(c);
         if Some(s) == start {
             return 'S';
         }
-        let values: Vec<f64> =
-            (0..model.num_candidates()).map(|r| model.rewards().reward(r).values()[s.index() * a]).collect();
-        if values.iter().any(|&v| v > 0.0) {
-            '+'
-        } else if values.iter().any(|&v| v < 0.0) {
-            '-'
-        } else {
-            '.'
-        }
+        marks.get(s.index() % cells.max(1)).copied().unwrap_or('.')
     }
 }
 

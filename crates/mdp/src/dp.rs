@@ -240,6 +240,36 @@ fn prefetch(value: &f64) {
     let _ = value;
 }
 
+/// Sweeps of value iteration that may precede policy iteration.
+const WARM_START_SWEEPS: usize = 1000;
+
+/// Starts policy iteration from the greedy policy of Gauss-Seidel value iteration (until the
+/// values move by at most 1e-6 of the reward's scale, or [`WARM_START_SWEEPS`] sweeps), so that
+/// few exact evaluations follow. Only the speed depends on it: policy iteration still ends at an
+/// optimal policy, with its own final tie-breaking pass.
+fn warm_start(mdp: &Mdp, reward: &[f64], scale: f64, out: &mut Solution) {
+    let terminal = mdp.terminal_flags();
+    let mut q = vec![0.0; mdp.num_actions()];
+    let values = &mut out.values;
+    values.iter_mut().for_each(|v| *v = 0.0);
+    for _ in 0..WARM_START_SWEEPS {
+        let mut moved = 0.0_f64;
+        for s in (0..mdp.num_states()).filter(|&s| !terminal[s]) {
+            fill_q(mdp, reward, values, s, &mut q);
+            let best = q.iter().copied().fold(f64::NEG_INFINITY, larger);
+            moved = moved.max((best - values[s]).abs());
+            values[s] = best;
+        }
+        if moved <= 1e-6 * scale {
+            break;
+        }
+    }
+    for s in (0..mdp.num_states()).filter(|&s| !terminal[s]) {
+        fill_q(mdp, reward, values, s, &mut q);
+        out.policy.actions_mut()[s] = ActionId::from_usize(best_action(&q, scale));
+    }
+}
+
 /// The round limit of policy iteration.
 const POLICY_ITERATION_ROUNDS: usize = 10_000;
 
@@ -248,6 +278,7 @@ const POLICY_ITERATION_ROUNDS: usize = 10_000;
 fn policy_iteration(mdp: &Mdp, reward: &[f64], scale: f64, out: &mut Solution) -> Result<(), MdpError> {
     let terminal = mdp.terminal_flags();
     let mut q = vec![0.0; mdp.num_actions()];
+    warm_start(mdp, reward, scale, out);
     // Each improvement strictly increases the value, so the number of rounds is bounded by the
     // number of policies; the cap only guards against numerical cycling.
     for _round in 0..POLICY_ITERATION_ROUNDS {

@@ -115,21 +115,25 @@ pub enum MdpError {
         /// The cap.
         cap: usize,
     },
-    /// A cyclic model too large for the dense linear solves of policy evaluation.
+    /// A cyclic model too large for the linear solves of policy evaluation.
     #[error(
-        "a cyclic model with {states} states is too large for dense policy evaluation (at most {max}); make it acyclic or smaller"
+        "a cyclic model (one where some state can be revisited) with {states} states is over the budget of {max} states for cyclic models; make it smaller, or acyclic (for example with a finite horizon)"
     )]
-    TooLargeForDense {
+    TooLargeCyclic {
         /// States of the model.
         states: usize,
         /// The limit.
         max: usize,
     },
-    /// A model (after unrolling a finite horizon) too large to store.
-    #[error("the model would have {pairs} state-action pairs or transitions, more than the {max} supported")]
+    /// A model (after unrolling a finite horizon) over the size budget, or rewards over theirs.
+    #[error(
+        "the model would have {count} {what}, more than the {max} supported (see the size budget in docs/DOMAIN-FORMAT.md); make it smaller or shorten the horizon"
+    )]
     TooLarge {
-        /// Pairs or transitions it would have.
-        pairs: u128,
+        /// What is counted: state-action pairs, transition entries, reward entries.
+        what: &'static str,
+        /// How many it would have.
+        count: u128,
         /// The limit.
         max: u128,
     },

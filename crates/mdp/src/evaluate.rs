@@ -4,7 +4,6 @@
 //! cyclic ones solve the linear system `(I - gamma P_pi)` with a dense LU factorisation (faer).
 
 use faer::Mat;
-use faer::linalg::solvers::Solve;
 
 use crate::reward::check_len;
 use crate::{Mdp, MdpError, PolicyRef, Reward, StateId};
@@ -87,7 +86,7 @@ pub fn occupancy_into<'a>(
                 rhs[(s.index(), 0)] += p;
             }
             // Visits are non-negative; the LU solve can leave -1e-17 where the exact answer is 0.
-            dense_solve(mdp, policy, rhs, true)?.into_iter().map(|v| v.max(0.0)).collect()
+            linear_solve(mdp, policy, rhs, true)?.into_iter().map(|v| v.max(0.0)).collect()
         }
     };
     for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
@@ -146,34 +145,50 @@ pub(crate) fn state_values_linear(
         policy.for_each_action(s, |a, prob| r += prob * reward[mdp.pair(s, a)]);
         rhs[(s.index(), 0)] = r;
     }
-    dense_solve(mdp, policy, rhs, false)
+    linear_solve(mdp, policy, rhs, false)
 }
 
-/// Cyclic models up to this many states are evaluated densely (a 4096 x 4096 matrix is 128 MiB).
-pub const MAX_DENSE_STATES: usize = 4096;
+/// Cyclic models (evaluated by a sparse LU factorisation of `I - gamma P_pi`) may have at most
+/// this many states: a 64 x 64 grid world with four moves answers a greedy query in about 4 s
+/// on one core (a 128 x 128 one took 30 s, over the budget).
+pub const MAX_CYCLIC_STATES: usize = 1 << 12;
 
-/// Solves `(I - gamma P_pi) v = rhs`, or its transpose, with terminal rows fixed to `v = rhs`.
-pub(crate) fn dense_solve(
+/// Solves `(I - gamma P_pi) v = rhs`, or its transpose, with terminal rows fixed to `v = rhs`,
+/// by a sparse LU factorisation with partial pivoting (faer).
+pub(crate) fn linear_solve(
     mdp: &Mdp,
     policy: PolicyRef<'_>,
     mut rhs: Mat<f64>,
     transpose: bool,
 ) -> Result<Vec<f64>, MdpError> {
+    use faer::linalg::solvers::Solve as _;
+    use faer::sparse::{SparseColMat, Triplet};
     let n = mdp.num_states();
-    if n > MAX_DENSE_STATES {
-        return Err(MdpError::TooLargeForDense { states: n, max: MAX_DENSE_STATES });
+    if n > MAX_CYCLIC_STATES {
+        return Err(MdpError::TooLargeCyclic { states: n, max: MAX_CYCLIC_STATES });
     }
-    let mut a = Mat::<f64>::identity(n, n);
-    for s in mdp.states().filter(|&s| !mdp.is_terminal(s)) {
-        policy.for_each_action(s, |act, prob| {
-            let (succ, probs) = mdp.successors(s, act);
-            for (&next, &p) in succ.iter().zip(probs) {
-                let (i, j) = if transpose { (next as usize, s.index()) } else { (s.index(), next as usize) };
-                a[(i, j)] -= mdp.gamma() * prob * p;
-            }
-        });
+    let mut entries: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(n * 4);
+    let mut row: Vec<(usize, f64)> = Vec::new();
+    for s in mdp.states() {
+        row.clear();
+        row.push((s.index(), 1.0));
+        if !mdp.is_terminal(s) {
+            policy.for_each_action(s, |act, prob| {
+                let (succ, probs) = mdp.successors(s, act);
+                for (&next, &p) in succ.iter().zip(probs) {
+                    row.push((next as usize, -mdp.gamma() * prob * p));
+                }
+            });
+        }
+        crate::model::merge_by_key(&mut row);
+        entries.extend(row.iter().map(|&(j, v)| {
+            if transpose { Triplet::new(j, s.index(), v) } else { Triplet::new(s.index(), j, v) }
+        }));
     }
-    a.partial_piv_lu().solve_in_place(rhs.as_mut());
+    let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries)
+        .map_err(|_| MdpError::TooLargeCyclic { states: n, max: MAX_CYCLIC_STATES })?;
+    let lu = a.sp_lu().map_err(|_| MdpError::Singular)?;
+    lu.solve_in_place(rhs.as_mut());
     let v: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
     if v.iter().all(|x| x.is_finite()) { Ok(v) } else { Err(MdpError::Singular) }
 }

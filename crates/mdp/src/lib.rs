@@ -34,12 +34,14 @@ mod trajectory;
 
 pub use dp::{Solution, TIE_TOLERANCE, greedy_policy, lowest_near_max, solve, solve_into};
 pub use error::MdpError;
-pub use evaluate::{MAX_DENSE_STATES, Occupancy, evaluate, occupancy, occupancy_into, state_values};
+pub use evaluate::{MAX_CYCLIC_STATES, Occupancy, evaluate, occupancy, occupancy_into, state_values};
 pub use ids::{ActionId, StateId};
 pub use lp::{LpSolution, OccupancyColumns, policy_from_occupancy, solve_lp};
-pub use model::{Criterion, HorizonLayout, Mdp, MdpBuilder, PROBABILITY_TOLERANCE};
+pub use model::{
+    Criterion, HorizonLayout, MAX_PAIRS, MAX_TRANSITIONS, Mdp, MdpBuilder, PROBABILITY_TOLERANCE, check_size,
+};
 pub use policy::{Policy, PolicyRef, StochasticPolicy};
-pub use reward::{Reward, RewardSet};
+pub use reward::{MAX_REWARD_ENTRIES, Reward, RewardSet, check_reward_size};
 pub use trajectory::{
     StateDistance, Trajectory, sample_trajectory, state_marginals, trajectory_distribution, weighted_index,
 };

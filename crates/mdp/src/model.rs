@@ -145,7 +145,7 @@ impl MdpBuilder {
             terminal[t] = true;
         }
         let start = self.start.as_ref().ok_or(MdpError::MissingStart)?;
-        let start = normalised_distribution(start, s_count, "start distribution")?;
+        let start = normalised_distribution(start, s_count, || "start distribution".to_string())?;
 
         let mut offsets = Vec::with_capacity(s_count * a_count + 1);
         offsets.push(0u32);
@@ -161,9 +161,9 @@ impl MdpBuilder {
                     (false, None) => return Err(MdpError::MissingTransition { state, action }),
                     (true, None) => {}
                     (false, Some((begin, len))) => {
-                        let context = format!("transition from state {s}, action {a}");
+                        let context = || format!("transition from state {s}, action {a}");
                         for (succ, p) in
-                            normalised_distribution(&self.entries[begin..begin + len], s_count, &context)?
+                            normalised_distribution(&self.entries[begin..begin + len], s_count, context)?
                         {
                             succ_states.push(succ as u32);
                             succ_probs.push(p);
@@ -178,6 +178,7 @@ impl MdpBuilder {
                 offsets.push(end);
             }
         }
+        check_size(s_count, a_count, succ_states.len(), 1)?;
         let flat = Mdp {
             num_states: s_count,
             num_actions: a_count,
@@ -196,9 +197,10 @@ impl MdpBuilder {
             Criterion::Discounted(gamma) if !(gamma > 0.0 && gamma <= 1.0) => {
                 Err(MdpError::BadDiscount { gamma })
             }
-            Criterion::Discounted(gamma) if gamma < 1.0 => Ok(flat.with_order(gamma)),
+            Criterion::Discounted(gamma) if gamma < 1.0 => flat.with_order(gamma).checked_cyclic_size(),
             Criterion::Episodic | Criterion::Discounted(_) => {
-                let mdp = Mdp { criterion: Criterion::Episodic, ..flat }.with_order(1.0);
+                let mdp =
+                    Mdp { criterion: Criterion::Episodic, ..flat }.with_order(1.0).checked_cyclic_size()?;
                 if mdp.topological_order.is_none() {
                     mdp.check_proper()?;
                 }
@@ -206,38 +208,61 @@ impl MdpBuilder {
             }
             Criterion::FiniteHorizon(0) => Err(MdpError::ZeroHorizon),
             Criterion::FiniteHorizon(steps) => {
-                // The unrolled model indexes states, pairs and transitions with u32.
-                let layers = steps as u128 + 1;
-                let max = u32::MAX as u128;
-                let pairs = layers * (s_count * a_count) as u128;
-                let transitions = layers * flat.succ_states.len() as u128;
-                if pairs.max(transitions) > max {
-                    return Err(MdpError::TooLarge { pairs: pairs.max(transitions), max });
-                }
+                check_size(s_count, a_count, flat.succ_states.len(), steps.saturating_add(1))?;
                 Ok(flat.unroll(steps).with_order(1.0))
             }
         }
     }
 }
 
+/// The most state-action pairs a model may have (after unrolling a finite horizon): 2^25, about
+/// 33.5 million. With [`MAX_TRANSITIONS`] it bounds a model to about 2 GB and one exact solve of
+/// an acyclic model to about a second on one core.
+pub const MAX_PAIRS: usize = 1 << 25;
+
+/// The most transition entries (successor, probability) a model may have after unrolling: 2^27,
+/// about 134 million (12 bytes each).
+pub const MAX_TRANSITIONS: usize = 1 << 27;
+
+/// Checks a model of `states` x `actions` pairs and `transitions` entries, repeated over `layers`
+/// time steps, against [`MAX_PAIRS`] and [`MAX_TRANSITIONS`] before anything that size is built.
+pub fn check_size(states: usize, actions: usize, transitions: usize, layers: usize) -> Result<(), MdpError> {
+    let pairs = states as u128 * actions as u128 * layers as u128;
+    let entries = transitions as u128 * layers as u128;
+    if pairs > MAX_PAIRS as u128 {
+        return Err(MdpError::TooLarge { what: "state-action pairs", count: pairs, max: MAX_PAIRS as u128 });
+    }
+    if entries > MAX_TRANSITIONS as u128 {
+        return Err(MdpError::TooLarge {
+            what: "transition entries",
+            count: entries,
+            max: MAX_TRANSITIONS as u128,
+        });
+    }
+    Ok(())
+}
+
 /// Checks a sparse distribution over `0..n`, merges repeated entries, drops zeros, sorts by index.
 fn normalised_distribution(
     entries: &[(usize, f64)],
     n: usize,
-    context: &str,
+    context: impl Fn() -> String,
 ) -> Result<Vec<(usize, f64)>, MdpError> {
     let mut sum = 0.0;
     for &(s, p) in entries {
         if s >= n {
-            return Err(MdpError::StateOutOfRange { context: context.to_string(), state: s, states: n });
+            return Err(MdpError::StateOutOfRange { context: context(), state: s, states: n });
         }
         if !(p.is_finite() && (0.0..=1.0 + PROBABILITY_TOLERANCE).contains(&p)) {
-            return Err(MdpError::BadProbability { context: format!("{context}, to state {s}"), value: p });
+            return Err(MdpError::BadProbability {
+                context: format!("{}, to state {s}", context()),
+                value: p,
+            });
         }
         sum += p;
     }
     if (sum - 1.0).abs() > PROBABILITY_TOLERANCE {
-        return Err(MdpError::NotNormalised { context: context.to_string(), sum });
+        return Err(MdpError::NotNormalised { context: context(), sum });
     }
     let mut merged: Vec<(usize, f64)> = entries.iter().copied().filter(|&(_, p)| p > 0.0).collect();
     merge_by_key(&mut merged);
@@ -383,6 +408,14 @@ impl Mdp {
                 states: self.num_states,
             })
         }
+    }
+
+    /// A cyclic model over [`crate::MAX_CYCLIC_STATES`] is refused when built, not when solved.
+    fn checked_cyclic_size(self) -> Result<Self, MdpError> {
+        if self.topological_order.is_none() && self.num_states > crate::MAX_CYCLIC_STATES {
+            return Err(MdpError::TooLargeCyclic { states: self.num_states, max: crate::MAX_CYCLIC_STATES });
+        }
+        Ok(self)
     }
 
     fn with_order(mut self, gamma: f64) -> Self {

@@ -14,6 +14,23 @@ pub struct Reward {
     scale: f64,
 }
 
+/// The most reward entries (candidates x state-action pairs) a set may hold: 2^28 (2 GiB).
+pub const MAX_REWARD_ENTRIES: usize = 1 << 28;
+
+/// Checks `candidates` dense rewards over the pairs of `mdp` against [`MAX_REWARD_ENTRIES`],
+/// before they are built.
+pub fn check_reward_size(mdp: &Mdp, candidates: usize) -> Result<(), MdpError> {
+    let count = mdp.num_pairs() as u128 * candidates as u128;
+    if count > MAX_REWARD_ENTRIES as u128 {
+        return Err(MdpError::TooLarge {
+            what: "reward entries (candidates x pairs)",
+            count,
+            max: MAX_REWARD_ENTRIES as u128,
+        });
+    }
+    Ok(())
+}
+
 fn scale_of(values: &[f64]) -> f64 {
     values.iter().fold(0.0_f64, |m, v| m.max(v.abs()))
 }
@@ -107,6 +124,7 @@ impl RewardSet {
         if rewards.is_empty() {
             return Err(MdpError::Length { what: "reward set", got: 0, expected: 1 });
         }
+        check_reward_size(mdp, rewards.len())?;
         for r in rewards {
             r.check_len(mdp)?;
         }

@@ -212,9 +212,12 @@ fn models_too_large_are_errors_not_aborts() {
         .start(s(0))
         .criterion(Criterion::FiniteHorizon(usize::MAX / 4));
     assert!(matches!(b.build(), Err(MdpError::TooLarge { .. })));
-    // A cyclic model past the dense-evaluation limit.
-    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
-    let big = evoi_testkit::random_discounted(&mut rng, evoi_mdp::MAX_DENSE_STATES + 1, 1, 2, 0.9);
-    let reward = Reward::new(&big, vec![0.0; big.num_pairs()]).unwrap();
-    assert!(matches!(solve(&big, &reward), Err(MdpError::TooLargeForDense { .. })));
+    // A cyclic model (a ring) past the budget of cyclic models is refused when built.
+    let n = evoi_mdp::MAX_CYCLIC_STATES + 1;
+    let mut b = MdpBuilder::new(n, 1);
+    for i in 0..n {
+        b.transition(s(i as u32), A0, &[(s(((i + 1) % n) as u32), 1.0)]);
+    }
+    b.start(s(0)).criterion(Criterion::Discounted(0.9));
+    assert!(matches!(b.build(), Err(MdpError::TooLargeCyclic { states, .. }) if states == n));
 }

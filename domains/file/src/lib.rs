@@ -76,6 +76,9 @@ pub struct LoadedDomain {
     pub geometry: Option<Geometry>,
     /// For grid worlds, the move names.
     pub moves: Vec<String>,
+    /// For grid worlds, each candidate's value of each cell as the file gives it (row-major
+    /// from the south-west corner); empty for tabular models.
+    pub cell_values: Vec<Vec<f64>>,
 }
 
 /// Loads a domain file.

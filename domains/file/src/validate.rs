@@ -113,10 +113,18 @@ impl Validator<'_> {
         if d.candidates.is_empty() {
             return Err(self.field("candidates", "[]", "at least one [[candidates]] entry"));
         }
+        let budget =
+            |mdp: &Mdp| evoi_mdp::check_reward_size(mdp, d.candidates.len()).map_err(|e| self.model(e));
+        let mut cell_values = Vec::new();
         let (mdp, rewards, geometry, moves) = match (&d.grid, &d.tabular) {
             (Some(g), None) => {
                 let (mdp, geometry, moves) = self.grid(g)?;
-                let rewards = self.grid_rewards(d, &mdp, geometry)?;
+                budget(&mdp)?;
+                cell_values = self.grid_cell_values(d, geometry)?;
+                let rewards = cell_values
+                    .iter()
+                    .map(|values| Reward::new(&mdp, arrival_rewards(&mdp, values)).map_err(|e| self.model(e)))
+                    .collect::<Result<Vec<_>, _>>()?;
                 (mdp, rewards, Some(geometry), moves)
             }
             (None, Some(t)) => {
@@ -128,6 +136,7 @@ impl Validator<'_> {
                     ));
                 }
                 let mdp = self.tabular(t)?;
+                budget(&mdp)?;
                 let rewards = self.tabular_rewards(d, &mdp)?;
                 (mdp, rewards, None, (0..t.actions).map(|a| format!("action {a}")).collect())
             }
@@ -179,7 +188,7 @@ impl Validator<'_> {
         }
         let moves = moves.iter().map(|m| printable(m)).collect();
         let name = d.name.as_deref().map(printable);
-        Ok(LoadedDomain { name, model, candidate_names, geometry, moves })
+        Ok(LoadedDomain { name, model, candidate_names, geometry, moves, cell_values })
     }
 
     fn cell(&self, field: &str, at: [i64; 2], geometry: Geometry) -> Result<Cell, DomainFileError> {
@@ -265,12 +274,8 @@ impl Validator<'_> {
         Ok((mdp, geometry, names))
     }
 
-    fn grid_rewards(
-        &self,
-        d: &DomainFile,
-        mdp: &Mdp,
-        geometry: Geometry,
-    ) -> Result<Vec<Reward>, DomainFileError> {
+    /// Each candidate's value of each cell.
+    fn grid_cell_values(&self, d: &DomainFile, geometry: Geometry) -> Result<Vec<Vec<f64>>, DomainFileError> {
         let mut features: BTreeMap<&str, Vec<Cell>> = BTreeMap::new();
         for (name, cells) in &d.features {
             let cells = cells
@@ -320,7 +325,7 @@ impl Validator<'_> {
                         values[geometry.state(*cell).index()] += w;
                     }
                 }
-                Reward::new(mdp, arrival_rewards(mdp, &values)).map_err(|e| self.model(e))
+                Ok(values)
             })
             .collect()
     }
@@ -328,11 +333,11 @@ impl Validator<'_> {
     fn tabular(&self, t: &TabularSection) -> Result<Mdp, DomainFileError> {
         let states = self.size("tabular.states", t.states, 10_000_000)?;
         let actions = self.size("tabular.actions", t.actions, 1_000)?;
-        if states.saturating_mul(actions) > 50_000_000 {
+        if states.saturating_mul(actions) > evoi_mdp::MAX_PAIRS {
             return Err(self.field(
                 "tabular.states * tabular.actions",
                 states * actions,
-                "at most 50000000 pairs",
+                format!("at most {} pairs (the size budget)", evoi_mdp::MAX_PAIRS),
             ));
         }
         let mut b = MdpBuilder::new(states, actions);

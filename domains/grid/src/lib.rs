@@ -344,6 +344,8 @@ pub fn render_panels(
 ) -> String {
     let w = geometry.width;
     let panel_width = (2 * w + 1).max(panels.iter().map(|(t, _, _)| t.chars().count()).max().unwrap_or(0));
+    let marked: Vec<std::collections::HashSet<Cell>> =
+        panels.iter().map(|(_, path, _)| path.iter().copied().collect()).collect();
     let mut out = String::new();
     for (title, _, _) in panels {
         let _ = write!(out, "{title:<panel_width$}   ");
@@ -352,7 +354,7 @@ pub fn render_panels(
     out.push('\n');
     for y in (0..geometry.height).rev() {
         let mut line = String::new();
-        for (_, path, mark) in panels {
+        for ((_, _, mark), path) in panels.iter().zip(&marked) {
             let mut cells = String::from("|");
             for x in 0..w {
                 let c = Cell::new(x, y);
