@@ -6,7 +6,7 @@ use evoi_methods::Asked;
 use evoi_query::{Belief, response_probabilities};
 use serde::Serialize;
 
-use crate::{Chosen, likely_path};
+use crate::{Chosen, likely_path, state_number};
 
 /// The JSON form of a chosen query (schema `evoi-query/1`, documented in docs/CLI-JSON.md).
 #[derive(Debug, Clone, Serialize)]
@@ -102,7 +102,8 @@ pub fn to_json(domain: &LoadedDomain, belief: &Belief, chosen: &Chosen) -> anyho
                 .zip(subsets)
                 .enumerate()
                 .map(|(j, (p, z))| {
-                    let states: Vec<usize> = likely_path(mdp, p).iter().map(|s| s.index()).collect();
+                    let states: Vec<usize> =
+                        likely_path(mdp, p).iter().map(|&s| state_number(mdp, s)).collect();
                     OptionJson {
                         number: j + 1,
                         subset: Some(z.to_vec()),
@@ -115,12 +116,12 @@ pub fn to_json(domain: &LoadedDomain, belief: &Belief, chosen: &Chosen) -> anyho
         ),
         Asked::Trajectories { query: q, .. } => (
             "trajectory",
-            Some(q.start.index()),
+            Some(state_number(mdp, q.start)),
             q.trajectories
                 .iter()
                 .enumerate()
                 .map(|(j, t)| {
-                    let states: Vec<usize> = t.states().map(|s| s.index()).collect();
+                    let states: Vec<usize> = t.states().map(|s| state_number(mdp, s)).collect();
                     OptionJson {
                         number: j + 1,
                         subset: None,

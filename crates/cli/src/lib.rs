@@ -19,7 +19,7 @@ use evoi_query::{Belief, QuerySize};
 
 pub use elicit::{ElicitOptions, Operator, RoundRecord, Transcript, elicit, regret};
 pub use json::{OptionJson, QueryJson, StepJson, to_json};
-pub use render::{format_belief, likely_path, render};
+pub use render::{format_belief, likely_path, render, state_number};
 pub use transcript::TranscriptFile;
 
 /// A chosen query, and how long choosing and scoring it took.

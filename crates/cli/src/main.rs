@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
-use evoi_cli::{ElicitOptions, Operator, choose, elicit, likely_path, render, runner, to_json};
+use evoi_cli::{ElicitOptions, Operator, choose, elicit, likely_path, render, runner, state_number, to_json};
 use evoi_domain_file::load;
 use evoi_grid::render_panels;
 use evoi_methods::{Method, MethodOptions};
@@ -121,7 +121,7 @@ enum Command {
         #[arg(long, default_value_t = 5)]
         rounds: usize,
         /// Stop when the next query's EVOI falls below this.
-        #[arg(long, default_value_t = 1e-9)]
+        #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
         min_evoi: f64,
         /// `human` (answers from standard input) or `candidate:I` (a simulated operator with
         /// candidate I's reward, 0-based).
@@ -129,7 +129,7 @@ enum Command {
         operator: String,
         /// Boltzmann rationality of the operator (robot's model and simulated answers); none is
         /// the noiseless operator.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         beta: Option<f64>,
         /// Seed of the methods' and the simulated operator's draws.
         #[arg(long, default_value_t = 0)]
@@ -188,8 +188,10 @@ fn run() -> anyhow::Result<()> {
                     write!(out, "{}", render_panels(g, &bg, &[("most likely path".into(), path, '*')]))?;
                 }
                 None => {
-                    let steps: Vec<String> =
-                        likely_path(model.mdp(), &plan).iter().map(|s| s.index().to_string()).collect();
+                    let steps: Vec<String> = likely_path(model.mdp(), &plan)
+                        .iter()
+                        .map(|&s| state_number(model.mdp(), s).to_string())
+                        .collect();
                     writeln!(out, "Most likely path: states {}", steps.join(" -> "))?;
                 }
             }
@@ -198,7 +200,8 @@ fn run() -> anyhow::Result<()> {
             let options = MethodOptions { greedy: greedy.options()?, ..MethodOptions::default() };
             let domain = load(&file)?;
             let belief = domain.model.prior().clone();
-            let chosen = choose(&runner(&domain, options), &belief, k, method, seed)?;
+            let chosen = choose(&runner(&domain, options), &belief, k, method, seed)
+                .with_context(|| file.display().to_string())?;
             let r = &chosen.result;
             match format {
                 Format::Json => {
@@ -250,7 +253,7 @@ fn run() -> anyhow::Result<()> {
                     }
                 }
             };
-            elicit(&domain, &options, &mut op, &mut out)?;
+            elicit(&domain, &options, &mut op, &mut out).with_context(|| file.display().to_string())?;
         }
     }
     Ok(())

@@ -27,6 +27,29 @@ pub fn likely_path(mdp: &Mdp, policy: &Policy) -> Vec<StateId> {
     path
 }
 
+/// A state as the user numbered it: the original state of an unrolled finite-horizon model (the
+/// time step is its position along a path).
+pub fn state_number(mdp: &Mdp, s: StateId) -> usize {
+    mdp.layer_of(s).map_or(s.index(), |(_, base)| base.index())
+}
+
+/// A note under plans whose drawn paths coincide, so that a person knows they differ elsewhere.
+fn same_path_note(paths: &[Vec<StateId>]) -> String {
+    let mut note = String::new();
+    for i in 0..paths.len() {
+        for j in i + 1..paths.len() {
+            if paths[i] == paths[j] {
+                note.push_str(&format!(
+                    "Plans {} and {} follow the same most likely path; they differ after less likely outcomes or from another start state.\n",
+                    i + 1,
+                    j + 1
+                ));
+            }
+        }
+    }
+    note
+}
+
 /// The background of a grid drawing: `S` at the start, `+` where some candidate has a positive
 /// reward, `-` where all rewards are negative, `.` elsewhere.
 pub(crate) fn background(
@@ -79,16 +102,22 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen) -> String {
                         .collect();
                     let mut text = render_panels(g, &background(domain, g, start), &panels);
                     text.push_str("Each plan is drawn along its most likely path; S is the start.\n");
+                    text.push_str(&same_path_note(&paths));
                     text
                 }
-                None => paths
-                    .iter()
-                    .enumerate()
-                    .map(|(j, p)| {
-                        let steps: Vec<String> = p.iter().map(|s| s.index().to_string()).collect();
-                        format!("plan {}: states {}\n", j + 1, steps.join(" -> "))
-                    })
-                    .collect(),
+                None => {
+                    let mut text: String = paths
+                        .iter()
+                        .enumerate()
+                        .map(|(j, p)| {
+                            let steps: Vec<String> =
+                                p.iter().map(|&s| state_number(mdp, s).to_string()).collect();
+                            format!("plan {}: states {}\n", j + 1, steps.join(" -> "))
+                        })
+                        .collect();
+                    text.push_str(&same_path_note(&paths));
+                    text
+                }
             }
         }
         Asked::Trajectories { query: q, .. } => {

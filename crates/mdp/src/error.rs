@@ -81,14 +81,25 @@ pub enum MdpError {
     ZeroHorizon,
     /// An undiscounted model in which some policy never reaches a terminal state.
     #[error(
-        "undiscounted model: from state {}, a policy can stay among non-terminal states forever \
-         (use a discount < 1, a finite horizon, or make every policy reach a terminal state)",
-        state.index()
+        "undiscounted model: at state {}, action {} (and so on from where it leads) keeps the \
+         process among non-terminal states forever (use a discount < 1, a finite horizon, or make \
+         every policy reach a terminal state)",
+        state.index(),
+        action.index()
     )]
     Improper {
         /// A state of a closed set of non-terminal states.
         state: StateId,
+        /// An action of `state` whose every successor stays in that set.
+        action: crate::ActionId,
     },
+    /// Policy evaluation met a linear system that is singular to working precision.
+    #[error(
+        "policy evaluation: the linear system is singular to working precision: some policy \
+         almost never ends (look for a probability of leaving a loop too small to matter, such \
+         as 1e-300, or use a discount < 1)"
+    )]
+    NearlySingular,
     /// A number (reward, weight) that is NaN or infinite.
     #[error("{context}: {value} is not a finite number")]
     NotFinite {
@@ -137,10 +148,6 @@ pub enum MdpError {
         /// The limit.
         max: u128,
     },
-    /// A linear solve in policy evaluation met a singular system (should not happen for
-    /// validated models).
-    #[error("policy evaluation: the linear system is singular")]
-    Singular,
     /// Policy iteration still improved after its round limit (numerical cycling among
     /// near-equal policies; exact arithmetic ends far sooner).
     #[error("policy iteration did not converge within {rounds} rounds")]

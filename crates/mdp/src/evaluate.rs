@@ -187,8 +187,8 @@ pub(crate) fn linear_solve(
     }
     let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries)
         .map_err(|_| MdpError::TooLargeCyclic { states: n, max: MAX_CYCLIC_STATES })?;
-    let lu = a.sp_lu().map_err(|_| MdpError::Singular)?;
+    let lu = a.sp_lu().map_err(|_| MdpError::NearlySingular)?;
     lu.solve_in_place(rhs.as_mut());
     let v: Vec<f64> = (0..n).map(|i| rhs[(i, 0)]).collect();
-    if v.iter().all(|x| x.is_finite()) { Ok(v) } else { Err(MdpError::Singular) }
+    if v.iter().all(|x| x.is_finite()) { Ok(v) } else { Err(MdpError::NearlySingular) }
 }

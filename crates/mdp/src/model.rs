@@ -514,7 +514,22 @@ impl Mdp {
             }
         }
         match inside.iter().position(|&i| i) {
-            Some(s) => Err(MdpError::Improper { state: StateId::from_usize(s) }),
+            Some(first) => {
+                // Every state left has an action whose successors all stay inside; following
+                // those actions must come back to a state: report that state of the loop.
+                let staying =
+                    |s: usize| (0..a_count).find(|&a| outside_succ[s * a_count + a] == 0).unwrap_or(0);
+                let mut seen = vec![false; s_count];
+                let mut s = first;
+                while !seen[s] {
+                    seen[s] = true;
+                    s = self.row(s * a_count + staying(s)).0.first().map_or(s, |&next| next as usize);
+                }
+                Err(MdpError::Improper {
+                    state: StateId::from_usize(s),
+                    action: ActionId::from_usize(staying(s)),
+                })
+            }
             None => Ok(()),
         }
     }

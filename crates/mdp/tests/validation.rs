@@ -125,7 +125,7 @@ fn undiscounted_model_with_a_non_terminating_policy() {
         .transition(s(1), A1, &[(s(2), 1.0)])
         .terminal(s(2))
         .start(s(0));
-    assert_eq!(b.build(), Err(MdpError::Improper { state: s(0) }));
+    assert_eq!(b.build(), Err(MdpError::Improper { state: s(0), action: A1 }));
     // The same model is fine when discounted or with a horizon.
     b.criterion(Criterion::Discounted(0.95));
     assert!(b.build().is_ok());

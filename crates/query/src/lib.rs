@@ -79,6 +79,14 @@ pub struct PolicyQueryScore {
     pub evoi: f64,
 }
 
+/// EPU >= EUS for every response model (each answer's posterior-optimal policy is at least as
+/// good as the query's own option for it), but the two are summed in different orders: an EPU
+/// that round-off puts below EUS by at most 1e-12 of their magnitude is reported as EUS, so that
+/// the order holds in every output. A larger shortfall is reported as computed.
+fn at_least(epu: f64, eus: f64) -> f64 {
+    if epu < eus && eus - epu <= 1e-12 * eus.abs().max(epu.abs()) { eus } else { epu }
+}
+
 /// Scores a policy query under a belief and an operator model.
 pub fn score_policy_query(
     model: &RewardUncertainMdp,
@@ -89,7 +97,7 @@ pub fn score_policy_query(
     let values = model.value_matrix(policies)?;
     let responses = operator.responses(&values);
     let eus = eus(belief, &responses, &values)?;
-    let epu = epu(model, belief, &responses)?;
+    let epu = at_least(epu(model, belief, &responses)?, eus);
     let evoi = epu - model.best_value(belief)?;
     Ok(PolicyQueryScore { values, responses, eus, epu, evoi })
 }

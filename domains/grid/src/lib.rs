@@ -62,7 +62,19 @@ pub enum GridError {
         /// The limit.
         max: u128,
     },
-    /// The MDP built from the grid is invalid (for example, a policy that never terminates).
+    /// An undiscounted grid where some policy never reaches a terminal cell.
+    #[error(
+        "undiscounted grid: at cell ({}, {}), move {mv:?} (and so on from where it leads) keeps the robot among non-terminal cells forever (use a discount < 1, a finite horizon, or terminal cells every policy reaches)",
+        cell.x,
+        cell.y
+    )]
+    Loops {
+        /// A cell of the loop.
+        cell: Cell,
+        /// A move that stays in it.
+        mv: String,
+    },
+    /// The MDP built from the grid is invalid.
     #[error(transparent)]
     Mdp(#[from] MdpError),
 }
@@ -242,7 +254,13 @@ impl GridSpec {
             }
         }
         b.start(geometry.state(start)).criterion(self.criterion);
-        Ok(GridWorld { mdp: b.build()?, geometry, moves: self.moves.clone() })
+        let mdp = b.build().map_err(|e| match e {
+            MdpError::Improper { state, action } => {
+                GridError::Loops { cell: geometry.cell(state), mv: self.moves[action.index()].name.clone() }
+            }
+            other => GridError::Mdp(other),
+        })?;
+        Ok(GridWorld { mdp, geometry, moves: self.moves.clone() })
     }
 }
 
@@ -454,7 +472,7 @@ mod tests {
         // Without a terminal row, the episodic grid loops at the top forever.
         let mut s = ok;
         s.terminal_rows.clear();
-        assert!(matches!(s.build(), Err(GridError::Mdp(MdpError::Improper { .. }))));
+        assert!(matches!(s.build(), Err(GridError::Loops { .. })));
     }
 
     #[test]

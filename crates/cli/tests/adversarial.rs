@@ -1,0 +1,217 @@
+//! The `evoi` command on inputs an adversarial user tried (the numbered rows of the "No panic"
+//! issue): transcripts that never replace what is not ours and keep every answered round, answer
+//! lines of any bytes and length, finite thresholds, one-line errors, readable plans, and
+//! EUS <= EPU in every output.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+fn example(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains").join(name).display().to_string()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("evoi-adversarial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Runs `evoi` with `stdin` bytes and extra environment; (stdout, stderr, success).
+fn evoi_env(args: &[&str], stdin: &[u8], env: &[(&str, &str)]) -> (String, String, bool) {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_evoi"));
+    cmd.args(args).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    let mut child = cmd.spawn().unwrap();
+    let mut input = child.stdin.take().unwrap();
+    let bytes = stdin.to_vec();
+    let writer = std::thread::spawn(move || {
+        let _ = input.write_all(&bytes);
+    });
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        out.status.success(),
+    )
+}
+
+fn evoi(args: &[&str], stdin: &[u8]) -> (String, String, bool) {
+    evoi_env(args, stdin, &[])
+}
+
+#[test]
+fn row_5_a_transcript_never_replaces_a_device_or_fifo_and_writes_through_a_link() {
+    let tabular = example("tabular.toml");
+    let (stdout, stderr, ok) = evoi(&["elicit", &tabular, "--k", "2", "--transcript", "/dev/null"], b"2\n");
+    assert!(!ok && stderr.contains("not a regular file") && !stdout.contains("Round"), "{stderr}");
+    let fifo = scratch("fifo");
+    let _ = std::fs::remove_file(&fifo);
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let (_, stderr, ok) =
+        evoi(&["elicit", &tabular, "--k", "2", "--transcript", fifo.to_str().unwrap()], b"2\n");
+    assert!(!ok && stderr.contains("not a regular file"), "{stderr}");
+    assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo_like());
+    // A link to a regular file: the file gets the transcript and the link stays a link.
+    let target = scratch("target.json");
+    let link = scratch("link.json");
+    std::fs::write(&target, b"old").unwrap();
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let (_, stderr, ok) =
+        evoi(&["elicit", &tabular, "--k", "2", "--transcript", link.to_str().unwrap()], b"2\n");
+    assert!(ok, "{stderr}");
+    assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&target).unwrap()).unwrap();
+    assert_eq!(t["rounds"].as_array().unwrap().len(), 1);
+}
+
+trait FifoLike {
+    fn is_fifo_like(&self) -> bool;
+}
+
+impl FifoLike for std::fs::FileType {
+    fn is_fifo_like(&self) -> bool {
+        std::os::unix::fs::FileTypeExt::is_fifo(self)
+    }
+}
+
+#[test]
+fn row_6_a_transcript_in_a_missing_directory_fails_before_the_first_question() {
+    let (stdout, stderr, ok) = evoi(
+        &["elicit", &example("tabular.toml"), "--k", "2", "--transcript", "/nonexistent/dir/t.json"],
+        b"2\n",
+    );
+    assert!(!ok && stderr.contains("/nonexistent/dir") && !stdout.contains("Round"), "{stdout}\n{stderr}");
+    assert!(!stderr.contains("tmp"), "the user's path is named, not a temporary file: {stderr}");
+}
+
+#[test]
+fn rows_7_and_8_invalid_utf8_and_endless_lines_re_prompt() {
+    let tabular = example("tabular.toml");
+    let (stdout, stderr, ok) = evoi(&["elicit", &tabular, "--k", "2"], b"\xff\xfe\n2\n");
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("Please answer with a number from 1 to 2") && stdout.contains("Answer 2."),
+        "{stdout}"
+    );
+    // Eight megabytes of zeros with no newline: one bounded re-prompt, then end of input.
+    let zeros = vec![0u8; 8 << 20];
+    let (stdout, stderr, ok) = evoi(&["elicit", &tabular, "--k", "2"], &zeros);
+    assert!(ok, "{stderr}");
+    let echo = stdout.lines().find(|l| l.contains("Please answer")).unwrap();
+    assert!(echo.len() < 400 && echo.contains("..."), "the echo is cut: {} bytes", echo.len());
+    assert!(stdout.contains("Stopped: the operator stopped."), "{stdout}");
+}
+
+#[test]
+fn row_15_min_evoi_must_be_finite() {
+    for bad in ["nan", "inf", "-inf"] {
+        let flag = format!("--min-evoi={bad}");
+        let (_, stderr, ok) = evoi(&["elicit", &example("tabular.toml"), "--k", "2", &flag], b"");
+        assert!(!ok && stderr.contains("--min-evoi"), "{bad}: {stderr}");
+    }
+}
+
+#[test]
+fn row_17_errors_are_one_line_even_with_rust_backtrace_set() {
+    let (_, stderr, ok) = evoi_env(&["solve", "/nonexistent.toml"], b"", &[("RUST_BACKTRACE", "1")]);
+    assert!(!ok);
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(stderr.starts_with("Error: /nonexistent.toml"), "{stderr}");
+}
+
+#[test]
+fn rows_20_and_21_plans_are_told_apart_and_numbered_as_the_user_numbered_states() {
+    // Two start states; from the likelier one both plans take the same path (state 0 has one
+    // action), and they differ only from state 1.
+    let file = scratch("two-starts.toml");
+    std::fs::write(
+        &file,
+        "[tabular]\nstates = 3\nactions = 2\nterminal = [2]\n\
+         start_distribution = [{ state = 0, p = 0.75 }, { state = 1, p = 0.25 }]\n\
+         criterion = \"finite-horizon\"\nhorizon = 3\n\
+         transitions = [\n\
+           { state = 0, action = 0, to = [{ state = 2, p = 1.0 }] },\n\
+           { state = 0, action = 1, to = [{ state = 2, p = 1.0 }] },\n\
+           { state = 1, action = 0, to = [{ state = 2, p = 1.0 }] },\n\
+           { state = 1, action = 1, to = [{ state = 0, p = 1.0 }] },\n]\n\
+         [[candidates]]\nname = \"a\"\npairs = [{ state = 1, action = 0, value = 1.0 }]\n\
+         [[candidates]]\nname = \"b\"\npairs = [{ state = 1, action = 1, value = 1.0 }]\n",
+    )
+    .unwrap();
+    let (stdout, stderr, ok) =
+        evoi(&["query", file.to_str().unwrap(), "--k", "2", "--method", "optimal"], b"");
+    assert!(ok, "{stderr}");
+    assert!(
+        stdout.contains("plan 1: states 0 -> 2") && stdout.contains("Plans 1 and 2 follow the same"),
+        "{stdout}"
+    );
+    let (json, _, ok) =
+        evoi(&["query", file.to_str().unwrap(), "--k", "2", "--method", "optimal", "--format", "json"], b"");
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    for option in v["options"].as_array().unwrap() {
+        assert!(option["states"].as_array().unwrap().iter().all(|s| s.as_u64().unwrap() < 3), "{option}");
+    }
+}
+
+#[test]
+fn row_22_eus_never_exceeds_epu_in_the_output() {
+    for k in ["2", "3", "4"] {
+        let (json, stderr, ok) = evoi(
+            &["query", &example("driving.toml"), "--k", k, "--method", "optimal", "--format", "json"],
+            b"",
+        );
+        assert!(ok, "{stderr}");
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        assert!(v["eus"].as_f64().unwrap() <= v["epu"].as_f64().unwrap(), "k = {k}: {json}");
+    }
+}
+
+/// Sends SIGINT to the elicitation after it printed round 3's question: the transcript holds
+/// rounds 1 and 2, as answered.
+#[test]
+fn an_interrupted_elicitation_keeps_every_answered_round() {
+    let transcript = scratch("interrupted.json");
+    let _ = std::fs::remove_file(&transcript);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
+        .args(["elicit", &example("rock-collection.toml"), "--k", "2", "--method", "greedy", "--rounds", "5"])
+        .args(["--min-evoi", "-1", "--transcript", transcript.to_str().unwrap()])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut input = child.stdin.take().unwrap();
+    let mut output = BufReader::new(child.stdout.take().unwrap());
+    let mut seen = String::new();
+    let mut answered = 0;
+    while answered < 3 {
+        let mut chunk = vec![0u8; 1];
+        if output.read(&mut chunk).unwrap() == 0 {
+            break;
+        }
+        seen.push(chunk[0] as char);
+        if seen.ends_with("or q to stop): ") {
+            answered += 1;
+            if answered < 3 {
+                input.write_all(b"1\n").unwrap();
+                input.flush().unwrap();
+            }
+        }
+    }
+    assert_eq!(answered, 3, "three questions were asked:\n{seen}");
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    let status = child.wait().unwrap();
+    assert!(!status.success(), "it was interrupted");
+    let _ = output.fill_buf();
+    let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&transcript).unwrap()).unwrap();
+    let rounds = t["rounds"].as_array().unwrap();
+    assert_eq!(rounds.len(), 2, "{t}");
+    assert_eq!(rounds[1]["answer"], 1);
+    assert!(t["stopped"].as_str().unwrap().contains("in progress"));
+}
