@@ -48,13 +48,12 @@ impl<R: BufRead, W: Write> Operator<R, W> {
                     writeln!(output)?;
                     return Ok(None);
                 };
-                let line = line.trim();
-                if line.eq_ignore_ascii_case("q") {
-                    return Ok(None);
-                }
-                match line.parse::<usize>() {
-                    Ok(j) if (1..=m).contains(&j) => return Ok(Some(j - 1)),
-                    _ => writeln!(output, "Please answer with a number from 1 to {m} (got {}).", echo(line))?,
+                match parse_answer(&line, m) {
+                    Answer::Stop => return Ok(None),
+                    Answer::Option(j) => return Ok(Some(j)),
+                    Answer::Invalid(echoed) => {
+                        writeln!(output, "Please answer with a number from 1 to {m} (got {echoed}).")?
+                    }
                 }
             },
             Operator::Simulated { candidate, rng } => {
@@ -225,11 +224,34 @@ pub fn elicit<R: BufRead, W: Write>(
 }
 
 /// Longest answer line kept; the rest of a longer line is read and dropped.
-const MAX_ANSWER_BYTES: usize = 256;
+pub const MAX_ANSWER_BYTES: usize = 256;
+
+/// What a typed answer line says.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Answer {
+    /// `q` (any case): stop asking.
+    Stop,
+    /// Option j (0-based) of the query.
+    Option(usize),
+    /// Anything else, as echoed back to the person (quoted, escaped, cut at 40 characters).
+    Invalid(String),
+}
+
+/// Reads one answer line of a query with `m` options: a number from 1 to m, or `q`.
+pub fn parse_answer(line: &str, m: usize) -> Answer {
+    let line = line.trim();
+    if line.eq_ignore_ascii_case("q") {
+        return Answer::Stop;
+    }
+    match line.parse::<usize>() {
+        Ok(j) if (1..=m).contains(&j) => Answer::Option(j - 1),
+        _ => Answer::Invalid(echo(line)),
+    }
+}
 
 /// One answer line, at most [`MAX_ANSWER_BYTES`] of it kept, invalid UTF-8 replaced (so that
 /// it re-prompts like any bad answer); `None` at the end of input.
-fn read_answer(input: &mut impl BufRead) -> std::io::Result<Option<String>> {
+pub fn read_answer(input: &mut impl BufRead) -> std::io::Result<Option<String>> {
     let mut kept = Vec::new();
     let mut any = false;
     loop {

@@ -17,7 +17,10 @@ use evoi_methods::{Method, MethodOptions, MethodResult, Runner};
 use evoi_policy_query::MAX_OPTIMAL_CANDIDATES;
 use evoi_query::{Belief, QuerySize};
 
-pub use elicit::{ElicitOptions, Operator, RoundRecord, Transcript, elicit, regret};
+pub use elicit::{
+    Answer, ElicitOptions, MAX_ANSWER_BYTES, Operator, RoundRecord, Transcript, elicit, parse_answer,
+    read_answer, regret,
+};
 pub use json::{OptionJson, QueryJson, StepJson, to_json};
 pub use render::{format_belief, likely_path, render, state_number};
 pub use transcript::TranscriptFile;

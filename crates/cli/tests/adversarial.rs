@@ -215,3 +215,26 @@ fn an_interrupted_elicitation_keeps_every_answered_round() {
     assert_eq!(rounds[1]["answer"], 1);
     assert!(t["stopped"].as_str().unwrap().contains("in progress"));
 }
+
+#[test]
+fn row_9_the_tabular_example_scaled_by_1e_minus_12_scales_its_results() {
+    let text = std::fs::read_to_string(example("tabular.toml")).unwrap();
+    let scaled = text
+        .replace("state_rewards = [0.0, 0.2, 1.0, 0.0]", "state_rewards = [0.0, 0.2e-12, 1.0e-12, 0.0]")
+        .replace("state_rewards = [0.0, 1.0, -1.0, 0.0]", "state_rewards = [0.0, 1.0e-12, -1.0e-12, 0.0]")
+        .replace("value = -0.5", "value = -0.5e-12");
+    assert_ne!(scaled, text);
+    let file = scratch("scaled.toml");
+    std::fs::write(&file, scaled).unwrap();
+    for method in ["optimal", "greedy", "best-known"] {
+        let (json, stderr, ok) =
+            evoi(&["query", file.to_str().unwrap(), "--k", "2", "--method", method, "--format", "json"], b"");
+        assert!(ok, "{stderr}");
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let options = v["options"].as_array().unwrap();
+        assert_eq!(options.len(), 2, "{method}");
+        assert_ne!(options[0]["states"], options[1]["states"], "{method}: two different plans");
+        let ratio = v["evoi"].as_f64().unwrap() / 1e-12;
+        assert!((ratio - 0.525).abs() <= 1e-9, "{method}: EVOI / scale = {ratio}");
+    }
+}

@@ -1,0 +1,88 @@
+//! The checks of the fuzz targets, shared with the workspace test that replays the corpora
+//! (`crates/cli/tests/fuzz_corpus.rs`), so that CI runs them on stable Rust.
+
+use evoi_cli::{OptionJson, QueryJson};
+
+/// The domain-file loader on any text: a model or a typed error, never a panic, an abort or a
+/// hang (the size budget bounds what an accepted file may cost).
+pub(crate) fn domain_file(data: &[u8]) {
+    if let Ok(text) = std::str::from_utf8(data)
+        && let Ok(domain) = evoi_domain_file::load_str(text, "fuzz.toml")
+    {
+        assert_eq!(domain.candidate_names.len(), domain.model.num_candidates());
+    }
+}
+
+/// The answer reader and parser on any bytes: each line is kept to a bounded length, read as
+/// UTF-8 (invalid bytes replaced), and parsed to stop, an option in range, or an echo of at most
+/// 40 characters.
+pub(crate) fn answer(data: &[u8]) {
+    let Some((&m, rest)) = data.split_first() else { return };
+    let m = usize::from(m % 9) + 1;
+    let mut input = std::io::Cursor::new(rest);
+    let mut lines = 0;
+    while let Some(line) = evoi_cli::read_answer(&mut input).expect("reading from memory") {
+        lines += 1;
+        assert!(line.len() <= 3 * evoi_cli::MAX_ANSWER_BYTES, "a kept line is bounded");
+        match evoi_cli::parse_answer(&line, m) {
+            evoi_cli::Answer::Stop => assert!(line.trim().eq_ignore_ascii_case("q")),
+            evoi_cli::Answer::Option(j) => assert!(j < m),
+            evoi_cli::Answer::Invalid(echo) => assert!(echo.chars().count() <= 2 + 10 * 40 + 3),
+        }
+    }
+    assert!(lines <= rest.len());
+}
+
+fn number(v: &serde_json::Value, x: f64) {
+    if x.is_finite() {
+        assert_eq!(v.as_f64(), Some(x), "{v} vs {x}");
+    } else {
+        assert!(v.is_null(), "{v} vs {x}");
+    }
+}
+
+/// The JSON writer's round trip: a query record with arbitrary names and numbers serialises,
+/// and parses back to the same strings and the same finite numbers (non-finite ones, which the
+/// library never produces, are written as null).
+pub(crate) fn json_round_trip(data: &[u8]) {
+    let (floats, text) = data.split_at(data.len().min(64));
+    let f: Vec<f64> = floats.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+    let get = |i: usize| f.get(i).copied().unwrap_or(0.0);
+    let name = String::from_utf8_lossy(text).into_owned();
+    let q = QueryJson {
+        schema: "evoi-query/1",
+        method: name.clone(),
+        kind: "policy",
+        k: 1,
+        candidates: vec![name.clone(), name.chars().rev().collect()],
+        belief: vec![get(0), get(1)],
+        start: None,
+        options: vec![OptionJson {
+            number: 1,
+            subset: Some(vec![0]),
+            states: vec![0, 1],
+            cells: None,
+            moves: Some(vec![name.clone()]),
+        }],
+        responses: vec![vec![get(2)], vec![get(3)]],
+        answer_probabilities: vec![get(4)],
+        eus: Some(get(5)),
+        epu: get(6),
+        evoi: get(7),
+        value_without_asking: 0.0,
+        seconds: 0.0,
+        epu_upper_bound: None,
+        relative_gap: None,
+        steps: None,
+    };
+    let text = serde_json::to_string(&q).expect("serialises");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("parses back");
+    assert_eq!(v["method"].as_str(), Some(name.as_str()));
+    assert_eq!(v["options"][0]["moves"][0].as_str(), Some(name.as_str()));
+    number(&v["belief"][0], get(0));
+    number(&v["belief"][1], get(1));
+    number(&v["responses"][1][0], get(3));
+    number(&v["eus"], get(5));
+    number(&v["epu"], get(6));
+    number(&v["evoi"], get(7));
+}
