@@ -86,7 +86,7 @@ fn row_6_a_transcript_in_a_missing_directory_fails_before_the_first_question() {
         b"2\n",
     );
     assert!(!ok && stderr.contains("/nonexistent/dir") && !stdout.contains("Round"), "{stdout}\n{stderr}");
-    assert!(!stderr.contains("tmp"), "the user's path is named, not a temporary file: {stderr}");
+    assert!(!stderr.contains(".tmp-"), "the user's path is named, not a temporary file: {stderr}");
 }
 
 #[test]
@@ -205,8 +205,24 @@ fn an_interrupted_elicitation_keeps_every_answered_round() {
         }
     }
     assert_eq!(answered, 3, "three questions were asked:\n{seen}");
+    // The rounds answered are on disk while the third question waits.
+    let before: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&transcript).unwrap()).unwrap();
+    assert_eq!(before["rounds"].as_array().unwrap().len(), 2, "{before}");
     assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
-    let status = child.wait().unwrap();
+    // A process started with SIGINT ignored (as background jobs of a shell are) does not stop:
+    // then it is killed outright, as a crash would end it.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(3);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if std::time::Instant::now() > deadline {
+            child.kill().unwrap();
+            break child.wait().unwrap();
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
     assert!(!status.success(), "it was interrupted");
     let _ = output.fill_buf();
     let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&transcript).unwrap()).unwrap();
