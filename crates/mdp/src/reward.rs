@@ -2,6 +2,7 @@
 
 use faer::Mat;
 
+use crate::features::{Features, Weights};
 use crate::{Mdp, MdpError, Occupancy};
 
 /// A reward r(s, a), one finite number per state-action pair (index [`Mdp::pair`]).
@@ -56,6 +57,11 @@ impl Reward {
         })
     }
 
+    /// An empty buffer for [`RewardSet::weighted_sum_into`], which sizes it.
+    pub fn buffer() -> Self {
+        Self { values: Vec::new(), scale: 0.0 }
+    }
+
     /// The reward of every pair.
     pub fn values(&self) -> &[f64] {
         &self.values
@@ -108,18 +114,37 @@ fn expand(mdp: &Mdp, values: Vec<f64>, per_state: usize, what: &'static str) -> 
     }
 }
 
-/// n candidate rewards stored as the columns of one pairs-by-n matrix, so that the values of a
-/// policy under all of them are one matrix-vector product with its occupancy measure.
+/// n candidate rewards behind one interface, in one of two forms:
+/// - dense: the columns of one pairs-by-n matrix, so that the values of a policy under all of
+///   them are one matrix-vector product with its occupancy measure (8 n pairs bytes);
+/// - linear: r_j = Phi w_j for a sparse feature matrix Phi and n weight vectors, so that the
+///   values are W^T (x^T Phi) and a weighted sum is Phi (W c) (O(nnz(Phi) + d n) bytes).
+///
+/// Every method gives the same numbers for both forms up to the order of the sums.
 #[derive(Debug, Clone)]
 pub struct RewardSet {
-    matrix: Mat<f64>,
-    /// The same numbers pair by pair (`by_pair[p * n + j]`), built on the first call of
-    /// [`RewardSet::values_sparse`].
-    by_pair: std::sync::OnceLock<Vec<f64>>,
+    storage: Storage,
+    /// Pairs of the model.
+    pairs: usize,
+}
+
+#[derive(Debug, Clone)]
+enum Storage {
+    Dense {
+        matrix: Mat<f64>,
+        /// The same numbers pair by pair (`by_pair[p * n + j]`), built on the first call of
+        /// [`RewardSet::values_sparse`].
+        by_pair: std::sync::OnceLock<Vec<f64>>,
+    },
+    Linear {
+        features: Features,
+        weights: Weights,
+    },
 }
 
 impl RewardSet {
-    /// Stacks rewards of one model. Fails on an empty list or rewards of different lengths.
+    /// Stacks rewards of one model (the dense form). Fails on an empty list or rewards of
+    /// different lengths.
     pub fn new(mdp: &Mdp, rewards: &[Reward]) -> Result<Self, MdpError> {
         if rewards.is_empty() {
             return Err(MdpError::Length { what: "reward set", got: 0, expected: 1 });
@@ -129,27 +154,66 @@ impl RewardSet {
             r.check_len(mdp)?;
         }
         let matrix = Mat::from_fn(mdp.num_pairs(), rewards.len(), |i, j| rewards[j].values[i]);
-        Ok(Self { matrix, by_pair: std::sync::OnceLock::new() })
+        Ok(Self {
+            storage: Storage::Dense { matrix, by_pair: std::sync::OnceLock::new() },
+            pairs: mdp.num_pairs(),
+        })
+    }
+
+    /// The linear form r_j = Phi w_j, one weight vector of length d per candidate. Fails on an
+    /// empty list, weights of the wrong length or not finite, features of another model, or
+    /// more than [`crate::MAX_WEIGHTS`] weights.
+    pub fn linear(mdp: &Mdp, features: Features, weights: &[Vec<f64>]) -> Result<Self, MdpError> {
+        if weights.is_empty() {
+            return Err(MdpError::Length { what: "reward set", got: 0, expected: 1 });
+        }
+        let rows = features.num_rows();
+        let layer = mdp.horizon().map(|h| h.base_states * mdp.num_actions());
+        if rows != mdp.num_pairs() && Some(rows) != layer {
+            return Err(MdpError::Length { what: "feature rows", got: rows, expected: mdp.num_pairs() });
+        }
+        let weights = Weights::new(features.num_features(), weights)?;
+        Ok(Self { storage: Storage::Linear { features, weights }, pairs: mdp.num_pairs() })
+    }
+
+    /// The feature matrix and each candidate's weights, for the linear form.
+    pub fn linear_parts(&self) -> Option<(&Features, Vec<&[f64]>)> {
+        match &self.storage {
+            Storage::Dense { .. } => None,
+            Storage::Linear { features, weights } => {
+                Some((features, (0..weights.len()).map(|j| weights.of(j)).collect()))
+            }
+        }
     }
 
     /// Number of rewards n.
     pub fn len(&self) -> usize {
-        self.matrix.ncols()
+        match &self.storage {
+            Storage::Dense { matrix, .. } => matrix.ncols(),
+            Storage::Linear { weights, .. } => weights.len(),
+        }
     }
 
     /// Whether the set is empty (never: construction needs one reward).
     pub fn is_empty(&self) -> bool {
-        self.matrix.ncols() == 0
+        self.len() == 0
     }
 
     /// Number of state-action pairs.
     pub fn num_pairs(&self) -> usize {
-        self.matrix.nrows()
+        self.pairs
     }
 
     /// Reward `j` as a vector.
     pub fn reward(&self, j: usize) -> Reward {
-        let values: Vec<f64> = self.matrix.col(j).iter().copied().collect();
+        let values: Vec<f64> = match &self.storage {
+            Storage::Dense { matrix, .. } => matrix.col(j).iter().copied().collect(),
+            Storage::Linear { features, weights } => {
+                let mut out = Vec::new();
+                features.apply_into(weights.of(j), self.pairs, &mut out);
+                out
+            }
+        };
         Reward { scale: scale_of(&values), values }
     }
 
@@ -165,13 +229,20 @@ impl RewardSet {
     pub fn weighted_sum_into(&self, weights: &[f64], out: &mut Reward) -> Result<(), MdpError> {
         check_len(weights.len(), self.len(), "weights")?;
         check_finite(weights, "weight")?;
-        out.values.clear();
-        out.values.resize(self.num_pairs(), 0.0);
-        for (j, &w) in weights.iter().enumerate() {
-            if w != 0.0 {
-                for (o, &r) in out.values.iter_mut().zip(self.matrix.col(j).iter()) {
-                    *o += w * r;
+        match &self.storage {
+            Storage::Dense { matrix, .. } => {
+                out.values.clear();
+                out.values.resize(self.pairs, 0.0);
+                for (j, &w) in weights.iter().enumerate() {
+                    if w != 0.0 {
+                        for (o, &r) in out.values.iter_mut().zip(matrix.col(j).iter()) {
+                            *o += w * r;
+                        }
+                    }
                 }
+            }
+            Storage::Linear { features, weights: w } => {
+                features.apply_into(&w.combine(weights), self.pairs, &mut out.values);
             }
         }
         out.scale = scale_of(&out.values);
@@ -181,23 +252,34 @@ impl RewardSet {
     /// V_r for every reward r of the set: `values[j] = sum_{s,a} x(s,a) r_j(s,a)`.
     pub fn values(&self, occupancy: &Occupancy) -> Result<Vec<f64>, MdpError> {
         check_len(occupancy.values().len(), self.num_pairs(), "occupancy")?;
-        let x = faer::ColRef::from_slice(occupancy.values());
-        let v = self.matrix.transpose() * x;
-        Ok(v.iter().copied().collect())
+        match &self.storage {
+            Storage::Dense { matrix, .. } => {
+                let x = faer::ColRef::from_slice(occupancy.values());
+                let v = matrix.transpose() * x;
+                Ok(v.iter().copied().collect())
+            }
+            Storage::Linear { features, weights } => {
+                Ok(weights.values(&features.expectations(occupancy.values())))
+            }
+        }
     }
 
     /// [`RewardSet::values`] summed over the visited pairs only, pair by pair: for a
     /// deterministic policy at most one pair per state is visited, so this reads a fraction of
     /// the rewards. The sums run in another order, so the result may differ from
-    /// [`RewardSet::values`] in the last bits. The first call stores a pair-major copy of the
-    /// rewards (8 n pairs bytes more).
+    /// [`RewardSet::values`] in the last bits. The first call on a dense set stores a pair-major
+    /// copy of the rewards (8 n pairs bytes more); the linear form is already sparse.
     pub fn values_sparse(&self, occupancy: &Occupancy) -> Result<Vec<f64>, MdpError> {
         check_len(occupancy.values().len(), self.num_pairs(), "occupancy")?;
         let n = self.len();
-        let by_pair = self.by_pair.get_or_init(|| {
+        let (matrix, by_pair) = match &self.storage {
+            Storage::Dense { matrix, by_pair } => (matrix, by_pair),
+            Storage::Linear { .. } => return self.values(occupancy),
+        };
+        let by_pair = by_pair.get_or_init(|| {
             let mut out = vec![0.0; self.num_pairs() * n];
             for j in 0..n {
-                for (p, &r) in self.matrix.col(j).iter().enumerate() {
+                for (p, &r) in matrix.col(j).iter().enumerate() {
                     out[p * n + j] = r;
                 }
             }

@@ -171,6 +171,26 @@ impl RewardUncertainMdp {
             });
         }
         let rewards = RewardSet::new(&mdp, rewards)?;
+        Self::from_set(mdp, rewards, prior)
+    }
+
+    /// Ties an MDP, a reward set of either form ([`RewardSet::new`], [`RewardSet::linear`])
+    /// and a prior of the same length.
+    pub fn from_set(mdp: Mdp, rewards: RewardSet, prior: Belief) -> Result<Self, QueryError> {
+        if rewards.len() != prior.len() {
+            return Err(QueryError::Dimension {
+                what: "prior length",
+                got: prior.len(),
+                expected: rewards.len(),
+            });
+        }
+        if rewards.num_pairs() != mdp.num_pairs() {
+            return Err(QueryError::Dimension {
+                what: "reward pairs",
+                got: rewards.num_pairs(),
+                expected: mdp.num_pairs(),
+            });
+        }
         Ok(Self {
             mdp,
             rewards,
@@ -298,7 +318,7 @@ pub struct Planner<'a> {
 impl<'a> Planner<'a> {
     /// Buffers for `model`.
     pub fn new(model: &'a RewardUncertainMdp) -> Self {
-        Self { model, reward: model.rewards.reward(0), solution: Solution::empty() }
+        Self { model, reward: Reward::buffer(), solution: Solution::empty() }
     }
 
     /// Solves for the weighted reward `sum_r weights[r] r` and returns the start value; the

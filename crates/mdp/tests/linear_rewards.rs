@@ -1,0 +1,131 @@
+//! The linear reward form (Phi w_j) against the dense form built from the same numbers, on
+//! seeded random models of every criterion, plus a hand-computed case.
+
+use evoi_mdp::{
+    ActionId, Features, Mdp, MdpBuilder, MdpError, Reward, RewardSet, StateId, StochasticPolicy, occupancy,
+    solve,
+};
+use evoi_testkit::{random_acyclic, random_cyclic_episodic, random_discounted, random_finite_horizon};
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn random_mdp(rng: &mut ChaCha8Rng, kind: u64) -> Mdp {
+    let states = rng.random_range(2..30);
+    let actions = rng.random_range(1..4);
+    let succ = rng.random_range(1..4);
+    let horizon = rng.random_range(1..6);
+    match kind % 4 {
+        0 => random_acyclic(rng, states, actions, succ, 1),
+        1 => random_discounted(rng, states, actions, succ, 0.9),
+        2 => random_cyclic_episodic(rng, states, actions, succ),
+        _ => random_finite_horizon(rng, states.min(10), actions, succ, horizon),
+    }
+}
+
+/// Relative closeness in units of the larger magnitude (at least `scale`).
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()).max(scale)
+}
+
+proptest! {
+    #![proptest_config(evoi_testkit::proptest_config(64))]
+
+    #[test]
+    fn linear_equals_dense(seed in any::<u64>()) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mdp = random_mdp(&mut rng, seed);
+        let per_layer = mdp.horizon().is_some() && rng.random_bool(0.5);
+        let rows = match mdp.horizon() {
+            Some(h) if per_layer => h.base_states * mdp.num_actions(),
+            _ => mdp.num_pairs(),
+        };
+        let d = rng.random_range(1..6);
+        let n = rng.random_range(1..8);
+        let entries: Vec<(usize, usize, f64)> = (0..rng.random_range(0..3 * rows))
+            .map(|_| (rng.random_range(0..rows), rng.random_range(0..d), rng.random_range(-2.0..2.0)))
+            .collect();
+        let weights: Vec<Vec<f64>> =
+            (0..n).map(|_| (0..d).map(|_| rng.random_range(-3.0..3.0)).collect()).collect();
+        // The dense rewards, summed entry by entry.
+        let mut phi = vec![vec![0.0; d]; rows];
+        for &(p, f, v) in &entries {
+            phi[p][f] += v;
+        }
+        let dense_rewards: Vec<Reward> = weights
+            .iter()
+            .map(|w| {
+                let per_row: Vec<f64> =
+                    phi.iter().map(|row| row.iter().zip(w).map(|(a, b)| a * b).sum()).collect();
+                Reward::new(&mdp, per_row).unwrap()
+            })
+            .collect();
+        let dense = RewardSet::new(&mdp, &dense_rewards).unwrap();
+        let features = Features::new(&mdp, d, per_layer, &entries).unwrap();
+        let linear = RewardSet::linear(&mdp, features, &weights).unwrap();
+        prop_assert_eq!(linear.len(), n);
+        prop_assert_eq!(linear.num_pairs(), mdp.num_pairs());
+        let scale = dense_rewards.iter().map(Reward::scale).fold(1.0, f64::max);
+        for j in 0..n {
+            let (a, b) = (linear.reward(j), dense.reward(j));
+            prop_assert!(a.values().iter().zip(b.values()).all(|(x, y)| close(*x, *y, scale)));
+        }
+        let c: Vec<f64> = (0..n).map(|_| if rng.random_bool(0.3) { 0.0 } else { rng.random_range(0.0..1.0) }).collect();
+        let (a, b) = (linear.weighted_sum(&c).unwrap(), dense.weighted_sum(&c).unwrap());
+        prop_assert!(a.values().iter().zip(b.values()).all(|(x, y)| close(*x, *y, scale)));
+        // Values of a deterministic and a stochastic policy.
+        let policy = solve(&mdp, &a).unwrap().policy;
+        for x in [occupancy(&mdp, &policy).unwrap(), occupancy(&mdp, &StochasticPolicy::uniform(&mdp)).unwrap()] {
+            let mass: f64 = x.values().iter().map(|v| v.abs()).sum::<f64>().max(1.0);
+            let (va, vb) = (linear.values(&x).unwrap(), dense.values(&x).unwrap());
+            let vs = linear.values_sparse(&x).unwrap();
+            for j in 0..n {
+                prop_assert!(close(va[j], vb[j], scale * mass), "{} vs {}", va[j], vb[j]);
+                prop_assert_eq!(va[j], vs[j]);
+            }
+        }
+    }
+}
+
+/// Two states and two actions: Phi has features "a" (pair (0,0): 1, pair (0,1): 2) and "b"
+/// (pair (0,1): 1, given as two entries 0.25 + 0.75), w_0 = (1, 0) and w_1 = (-1, 3).
+#[test]
+fn hand_computed() {
+    let (s0, end) = (StateId::new(0), StateId::new(1));
+    let mut b = MdpBuilder::new(2, 2);
+    b.transition(s0, ActionId::new(0), &[(end, 1.0)])
+        .transition(s0, ActionId::new(1), &[(end, 1.0)])
+        .terminal(end)
+        .start(s0);
+    let mdp = b.build().unwrap();
+    let features =
+        Features::new(&mdp, 2, false, &[(0, 0, 1.0), (1, 0, 2.0), (1, 1, 0.25), (1, 1, 0.75)]).unwrap();
+    assert_eq!(features.num_entries(), 3);
+    let set = RewardSet::linear(&mdp, features, &[vec![1.0, 0.0], vec![-1.0, 3.0]]).unwrap();
+    assert_eq!(set.reward(0).values(), &[1.0, 2.0, 0.0, 0.0]);
+    assert_eq!(set.reward(1).values(), &[-1.0, 1.0, 0.0, 0.0]);
+    assert_eq!(set.weighted_sum(&[0.5, 0.5]).unwrap().values(), &[0.0, 1.5, 0.0, 0.0]);
+    // The policy taking action 1 collects r(s0, 1): 2 and 1.
+    let x = occupancy(&mdp, &solve(&mdp, &set.reward(0)).unwrap().policy).unwrap();
+    assert_eq!(set.values(&x).unwrap(), vec![2.0, 1.0]);
+}
+
+#[test]
+fn bad_linear_input_is_refused() {
+    let mut b = MdpBuilder::new(2, 1);
+    b.transition(StateId::new(0), ActionId::new(0), &[(StateId::new(1), 1.0)])
+        .terminal(StateId::new(1))
+        .start(StateId::new(0));
+    let mdp = b.build().unwrap();
+    assert!(matches!(Features::new(&mdp, 0, false, &[]), Err(MdpError::Length { .. })));
+    assert!(matches!(Features::new(&mdp, 1, false, &[(2, 0, 1.0)]), Err(MdpError::Length { .. })));
+    assert!(matches!(Features::new(&mdp, 1, false, &[(0, 1, 1.0)]), Err(MdpError::Length { .. })));
+    assert!(matches!(Features::new(&mdp, 1, false, &[(0, 0, f64::NAN)]), Err(MdpError::NotFinite { .. })));
+    let f = Features::new(&mdp, 2, false, &[(0, 0, 1.0)]).unwrap();
+    assert!(matches!(RewardSet::linear(&mdp, f.clone(), &[]), Err(MdpError::Length { .. })));
+    assert!(matches!(RewardSet::linear(&mdp, f.clone(), &[vec![1.0]]), Err(MdpError::Length { .. })));
+    assert!(matches!(
+        RewardSet::linear(&mdp, f, &[vec![1.0, f64::INFINITY]]),
+        Err(MdpError::NotFinite { .. })
+    ));
+}
