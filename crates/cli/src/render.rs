@@ -58,18 +58,7 @@ pub(crate) fn background(
     start: Option<StateId>,
 ) -> impl Fn(Cell) -> char + '_ {
     let cells = geometry.width * geometry.height;
-    let values = &domain.cell_values;
-    let marks: Vec<char> = (0..cells)
-        .map(|i| {
-            if values.iter().any(|v| v.get(i).is_some_and(|&x| x > 0.0)) {
-                '+'
-            } else if values.iter().any(|v| v.get(i).is_some_and(|&x| x < 0.0)) {
-                '-'
-            } else {
-                '.'
-            }
-        })
-        .collect();
+    let marks = domain.cell_marks();
     move |c: Cell| {
         let s = geometry.state(c);
         if Some(s) == start {

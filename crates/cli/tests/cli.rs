@@ -138,6 +138,7 @@ fn rock_domain(seed: u64) -> LoadedDomain {
         name: None,
         candidate_names: (0..5).map(|i| format!("c{i}")).collect(),
         cell_values: evoi_domain_file::cell_values(&inst.model).unwrap(),
+        features: Vec::new(),
         model: inst.model,
         geometry: Some(inst.geometry),
         moves: vec!["north".into(), "north-east".into(), "north-west".into()],

@@ -6,6 +6,7 @@
 //! **Invariant: loading never panics; every problem is a [`DomainFileError`] naming the file,
 //! the field, the value and what was expected.**
 
+mod sampled;
 mod schema;
 mod validate;
 mod writer;
@@ -15,6 +16,7 @@ use std::path::Path;
 use evoi_grid::Geometry;
 use evoi_query::RewardUncertainMdp;
 
+pub use sampled::{DirichletGroup, MAX_SAMPLED, SampledSection, WeightDistribution};
 pub use schema::{
     CandidateSection, CellValue, CriterionFields, DomainFile, GridSection, MoveSection, Outcome, PairValue,
     TabularSection, TransitionSection,
@@ -78,7 +80,67 @@ pub struct LoadedDomain {
     pub moves: Vec<String>,
     /// For grid worlds, each candidate's value of each cell as the file gives it (row-major
     /// from the south-west corner); empty for tabular models.
+    /// Empty when the candidates are given by feature weights alone (the linear form, see
+    /// [`LoadedDomain::features`]).
     pub cell_values: Vec<Vec<f64>>,
+    /// For grid worlds, the named features of `[features]` in name order; candidates given by
+    /// weights alone have reward `sum_f w_f` on the cells of each feature f (the columns of the
+    /// model's linear reward set).
+    pub features: Vec<CellFeature>,
+}
+
+/// A named set of grid cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellFeature {
+    /// The name, safe to print.
+    pub name: String,
+    /// The cells' state indices (row-major from the south-west corner).
+    pub cells: Vec<usize>,
+}
+
+impl LoadedDomain {
+    /// Per cell of a grid world: `+` where some candidate's value is positive, `-` where some
+    /// is negative and none positive, `.` elsewhere. Costs O(cells + n nnz) time and O(cells)
+    /// memory for candidates of either form.
+    pub fn cell_marks(&self) -> Vec<char> {
+        let Some(g) = self.geometry else { return Vec::new() };
+        let cells = g.width * g.height;
+        let (mut positive, mut negative) = (vec![false; cells], vec![false; cells]);
+        let mut mark = |values: &mut dyn Iterator<Item = (usize, f64)>| {
+            for (c, v) in values {
+                positive[c] |= v > 0.0;
+                negative[c] |= v < 0.0;
+            }
+        };
+        if let Some((_, weights)) = self.model.rewards().linear_parts() {
+            let mut value = vec![0.0; cells];
+            let touched = || self.features.iter().flat_map(|f| f.cells.iter().copied());
+            for w in weights {
+                for (feature, &wf) in self.features.iter().zip(w) {
+                    for &c in &feature.cells {
+                        value[c] += wf;
+                    }
+                }
+                mark(&mut touched().map(|c| (c, value[c])));
+                touched().for_each(|c| value[c] = 0.0);
+            }
+        } else {
+            for values in &self.cell_values {
+                mark(&mut values.iter().copied().enumerate());
+            }
+        }
+        (0..cells)
+            .map(|c| {
+                if positive[c] {
+                    '+'
+                } else if negative[c] {
+                    '-'
+                } else {
+                    '.'
+                }
+            })
+            .collect()
+    }
 }
 
 /// Loads a domain file.

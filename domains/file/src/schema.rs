@@ -42,6 +42,9 @@ pub struct DomainFile {
     /// The reward candidates.
     #[serde(default)]
     pub candidates: Vec<CandidateSection>,
+    /// Candidates drawn from a prior over feature weights, instead of `[[candidates]]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sampled: Option<crate::SampledSection>,
     /// Prior probabilities, one per candidate (default: uniform).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prior: Option<Vec<f64>>,

@@ -1,14 +1,13 @@
 //! Validation: a parsed file into a reward-uncertain MDP, every problem a [`DomainFileError`]
 //! naming the file, the field, the value and what was expected.
 
-use std::collections::BTreeMap;
-
 use evoi_grid::{Cell, Geometry, GridSpec, Move, OffGrid};
-use evoi_mdp::{ActionId, Criterion, Mdp, MdpBuilder, Reward, StateId};
+use evoi_mdp::{ActionId, Criterion, Features, Mdp, MdpBuilder, Reward, RewardSet, StateId};
 use evoi_query::{Belief, RewardUncertainMdp};
 
 use crate::{
-    CriterionFields, DomainFile, DomainFileError, GridSection, LoadedDomain, Outcome, TabularSection,
+    CandidateSection, CellFeature, CriterionFields, DomainFile, DomainFileError, GridSection, LoadedDomain,
+    Outcome, TabularSection,
 };
 
 pub(crate) struct Validator<'a> {
@@ -16,7 +15,7 @@ pub(crate) struct Validator<'a> {
 }
 
 impl Validator<'_> {
-    fn field(
+    pub(crate) fn field(
         &self,
         field: impl Into<String>,
         value: impl std::fmt::Debug,
@@ -30,7 +29,7 @@ impl Validator<'_> {
         }
     }
 
-    fn model(&self, e: impl std::fmt::Display) -> DomainFileError {
+    pub(crate) fn model(&self, e: impl std::fmt::Display) -> DomainFileError {
         DomainFileError::Model { file: self.file.to_string(), message: e.to_string() }
     }
 
@@ -54,7 +53,7 @@ impl Validator<'_> {
         if value.is_finite() { Ok(value) } else { Err(self.field(field, value, "a finite number")) }
     }
 
-    fn size(&self, field: &str, value: i64, max: i64) -> Result<usize, DomainFileError> {
+    pub(crate) fn size(&self, field: &str, value: i64, max: i64) -> Result<usize, DomainFileError> {
         if (1..=max).contains(&value) {
             Ok(value as usize)
         } else {
@@ -110,21 +109,44 @@ impl Validator<'_> {
     }
 
     pub(crate) fn domain(&self, d: &DomainFile) -> Result<LoadedDomain, DomainFileError> {
-        if d.candidates.is_empty() {
-            return Err(self.field("candidates", "[]", "at least one [[candidates]] entry"));
+        let drawn;
+        let candidates: &[CandidateSection] = match &d.sampled {
+            Some(s) => {
+                drawn = self.draw(d, s)?;
+                &drawn
+            }
+            None => &d.candidates,
+        };
+        if candidates.is_empty() {
+            return Err(self.field(
+                "candidates",
+                "[]",
+                "at least one [[candidates]] entry or a [sampled] section",
+            ));
         }
-        let budget =
-            |mdp: &Mdp| evoi_mdp::check_reward_size(mdp, d.candidates.len()).map_err(|e| self.model(e));
+        let n = candidates.len();
+        let budget = |mdp: &Mdp| evoi_mdp::check_reward_size(mdp, n).map_err(|e| self.model(e));
         let mut cell_values = Vec::new();
+        let mut features = Vec::new();
         let (mdp, rewards, geometry, moves) = match (&d.grid, &d.tabular) {
             (Some(g), None) => {
                 let (mdp, geometry, moves) = self.grid(g)?;
-                budget(&mdp)?;
-                cell_values = self.grid_cell_values(d, geometry)?;
-                let rewards = cell_values
-                    .iter()
-                    .map(|values| Reward::new(&mdp, arrival_rewards(&mdp, values)).map_err(|e| self.model(e)))
-                    .collect::<Result<Vec<_>, _>>()?;
+                features = self.grid_features(d, geometry)?;
+                let names: Vec<&str> = d.features.keys().map(String::as_str).collect();
+                let linear = !features.is_empty() && candidates.iter().all(|c| c.cells.is_empty());
+                let rewards = if linear {
+                    self.linear_rewards(&mdp, candidates, &features, &names)?
+                } else {
+                    budget(&mdp)?;
+                    cell_values = self.grid_cell_values(candidates, &features, &names, geometry)?;
+                    let rewards = cell_values
+                        .iter()
+                        .map(|values| {
+                            Reward::new(&mdp, arrival_rewards(&mdp, values)).map_err(|e| self.model(e))
+                        })
+                        .collect::<Result<Vec<_>, _>>()?;
+                    RewardSet::new(&mdp, &rewards).map_err(|e| self.model(e))?
+                };
                 (mdp, rewards, Some(geometry), moves)
             }
             (None, Some(t)) => {
@@ -137,7 +159,8 @@ impl Validator<'_> {
                 }
                 let mdp = self.tabular(t)?;
                 budget(&mdp)?;
-                let rewards = self.tabular_rewards(d, &mdp)?;
+                let rewards = self.tabular_rewards(candidates, &mdp)?;
+                let rewards = RewardSet::new(&mdp, &rewards).map_err(|e| self.model(e))?;
                 (mdp, rewards, None, (0..t.actions).map(|a| format!("action {a}")).collect())
             }
             (Some(_), Some(_)) => {
@@ -147,7 +170,6 @@ impl Validator<'_> {
                 return Err(self.field("grid, tabular", "neither", "exactly one of [grid] and [tabular]"));
             }
         };
-        let n = d.candidates.len();
         let prior = match &d.prior {
             None => Belief::uniform(n).map_err(|e| self.model(e))?,
             Some(p) => {
@@ -163,9 +185,9 @@ impl Validator<'_> {
                     .map_err(|_| self.field("prior", p, "probabilities summing to 1 (within 1e-9)"))?
             }
         };
-        let model = RewardUncertainMdp::new(mdp, &rewards, prior).map_err(|e| self.model(e))?;
+        let model = RewardUncertainMdp::from_set(mdp, rewards, prior).map_err(|e| self.model(e))?;
         let mut candidate_names: Vec<String> = Vec::with_capacity(n);
-        for (i, c) in d.candidates.iter().enumerate() {
+        for (i, c) in candidates.iter().enumerate() {
             let name = match &c.name {
                 Some(name) if name.trim().is_empty() => {
                     return Err(self.field(
@@ -188,7 +210,7 @@ impl Validator<'_> {
         }
         let moves = moves.iter().map(|m| printable(m)).collect();
         let name = d.name.as_deref().map(printable);
-        Ok(LoadedDomain { name, model, candidate_names, geometry, moves, cell_values })
+        Ok(LoadedDomain { name, model, candidate_names, geometry, moves, cell_values, features })
     }
 
     fn cell(&self, field: &str, at: [i64; 2], geometry: Geometry) -> Result<Cell, DomainFileError> {
@@ -274,19 +296,101 @@ impl Validator<'_> {
         Ok((mdp, geometry, names))
     }
 
-    /// Each candidate's value of each cell.
-    fn grid_cell_values(&self, d: &DomainFile, geometry: Geometry) -> Result<Vec<Vec<f64>>, DomainFileError> {
-        let mut features: BTreeMap<&str, Vec<Cell>> = BTreeMap::new();
-        for (name, cells) in &d.features {
-            let cells = cells
-                .iter()
-                .enumerate()
-                .map(|(i, &c)| self.cell(&format!("features.{name}[{i}]"), c, geometry))
-                .collect::<Result<Vec<_>, _>>()?;
-            features.insert(name, cells);
+    /// The named cell sets of `[features]`, in name order, as state indices.
+    fn grid_features(&self, d: &DomainFile, geometry: Geometry) -> Result<Vec<CellFeature>, DomainFileError> {
+        d.features
+            .iter()
+            .map(|(name, cells)| {
+                let cells = cells
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &c)| {
+                        Ok(geometry.state(self.cell(&format!("features.{name}[{i}]"), c, geometry)?).index())
+                    })
+                    .collect::<Result<Vec<_>, DomainFileError>>()?;
+                Ok(CellFeature { name: printable(name), cells })
+            })
+            .collect()
+    }
+
+    /// Each candidate's weights, one per feature in name order (0 where not given).
+    fn candidate_weights(
+        &self,
+        candidates: &[CandidateSection],
+        features: &[CellFeature],
+        names: &[&str],
+    ) -> Result<Vec<Vec<f64>>, DomainFileError> {
+        candidates
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let mut w = vec![0.0; features.len()];
+                for (name, &v) in &c.weights {
+                    let f = names.iter().position(|n| *n == name.as_str()).ok_or_else(|| {
+                        self.field(
+                            format!("candidates[{i}].weights.{name}"),
+                            name,
+                            "the name of a feature of [features]",
+                        )
+                    })?;
+                    w[f] = self.reward(&format!("candidates[{i}].weights.{name}"), v)?;
+                }
+                Ok(w)
+            })
+            .collect()
+    }
+
+    /// Candidates given by weights alone, in the linear form: feature f's column is its cells'
+    /// indicator, collected on occupying a cell or on arriving at a terminal one.
+    fn linear_rewards(
+        &self,
+        mdp: &Mdp,
+        candidates: &[CandidateSection],
+        features: &[CellFeature],
+        names: &[&str],
+    ) -> Result<RewardSet, DomainFileError> {
+        for (i, c) in candidates.iter().enumerate() {
+            if !c.state_rewards.is_empty() || !c.pairs.is_empty() {
+                return Err(self.field(
+                    format!("candidates[{i}]"),
+                    "state_rewards/pairs",
+                    "cells or weights in a grid world",
+                ));
+            }
         }
+        let weights = self.candidate_weights(candidates, features, names)?;
+        let base = mdp.horizon().map_or(mdp.num_states(), |h| h.base_states);
+        let mut entries = Vec::new();
+        let mut indicator = vec![0.0; base];
+        for (f, feature) in features.iter().enumerate() {
+            for &s in &feature.cells {
+                indicator[s] = 1.0;
+            }
+            for (p, v) in arrival_rewards(mdp, &indicator).into_iter().enumerate() {
+                if v != 0.0 {
+                    entries.push((p, f, v));
+                }
+            }
+            for &s in &feature.cells {
+                indicator[s] = 0.0;
+            }
+        }
+        let phi = Features::new(mdp, features.len(), mdp.horizon().is_some(), &entries)
+            .map_err(|e| self.model(e))?;
+        RewardSet::linear(mdp, phi, &weights).map_err(|e| self.model(e))
+    }
+
+    /// Each candidate's value of each cell.
+    fn grid_cell_values(
+        &self,
+        candidates: &[CandidateSection],
+        features: &[CellFeature],
+        names: &[&str],
+        geometry: Geometry,
+    ) -> Result<Vec<Vec<f64>>, DomainFileError> {
+        let weights = self.candidate_weights(candidates, features, names)?;
         let base = geometry.width * geometry.height;
-        d.candidates
+        candidates
             .iter()
             .enumerate()
             .map(|(i, c)| {
@@ -312,17 +416,9 @@ impl Validator<'_> {
                     seen[s] = true;
                     values[s] += self.reward(&format!("candidates[{i}].cells[{j}].value"), cv.value)?;
                 }
-                for (name, &w) in &c.weights {
-                    let cells = features.get(name.as_str()).ok_or_else(|| {
-                        self.field(
-                            format!("candidates[{i}].weights.{name}"),
-                            name,
-                            "the name of a feature of [features]",
-                        )
-                    })?;
-                    let w = self.reward(&format!("candidates[{i}].weights.{name}"), w)?;
-                    for cell in cells {
-                        values[geometry.state(*cell).index()] += w;
+                for (feature, &w) in features.iter().zip(&weights[i]) {
+                    for &s in &feature.cells {
+                        values[s] += w;
                     }
                 }
                 Ok(values)
@@ -387,11 +483,15 @@ impl Validator<'_> {
         b.build().map_err(|e| self.model(e))
     }
 
-    fn tabular_rewards(&self, d: &DomainFile, mdp: &Mdp) -> Result<Vec<Reward>, DomainFileError> {
+    fn tabular_rewards(
+        &self,
+        candidates: &[CandidateSection],
+        mdp: &Mdp,
+    ) -> Result<Vec<Reward>, DomainFileError> {
         let horizon = mdp.horizon();
         let states = horizon.map_or(mdp.num_states(), |h| h.base_states);
         let actions = mdp.num_actions();
-        d.candidates
+        candidates
             .iter()
             .enumerate()
             .map(|(i, c)| {

@@ -69,6 +69,7 @@ impl DomainFile {
             tabular: None,
             features: BTreeMap::new(),
             candidates,
+            sampled: None,
             prior: Some(prior.to_vec()),
         }
     }
