@@ -9,7 +9,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use evoi_cli::{ElicitOptions, Operator, choose, elicit, likely_path, render, runner, state_number, to_json};
 use evoi_domain_file::load;
 use evoi_grid::render_panels;
-use evoi_methods::{Method, MethodOptions};
+use evoi_methods::{Method, MethodOptions, StartStates};
 use evoi_policy_query::{GreedyBackend, GreedyOptions};
 use evoi_query::OperatorModel;
 use rand::SeedableRng;
@@ -55,6 +55,27 @@ struct GreedyArgs {
     /// found, never worse than the ascent's.
     #[arg(long, allow_negative_numbers = true)]
     time_limit: Option<f64>,
+    /// Trajectory methods: the start states scored: `auto` (every state up to 10,000 of them,
+    /// else a sample of 1,000), `all`, `reachable:H` (within H steps of the start) or
+    /// `sample:N[:SEED]`.
+    #[arg(long, default_value = "auto", value_parser = parse_starts)]
+    starts: StartStates,
+}
+
+fn parse_starts(text: &str) -> Result<StartStates, String> {
+    let number = |v: &str| v.parse::<u64>().map_err(|_| format!("{v:?} is not a whole number"));
+    let parts: Vec<&str> = text.split(':').collect();
+    match parts.as_slice() {
+        ["auto"] => Ok(StartStates::Auto),
+        ["all"] => Ok(StartStates::All),
+        ["reachable", h] => Ok(StartStates::Reachable { steps: number(h)? as usize }),
+        ["sample", n] | ["sample", n, _] => {
+            let count = std::num::NonZeroUsize::new(number(n)? as usize).ok_or("sample:N needs N >= 1")?;
+            let seed = if let ["sample", _, seed] = parts.as_slice() { number(seed)? } else { 0 };
+            Ok(StartStates::Sample { count, seed })
+        }
+        _ => Err("expected auto, all, reachable:H or sample:N[:SEED]".into()),
+    }
 }
 
 impl GreedyArgs {
@@ -197,7 +218,11 @@ fn run() -> anyhow::Result<()> {
             }
         }
         Command::Query { file, k, method, seed, format, greedy } => {
-            let options = MethodOptions { greedy: greedy.options()?, ..MethodOptions::default() };
+            let options = MethodOptions {
+                greedy: greedy.options()?,
+                starts: greedy.starts,
+                ..MethodOptions::default()
+            };
             let domain = load(&file)?;
             let belief = domain.model.prior().clone();
             let chosen = choose(&runner(&domain, options), &belief, k, method, seed)
@@ -236,8 +261,12 @@ fn run() -> anyhow::Result<()> {
                 None => OperatorModel::noiseless(),
                 Some(beta) => OperatorModel::boltzmann(beta).context("--beta")?,
             };
-            let methods =
-                MethodOptions { greedy: greedy.options()?, operator: model, ..MethodOptions::default() };
+            let methods = MethodOptions {
+                greedy: greedy.options()?,
+                operator: model,
+                starts: greedy.starts,
+                ..MethodOptions::default()
+            };
             let options = ElicitOptions { k, method, rounds, min_evoi, seed, methods, transcript };
             let stdin = io::stdin();
             let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {

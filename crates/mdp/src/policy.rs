@@ -142,6 +142,30 @@ impl<'a> From<&'a StochasticPolicy> for PolicyRef<'a> {
 }
 
 impl PolicyRef<'_> {
+    /// The sizes only, O(1): for walks that check each visited state with
+    /// [`PolicyRef::check_at`] rather than the whole policy.
+    pub(crate) fn check_shape(&self, mdp: &Mdp) -> Result<(), MdpError> {
+        match self {
+            Self::Deterministic(p) => check_len(p.len(), mdp.num_states(), "policy"),
+            Self::Stochastic(_) => self.check(mdp),
+        }
+    }
+
+    /// The action at one state is in range (after [`PolicyRef::check_shape`]).
+    #[inline]
+    pub(crate) fn check_at(&self, mdp: &Mdp, s: StateId) -> Result<(), MdpError> {
+        match self {
+            Self::Deterministic(p) if p.actions[s.index()].index() >= mdp.num_actions() => {
+                Err(MdpError::ActionOutOfRange {
+                    context: format!("policy at state {}", s.index()),
+                    action: p.actions[s.index()].index(),
+                    actions: mdp.num_actions(),
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+
     pub(crate) fn check(&self, mdp: &Mdp) -> Result<(), MdpError> {
         match self {
             Self::Deterministic(p) => {

@@ -59,7 +59,7 @@ pub fn sample_trajectory<'a, R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Trajectory, MdpError> {
     let policy = policy.into();
-    policy.check(mdp)?;
+    policy.check_shape(mdp)?;
     mdp.check_state(start, "trajectory start")?;
     let mut steps = Vec::with_capacity(len);
     let mut state = start;
@@ -67,6 +67,7 @@ pub fn sample_trajectory<'a, R: Rng + ?Sized>(
         if mdp.is_terminal(state) {
             break;
         }
+        policy.check_at(mdp, state)?;
         let action = match policy {
             PolicyRef::Deterministic(p) => p.action(state),
             PolicyRef::Stochastic(p) => ActionId::from_usize(draw(p.row(state), rng)),
@@ -112,7 +113,7 @@ pub fn trajectory_distribution<'a>(
     cap: usize,
 ) -> Result<Vec<(Trajectory, f64)>, MdpError> {
     let policy = policy.into();
-    policy.check(mdp)?;
+    policy.check_shape(mdp)?;
     mdp.check_state(start, "trajectory start")?;
     let mut out = Vec::new();
     let mut path = Vec::with_capacity(len);
@@ -138,6 +139,7 @@ fn expand(
         out.push((Trajectory { start, steps: path.clone() }, prob));
         return Ok(());
     }
+    policy.check_at(mdp, state)?;
     let mut actions = Vec::new();
     policy.for_each_action(state, |a, p| actions.push((a, p)));
     for (a, pa) in actions {
@@ -177,7 +179,7 @@ pub fn state_marginals<'a>(
     steps: usize,
 ) -> Result<Vec<Vec<(StateId, f64)>>, MdpError> {
     let policy = policy.into();
-    policy.check(mdp)?;
+    policy.check_shape(mdp)?;
     mdp.check_state(start, "trajectory start")?;
     let mut current = vec![(start, 1.0)];
     let mut out = Vec::with_capacity(steps);
@@ -188,6 +190,7 @@ pub fn state_marginals<'a>(
                 next.push((s, p));
                 continue;
             }
+            policy.check_at(mdp, s)?;
             policy.for_each_action(s, |a, pa| {
                 let (succ, probs) = mdp.successors(s, a);
                 next.extend(succ.iter().zip(probs).map(|(&n, &q)| (StateId::new(n), p * pa * q)));

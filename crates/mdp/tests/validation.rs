@@ -221,3 +221,24 @@ fn models_too_large_are_errors_not_aborts() {
     b.start(s(0)).criterion(Criterion::Discounted(0.9));
     assert!(matches!(b.build(), Err(MdpError::TooLargeCyclic { states, .. }) if states == n));
 }
+
+#[test]
+fn walks_check_the_actions_of_the_states_they_visit() {
+    // A policy of a three-action model used on the two-action base: its action 2 at s0 is
+    // refused by each walk, which checks the states it visits rather than the whole policy.
+    let mut b = MdpBuilder::new(2, 3);
+    for a in 0..3 {
+        b.transition(s(0), ActionId::new(a), &[(s(1), 1.0)]);
+    }
+    b.terminal(s(1)).start(s(0));
+    let wide = b.build().unwrap();
+    let policy = Policy::new(&wide, vec![ActionId::new(2), A0]).unwrap();
+    let mdp = base().build().unwrap();
+    let out_of_range = |e: MdpError| matches!(e, MdpError::ActionOutOfRange { action: 2, .. });
+    assert!(out_of_range(evoi_mdp::state_marginals(&mdp, &policy, s(0), 2).unwrap_err()));
+    assert!(out_of_range(trajectory_distribution(&mdp, &policy, s(0), 2, 10).unwrap_err()));
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
+    assert!(out_of_range(evoi_mdp::sample_trajectory(&mdp, &policy, s(0), 2, &mut rng).unwrap_err()));
+    // From the terminal state nothing is visited that acts.
+    assert!(evoi_mdp::state_marginals(&mdp, &policy, s(1), 2).is_ok());
+}

@@ -19,6 +19,7 @@
 mod method;
 mod run;
 
+pub use evoi_trajectory::StartStates;
 pub use method::{Method, QueryKind};
 pub use run::{Asked, MethodOptions, MethodResult, Runner};
 

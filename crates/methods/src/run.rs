@@ -12,8 +12,8 @@ use evoi_policy_query::{
 };
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
-    DEFAULT_LENGTH, FinalQuery, TrajectoryContext, TrajectoryOptions, TrajectoryQuery, TrajectoryResult,
-    belief_change, disagreement, query_projection, random_query,
+    DEFAULT_LENGTH, FinalQuery, StartStates, TrajectoryContext, TrajectoryOptions, TrajectoryQuery,
+    TrajectoryResult, belief_change, disagreement, query_projection, random_query,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -33,6 +33,9 @@ pub struct MethodOptions {
     pub samples: NonZeroUsize,
     /// Trajectory methods: how the asked query is drawn at the chosen state.
     pub final_query: FinalQuery,
+    /// Trajectory methods: the start states scored (default: all states up to 10,000 of
+    /// them, else a seeded sample of 1,000).
+    pub starts: StartStates,
     /// How the operator answers. Trajectory methods choose and score their queries under it;
     /// policy methods choose for the noiseless operator (their definition) and are scored under
     /// it.
@@ -47,6 +50,7 @@ impl Default for MethodOptions {
             length: NonZeroUsize::new(DEFAULT_LENGTH).unwrap_or(NonZeroUsize::MIN),
             samples: trajectory.samples,
             final_query: trajectory.final_query,
+            starts: StartStates::default(),
             operator: OperatorModel::noiseless(),
         }
     }
@@ -154,7 +158,8 @@ impl<'a> Runner<'a> {
         }
         let distance = self.distance.ok_or_else(|| MethodError::NoDistance { method: method.name() })?;
         let built = TrajectoryContext::new(self.model, distance, self.options.length.get())?
-            .with_operator(self.options.operator);
+            .with_operator(self.options.operator)
+            .with_start_states(self.options.starts);
         Ok(self.context.get_or_init(|| built))
     }
 

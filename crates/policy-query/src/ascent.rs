@@ -61,37 +61,56 @@ impl<'a> Search<'a> {
         Ok(values)
     }
 
-    /// Solves the sets of `sets` not yet known, in parallel (each is independent, so the
-    /// values do not depend on the thread count).
-    fn prefetch(&mut self, sets: &[CandidateSet]) -> Result<(), PolicyQueryError> {
+    /// Climbs from each of `sets` on its own, in parallel, and keeps the values of every set
+    /// met, so that the climbs [`Search::step`] then follows in order find them solved. Each
+    /// set's values depend only on the set, so the results do not depend on the thread count;
+    /// a speculative climb may solve a few sets the ordered climbs stop short of.
+    fn prefetch(&mut self, sets: &[CandidateSet], best: &[f64]) -> Result<(), PolicyQueryError> {
         let mut missing: Vec<&CandidateSet> = sets.iter().filter(|z| !self.memo.contains_key(*z)).collect();
         missing.sort();
         missing.dedup();
         if missing.len() < 2 {
             return Ok(());
         }
-        let (model, weights) = (self.model, &self.weights);
+        let (model, weights, memo) = (self.model, &self.weights, &self.memo);
         let solved = missing
             .par_iter()
             .map_init(
                 || (Planner::new(model), Occupancy::empty()),
-                |(planner, x), z| -> Result<Arc<[f64]>, PolicyQueryError> {
-                    planner.solve(&z.mask_weights(weights))?;
-                    occupancy_into(model.mdp(), &planner.solution().policy, x)?;
-                    Ok(model.rewards().values_sparse(x)?.into())
+                |(planner, x), z| -> Result<Vec<Solved>, PolicyQueryError> {
+                    let mut path: Vec<Solved> = Vec::new();
+                    let mut z = (*z).clone();
+                    while path.len() < SPECULATIVE_MOVES {
+                        let values = match memo.get(&z) {
+                            Some(v) => Arc::clone(v),
+                            None => {
+                                planner.solve(&z.mask_weights(weights))?;
+                                occupancy_into(model.mdp(), &planner.solution().policy, x)?;
+                                let v: Arc<[f64]> = model.rewards().values_sparse(x)?.into();
+                                path.push((z.clone(), Arc::clone(&v)));
+                                v
+                            }
+                        };
+                        let next = gaining(weights, &values, best, self.tol);
+                        if next == z || next.is_empty() || path.iter().any(|(p, _)| *p == next) {
+                            break;
+                        }
+                        z = next;
+                    }
+                    Ok(path)
                 },
             )
             .collect::<Result<Vec<_>, _>>()?;
-        self.solves += missing.len();
-        for (z, values) in missing.into_iter().zip(solved) {
-            self.memo.insert(z.clone(), values);
+        for (z, values) in solved.into_iter().flatten() {
+            self.solves += 1;
+            self.memo.entry(z).or_insert(values);
         }
         Ok(())
     }
 
     /// Z(pi): the candidates of positive weight that pi serves better than b, beyond tolerance.
     pub(crate) fn gaining(&self, values: &[f64], best: &[f64]) -> CandidateSet {
-        CandidateSet::from_fn(self.weights.len(), |r| self.weights[r] > 0.0 && values[r] > best[r] + self.tol)
+        gaining(&self.weights, values, best, self.tol)
     }
 
     /// g(pi) = sum_r psi_r max(V_r^pi - b_r, 0).
@@ -137,7 +156,7 @@ impl<'a> Search<'a> {
     ) -> Result<Vec<(CandidateSet, f64)>, PolicyQueryError> {
         let mut visited = HashSet::new();
         let mut points: Vec<(CandidateSet, f64)> = Vec::new();
-        self.prefetch(&starts)?;
+        self.prefetch(&starts, best)?;
         for z in starts {
             if z.is_empty() || !visited.insert(z.clone()) {
                 continue;
@@ -164,7 +183,7 @@ impl<'a> Search<'a> {
                     .filter(|f| !f.is_empty() && !visited.contains(f))
                     .collect();
                 for chunk in flipped_sets.chunks_mut(FLIP_BATCH) {
-                    self.prefetch(chunk)?;
+                    self.prefetch(chunk, best)?;
                 }
                 for flipped in flipped_sets {
                     if !visited.insert(flipped.clone()) {
@@ -187,6 +206,17 @@ impl<'a> Search<'a> {
 
 /// Flipped sets solved together (in parallel) before their climbs are followed in order.
 const FLIP_BATCH: usize = 16;
+
+/// A set and the values of its policy under every candidate.
+type Solved = (CandidateSet, Arc<[f64]>);
+
+/// A speculative climb ([`Search::prefetch`]) solves at most this many sets.
+const SPECULATIVE_MOVES: usize = 64;
+
+/// Z(pi) = {r : psi_r > 0 and V_r^pi > b_r + tol}.
+fn gaining(weights: &[f64], values: &[f64], best: &[f64], tol: f64) -> CandidateSet {
+    CandidateSet::from_fn(weights.len(), |r| weights[r] > 0.0 && values[r] > best[r] + tol)
+}
 
 /// How much of the one-flip neighbourhood the ascent searches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use evoi_mdp::{Policy, StateDistance, StateId, Trajectory, state_marginals};
 use evoi_query::{Belief, OperatorModel, ResponseModel, RewardUncertainMdp, epu};
 
-use crate::{StepMarginals, TrajectoryError, TrajectoryQuery};
+use crate::{StartStates, StepMarginals, TrajectoryError, TrajectoryQuery};
 
 /// The cache of marginals holds at most this many (state, probability) entries (16 bytes each:
 /// 256 MiB); a start state whose marginals would pass it is recomputed for each query instead.
@@ -30,6 +30,9 @@ pub struct TrajectoryContext<'a> {
     optimal: Vec<&'a Policy>,
     length: usize,
     operator: OperatorModel,
+    /// States with room for `length` steps.
+    eligible: Vec<StateId>,
+    /// The start states scored, among `eligible`.
     starts: Vec<StateId>,
     /// Per state, its marginals under every candidate, once computed (and within the budget).
     cache: Vec<OnceLock<Vec<StepMarginals>>>,
@@ -62,10 +65,31 @@ impl<'a> TrajectoryContext<'a> {
         let optimal = (0..model.num_candidates()).map(|r| optima.policy(r)).collect();
         let mdp = model.mdp();
         let steps = steps_to_terminal(mdp);
-        let starts: Vec<StateId> = mdp.states().filter(|s| steps[s.index()] >= length).collect();
+        let eligible: Vec<StateId> = mdp.states().filter(|s| steps[s.index()] >= length).collect();
+        let starts = StartStates::default().select(mdp, eligible.clone());
         let cache = (0..mdp.num_states()).map(|_| OnceLock::new()).collect();
         let operator = OperatorModel::noiseless();
-        Ok(Self { model, distance, optimal, length, operator, starts, cache, cached: AtomicUsize::new(0) })
+        Ok(Self {
+            model,
+            distance,
+            optimal,
+            length,
+            operator,
+            eligible,
+            starts,
+            cache,
+            cached: AtomicUsize::new(0),
+        })
+    }
+
+    /// The same context scoring only the chosen start states (default [`StartStates::Auto`]:
+    /// every state up to 10,000 of them, else a seeded sample of 1,000). The cached marginals
+    /// are kept.
+    pub fn with_start_states(mut self, starts: StartStates) -> Self {
+        let eligible = std::mem::take(&mut self.eligible);
+        self.starts = starts.select(self.model.mdp(), eligible.clone());
+        self.eligible = eligible;
+        self
     }
 
     /// The same context with another operator model (the cached marginals are kept).
@@ -99,7 +123,8 @@ impl<'a> TrajectoryContext<'a> {
         &self.optimal
     }
 
-    /// States with at least `length` steps to every terminal state, in index order.
+    /// The start states scored: among the states with at least `length` steps to every
+    /// terminal state, those [`StartStates`] chose, in index order.
     pub fn start_states(&self) -> &[StateId] {
         &self.starts
     }

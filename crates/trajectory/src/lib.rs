@@ -19,6 +19,7 @@
 mod context;
 mod heuristics;
 mod methods;
+mod starts;
 
 use std::num::NonZeroUsize;
 
@@ -28,6 +29,7 @@ use evoi_query::{QueryError, ResponseModel};
 
 pub use context::{TrajectoryContext, expected_distance};
 pub use methods::{belief_change, disagreement, query_projection, random_query};
+pub use starts::{AUTO_ALL, AUTO_SAMPLE, StartStates};
 
 /// For one policy and start, the distribution of the state at each step.
 pub type StepMarginals = Vec<Vec<(StateId, f64)>>;

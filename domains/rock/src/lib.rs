@@ -2,6 +2,10 @@
 //! specifies it: a 5 x 30 northward grid with noise 0.05, m = 4n rocks in rows 0..28 partitioned
 //! into n groups, and candidate i rewarding its own group and penalising every other rock.
 
+mod kinds;
+
+pub use kinds::{RockKindsConfig, RockKindsInstance};
+
 use evoi_grid::{Cell, Geometry, GridError, GridSpec, render_panels};
 use evoi_mdp::Reward;
 use evoi_query::{Belief, QueryError, RewardUncertainMdp};
@@ -55,6 +59,18 @@ pub enum RockError {
         what: &'static str,
         /// The value.
         value: f64,
+    },
+    /// Rock kinds, density or weight spread out of range.
+    #[error(
+        "rock kinds: expected at least 1 kind (got {kinds}), a density in [0, 1] (got {density}) and sd >= 0 (got {sd})"
+    )]
+    Kinds {
+        /// Kinds asked for.
+        kinds: usize,
+        /// Density asked for.
+        density: f64,
+        /// Standard deviation asked for.
+        sd: f64,
     },
     /// An invalid grid.
     #[error(transparent)]
