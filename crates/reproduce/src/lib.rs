@@ -13,6 +13,8 @@ pub mod compute;
 pub mod manifest;
 pub mod output;
 pub mod plot;
+pub mod scale;
+mod scale_plot;
 pub mod spec;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -28,9 +30,10 @@ use spec::{Cell, FIGURES, Method, cells, instance_seed, methods};
 /// Options of `reproduce-figures`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Figures to produce, comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = FIGURES)]
-    figures: Vec<u8>,
+    /// Figures to produce, comma-separated: the paper's 3, 5, 6, 7 (default), and `scale`
+    /// (not the paper's, not run by default: time and EVOI against n and model size).
+    #[arg(long, value_delimiter = ',', default_values_t = FIGURES.map(|f| f.to_string()))]
+    figures: Vec<String>,
     /// Trials per data point (default 40, or 2 with --quick).
     #[arg(long)]
     trials: Option<usize>,
@@ -71,6 +74,30 @@ pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
         return check(&args, root);
     }
     let out = args.out.clone().unwrap_or_else(|| root.join("target").join("figures"));
+    let paper: Vec<u8> = args
+        .figures
+        .iter()
+        .filter(|f| f.as_str() != "scale")
+        .map(|f| f.parse::<u8>().ok().filter(|f| FIGURES.contains(f)))
+        .collect::<Option<_>>()
+        .with_context(|| {
+            format!("--figures {}: expected some of 3, 5, 6, 7 and scale", args.figures.join(","))
+        })?;
+    if args.figures.iter().any(|f| f == "scale") {
+        let trials = args.trials.unwrap_or(if args.quick { 1 } else { scale::FULL_TRIALS });
+        if trials == 0 {
+            bail!("--trials must be at least 1");
+        }
+        let written = scale::run(root, &out, args.quick, trials, args.seed, args.fresh)?;
+        println!("\nWrote:");
+        for f in &written {
+            println!("  {}", f.display());
+        }
+        if paper.is_empty() {
+            return Ok(());
+        }
+    }
+    let args = Args { figures: paper.iter().map(|f| f.to_string()).collect(), ..args };
     let trials = args.trials.unwrap_or(if args.quick { QUICK_TRIALS } else { FULL_TRIALS });
     let (summaries, mut written) = produce(&args, root, &out, trials)?;
     print_summary(&summaries);
@@ -106,7 +133,7 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
     if trials == 0 {
         bail!("--trials must be at least 1");
     }
-    let figures: BTreeSet<u8> = args.figures.iter().copied().collect();
+    let figures: BTreeSet<u8> = args.figures.iter().filter_map(|f| f.parse().ok()).collect();
     if let Some(f) = figures.iter().find(|f| !FIGURES.contains(f)) {
         bail!("unknown figure {f}: expected some of 3, 5, 6, 7");
     }
@@ -280,7 +307,7 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
         std::fs::remove_dir_all(&scratch)?;
     }
     let quick = Args {
-        figures: FIGURES.to_vec(),
+        figures: FIGURES.map(|f| f.to_string()).to_vec(),
         trials: None,
         seed: args.seed,
         threads: args.threads,

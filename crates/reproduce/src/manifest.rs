@@ -39,7 +39,12 @@ impl Manifest {
 
     /// Reads a manifest back; `None` when there is none or it cannot be read.
     pub fn read(dir: &Path) -> Option<Self> {
-        let text = std::fs::read_to_string(dir.join(MANIFEST)).ok()?;
+        Self::read_file(&dir.join(MANIFEST))
+    }
+
+    /// Reads a manifest file back; `None` when there is none or it cannot be read.
+    pub fn read_file(path: &Path) -> Option<Self> {
+        let text = std::fs::read_to_string(path).ok()?;
         let mut sources = None;
         let mut settings = Vec::new();
         for line in text.lines() {

@@ -14,7 +14,8 @@ fn each_choice_selects_what_it_says() {
     let every: Vec<_> = all.start_states().to_vec();
     // 5 x 30 grid, top row terminal: rows 0..=25 have 4 steps of room.
     assert_eq!(every.len(), 5 * 26);
-    let with = |starts| TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap().with_start_states(starts);
+    let with =
+        |starts| TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap().with_start_states(starts);
     assert_eq!(with(StartStates::All).start_states(), every.as_slice());
     assert_eq!(with(StartStates::Auto).start_states(), every.as_slice(), "small models score every state");
     // From (2, 0), northward moves with noise reach rows 0..=h within h steps.
@@ -37,7 +38,8 @@ fn a_sample_of_every_state_asks_what_all_asks() {
     let inst = RockConfig::paper(5, RewardSetting::HalfTwo).generate(8).unwrap();
     let k = QuerySize::new(3, 5).unwrap();
     let options = TrajectoryOptions { seed: 2, ..TrajectoryOptions::default() };
-    let all = TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap().with_start_states(StartStates::All);
+    let all =
+        TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap().with_start_states(StartStates::All);
     let big = StartStates::Sample { count: NonZeroUsize::new(10_000).unwrap(), seed: 1 };
     let sample = TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap().with_start_states(big);
     let (a, b) = (

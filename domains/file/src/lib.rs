@@ -16,7 +16,7 @@ use std::path::Path;
 use evoi_grid::Geometry;
 use evoi_query::RewardUncertainMdp;
 
-pub use sampled::{DirichletGroup, MAX_SAMPLED, SampledSection, WeightDistribution};
+pub use sampled::{DirichletGroup, MAX_SAMPLED, MAX_SAMPLED_WEIGHTS, SampledSection, WeightDistribution};
 pub use schema::{
     CandidateSection, CellValue, CriterionFields, DomainFile, GridSection, MoveSection, Outcome, PairValue,
     TabularSection, TransitionSection,

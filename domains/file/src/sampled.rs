@@ -12,7 +12,11 @@ use crate::validate::{MAX_REWARD, Validator};
 use crate::{CandidateSection, DomainFile, DomainFileError};
 
 /// The most candidates `[sampled]` may draw.
-pub const MAX_SAMPLED: i64 = 1_000_000;
+pub const MAX_SAMPLED: i64 = 100_000;
+
+/// The most weights (candidates x features) `[sampled]` may draw: 10^7 (about 1 GB while the
+/// drawn candidates are held as named weights).
+pub const MAX_SAMPLED_WEIGHTS: usize = 10_000_000;
 
 /// `[sampled]`: `count` candidates whose weights are drawn, feature by feature, from `weights`
 /// and `dirichlet`.
@@ -156,6 +160,18 @@ impl Validator<'_> {
             ));
         }
         let count = self.size("sampled.count", s.count, MAX_SAMPLED)?;
+        let weights = count.saturating_mul(d.features.len().max(1));
+        if weights > MAX_SAMPLED_WEIGHTS {
+            return Err(self.field(
+                "sampled.count",
+                count,
+                format!(
+                    "at most {MAX_SAMPLED_WEIGHTS} weights in all (count x features; {count} x {} = {weights}, about {} MB)",
+                    d.features.len(),
+                    weights / 10_000
+                ),
+            ));
+        }
         let prefix = match &s.name_prefix {
             Some(p) if p.trim().is_empty() => {
                 return Err(self.field("sampled.name_prefix", p, "a prefix that is not empty"));

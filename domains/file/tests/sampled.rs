@@ -124,6 +124,7 @@ fn bad_sampled_sections_are_field_errors() {
     field_error(&GOOD.replace("sd = 0.5", "sd = -0.5"), "sampled.weights.a.sd", "standard deviation >= 0");
     field_error(&GOOD.replace("high = 2.0", "high = -2.0"), "sampled.weights.b.high", ">= low");
     field_error(&GOOD.replace("count = 4", "count = 0"), "sampled.count", "1..=");
+    field_error(&GOOD.replace("count = 4", "count = 100001"), "sampled.count", "1..=100000");
     field_error(&GOOD.replace("c = {", "d = {"), "sampled.weights.d", "feature of [features]");
     field_error(
         &GOOD.replace("c = { distribution = \"fixed\", value = 0.25 }\n", ""),
@@ -187,6 +188,26 @@ fn sampled_candidates_need_a_grid() {
         [sampled]\ncount = 2\nseed = 1\n";
     match load_str(text, "t.toml") {
         Err(DomainFileError::Field { field, .. }) => assert_eq!(field, "sampled"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn more_weights_than_the_budget_are_refused_before_drawing() {
+    // 101 features x 100,000 candidates: past 10^7 weights.
+    let mut text = String::from(
+        "[grid]\nwidth = 4\nheight = 4\nstart = [0, 0]\nterminal_rows = [3]\noff_grid = \"north\"\n\
+         moves = [{ name = \"north\", offset = [0, 1] }]\n[features]\n",
+    );
+    for f in 0..101 {
+        text.push_str(&format!("f{f} = [[1, 1]]\n"));
+    }
+    text.push_str("[sampled]\ncount = 100000\nseed = 1\n");
+    match load_str(&text, "big.toml") {
+        Err(DomainFileError::Field { field, expected, .. }) => {
+            assert_eq!(field, "sampled.count");
+            assert!(expected.contains("10100000"), "{expected}");
+        }
         other => panic!("{other:?}"),
     }
 }
