@@ -6,7 +6,7 @@
 use faer::Mat;
 
 use crate::reward::check_len;
-use crate::{Mdp, MdpError, PolicyRef, Reward, StateId};
+use crate::{Mdp, MdpError, PolicyRef, Reward, RewardSet, StateId};
 
 /// The occupancy measure x(s, a) of a policy: the expected (discounted) number of times the pair
 /// is visited from the start distribution, one entry per pair (index [`Mdp::pair`]).
@@ -94,6 +94,44 @@ pub fn occupancy_into<'a>(
         policy.for_each_action(s, |a, prob| out.values[mdp.pair(s, a)] = d * prob);
     }
     Ok(())
+}
+
+/// V_r of a deterministic policy for every reward of `rewards`: [`RewardSet::values_sparse`] of
+/// its occupancy, bit for bit, without building the occupancy over all pairs on acyclic models
+/// (one forward pass over the states into `visits`, then the visited pairs only).
+pub fn policy_values(
+    mdp: &Mdp,
+    policy: &crate::Policy,
+    rewards: &RewardSet,
+    visits: &mut Vec<f64>,
+) -> Result<Vec<f64>, MdpError> {
+    check_len(rewards.num_pairs(), mdp.num_pairs(), "reward set")?;
+    let Some(order) = mdp.topological_order() else {
+        return rewards.values_sparse(&occupancy(mdp, policy)?);
+    };
+    PolicyRef::from(policy).check(mdp)?;
+    visits.clear();
+    visits.resize(mdp.num_states(), 0.0);
+    for (s, p) in mdp.start_distribution() {
+        visits[s.index()] += p;
+    }
+    // The arithmetic of `occupancy_into` for a deterministic policy (probability 1).
+    for &s in order {
+        let d = visits[s as usize];
+        let state = StateId::new(s);
+        if d == 0.0 || mdp.is_terminal(state) {
+            continue;
+        }
+        let (succ, probs) = mdp.successors(state, policy.action(state));
+        for (&next, &p) in succ.iter().zip(probs) {
+            visits[next as usize] += mdp.gamma() * d * 1.0 * p;
+        }
+    }
+    let visited = mdp
+        .states()
+        .filter(|&s| !mdp.is_terminal(s) && visits[s.index()] != 0.0)
+        .map(|s| (mdp.pair(s, policy.action(s)), visits[s.index()] * 1.0));
+    Ok(rewards.values_at(visited))
 }
 
 /// The policy's expected (discounted) return from the start distribution.

@@ -154,15 +154,14 @@ impl Features {
         }
     }
 
-    /// mu = x^T Phi: the feature expectations of an occupancy measure over `x.len()` pairs.
-    pub(crate) fn expectations(&self, x: &[f64]) -> Vec<f64> {
+    /// mu = x^T Phi: the feature expectations of an occupancy measure given as its nonzero
+    /// `(pair, x)` entries, in the order given.
+    pub(crate) fn expectations_at(&self, visited: impl Iterator<Item = (usize, f64)>) -> Vec<f64> {
         let rows = self.num_rows();
         let mut mu = vec![0.0; self.d];
-        for (p, &xp) in x.iter().enumerate() {
-            if xp != 0.0 {
-                for (f, v) in self.row(p % rows) {
-                    mu[f] += xp * v;
-                }
+        for (p, xp) in visited {
+            for (f, v) in self.row(p % rows) {
+                mu[f] += xp * v;
             }
         }
         mu

@@ -259,7 +259,9 @@ impl RewardSet {
                 Ok(v.iter().copied().collect())
             }
             Storage::Linear { features, weights } => {
-                Ok(weights.values(&features.expectations(occupancy.values())))
+                Ok(weights.values(&features.expectations_at(
+                    occupancy.values().iter().copied().enumerate().filter(|&(_, x)| x != 0.0),
+                )))
             }
         }
     }
@@ -271,10 +273,17 @@ impl RewardSet {
     /// copy of the rewards (8 n pairs bytes more); the linear form is already sparse.
     pub fn values_sparse(&self, occupancy: &Occupancy) -> Result<Vec<f64>, MdpError> {
         check_len(occupancy.values().len(), self.num_pairs(), "occupancy")?;
+        Ok(self.values_at(occupancy.values().iter().copied().enumerate().filter(|&(_, x)| x != 0.0)))
+    }
+
+    /// sum over `(pair, x)` of x r_j(pair) for every j, in the order given (pairs in range).
+    pub(crate) fn values_at(&self, visited: impl Iterator<Item = (usize, f64)>) -> Vec<f64> {
         let n = self.len();
         let (matrix, by_pair) = match &self.storage {
             Storage::Dense { matrix, by_pair } => (matrix, by_pair),
-            Storage::Linear { .. } => return self.values(occupancy),
+            Storage::Linear { features, weights } => {
+                return weights.values(&features.expectations_at(visited));
+            }
         };
         let by_pair = by_pair.get_or_init(|| {
             let mut out = vec![0.0; self.num_pairs() * n];
@@ -286,13 +295,11 @@ impl RewardSet {
             out
         });
         let mut values = vec![0.0; n];
-        for (p, &x) in occupancy.values().iter().enumerate() {
-            if x != 0.0 {
-                for (v, &r) in values.iter_mut().zip(&by_pair[p * n..(p + 1) * n]) {
-                    *v += x * r;
-                }
+        for (p, x) in visited {
+            for (v, &r) in values.iter_mut().zip(&by_pair[p * n..(p + 1) * n]) {
+                *v += x * r;
             }
         }
-        Ok(values)
+        values
     }
 }

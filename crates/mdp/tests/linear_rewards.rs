@@ -75,6 +75,14 @@ proptest! {
         prop_assert!(a.values().iter().zip(b.values()).all(|(x, y)| close(*x, *y, scale)));
         // Values of a deterministic and a stochastic policy.
         let policy = solve(&mdp, &a).unwrap().policy;
+        // The occupancy-free values of a deterministic policy, bit for bit.
+        let x = occupancy(&mdp, &policy).unwrap();
+        let mut visits = Vec::new();
+        for set in [&linear, &dense] {
+            let direct = evoi_mdp::policy_values(&mdp, &policy, set, &mut visits).unwrap();
+            let through = set.values_sparse(&x).unwrap();
+            prop_assert_eq!(direct.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), through.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        }
         for x in [occupancy(&mdp, &policy).unwrap(), occupancy(&mdp, &StochasticPolicy::uniform(&mdp)).unwrap()] {
             let mass: f64 = x.values().iter().map(|v| v.abs()).sum::<f64>().max(1.0);
             let (va, vb) = (linear.values(&x).unwrap(), dense.values(&x).unwrap());

@@ -12,7 +12,7 @@
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
-use evoi_mdp::{Occupancy, occupancy_into};
+use evoi_mdp::policy_values;
 use evoi_query::{Belief, CandidateSet, Planner, RewardUncertainMdp};
 use rayon::prelude::*;
 
@@ -28,7 +28,8 @@ pub(crate) struct Search<'a> {
     /// Absolute tolerance on values (relative to the candidates' value scale).
     tol: f64,
     planner: Planner<'a>,
-    occupancy: Occupancy,
+    /// Buffer of state visits.
+    visits: Vec<f64>,
     memo: HashMap<CandidateSet, Arc<[f64]>>,
     /// Exact solves done.
     pub(crate) solves: usize,
@@ -42,7 +43,7 @@ impl<'a> Search<'a> {
             max: max.to_vec(),
             tol,
             planner: Planner::new(model),
-            occupancy: Occupancy::empty(),
+            visits: Vec::new(),
             memo: HashMap::new(),
             solves: 0,
         }
@@ -54,8 +55,9 @@ impl<'a> Search<'a> {
             return Ok(Arc::clone(v));
         }
         self.planner.solve(&z.mask_weights(&self.weights))?;
-        occupancy_into(self.model.mdp(), &self.planner.solution().policy, &mut self.occupancy)?;
-        let values: Arc<[f64]> = self.model.rewards().values_sparse(&self.occupancy)?.into();
+        let (mdp, rewards) = (self.model.mdp(), self.model.rewards());
+        let values: Arc<[f64]> =
+            policy_values(mdp, &self.planner.solution().policy, rewards, &mut self.visits)?.into();
         self.solves += 1;
         self.memo.insert(z.clone(), Arc::clone(&values));
         Ok(values)
@@ -76,7 +78,7 @@ impl<'a> Search<'a> {
         let solved = missing
             .par_iter()
             .map_init(
-                || (Planner::new(model), Occupancy::empty()),
+                || (Planner::new(model), Vec::new()),
                 |(planner, x), z| -> Result<Vec<Solved>, PolicyQueryError> {
                     let mut path: Vec<Solved> = Vec::new();
                     let mut z = (*z).clone();
@@ -85,8 +87,9 @@ impl<'a> Search<'a> {
                             Some(v) => Arc::clone(v),
                             None => {
                                 planner.solve(&z.mask_weights(weights))?;
-                                occupancy_into(model.mdp(), &planner.solution().policy, x)?;
-                                let v: Arc<[f64]> = model.rewards().values_sparse(x)?.into();
+                                let policy = &planner.solution().policy;
+                                let v: Arc<[f64]> =
+                                    policy_values(model.mdp(), policy, model.rewards(), x)?.into();
                                 path.push((z.clone(), Arc::clone(&v)));
                                 v
                             }
