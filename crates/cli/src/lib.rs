@@ -22,7 +22,7 @@ pub use elicit::{
     read_answer, regret,
 };
 pub use json::{OptionJson, QueryJson, StepJson, to_json};
-pub use render::{format_belief, likely_path, render, state_number};
+pub use render::{PATH_SHOWN, format_belief, likely_path, render, state_number, state_path};
 pub use transcript::TranscriptFile;
 
 /// A chosen query, and how long choosing and scoring it took.

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
-use evoi_cli::{ElicitOptions, Operator, choose, elicit, likely_path, render, runner, state_number, to_json};
+use evoi_cli::{ElicitOptions, Operator, choose, elicit, likely_path, render, runner, state_path, to_json};
 use evoi_domain_file::load;
 use evoi_grid::render_panels;
 use evoi_methods::{Method, MethodOptions, StartStates};
@@ -209,11 +209,8 @@ fn run() -> anyhow::Result<()> {
                     write!(out, "{}", render_panels(g, &bg, &[("most likely path".into(), path, '*')]))?;
                 }
                 None => {
-                    let steps: Vec<String> = likely_path(model.mdp(), &plan)
-                        .iter()
-                        .map(|&s| state_number(model.mdp(), s).to_string())
-                        .collect();
-                    writeln!(out, "Most likely path: states {}", steps.join(" -> "))?;
+                    let path = likely_path(model.mdp(), &plan);
+                    writeln!(out, "Most likely path: states {}", state_path(model.mdp(), &path))?;
                 }
             }
         }

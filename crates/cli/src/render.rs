@@ -33,6 +33,21 @@ pub fn state_number(mdp: &Mdp, s: StateId) -> usize {
     mdp.layer_of(s).map_or(s.index(), |(_, base)| base.index())
 }
 
+/// Paths longer than this many states are written as their first states and their last.
+pub const PATH_SHOWN: usize = 40;
+
+/// A path of a tabular model as text, `0 -> 3 -> 7`, states numbered as the user numbered them;
+/// past [`PATH_SHOWN`] states, the first ones, how many are left out, and the last.
+pub fn state_path(mdp: &Mdp, path: &[StateId]) -> String {
+    let number = |s: &StateId| state_number(mdp, *s).to_string();
+    if path.len() <= PATH_SHOWN {
+        return path.iter().map(number).collect::<Vec<_>>().join(" -> ");
+    }
+    let head: Vec<String> = path[..PATH_SHOWN - 1].iter().map(number).collect();
+    let last = path.last().map(number).unwrap_or_default();
+    format!("{} -> ... ({} more) -> {last}", head.join(" -> "), path.len() - PATH_SHOWN)
+}
+
 /// A note under plans whose drawn paths coincide, so that a person knows they differ elsewhere.
 fn same_path_note(paths: &[Vec<StateId>]) -> String {
     let mut note = String::new();
@@ -98,11 +113,7 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen) -> String {
                     let mut text: String = paths
                         .iter()
                         .enumerate()
-                        .map(|(j, p)| {
-                            let steps: Vec<String> =
-                                p.iter().map(|&s| state_number(mdp, s).to_string()).collect();
-                            format!("plan {}: states {}\n", j + 1, steps.join(" -> "))
-                        })
+                        .map(|(j, p)| format!("plan {}: states {}\n", j + 1, state_path(mdp, p)))
                         .collect();
                     text.push_str(&same_path_note(&paths));
                     text
@@ -154,4 +165,26 @@ pub fn format_belief(domain: &LoadedDomain, belief: &Belief) -> String {
         .map(|(n, p)| format!("{n} {p:.3}"))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use evoi_mdp::{ActionId, MdpBuilder};
+
+    #[test]
+    fn long_paths_show_their_first_states_and_their_last() {
+        let states = 100;
+        let mut b = MdpBuilder::new(states, 1);
+        for s in 0..states - 1 {
+            b.transition(StateId::new(s as u32), ActionId::new(0), &[(StateId::new(s as u32 + 1), 1.0)]);
+        }
+        b.terminal(StateId::new(states as u32 - 1)).start(StateId::new(0));
+        let mdp = b.build().unwrap();
+        let path: Vec<StateId> = (0..states as u32).map(StateId::new).collect();
+        assert_eq!(state_path(&mdp, &path[..3]), "0 -> 1 -> 2");
+        let long = state_path(&mdp, &path);
+        assert!(long.starts_with("0 -> 1 -> ") && long.ends_with("38 -> ... (60 more) -> 99"), "{long}");
+        assert_eq!(state_path(&mdp, &path[..PATH_SHOWN]).matches("->").count(), PATH_SHOWN - 1);
+    }
 }

@@ -151,11 +151,15 @@ pub fn load(path: &Path) -> Result<LoadedDomain, DomainFileError> {
     load_str(&text, &file)
 }
 
-/// Parses and validates the text of a domain file; `file` names it in errors.
+/// Parses and validates the text of a domain file; `file` names it in errors. A file whose
+/// name ends in `.json` is read as JSON with the same fields (no comments; it parses in a
+/// fraction of TOML's memory, for models of a million transitions); any other as TOML.
 pub fn load_str(text: &str, file: &str) -> Result<LoadedDomain, DomainFileError> {
-    let parsed: DomainFile = toml::from_str(text).map_err(|e| DomainFileError::Parse {
-        file: file.to_string(),
-        message: e.to_string().trim_end().to_string(),
-    })?;
+    let parse_error = |message: String| DomainFileError::Parse { file: file.to_string(), message };
+    let parsed: DomainFile = if file.ends_with(".json") {
+        serde_json::from_str(text).map_err(|e| parse_error(e.to_string()))?
+    } else {
+        toml::from_str(text).map_err(|e| parse_error(e.to_string().trim_end().to_string()))?
+    };
     validate::Validator { file }.domain(&parsed)
 }

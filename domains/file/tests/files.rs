@@ -292,3 +292,22 @@ fn generated_examples_are_up_to_date() {
         assert_eq!(shipped, text, "{name} is stale: run `UPDATE_EXAMPLES=1 cargo test -p evoi-domain-file`");
     }
 }
+
+#[test]
+fn json_files_load_to_the_models_of_their_toml() {
+    for name in ["rock-collection.toml", "custom-world.toml", "tabular.toml", "sampled-world.toml"] {
+        let text = std::fs::read_to_string(examples().join(name)).unwrap();
+        let file: DomainFile = toml::from_str(&text).unwrap();
+        let json = serde_json::to_string(&file).unwrap();
+        let (a, b) = (load_str(&text, name).unwrap(), load_str(&json, "same.json").unwrap());
+        assert!(same_model(&a.model, &b.model), "{name}");
+        assert_eq!(a.candidate_names, b.candidate_names);
+    }
+    match load_str("{\"grid\": {\"width\": 3,\n \"height\": }", "bad.json") {
+        Err(DomainFileError::Parse { file, message }) => {
+            assert_eq!(file, "bad.json");
+            assert!(message.contains("line 2"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
