@@ -61,23 +61,8 @@ pub fn occupancy_into<'a>(
     out.values.resize(mdp.num_pairs(), 0.0);
     let visits = match mdp.topological_order() {
         Some(order) => {
-            let mut visits = vec![0.0; mdp.num_states()];
-            for (s, p) in mdp.start_distribution() {
-                visits[s.index()] += p;
-            }
-            for &s in order {
-                let d = visits[s as usize];
-                let state = StateId::new(s);
-                if d == 0.0 || mdp.is_terminal(state) {
-                    continue;
-                }
-                policy.for_each_action(state, |a, prob| {
-                    let (succ, probs) = mdp.successors(state, a);
-                    for (&next, &p) in succ.iter().zip(probs) {
-                        visits[next as usize] += mdp.gamma() * d * prob * p;
-                    }
-                });
-            }
+            let mut visits = Vec::new();
+            acyclic_visits(mdp, policy, order, &mut visits);
             visits
         }
         None => {
@@ -109,29 +94,38 @@ pub fn policy_values(
     let Some(order) = mdp.topological_order() else {
         return rewards.values_sparse(&occupancy(mdp, policy)?);
     };
-    PolicyRef::from(policy).check(mdp)?;
+    let policy_ref = PolicyRef::from(policy);
+    policy_ref.check(mdp)?;
+    acyclic_visits(mdp, policy_ref, order, visits);
+    // x(s, pi(s)) = visits(s) x probability 1, as `occupancy_into` writes it.
+    let visited = mdp
+        .states()
+        .filter(|&s| !mdp.is_terminal(s) && visits[s.index()] != 0.0)
+        .map(|s| (mdp.pair(s, policy.action(s)), visits[s.index()] * 1.0));
+    Ok(rewards.values_at(visited))
+}
+
+/// The (discounted) expected visits of every state under `policy` on an acyclic model, by one
+/// forward pass in the topological `order`, into `visits`.
+fn acyclic_visits(mdp: &Mdp, policy: PolicyRef<'_>, order: &[u32], visits: &mut Vec<f64>) {
     visits.clear();
     visits.resize(mdp.num_states(), 0.0);
     for (s, p) in mdp.start_distribution() {
         visits[s.index()] += p;
     }
-    // The arithmetic of `occupancy_into` for a deterministic policy (probability 1).
     for &s in order {
         let d = visits[s as usize];
         let state = StateId::new(s);
         if d == 0.0 || mdp.is_terminal(state) {
             continue;
         }
-        let (succ, probs) = mdp.successors(state, policy.action(state));
-        for (&next, &p) in succ.iter().zip(probs) {
-            visits[next as usize] += mdp.gamma() * d * 1.0 * p;
-        }
+        policy.for_each_action(state, |a, prob| {
+            let (succ, probs) = mdp.successors(state, a);
+            for (&next, &p) in succ.iter().zip(probs) {
+                visits[next as usize] += mdp.gamma() * d * prob * p;
+            }
+        });
     }
-    let visited = mdp
-        .states()
-        .filter(|&s| !mdp.is_terminal(s) && visits[s.index()] != 0.0)
-        .map(|s| (mdp.pair(s, policy.action(s)), visits[s.index()] * 1.0));
-    Ok(rewards.values_at(visited))
 }
 
 /// The policy's expected (discounted) return from the start distribution.

@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use super::output::{SummaryRow, write_atomic};
 use super::spec::{Cell, Domain, FIGURE_METHODS, Method, methods};
 
-const COLORS: [RGBColor; 10] = [
+pub(crate) const COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),

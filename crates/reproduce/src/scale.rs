@@ -15,7 +15,7 @@ use evoi_query::QuerySize;
 use evoi_rock::RockKindsConfig;
 
 use crate::manifest::Manifest;
-use crate::output::{MeanCi, write_atomic};
+use crate::output::{MeanCi, RAW_HEADER, SUMMARY_HEADER, write_atomic};
 use crate::spec::mix;
 
 /// Trials per point of a full run (1 with `--quick`).
@@ -178,10 +178,12 @@ pub struct ScaleRow {
 
 type Key = (Point, ScaleMethod, usize);
 
-const RAW_HEADER: [&str; 15] = [
-    "figure", "domain", "setting", "n", "k", "method", "trial", "seed", "evoi", "epu", "eus", "seconds",
-    "series", "states", "features",
-];
+/// Columns the scaling CSVs add to the figures' columns.
+const EXTRA_COLUMNS: [&str; 3] = ["series", "states", "features"];
+
+fn header(columns: &[&'static str]) -> Vec<&'static str> {
+    columns.iter().chain(&EXTRA_COLUMNS).copied().collect()
+}
 
 fn method_by_name(name: &str) -> Option<ScaleMethod> {
     ScaleMethod::ALL.into_iter().find(|m| m.name() == name)
@@ -196,7 +198,7 @@ fn point_by(points: &[Point], series: &str, states: usize, n: usize, k: usize) -
 
 fn write_raw(out: &Path, rows: &BTreeMap<Key, ScaleRow>, base: u64) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(RAW_HEADER)?;
+    w.write_record(header(&RAW_HEADER))?;
     for ((p, m, trial), r) in rows {
         w.write_record([
             "scale".to_string(),
@@ -349,22 +351,7 @@ fn summarise(rows: &BTreeMap<Key, ScaleRow>) -> Vec<ScaleSummary> {
 
 fn write_summary(out: &Path, rows: &[ScaleSummary]) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "figure",
-        "domain",
-        "setting",
-        "n",
-        "k",
-        "method",
-        "trials",
-        "evoi_mean",
-        "evoi_ci95",
-        "seconds_mean",
-        "seconds_ci95",
-        "series",
-        "states",
-        "features",
-    ])?;
+    w.write_record(header(&SUMMARY_HEADER))?;
     for r in rows {
         w.write_record([
             "scale".to_string(),

@@ -5,15 +5,8 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::output::write_atomic;
+use crate::plot::COLORS;
 use crate::scale::{ScaleMethod, ScaleSummary, Series};
-
-const COLORS: [RGBColor; 5] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-];
 
 /// One panel: a title, the x label, and per method its (x, y) points.
 type Panel = (String, &'static str, &'static str, Vec<(ScaleMethod, Vec<(f64, f64)>)>);
