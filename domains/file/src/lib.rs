@@ -6,6 +6,7 @@
 //! **Invariant: loading never panics; every problem is a [`DomainFileError`] naming the file,
 //! the field, the value and what was expected.**
 
+mod features;
 mod sampled;
 mod schema;
 mod validate;
@@ -16,6 +17,7 @@ use std::path::Path;
 use evoi_grid::Geometry;
 use evoi_query::RewardUncertainMdp;
 
+pub use features::{MAX_FEATURE_CELLS, MAX_FEATURE_WORK, MAX_FEATURES};
 pub use sampled::{DirichletGroup, MAX_SAMPLED, MAX_SAMPLED_WEIGHTS, SampledSection, WeightDistribution};
 pub use schema::{
     CandidateSection, CellValue, CriterionFields, DomainFile, GridSection, MoveSection, Outcome, PairValue,

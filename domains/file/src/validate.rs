@@ -2,7 +2,7 @@
 //! naming the file, the field, the value and what was expected.
 
 use evoi_grid::{Cell, Geometry, GridSpec, Move, OffGrid};
-use evoi_mdp::{ActionId, Criterion, Features, Mdp, MdpBuilder, Reward, RewardSet, StateId};
+use evoi_mdp::{ActionId, Criterion, Mdp, MdpBuilder, Reward, RewardSet, StateId};
 use evoi_query::{Belief, RewardUncertainMdp};
 
 use crate::{
@@ -41,7 +41,7 @@ impl Validator<'_> {
     }
 
     /// A reward: finite and at most [`MAX_REWARD`] in magnitude.
-    fn reward(&self, field: &str, value: f64) -> Result<f64, DomainFileError> {
+    pub(crate) fn reward(&self, field: &str, value: f64) -> Result<f64, DomainFileError> {
         if value.is_finite() && value.abs() <= MAX_REWARD {
             Ok(value)
         } else {
@@ -213,7 +213,12 @@ impl Validator<'_> {
         Ok(LoadedDomain { name, model, candidate_names, geometry, moves, cell_values, features })
     }
 
-    fn cell(&self, field: &str, at: [i64; 2], geometry: Geometry) -> Result<Cell, DomainFileError> {
+    pub(crate) fn cell(
+        &self,
+        field: &str,
+        at: [i64; 2],
+        geometry: Geometry,
+    ) -> Result<Cell, DomainFileError> {
         let inside = |v: i64, bound: usize| v >= 0 && (v as u64) < bound as u64;
         if inside(at[0], geometry.width) && inside(at[1], geometry.height) {
             Ok(Cell::new(at[0] as usize, at[1] as usize))
@@ -294,90 +299,6 @@ impl Validator<'_> {
         let names = world.moves().iter().map(|m| m.name.clone()).collect();
         let (mdp, geometry) = world.into_parts();
         Ok((mdp, geometry, names))
-    }
-
-    /// The named cell sets of `[features]`, in name order, as state indices.
-    fn grid_features(&self, d: &DomainFile, geometry: Geometry) -> Result<Vec<CellFeature>, DomainFileError> {
-        d.features
-            .iter()
-            .map(|(name, cells)| {
-                let cells = cells
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &c)| {
-                        Ok(geometry.state(self.cell(&format!("features.{name}[{i}]"), c, geometry)?).index())
-                    })
-                    .collect::<Result<Vec<_>, DomainFileError>>()?;
-                Ok(CellFeature { name: printable(name), cells })
-            })
-            .collect()
-    }
-
-    /// Each candidate's weights, one per feature in name order (0 where not given).
-    fn candidate_weights(
-        &self,
-        candidates: &[CandidateSection],
-        features: &[CellFeature],
-        names: &[&str],
-    ) -> Result<Vec<Vec<f64>>, DomainFileError> {
-        candidates
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let mut w = vec![0.0; features.len()];
-                for (name, &v) in &c.weights {
-                    let f = names.iter().position(|n| *n == name.as_str()).ok_or_else(|| {
-                        self.field(
-                            format!("candidates[{i}].weights.{name}"),
-                            name,
-                            "the name of a feature of [features]",
-                        )
-                    })?;
-                    w[f] = self.reward(&format!("candidates[{i}].weights.{name}"), v)?;
-                }
-                Ok(w)
-            })
-            .collect()
-    }
-
-    /// Candidates given by weights alone, in the linear form: feature f's column is its cells'
-    /// indicator, collected on occupying a cell or on arriving at a terminal one.
-    fn linear_rewards(
-        &self,
-        mdp: &Mdp,
-        candidates: &[CandidateSection],
-        features: &[CellFeature],
-        names: &[&str],
-    ) -> Result<RewardSet, DomainFileError> {
-        for (i, c) in candidates.iter().enumerate() {
-            if !c.state_rewards.is_empty() || !c.pairs.is_empty() {
-                return Err(self.field(
-                    format!("candidates[{i}]"),
-                    "state_rewards/pairs",
-                    "cells or weights in a grid world",
-                ));
-            }
-        }
-        let weights = self.candidate_weights(candidates, features, names)?;
-        let base = mdp.horizon().map_or(mdp.num_states(), |h| h.base_states);
-        let mut entries = Vec::new();
-        let mut indicator = vec![0.0; base];
-        for (f, feature) in features.iter().enumerate() {
-            for &s in &feature.cells {
-                indicator[s] = 1.0;
-            }
-            for (p, v) in arrival_rewards(mdp, &indicator).into_iter().enumerate() {
-                if v != 0.0 {
-                    entries.push((p, f, v));
-                }
-            }
-            for &s in &feature.cells {
-                indicator[s] = 0.0;
-            }
-        }
-        let phi = Features::new(mdp, features.len(), mdp.horizon().is_some(), &entries)
-            .map_err(|e| self.model(e))?;
-        RewardSet::linear(mdp, phi, &weights).map_err(|e| self.model(e))
     }
 
     /// Each candidate's value of each cell.
@@ -550,7 +471,7 @@ impl Validator<'_> {
 /// every action there) plus, for moves into terminal states, which have no actions, the
 /// terminal state's value times the probability of arriving there: a goal's reward is collected
 /// by the move that reaches it.
-fn arrival_rewards(mdp: &Mdp, values: &[f64]) -> Vec<f64> {
+pub(crate) fn arrival_rewards(mdp: &Mdp, values: &[f64]) -> Vec<f64> {
     let actions = mdp.num_actions();
     let base = |t: u32| mdp.layer_of(StateId::new(t)).map_or(t as usize, |(_, s)| s.index());
     // Layer 0 of an unrolled model holds the original states, in order.
@@ -590,6 +511,6 @@ fn written(value: impl std::fmt::Debug) -> String {
 
 /// A name safe to print on a terminal: control characters (newlines, escape codes) are shown
 /// escaped, as `\n` or `\u{1b}`.
-fn printable(name: &str) -> String {
+pub(crate) fn printable(name: &str) -> String {
     name.chars().map(|c| if c.is_control() { c.escape_debug().to_string() } else { c.to_string() }).collect()
 }

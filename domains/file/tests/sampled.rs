@@ -211,3 +211,22 @@ fn more_weights_than_the_budget_are_refused_before_drawing() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn more_features_than_the_budget_are_refused() {
+    let mut text = String::from(
+        "[grid]\nwidth = 4\nheight = 4\nstart = [0, 0]\nterminal_rows = [3]\noff_grid = \"north\"\n\
+         moves = [{ name = \"north\", offset = [0, 1] }]\n[features]\n",
+    );
+    for f in 0..=evoi_domain_file::MAX_FEATURES {
+        text.push_str(&format!("f{f} = [[1, 1]]\n"));
+    }
+    text.push_str("[[candidates]]\nweights = { f0 = 1.0 }\n");
+    match load_str(&text, "many.toml") {
+        Err(DomainFileError::Field { field, expected, .. }) => {
+            assert_eq!(field, "features");
+            assert!(expected.contains("at most 1024 features"), "{expected}");
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -1,0 +1,122 @@
+//! Grid features: the named cell sets of `[features]`, each candidate's weights over them, and
+//! candidates given by weights alone as a linear reward set (a sparse feature matrix).
+
+use evoi_grid::Geometry;
+use evoi_mdp::{Features, Mdp, RewardSet};
+
+use crate::validate::{Validator, arrival_rewards, printable};
+use crate::{CandidateSection, CellFeature, DomainFile, DomainFileError};
+
+/// The most features `[features]` may name.
+pub const MAX_FEATURES: usize = 1024;
+/// The most cells `[features]` may list in all.
+pub const MAX_FEATURE_CELLS: usize = 1 << 24;
+/// The most (features x state-action pairs) a linear reward set is built over: building walks
+/// every pair once per feature.
+pub const MAX_FEATURE_WORK: u128 = 1 << 31;
+
+impl Validator<'_> {
+    /// The named cell sets of `[features]`, in name order, as state indices.
+    pub(crate) fn grid_features(
+        &self,
+        d: &DomainFile,
+        geometry: Geometry,
+    ) -> Result<Vec<CellFeature>, DomainFileError> {
+        let cells: usize = d.features.values().map(Vec::len).sum();
+        if d.features.len() > MAX_FEATURES || cells > MAX_FEATURE_CELLS {
+            return Err(self.field(
+                "features",
+                format!("{} features of {cells} cells in all", d.features.len()),
+                format!("at most {MAX_FEATURES} features and {MAX_FEATURE_CELLS} listed cells in all"),
+            ));
+        }
+        d.features
+            .iter()
+            .map(|(name, cells)| {
+                let cells = cells
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &c)| {
+                        Ok(geometry.state(self.cell(&format!("features.{name}[{i}]"), c, geometry)?).index())
+                    })
+                    .collect::<Result<Vec<_>, DomainFileError>>()?;
+                Ok(CellFeature { name: printable(name), cells })
+            })
+            .collect()
+    }
+
+    /// Each candidate's weights, one per feature in name order (0 where not given).
+    pub(crate) fn candidate_weights(
+        &self,
+        candidates: &[CandidateSection],
+        features: &[CellFeature],
+        names: &[&str],
+    ) -> Result<Vec<Vec<f64>>, DomainFileError> {
+        candidates
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let mut w = vec![0.0; features.len()];
+                for (name, &v) in &c.weights {
+                    let f = names.iter().position(|n| *n == name.as_str()).ok_or_else(|| {
+                        self.field(
+                            format!("candidates[{i}].weights.{name}"),
+                            name,
+                            "the name of a feature of [features]",
+                        )
+                    })?;
+                    w[f] = self.reward(&format!("candidates[{i}].weights.{name}"), v)?;
+                }
+                Ok(w)
+            })
+            .collect()
+    }
+
+    /// Candidates given by weights alone, in the linear form: feature f's column is its cells'
+    /// indicator, collected on occupying a cell or on arriving at a terminal one.
+    pub(crate) fn linear_rewards(
+        &self,
+        mdp: &Mdp,
+        candidates: &[CandidateSection],
+        features: &[CellFeature],
+        names: &[&str],
+    ) -> Result<RewardSet, DomainFileError> {
+        let work = features.len() as u128 * mdp.num_pairs() as u128;
+        if work > MAX_FEATURE_WORK {
+            return Err(self.field(
+                "features",
+                format!("{} features over {} state-action pairs", features.len(), mdp.num_pairs()),
+                format!("at most {MAX_FEATURE_WORK} features x pairs (fewer features or a smaller grid)"),
+            ));
+        }
+        for (i, c) in candidates.iter().enumerate() {
+            if !c.state_rewards.is_empty() || !c.pairs.is_empty() {
+                return Err(self.field(
+                    format!("candidates[{i}]"),
+                    "state_rewards/pairs",
+                    "cells or weights in a grid world",
+                ));
+            }
+        }
+        let weights = self.candidate_weights(candidates, features, names)?;
+        let base = mdp.horizon().map_or(mdp.num_states(), |h| h.base_states);
+        let mut entries = Vec::new();
+        let mut indicator = vec![0.0; base];
+        for (f, feature) in features.iter().enumerate() {
+            for &s in &feature.cells {
+                indicator[s] = 1.0;
+            }
+            for (p, v) in arrival_rewards(mdp, &indicator).into_iter().enumerate() {
+                if v != 0.0 {
+                    entries.push((p, f, v));
+                }
+            }
+            for &s in &feature.cells {
+                indicator[s] = 0.0;
+            }
+        }
+        let phi = Features::new(mdp, features.len(), mdp.horizon().is_some(), &entries)
+            .map_err(|e| self.model(e))?;
+        RewardSet::linear(mdp, phi, &weights).map_err(|e| self.model(e))
+    }
+}
