@@ -81,8 +81,10 @@ impl<'a> Search<'a> {
                 || (Planner::new(model), Vec::new()),
                 |(planner, x), z| -> Result<Vec<Solved>, PolicyQueryError> {
                     let mut path: Vec<Solved> = Vec::new();
+                    // Every set this climb met, solved before or not: a repeat ends it.
+                    let mut seen: HashSet<CandidateSet> = HashSet::new();
                     let mut z = (*z).clone();
-                    while path.len() < SPECULATIVE_MOVES {
+                    while path.len() < SPECULATIVE_MOVES && seen.insert(z.clone()) {
                         let values = match memo.get(&z) {
                             Some(v) => Arc::clone(v),
                             None => {
@@ -95,7 +97,7 @@ impl<'a> Search<'a> {
                             }
                         };
                         let next = gaining(weights, &values, best, self.tol);
-                        if next == z || next.is_empty() || path.iter().any(|(p, _)| *p == next) {
+                        if next == z || next.is_empty() {
                             break;
                         }
                         z = next;

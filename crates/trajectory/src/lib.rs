@@ -41,8 +41,10 @@ pub const DEFAULT_LENGTH: usize = 4;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum TrajectoryError {
-    /// No state has `length` steps before every terminal state.
-    #[error("no start state has {length} steps to go before a terminal state")]
+    /// No state of those chosen (`StartStates`) has `length` steps before every terminal state.
+    #[error(
+        "no start state has {length} steps to go before a terminal state among those chosen (with --starts reachable:H, try a larger H or all)"
+    )]
     NoStartState {
         /// Trajectory length.
         length: usize,

@@ -34,18 +34,27 @@ fn each_choice_selects_what_it_says() {
 }
 
 #[test]
-fn a_sample_of_every_state_asks_what_all_asks() {
+fn a_sample_holding_the_best_start_asks_what_all_asks() {
+    // Each start state scores its queries from its own random stream, so a proper subset of the
+    // states that holds the state All chooses gives the same query, bit for bit.
     let inst = RockConfig::paper(5, RewardSetting::HalfTwo).generate(8).unwrap();
     let k = QuerySize::new(3, 5).unwrap();
     let options = TrajectoryOptions { seed: 2, ..TrajectoryOptions::default() };
     let all =
         TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap().with_start_states(StartStates::All);
-    let big = StartStates::Sample { count: NonZeroUsize::new(10_000).unwrap(), seed: 1 };
-    let sample = TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap().with_start_states(big);
-    let (a, b) = (
-        query_projection(&all, inst.model.prior(), k, &options).unwrap(),
-        query_projection(&sample, inst.model.prior(), k, &options).unwrap(),
-    );
+    let a = query_projection(&all, inst.model.prior(), k, &options).unwrap();
+    let count = NonZeroUsize::new(40).unwrap();
+    let (sample, seed) = (0..200)
+        .map(|seed| {
+            let c = TrajectoryContext::new(&inst.model, &inst.geometry, 4)
+                .unwrap()
+                .with_start_states(StartStates::Sample { count, seed });
+            (c, seed)
+        })
+        .find(|(c, _)| c.start_states().contains(&a.query.start))
+        .expect("some sample of 40 of 130 states holds the chosen one");
+    assert_eq!(sample.start_states().len(), 40, "seed {seed}");
+    let b = query_projection(&sample, inst.model.prior(), k, &options).unwrap();
     assert_eq!(a.query, b.query);
     assert_eq!(a.evoi.to_bits(), b.evoi.to_bits());
 }

@@ -103,8 +103,9 @@ impl Validator<'_> {
         let mut entries = Vec::new();
         let mut indicator = vec![0.0; base];
         for (f, feature) in features.iter().enumerate() {
+            // A cell listed twice counts twice, as in the dense form.
             for &s in &feature.cells {
-                indicator[s] = 1.0;
+                indicator[s] += 1.0;
             }
             for (p, v) in arrival_rewards(mdp, &indicator).into_iter().enumerate() {
                 if v != 0.0 {

@@ -230,3 +230,22 @@ fn more_features_than_the_budget_are_refused() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_cell_listed_twice_counts_twice_in_both_forms() {
+    let text = |cells: &str| {
+        format!(
+            "[grid]\nwidth = 3\nheight = 3\nstart = [0, 0]\nterminal_rows = [2]\n\
+             moves = [{{ name = \"north\", offset = [0, 1] }}]\n[features]\na = [[0, 1], [0, 1]]\n\
+             [[candidates]]\nweights = {{ a = 1.5 }}\n{cells}"
+        )
+    };
+    let linear = load_str(&text(""), "linear.toml").unwrap();
+    let dense = load_str(&text("cells = [{ at = [2, 0], value = 0.0 }]\n"), "dense.toml").unwrap();
+    assert!(
+        linear.model.rewards().linear_parts().is_some() && dense.model.rewards().linear_parts().is_none()
+    );
+    assert_eq!(linear.model.rewards().reward(0), dense.model.rewards().reward(0));
+    // Cell (0, 1) is state 3: 1.5 twice.
+    assert_eq!(linear.model.rewards().reward(0).values()[3], 3.0);
+}

@@ -417,7 +417,11 @@ fn window(size: usize, anchor: Option<usize>, coords: impl Iterator<Item = usize
         return 0..size;
     }
     let (lo, hi) = coords.fold((usize::MAX, 0), |(lo, hi), v| (lo.min(v), hi.max(v)));
-    let (lo, hi) = if lo > hi { (0, 0) } else { (lo.saturating_sub(2), (hi + 3).min(size)) };
+    if lo > hi {
+        // No paths: the first DRAW_LIMIT cells.
+        return 0..DRAW_LIMIT;
+    }
+    let (lo, hi) = (lo.saturating_sub(2), (hi + 3).min(size));
     let start = if hi - lo <= DRAW_LIMIT { lo } else { anchor.unwrap_or(lo).saturating_sub(DRAW_LIMIT / 4) };
     let start = start.min(size - DRAW_LIMIT);
     let end = if hi - lo <= DRAW_LIMIT { hi.max(start + 1) } else { start + DRAW_LIMIT };

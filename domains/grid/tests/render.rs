@@ -34,3 +34,12 @@ fn small_grids_are_drawn_whole_and_large_ones_as_a_window_around_the_paths() {
     );
     assert!(lines.iter().all(|l| l.chars().count() <= 2 * (2 * DRAW_LIMIT + 1) + 3));
 }
+
+#[test]
+fn a_large_grid_without_paths_draws_its_first_window() {
+    let big = Geometry { width: 100, height: 100 };
+    let text = render_panels(big, &|_| '.', &[("nothing".into(), Vec::new(), '*')]);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + DRAW_LIMIT + 1);
+    assert!(lines.last().unwrap().contains(&format!("Columns 0..={0} and rows 0..={0}", DRAW_LIMIT - 1)));
+}
