@@ -21,8 +21,11 @@ pub enum Method {
     GreedyQi,
     /// `best-known`: greedy, then query iteration, with an upper bound on the optimal EPU.
     BestKnown,
-    /// `sampling-N`: the Sampling baseline with N sampled subsets.
+    /// `sampling-N`: the authors' Sampling baseline, the best of N random partitions of the
+    /// candidates into k blocks.
     Sampling(NonZeroUsize),
+    /// `sampling-pool-N`: our stronger variant, the best k of the policies of N random subsets.
+    SamplingPool(NonZeroUsize),
     /// `query-projection`: the trajectory query projected from the greedy query (Eq. 8).
     QueryProjection,
     /// `belief-change`: the trajectory query of Expected Belief Change (Eq. 10).
@@ -45,12 +48,16 @@ pub enum QueryKind {
 impl Method {
     /// Sampling with N = 10 subsets (one of the paper's two baselines).
     pub const SAMPLING_10: Method = Method::Sampling(NonZeroUsize::new(10).unwrap());
-    /// Sampling with N = 50 subsets.
+    /// Sampling with N = 50 partitions.
     pub const SAMPLING_50: Method = Method::Sampling(NonZeroUsize::new(50).unwrap());
+    /// The pool variant with N = 10 subsets.
+    pub const SAMPLING_POOL_10: Method = Method::SamplingPool(NonZeroUsize::new(10).unwrap());
+    /// The pool variant with N = 50 subsets.
+    pub const SAMPLING_POOL_50: Method = Method::SamplingPool(NonZeroUsize::new(50).unwrap());
 
-    /// Every method with a fixed name, and `sampling-N` for N = 10 and 50, in the order they are
-    /// listed.
-    pub const EXAMPLES: [Method; 11] = [
+    /// Every method with a fixed name, and `sampling-N` and `sampling-pool-N` for N = 10 and 50,
+    /// in the order they are listed.
+    pub const EXAMPLES: [Method; 13] = [
         Method::Optimal,
         Method::Greedy,
         Method::GreedyMilp,
@@ -58,6 +65,8 @@ impl Method {
         Method::BestKnown,
         Method::SAMPLING_10,
         Method::SAMPLING_50,
+        Method::SAMPLING_POOL_10,
+        Method::SAMPLING_POOL_50,
         Method::QueryProjection,
         Method::BeliefChange,
         Method::Disagreement,
@@ -66,17 +75,23 @@ impl Method {
 
     /// The names accepted by [`FromStr`], for help texts.
     pub const NAMES: &'static str = "optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N (N >= 1, \
-         for example sampling-50), query-projection, belief-change, disagreement, random";
+         for example sampling-50), sampling-pool-N, query-projection, belief-change, disagreement, random";
 
-    /// The Sampling baseline with `samples` >= 1 subsets.
+    /// The authors' Sampling baseline with `samples` >= 1 partitions.
     pub fn sampling(samples: usize) -> Result<Self, MethodError> {
         NonZeroUsize::new(samples).map(Method::Sampling).ok_or(MethodError::NoSamples)
+    }
+
+    /// The pool variant of Sampling with `samples` >= 1 subsets.
+    pub fn sampling_pool(samples: usize) -> Result<Self, MethodError> {
+        NonZeroUsize::new(samples).map(Method::SamplingPool).ok_or(MethodError::NoSamples)
     }
 
     /// The method's name.
     pub fn name(&self) -> String {
         match self {
             Method::Sampling(n) => format!("sampling-{n}"),
+            Method::SamplingPool(n) => format!("sampling-pool-{n}"),
             other => other.fixed_name().to_string(),
         }
     }
@@ -89,6 +104,7 @@ impl Method {
             Method::GreedyQi => "greedy-qi",
             Method::BestKnown => "best-known",
             Method::Sampling(_) => "sampling-N",
+            Method::SamplingPool(_) => "sampling-pool-N",
             Method::QueryProjection => "query-projection",
             Method::BeliefChange => "belief-change",
             Method::Disagreement => "disagreement",
@@ -123,16 +139,20 @@ impl FromStr for Method {
     type Err = MethodError;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        if let Some(count) = s.strip_prefix("sampling-") {
-            return match count.parse::<usize>() {
-                // One spelling per method: `sampling-10`, not `sampling-010` or `sampling-+10`.
-                Ok(n) if n.to_string() == count => Method::sampling(n),
-                _ => Err(MethodError::Unknown { name: s.to_string() }),
-            };
+        // One spelling per method: `sampling-10`, not `sampling-010` or `sampling-+10`.
+        let count = |count: &str| match count.parse::<usize>() {
+            Ok(n) if n.to_string() == count => Ok(n),
+            _ => Err(MethodError::Unknown { name: s.to_string() }),
+        };
+        if let Some(n) = s.strip_prefix("sampling-pool-") {
+            return Method::sampling_pool(count(n)?);
+        }
+        if let Some(n) = s.strip_prefix("sampling-") {
+            return Method::sampling(count(n)?);
         }
         Method::EXAMPLES
             .into_iter()
-            .find(|m| !matches!(m, Method::Sampling(_)) && m.fixed_name() == s)
+            .find(|m| !matches!(m, Method::Sampling(_) | Method::SamplingPool(_)) && m.fixed_name() == s)
             .ok_or_else(|| MethodError::Unknown { name: s.to_string() })
     }
 }

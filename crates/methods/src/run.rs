@@ -8,7 +8,7 @@ use evoi_lp::SolveStatus;
 use evoi_mdp::{Policy, StateDistance};
 use evoi_policy_query::{
     CandidateSet, GreedyBackend, GreedyOptions, GreedyStep, PolicyQuery, best_known, greedy, optimal,
-    query_iteration, sampling,
+    query_iteration, sampling, sampling_pool,
 };
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
@@ -200,6 +200,10 @@ impl<'a> Runner<'a> {
             Method::Sampling(samples) => {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
                 (sampling(model, belief, k, samples.get(), &mut rng)?, Vec::new())
+            }
+            Method::SamplingPool(samples) => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                (sampling_pool(model, belief, k, samples.get(), &mut rng)?, Vec::new())
             }
             Method::QueryProjection => return self.trajectory(method, query_projection, belief, k, seed),
             Method::BeliefChange => return self.trajectory(method, belief_change, belief, k, seed),

@@ -2,7 +2,7 @@
 //! exact backends (subset enumeration, the MILP) and a scalable one (local ascent with certified
 //! bounds), the exact optimal query (Theorem 2 and a partition dynamic program), the best-known
 //! query with its gap where the optimum is out of reach, query iteration, and the Sampling
-//! baseline. Every method returns a [`PolicyQuery`] scored by the query math crate.
+//! baselines. Every method returns a [`PolicyQuery`] scored by the query math crate.
 //!
 //! Subsets of candidates are [`CandidateSet`]s at every size.
 
@@ -29,7 +29,7 @@ pub use greedy::{
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use milp::relaxed_step_bound;
 pub use optimal::{MAX_OPTIMAL_CANDIDATES, OptimalQuery, best_partition, optimal, optimal_from_table};
-pub use sampling::{MAX_EXHAUSTIVE_SETS, sampling};
+pub use sampling::{MAX_EXHAUSTIVE_SETS, sampling, sampling_pool};
 pub use subsets::{MAX_ENUMERATED_CANDIDATES, SubsetTable, subset_policy};
 
 use evoi_lp::SolveStatus;

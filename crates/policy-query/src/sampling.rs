@@ -1,21 +1,101 @@
-//! The paper's Sampling baseline (APRIL-like): the policies optimal for the mean rewards of N
-//! random subsets of candidates, and the k of them with the largest EUS.
+//! The Sampling baselines: the authors' (N random partitions of the candidates into k blocks,
+//! each block asking its mean-reward policy) and our pool variant (the best k of N sampled
+//! subsets' policies).
 
+use std::collections::BTreeMap;
+
+use evoi_mdp::Policy;
 use evoi_query::{Belief, CandidateSet, QuerySize, RewardUncertainMdp, ValueMatrix, eus_noiseless};
 use rand::RngExt;
+use rayon::prelude::*;
 
 use crate::subsets::subset_policy;
 use crate::{PolicyQuery, PolicyQueryError};
+
+/// The authors' Sampling baseline (APRIL-like), generalised from 2 to k blocks. It draws
+/// `samples` partitions of the candidates: for each partition in turn, candidate 0, 1, ..., n - 1
+/// each goes to one of the k blocks uniformly (one `random_range(0..k)` draw each). Every
+/// non-empty block is solved for its (belief-weighted) mean reward, and the partition whose
+/// policies have the largest EUS is asked; ties go to the earliest partition drawn. Blocks whose
+/// policies coincide are asked as one option, with the union of the blocks as its subset (a
+/// policy optimal for two disjoint blocks is optimal for their union), so the query can have
+/// fewer than k options.
+///
+/// Every draw happens before any solve, and each distinct block is solved once, in parallel:
+/// the query does not depend on the thread count.
+pub fn sampling<R: rand::Rng>(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    k: QuerySize,
+    samples: usize,
+    rng: &mut R,
+) -> Result<PolicyQuery, PolicyQueryError> {
+    if samples == 0 {
+        return Err(PolicyQueryError::NoSamples);
+    }
+    model.check_query(belief, k)?;
+    let (n, blocks) = (model.num_candidates(), k.get());
+    let partitions: Vec<Vec<usize>> =
+        (0..samples).map(|_| (0..n).map(|_| rng.random_range(0..blocks)).collect()).collect();
+    // The non-empty blocks of each partition, in block order.
+    let partition_sets: Vec<Vec<CandidateSet>> = partitions
+        .iter()
+        .map(|block_of| {
+            (0..blocks)
+                .map(|b| CandidateSet::from_fn(n, |r| block_of[r] == b))
+                .filter(|z| !z.is_empty())
+                .collect()
+        })
+        .collect();
+    let mut distinct: BTreeMap<CandidateSet, usize> = BTreeMap::new();
+    for z in partition_sets.iter().flatten() {
+        let next = distinct.len();
+        distinct.entry(z.clone()).or_insert(next);
+    }
+    let mut order: Vec<(&CandidateSet, usize)> = distinct.iter().map(|(z, &i)| (z, i)).collect();
+    order.sort_by_key(|&(_, i)| i);
+    let solved: Vec<(Policy, Vec<f64>)> = order
+        .par_iter()
+        .map(|&(z, _)| -> Result<(Policy, Vec<f64>), PolicyQueryError> {
+            let policy = subset_policy(model, belief.probabilities(), z)?;
+            let values = model.values(&policy)?;
+            Ok((policy, values))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut best: Option<(f64, usize)> = None;
+    for (p, sets) in partition_sets.iter().enumerate() {
+        let cols: Vec<Vec<f64>> = sets.iter().map(|z| solved[distinct[z]].1.clone()).collect();
+        let eus = eus_noiseless(belief, &ValueMatrix::from_columns(n, &cols)?)?;
+        if best.is_none_or(|(e, _)| eus > e) {
+            best = Some((eus, p));
+        }
+    }
+    let Some((_, chosen)) = best else { return Err(PolicyQueryError::NoSamples) };
+    let mut policies: Vec<Policy> = Vec::new();
+    let mut subsets: Vec<CandidateSet> = Vec::new();
+    for z in &partition_sets[chosen] {
+        let policy = &solved[distinct[z]].0;
+        match policies.iter().position(|p| p == policy) {
+            Some(j) => z.members().for_each(|r| subsets[j].insert(r)),
+            None => {
+                policies.push(policy.clone());
+                subsets.push(z.clone());
+            }
+        }
+    }
+    PolicyQuery::score(model, belief, policies, subsets)
+}
 
 /// Above this many k-sets of sampled policies, the best set is chosen greedily instead of
 /// exhaustively.
 pub const MAX_EXHAUSTIVE_SETS: u64 = 200_000;
 
-/// Samples `samples` subsets uniformly among the 2^n - 1 non-empty ones (seeded: one draw of a
+/// Our pool variant of Sampling (`sampling-pool-N`), a stronger search than the authors':
+/// samples `samples` subsets uniformly among the 2^n - 1 non-empty ones (seeded: one draw of a
 /// mask for n <= 63, one fair coin per candidate, redrawn while empty, above), solves each,
 /// and returns the k-set of distinct sampled policies of largest EUS (exhaustively when there are
 /// at most [`MAX_EXHAUSTIVE_SETS`] sets, else greedily).
-pub fn sampling<R: rand::Rng>(
+pub fn sampling_pool<R: rand::Rng>(
     model: &RewardUncertainMdp,
     belief: &Belief,
     k: QuerySize,

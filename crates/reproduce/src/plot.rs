@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use super::output::{SummaryRow, write_atomic};
 use super::spec::{Cell, Domain, FIGURE_METHODS, Method, methods};
 
-pub(crate) const COLORS: [RGBColor; 10] = [
+pub(crate) const COLORS: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -20,6 +20,9 @@ pub(crate) const COLORS: [RGBColor; 10] = [
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
+    // The pool variants of Sampling: lighter shades of sampling-10's and sampling-50's.
+    RGBColor(197, 176, 213),
+    RGBColor(196, 156, 148),
 ];
 
 fn color(method: Method) -> RGBColor {

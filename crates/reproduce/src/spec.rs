@@ -4,12 +4,17 @@ use evoi_rock::RewardSetting;
 
 pub use evoi_methods::Method;
 
-/// Sampling with N = 10 and N = 50 subsets, the paper's two baselines.
+/// Sampling with N = 10 and N = 50 partitions, the paper's two baselines as the authors' code
+/// runs them.
 pub const SAMPLING_10: Method = Method::SAMPLING_10;
 pub const SAMPLING_50: Method = Method::SAMPLING_50;
+/// Our pool variant of Sampling with N = 10 and 50 subsets.
+pub const SAMPLING_POOL_10: Method = Method::SAMPLING_POOL_10;
+pub const SAMPLING_POOL_50: Method = Method::SAMPLING_POOL_50;
 
-/// Every method a figure shows, in the order of the plots' colours.
-pub const FIGURE_METHODS: [Method; 10] = [
+/// Every method a figure shows, in the order of the plots' colours. New methods go at the end:
+/// a method's place fixes its seed ([`method_seed`]).
+pub const FIGURE_METHODS: [Method; 12] = [
     Method::Optimal,
     Method::Greedy,
     Method::GreedyMilp,
@@ -20,6 +25,8 @@ pub const FIGURE_METHODS: [Method; 10] = [
     Method::BeliefChange,
     Method::Disagreement,
     Method::Random,
+    SAMPLING_POOL_10,
+    SAMPLING_POOL_50,
 ];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -59,7 +66,7 @@ pub const FIGURES: [u8; 4] = [3, 5, 6, 7];
 pub fn methods(figure: u8) -> &'static [Method] {
     use Method::*;
     match figure {
-        3 => &[Optimal, Greedy, GreedyMilp, GreedyQi, SAMPLING_10, SAMPLING_50],
+        3 => &[Optimal, Greedy, GreedyMilp, GreedyQi, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50],
         5 => &[Optimal, Greedy, GreedyQi, QueryProjection, BeliefChange, Disagreement, Random],
         6 => &[Optimal, Greedy, GreedyMilp, QueryProjection, BeliefChange, Disagreement, Random],
         7 => &[Optimal, Greedy, GreedyQi, QueryProjection, BeliefChange, Disagreement, Random],
@@ -98,9 +105,15 @@ pub fn instance_seed(base: u64, cell: &Cell, trial: usize) -> u64 {
         .fold(mix(base), |acc, v| mix(acc ^ v))
 }
 
-/// The seed of a method's own random draws on an instance: distinct per method, and for the
-/// figures' methods fixed by their place in [`FIGURE_METHODS`].
+/// The seed of a method's own random draws on an instance: for the figures' methods fixed by
+/// their place in [`FIGURE_METHODS`], distinct per method otherwise. The one exception:
+/// `sampling-pool-N` draws from the seed of `sampling-N`, the name it had before the authors'
+/// partition Sampling took that name, so its rows are those of the earlier runs.
 pub fn method_seed(instance: u64, method: Method) -> u64 {
+    let method = match method {
+        Method::SamplingPool(n) => Method::Sampling(n),
+        other => other,
+    };
     let index = match FIGURE_METHODS.iter().position(|&m| m == method) {
         Some(i) => i as u64,
         None => match method {

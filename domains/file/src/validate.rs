@@ -291,6 +291,7 @@ impl Validator<'_> {
             moves,
             off_grid,
             noise: g.noise,
+            noise_rule: evoi_grid::NoiseRule::UniformMove,
             terminal_rows,
             terminal_cells,
             criterion: self.criterion("grid", &g.criterion)?,

@@ -38,6 +38,18 @@ pub enum GridError {
     /// A noise probability outside [0, 1].
     #[error("noise {0} is outside [0, 1]")]
     Noise(f64),
+    /// A per-cell noise so large that the intended move would get a negative probability.
+    #[error(
+        "noise {noise} per reachable cell: with {moves} moves the intended cell would get 1 - {noise} x {others} < 0; expected noise <= 1 / {others}"
+    )]
+    NoisePerCell {
+        /// The noise.
+        noise: f64,
+        /// Number of moves.
+        moves: usize,
+        /// Moves other than the intended one.
+        others: usize,
+    },
     /// The fallback move of the boundary rule does not exist.
     #[error("boundary fallback move {index} does not exist ({moves} moves)")]
     Fallback {
@@ -127,6 +139,20 @@ pub enum OffGrid {
     Fallback(usize),
 }
 
+/// How action noise spreads over the cells a step can reach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NoiseRule {
+    /// With probability `noise` the robot makes one of the moves uniformly at random instead of
+    /// the one it chose; moves that land on the same cell are merged (the paper's text).
+    #[default]
+    UniformMove,
+    /// Of the distinct cells C that the moves reach from a cell, each other than the intended
+    /// one gets `noise`, and the intended one gets 1 - noise (|C| - 1): with three moves and
+    /// noise 0.05, 0.9 / 0.05 / 0.05 where all three cells differ and 0.95 / 0.05 where two
+    /// coincide (the paper authors' code).
+    PerReachableCell,
+}
+
 /// A grid-world specification; [`GridSpec::build`] turns it into an MDP.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridSpec {
@@ -140,9 +166,11 @@ pub struct GridSpec {
     pub moves: Vec<Move>,
     /// What a move off the grid does.
     pub off_grid: OffGrid,
-    /// With this probability the robot makes one of the moves uniformly at random instead of the
-    /// one it chose (successors that coincide are merged).
+    /// The action noise, spread as `noise_rule` says.
     pub noise: f64,
+    /// How the noise spreads: by default one of the moves uniformly at random with probability
+    /// `noise`.
+    pub noise_rule: NoiseRule,
     /// Rows whose cells are terminal.
     pub terminal_rows: Vec<usize>,
     /// Further terminal cells.
@@ -162,6 +190,7 @@ impl GridSpec {
             moves: Move::northward(),
             off_grid: OffGrid::Fallback(0),
             noise,
+            noise_rule: NoiseRule::UniformMove,
             terminal_rows: vec![height.saturating_sub(1)],
             terminal_cells: Vec::new(),
             criterion: Criterion::Episodic,
@@ -191,6 +220,10 @@ impl GridSpec {
         }
         if !(0.0..=1.0).contains(&self.noise) {
             return Err(GridError::Noise(self.noise));
+        }
+        let others = self.moves.len() - 1;
+        if self.noise_rule == NoiseRule::PerReachableCell && self.noise * others as f64 > 1.0 {
+            return Err(GridError::NoisePerCell { noise: self.noise, moves: self.moves.len(), others });
         }
         // Each row lists the intended move and, with noise, every move (merged later).
         let per_row = 1 + if self.noise > 0.0 { self.moves.len() } else { 0 };
@@ -247,8 +280,27 @@ impl GridSpec {
                     continue;
                 }
                 for a in 0..a_count {
-                    let mut row = vec![(target(cell, a), 1.0 - self.noise)];
-                    row.extend((0..a_count).map(|m| (target(cell, m), self.noise / a_count as f64)));
+                    let row = match self.noise_rule {
+                        NoiseRule::UniformMove => {
+                            let mut row = vec![(target(cell, a), 1.0 - self.noise)];
+                            row.extend(
+                                (0..a_count).map(|m| (target(cell, m), self.noise / a_count as f64)),
+                            );
+                            row
+                        }
+                        NoiseRule::PerReachableCell => {
+                            let intended = target(cell, a);
+                            let mut reached: Vec<StateId> = (0..a_count).map(|m| target(cell, m)).collect();
+                            reached.sort_unstable();
+                            reached.dedup();
+                            let slips = reached.iter().filter(|&&t| t != intended).count();
+                            let mut row = vec![(intended, 1.0 - self.noise * slips as f64)];
+                            row.extend(
+                                reached.iter().filter(|&&t| t != intended).map(|&t| (t, self.noise)),
+                            );
+                            row
+                        }
+                    };
                     b.transition(s, ActionId::new(a as u32), &row);
                 }
             }
@@ -453,6 +505,19 @@ mod tests {
         // From (2, 5), north-east: (3, 6) with 0.95 + n, (2, 6) and (1, 6) with n each.
         let expected = [(Cell::new(1, 6), n), (Cell::new(2, 6), n), (Cell::new(3, 6), 0.95 + n)];
         assert!(close(&row(&w, Cell::new(2, 5), 1), &expected), "{:?}", row(&w, Cell::new(2, 5), 1));
+    }
+
+    #[test]
+    fn per_cell_noise_keeps_the_intended_probability_non_negative() {
+        let spec = |noise| GridSpec {
+            noise_rule: NoiseRule::PerReachableCell,
+            ..GridSpec::northward(5, 30, Cell::new(2, 0), noise)
+        };
+        assert!(spec(0.5).build().is_ok(), "0.5 x 2 others = 1: the intended cell gets 0");
+        assert_eq!(
+            spec(0.6).build().unwrap_err(),
+            GridError::NoisePerCell { noise: 0.6, moves: 3, others: 2 }
+        );
     }
 
     #[test]

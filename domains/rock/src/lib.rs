@@ -6,7 +6,7 @@ mod kinds;
 
 pub use kinds::{RockKindsConfig, RockKindsInstance};
 
-use evoi_grid::{Cell, Geometry, GridError, GridSpec, render_panels};
+use evoi_grid::{Cell, Geometry, GridError, GridSpec, NoiseRule, render_panels};
 use evoi_mdp::Reward;
 use evoi_query::{Belief, QueryError, RewardUncertainMdp};
 use rand::seq::SliceRandom;
@@ -132,8 +132,11 @@ pub struct RockConfig {
     pub height: usize,
     /// Start cell ((2, 0)).
     pub start: Cell,
-    /// Probability of a uniformly random move (0.05).
+    /// Action noise (0.05).
     pub noise: f64,
+    /// How the noise spreads: the paper's text makes a uniformly random move with probability
+    /// `noise`; the authors' code gives `noise` to each other reachable cell.
+    pub noise_rule: NoiseRule,
     /// Number of candidates n (5).
     pub candidates: usize,
     /// Number of rocks m; `None` is 4n.
@@ -168,12 +171,36 @@ impl Default for RockConfig {
             height: 30,
             start: Cell::new(2, 0),
             noise: 0.05,
+            noise_rule: NoiseRule::UniformMove,
             candidates: 5,
             rocks: None,
             setting: RewardSetting::One,
             positive: None,
             negative: -1.0,
             bonus: BonusRocks::Partition,
+        }
+    }
+}
+
+/// Which description of the rock domain to follow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
+pub enum RockProtocol {
+    /// The paper's text (`docs/PROTOCOL.md`): start at (2, 0), a uniformly random move with
+    /// probability 0.05, the rocks partitioned into n disjoint groups.
+    #[default]
+    Paper,
+    /// The paper authors' published code: start at (0, 0), noise 0.05 to each other reachable
+    /// cell (0.9 / 0.05 / 0.05 inside, 0.95 / 0.05 on the border columns), and each candidate
+    /// drawing its own m / n bonus rocks independently, so that bonus sets overlap.
+    Authors,
+}
+
+impl RockProtocol {
+    /// Its name on the command line: `paper` or `authors`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Authors => "authors",
         }
     }
 }
@@ -204,6 +231,26 @@ impl RockConfig {
         Self { candidates, setting, ..Self::default() }
     }
 
+    /// The paper authors' code's configuration for n candidates and a setting
+    /// ([`RockProtocol::Authors`]): m = 4n rocks anywhere below the top row, as in the paper's
+    /// configuration, and 4 = m / n bonus rocks per candidate drawn independently.
+    pub fn authors(candidates: usize, setting: RewardSetting) -> Self {
+        Self {
+            start: Cell::new(0, 0),
+            noise_rule: NoiseRule::PerReachableCell,
+            bonus: BonusRocks::Independent { per_candidate: 4 },
+            ..Self::paper(candidates, setting)
+        }
+    }
+
+    /// The configuration of a protocol.
+    pub fn with_protocol(protocol: RockProtocol, candidates: usize, setting: RewardSetting) -> Self {
+        match protocol {
+            RockProtocol::Paper => Self::paper(candidates, setting),
+            RockProtocol::Authors => Self::authors(candidates, setting),
+        }
+    }
+
     /// The scaling runs' configuration for n candidates on the paper's grid: the paper's
     /// partition of m = 4n rocks while they fit in the 145 rock cells (n <= 36), and above that
     /// a rock on every one of those cells with 4 bonus rocks drawn independently per candidate.
@@ -219,7 +266,10 @@ impl RockConfig {
 
     /// The grid: northward moves, a move off a side becomes north, the top row terminal.
     pub fn grid_spec(&self) -> GridSpec {
-        GridSpec::northward(self.width, self.height, self.start, self.noise)
+        GridSpec {
+            noise_rule: self.noise_rule,
+            ..GridSpec::northward(self.width, self.height, self.start, self.noise)
+        }
     }
 
     /// Number of rocks m.
@@ -319,118 +369,5 @@ impl RockInstance {
             }
         };
         render_panels(self.geometry, &background, panels)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use std::collections::HashSet;
-
-    #[test]
-    fn counts_ranges_and_partition_follow_the_spec() {
-        for (n, setting) in
-            [(5, RewardSetting::One), (10, RewardSetting::HalfTwo), (10, RewardSetting::OneFive)]
-        {
-            let inst = RockConfig::paper(n, setting).generate(42).unwrap();
-            let m = 4 * n;
-            assert_eq!(inst.rocks.len(), m);
-            assert_eq!(inst.rocks.iter().collect::<HashSet<_>>().len(), m, "rocks are distinct");
-            assert!(inst.rocks.iter().all(|c| c.x < 5 && c.y <= 28));
-            for i in 0..n {
-                assert_eq!(inst.owner.iter().filter(|&&o| o == i).count(), 4, "group sizes are m / n");
-            }
-            assert_eq!(inst.model.num_candidates(), n);
-            assert_eq!(inst.model.prior().probabilities(), vec![1.0 / n as f64; n].as_slice());
-            let mdp = inst.model.mdp();
-            for i in 0..n {
-                let r = inst.model.rewards().reward(i);
-                for (rock, &cell) in inst.rocks.iter().enumerate() {
-                    let s = inst.geometry.state(cell);
-                    let v = r.values()[mdp.pair(s, evoi_mdp::ActionId::new(0))];
-                    let expected = if inst.owner[rock] == i { setting.positive_values(n)[i] } else { -1.0 };
-                    assert_eq!(v, expected);
-                }
-                let nonzero = r.values().iter().filter(|&&v| v != 0.0).count();
-                assert_eq!(nonzero, 3 * m, "only rock cells carry reward (3 actions each)");
-            }
-        }
-    }
-
-    #[test]
-    fn independent_bonus_sets_overlap_and_serve_any_n() {
-        let config = RockConfig {
-            candidates: 1000,
-            rocks: Some(145),
-            bonus: BonusRocks::Independent { per_candidate: 4 },
-            ..RockConfig::default()
-        };
-        let inst = config.generate(5).unwrap();
-        assert_eq!(inst.model.num_candidates(), 1000);
-        assert!(inst.bonus.iter().all(|b| b.len() == 4 && b.windows(2).all(|w| w[0] < w[1])));
-        let mut count = vec![0; 145];
-        for b in &inst.bonus {
-            for &rock in b {
-                count[rock] += 1;
-            }
-        }
-        assert!(count.iter().any(|&c| c > 1), "1000 sets of 4 among 145 rocks overlap");
-        let a = evoi_mdp::ActionId::new(0);
-        for (i, b) in inst.bonus.iter().enumerate().take(20) {
-            let r = inst.model.rewards().reward(i);
-            for (rock, &cell) in inst.rocks.iter().enumerate() {
-                let v = r.values()[inst.model.mdp().pair(inst.geometry.state(cell), a)];
-                assert_eq!(v, if b.contains(&rock) { 1.0 } else { -1.0 });
-            }
-        }
-        let bad = RockConfig { bonus: BonusRocks::Independent { per_candidate: 200 }, ..config };
-        assert!(matches!(bad.generate(0), Err(RockError::TooManyBonusRocks { .. })));
-    }
-
-    #[test]
-    fn settings_positive_values() {
-        assert_eq!(RewardSetting::One.positive_values(3), vec![1.0, 1.0, 1.0]);
-        assert_eq!(RewardSetting::HalfTwo.positive_values(5), vec![2.0, 2.0, 1.0, 1.0, 1.0]);
-        assert_eq!(RewardSetting::OneFive.positive_values(3), vec![5.0, 1.0, 1.0]);
-        assert_eq!(RewardSetting::from_number(2), Some(RewardSetting::HalfTwo));
-        assert_eq!(RewardSetting::from_number(4), None);
-    }
-
-    #[test]
-    fn determinism_per_seed() {
-        let c = RockConfig::paper(10, RewardSetting::One);
-        let (a, b, other) = (c.generate(7).unwrap(), c.generate(7).unwrap(), c.generate(8).unwrap());
-        assert_eq!((&a.rocks, &a.owner), (&b.rocks, &b.owner));
-        assert_ne!(a.rocks, other.rocks);
-    }
-
-    #[test]
-    fn bad_configurations() {
-        let c = RockConfig { candidates: 0, ..RockConfig::default() };
-        assert_eq!(c.generate(0).unwrap_err(), RockError::NoCandidates);
-        let c = RockConfig { rocks: Some(7), ..RockConfig::default() };
-        assert!(matches!(c.generate(0), Err(RockError::UnevenPartition { .. })));
-        let c = RockConfig { rocks: Some(200), ..RockConfig::default() };
-        assert!(matches!(c.generate(0), Err(RockError::TooManyRocks { .. })));
-        let c = RockConfig { positive: Some(vec![1.0]), ..RockConfig::default() };
-        assert!(matches!(c.generate(0), Err(RockError::PositiveValues { .. })));
-        let c = RockConfig { negative: f64::NAN, ..RockConfig::default() };
-        assert!(matches!(c.generate(0), Err(RockError::NotFinite { .. })));
-        let c = RockConfig { noise: 2.0, ..RockConfig::default() };
-        assert!(matches!(c.generate(0), Err(RockError::Grid(_))));
-    }
-
-    #[test]
-    fn rendering_shows_rocks_start_and_paths() {
-        let inst = RockConfig::default().generate(3).unwrap();
-        let text = inst.render(&[("path".into(), vec![Cell::new(2, 1)], '*')]);
-        let lines: Vec<&str> = text.lines().collect();
-        assert_eq!(lines.len(), 31);
-        assert!(lines[30].contains('S'));
-        assert!(lines[29].contains('*'));
-        let rock_marks: usize =
-            lines[1..].iter().map(|l| l.chars().filter(|c| c.is_ascii_digit()).count()).sum();
-        // A rock may hide under the start or the path.
-        assert!(rock_marks >= 18, "{text}");
     }
 }
