@@ -13,11 +13,26 @@ fn names_round_trip_and_bad_names_are_refused() {
         assert_eq!(m.name().parse::<Method>(), Ok(m), "{m}");
     }
     assert_eq!("sampling-7".parse::<Method>().unwrap(), Method::sampling(7).unwrap());
-    for bad in ["sampling", "sampling-0", "sampling-010", "sampling--1", "Greedy", "", "sampling-x"] {
+    assert_eq!("sampling-pool-7".parse::<Method>().unwrap(), Method::sampling_pool(7).unwrap());
+    assert_ne!(Method::sampling(7), Method::sampling_pool(7));
+    for bad in [
+        "sampling",
+        "sampling-0",
+        "sampling-010",
+        "sampling--1",
+        "Greedy",
+        "",
+        "sampling-x",
+        "sampling-pool",
+        "sampling-pool-",
+        "sampling-pool-01",
+        "sampling-pool-pool-1",
+    ] {
         let err = bad.parse::<Method>().unwrap_err();
         assert!(matches!(err, MethodError::Unknown { .. } | MethodError::NoSamples), "{bad}: {err}");
     }
     assert_eq!("sampling-0".parse::<Method>(), Err(MethodError::NoSamples));
+    assert_eq!("sampling-pool-0".parse::<Method>(), Err(MethodError::NoSamples));
 }
 
 #[test]

@@ -25,9 +25,10 @@ pub struct Measurement {
 
 fn instance(cell: &Cell, seed: u64) -> anyhow::Result<(RewardUncertainMdp, Geometry)> {
     Ok(match cell.domain {
-        Domain::Rock => {
+        Domain::Rock | Domain::RockAuthors => {
             let setting = cell.setting.context("rock cells have a setting")?;
-            let inst = RockConfig::paper(cell.n, setting).generate(seed)?;
+            let protocol = cell.domain.rock_protocol().context("a rock domain has a protocol")?;
+            let inst = RockConfig::with_protocol(protocol, cell.n, setting).generate(seed)?;
             (inst.model, inst.geometry)
         }
         Domain::Driving => {

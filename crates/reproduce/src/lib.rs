@@ -25,7 +25,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use output::{RowKey, Rows, SummaryRow};
-use spec::{Cell, FIGURES, Method, cells, instance_seed, methods};
+use spec::{Cell, FIGURES, Method, Protocols, cells_under, instance_seed, methods};
 
 /// Options of `reproduce-figures`.
 #[derive(Debug, clap::Args)]
@@ -52,9 +52,15 @@ pub struct Args {
     check: bool,
     /// Output directory (default: target/figures). `--out figures` replaces the committed
     /// figures, and a full 40-trial run there also rewrites the generated table of
-    /// docs/REPRODUCTION.md.
+    /// docs/REPRODUCTION.md; so does a full `--protocol both` run into figures/protocols.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Which description of rock collection the rock figures (3, 5, 6) follow: the paper's text
+    /// (`paper`, the default, docs/PROTOCOL.md), the paper authors' published code (`authors`:
+    /// start (0, 0), noise to each reachable cell, overlapping bonus sets), or `both` side by
+    /// side. The CSVs' domain column says which (`rock`, `rock-authors`).
+    #[arg(long, value_enum, default_value_t = Protocols::Paper)]
+    protocol: Protocols,
     /// Methods to leave out, comma-separated (for example greedy-milp).
     #[arg(long, value_delimiter = ',')]
     skip: Vec<String>,
@@ -101,14 +107,22 @@ pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
     let trials = args.trials.unwrap_or(if args.quick { QUICK_TRIALS } else { FULL_TRIALS });
     let (summaries, mut written) = produce(&args, root, &out, trials)?;
     print_summary(&summaries);
-    // A full run into the committed figures/ also refreshes the generated table of
-    // docs/REPRODUCTION.md.
-    let committed = root.join("figures");
+    // A full run into the committed figures/ (or, with both protocols, figures/protocols/) also
+    // refreshes its generated table in docs/REPRODUCTION.md.
+    let committed = match args.protocol {
+        Protocols::Paper => Some((root.join("figures"), BEGIN)),
+        Protocols::Both => Some((root.join("figures").join("protocols"), BEGIN_PROTOCOLS)),
+        Protocols::Authors => None,
+    };
     let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
         (Ok(a), Ok(b)) => a == b,
         _ => false,
     };
-    if trials == FULL_TRIALS && same(&out, &committed) && update_reproduction_doc(root, &out)? {
+    if let Some((committed, begin)) = committed
+        && trials == FULL_TRIALS
+        && same(&out, &committed)
+        && update_reproduction_doc(root, &out, begin)?
+    {
         written.push(root.join("docs").join("REPRODUCTION.md"));
     }
     println!("\nWrote:");
@@ -150,6 +164,7 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
         format!("trials {trials}"),
         format!("seed {}", args.seed),
         format!("skip {skipped:?}"),
+        format!("protocol {}", args.protocol.name()),
     ];
     let current = manifest::Manifest::current(root, settings)?;
     let mut fresh = args.fresh;
@@ -179,14 +194,14 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
     let mut previous = Rows::default();
     if !fresh {
         for &f in &figures {
-            previous.load_raw(out, f)?;
+            previous.load_raw(out, f, &cells_under(f, args.protocol))?;
         }
     }
     let mut rows = Rows::default();
     // (instance seed, methods still to run) per (cell, trial).
     let mut wanted: BTreeMap<(Cell, usize), (u64, BTreeSet<Method>)> = BTreeMap::new();
     for &f in &figures {
-        for cell in cells(f) {
+        for cell in cells_under(f, args.protocol) {
             for trial in 0..trials {
                 let seed = instance_seed(args.seed, &cell, trial);
                 for &method in methods(f).iter().filter(|m| !skip.contains(m)) {
@@ -207,7 +222,11 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
     }
     // Which figures each (cell, method) feeds.
     let feeds = |cell: &Cell, method: Method| -> Vec<u8> {
-        figures.iter().copied().filter(|&f| cells(f).contains(cell) && methods(f).contains(&method)).collect()
+        figures
+            .iter()
+            .copied()
+            .filter(|&f| cells_under(f, args.protocol).contains(cell) && methods(f).contains(&method))
+            .collect()
     };
     let units: Vec<Unit> = wanted
         .into_iter()
@@ -314,6 +333,7 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
         quick: true,
         check: false,
         out: Some(scratch.clone()),
+        protocol: Protocols::Paper,
         skip: Vec::new(),
         fresh: true,
     };
@@ -344,16 +364,18 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
 }
 
 const BEGIN: &str = "<!-- BEGIN GENERATED: cargo xtask reproduce-figures -->";
+const BEGIN_PROTOCOLS: &str = "<!-- BEGIN GENERATED: cargo xtask reproduce-figures --protocol both -->";
 const END: &str = "<!-- END GENERATED -->";
 
-/// Replaces the generated block of docs/REPRODUCTION.md with the claims table; false when the
-/// document or its markers are missing.
-fn update_reproduction_doc(root: &Path, out: &Path) -> anyhow::Result<bool> {
+/// Replaces the generated block that opens with `begin` in docs/REPRODUCTION.md with the claims
+/// table; false when the document or its markers are missing.
+fn update_reproduction_doc(root: &Path, out: &Path, begin: &str) -> anyhow::Result<bool> {
     let path = root.join("docs").join("REPRODUCTION.md");
     let Ok(doc) = std::fs::read_to_string(&path) else { return Ok(false) };
-    let (Some(b), Some(e)) = (doc.find(BEGIN), doc.find(END)) else { return Ok(false) };
+    let Some(b) = doc.find(begin) else { return Ok(false) };
+    let Some(e) = doc[b..].find(END).map(|e| b + e) else { return Ok(false) };
     let table = std::fs::read_to_string(out.join("claims.md"))?;
-    let updated = format!("{}{BEGIN}\n{table}{}", &doc[..b], &doc[e..]);
+    let updated = format!("{}{begin}\n{table}{}", &doc[..b], &doc[e..]);
     output::write_atomic(&path, updated.as_bytes())?;
     Ok(true)
 }

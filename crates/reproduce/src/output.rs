@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::Context as _;
 
 use super::compute::Measurement;
-use super::spec::{Cell, Method, cells, methods};
+use super::spec::{Cell, Method, methods};
 
 pub const RAW_HEADER: [&str; 12] =
     ["figure", "domain", "setting", "n", "k", "method", "trial", "seed", "evoi", "epu", "eus", "seconds"];
@@ -101,14 +101,13 @@ impl Rows {
         Ok(write_atomic(&dir.join(format!("fig{figure}_raw.csv")), &csv_bytes(&RAW_HEADER, records)?)?)
     }
 
-    /// Reads back the rows of an earlier run of `figure` that belong to the current cells.
-    pub fn load_raw(&mut self, dir: &Path, figure: u8) -> anyhow::Result<usize> {
+    /// Reads back the rows of an earlier run of `figure` that belong to `figure_cells`.
+    pub fn load_raw(&mut self, dir: &Path, figure: u8, figure_cells: &[Cell]) -> anyhow::Result<usize> {
         let path = dir.join(format!("fig{figure}_raw.csv"));
         if !path.exists() {
             return Ok(0);
         }
         let mut reader = csv::Reader::from_path(&path)?;
-        let figure_cells = cells(figure);
         let mut loaded = 0;
         for record in reader.records() {
             let r = record?;

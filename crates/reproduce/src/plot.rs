@@ -48,7 +48,12 @@ fn panels(figure: u8, rows: &[SummaryRow]) -> Vec<((usize, usize), Measure)> {
     }
 }
 
-/// Draws the figure's SVG.
+/// Height of one row of the shared legend.
+const LEGEND_ROW: u32 = 22;
+/// Width of one legend entry: a swatch and the longest method name.
+const LEGEND_ENTRY: u32 = 150;
+
+/// Draws the figure's SVG: its panels under one shared legend, so that no legend covers data.
 pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
     let panels = panels(figure, rows);
     if panels.is_empty() {
@@ -56,12 +61,25 @@ pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
     }
     let columns = if panels.len() > 3 { 2 } else { panels.len() };
     let panel_rows = panels.len().div_ceil(columns);
-    let (w, h) = (520 * columns as u32, 330 * panel_rows as u32 + 60);
+    // Wider panels when both protocols put six groups of bars in each.
+    let groups = panels
+        .iter()
+        .map(|((n, k), _)| groups(&rows.iter().filter(|r| r.cell.n == *n && r.cell.k == *k).collect::<Vec<_>>()).len())
+        .max()
+        .unwrap_or(1);
+    let panel_width = 520 * groups.div_ceil(3).max(1) as u32;
+    let w = panel_width * columns as u32;
+    let shown: Vec<Method> = methods(figure).iter().copied().filter(|m| rows.iter().any(|r| r.method == *m)).collect();
+    let per_row = (w / LEGEND_ENTRY).max(1) as usize;
+    let legend_height = LEGEND_ROW * shown.len().div_ceil(per_row) as u32 + 8;
+    let h = 330 * panel_rows as u32 + 40 + legend_height;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
-        let (title, body) = root.split_vertically(40);
+        let (title, rest) = root.split_vertically(40);
+        let (legend, body) = rest.split_vertically(legend_height);
+        draw_legend(&legend, &shown, per_row)?;
         let name = match figure {
             3 => "Figure 3: policy queries, rock collection",
             5 => "Figure 5: EVOI, rock collection",
@@ -76,11 +94,30 @@ pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
                 if figure == 3 { (i % columns, i / columns) } else { (i / panel_rows, i % panel_rows) };
             let area = &areas[row * columns + col];
             let data: Vec<&SummaryRow> = rows.iter().filter(|r| r.cell.n == *n && r.cell.k == *k).collect();
-            draw_panel(area, figure, &data, *measure, *n, *k, i == 0)?;
+            draw_panel(area, figure, &data, *measure, *n, *k)?;
         }
         root.present()?;
     }
     Ok(write_atomic(&dir.join(format!("fig{figure}.svg")), svg.as_bytes())?)
+}
+
+/// One legend for the whole figure, in rows of `per_row` entries above the panels.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    shown: &[Method],
+    per_row: usize,
+) -> anyhow::Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let font = ("sans-serif", 13).into_font();
+    for (i, &method) in shown.iter().enumerate() {
+        let x = 12 + (i % per_row) as i32 * LEGEND_ENTRY as i32;
+        let y = 4 + (i / per_row) as i32 * LEGEND_ROW as i32;
+        area.draw(&Rectangle::new([(x, y + 3), (x + 12, y + 15)], color(method).filled()))?;
+        area.draw(&Text::new(method.name(), (x + 18, y + 2), font.clone()))?;
+    }
+    Ok(())
 }
 
 fn groups(data: &[&SummaryRow]) -> Vec<Cell> {
@@ -97,7 +134,6 @@ fn draw_panel<DB: DrawingBackend>(
     measure: Measure,
     n: usize,
     k: usize,
-    legend: bool,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
@@ -114,10 +150,11 @@ where
     let group_label = |x: &f64| -> String {
         let i = x.floor() as usize;
         match cells.get(i) {
-            Some(c) if c.domain == Domain::Rock && (x - x.floor() - 0.5).abs() < 1e-6 => {
-                format!("setting #{}", c.setting_label())
-            }
-            Some(_) if (x - x.floor() - 0.5).abs() < 1e-6 => "driving".to_string(),
+            Some(c) if (x - x.floor() - 0.5).abs() < 1e-6 => match c.domain {
+                Domain::Rock => format!("setting #{}", c.setting_label()),
+                Domain::RockAuthors => format!("#{} (authors' code)", c.setting_label()),
+                Domain::Driving => "driving".to_string(),
+            },
             _ => String::new(),
         }
     };
@@ -130,8 +167,7 @@ where
     };
     match measure {
         Measure::Evoi => {
-            // Headroom above the bars for the legend.
-            let top = data.iter().map(|r| get(r).mean + get(r).ci95).fold(0.0f64, f64::max).max(1e-6) * 1.6;
+            let top = data.iter().map(|r| get(r).mean + get(r).ci95).fold(0.0f64, f64::max).max(1e-6) * 1.08;
             let bottom = data.iter().map(|r| get(r).mean - get(r).ci95).fold(0.0f64, f64::min);
             let mut chart = ChartBuilder::on(area)
                 .caption(caption, ("sans-serif", 16))
@@ -142,15 +178,16 @@ where
             chart
                 .configure_mesh()
                 .disable_x_mesh()
+                .light_line_style(TRANSPARENT)
                 .x_labels(cells.len() * 2 + 1)
                 .x_label_formatter(&group_label)
                 .y_desc("EVOI")
                 .draw()?;
-            draw_bars(&mut chart, data, &order, &bars, &get, |v| v, legend)?;
+            draw_bars(&mut chart, data, &order, &bars, &get, |v| v)?;
         }
         Measure::Seconds => {
             let positive = |v: f64| v.max(1e-6);
-            let top = data.iter().map(|r| positive(get(r).mean + get(r).ci95)).fold(1e-6, f64::max) * 100.0;
+            let top = data.iter().map(|r| positive(get(r).mean + get(r).ci95)).fold(1e-6, f64::max) * 2.0;
             let bottom =
                 data.iter().map(|r| positive(get(r).mean)).fold(f64::INFINITY, f64::min).min(top / 10.0)
                     / 2.0;
@@ -163,12 +200,13 @@ where
             chart
                 .configure_mesh()
                 .disable_x_mesh()
+                .light_line_style(TRANSPARENT)
                 .x_labels(cells.len() * 2 + 1)
                 .x_label_formatter(&group_label)
                 .y_desc("seconds (log scale)")
                 .draw()?;
             let floor = bottom;
-            draw_bars(&mut chart, data, &order, &bars, &get, move |v| v.max(floor), legend)?;
+            draw_bars(&mut chart, data, &order, &bars, &get, move |v| v.max(floor))?;
         }
     }
     Ok(())
@@ -181,7 +219,6 @@ fn draw_bars<'a, DB: DrawingBackend + 'a, Y>(
     bars: &dyn Fn(&SummaryRow) -> Option<(f64, f64)>,
     get: &dyn Fn(&SummaryRow) -> super::output::MeanCi,
     clamp: impl Fn(f64) -> f64,
-    legend: bool,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
@@ -191,13 +228,10 @@ where
     for &method in order {
         let style = color(method).filled();
         let rows: Vec<&&SummaryRow> = data.iter().filter(|r| r.method == method).collect();
-        chart
-            .draw_series(rows.iter().filter_map(|r| {
-                let (x0, x1) = bars(r)?;
-                Some(Rectangle::new([(x0, base), (x1, clamp(get(r).mean))], style))
-            }))?
-            .label(method.name())
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], color(method).filled()));
+        chart.draw_series(rows.iter().filter_map(|r| {
+            let (x0, x1) = bars(r)?;
+            Some(Rectangle::new([(x0, base), (x1, clamp(get(r).mean))], style))
+        }))?;
         chart.draw_series(rows.iter().filter_map(|r| {
             let (x0, x1) = bars(r)?;
             let m = get(r);
@@ -205,15 +239,5 @@ where
             Some(PathElement::new(vec![(x, clamp(m.mean - m.ci95)), (x, clamp(m.mean + m.ci95))], BLACK))
         }))?;
     }
-    if !legend {
-        return Ok(());
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 11))
-        .draw()?;
     Ok(())
 }

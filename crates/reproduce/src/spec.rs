@@ -1,6 +1,6 @@
 //! What each figure measures: its cells (domain, setting, n, k) and its methods.
 
-use evoi_rock::RewardSetting;
+use evoi_rock::{RewardSetting, RockProtocol};
 
 pub use evoi_methods::Method;
 
@@ -29,10 +29,16 @@ pub const FIGURE_METHODS: [Method; 12] = [
     SAMPLING_POOL_50,
 ];
 
+/// A figure's domain, as the CSVs' `domain` column names it. The discriminants enter the
+/// instance seeds, so a new domain goes at the end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Domain {
-    Rock,
-    Driving,
+    /// Rock collection as the paper's text describes it (`rock`).
+    Rock = 0,
+    /// Driving (`driving`).
+    Driving = 1,
+    /// Rock collection as the paper authors' code builds it (`rock-authors`).
+    RockAuthors = 2,
 }
 
 impl Domain {
@@ -40,6 +46,48 @@ impl Domain {
         match self {
             Domain::Rock => "rock",
             Domain::Driving => "driving",
+            Domain::RockAuthors => "rock-authors",
+        }
+    }
+
+    /// The rock protocol of a rock domain.
+    pub fn rock_protocol(self) -> Option<RockProtocol> {
+        match self {
+            Domain::Rock => Some(RockProtocol::Paper),
+            Domain::RockAuthors => Some(RockProtocol::Authors),
+            Domain::Driving => None,
+        }
+    }
+}
+
+/// Which rock protocols the rock figures (3, 5, 6) are run under (`--protocol`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+pub enum Protocols {
+    /// The paper's text (`docs/PROTOCOL.md`), the default.
+    #[default]
+    Paper,
+    /// The paper authors' published code.
+    Authors,
+    /// Both, side by side.
+    Both,
+}
+
+impl Protocols {
+    /// The rock domains it runs, in order.
+    pub fn rock_domains(self) -> &'static [Domain] {
+        match self {
+            Protocols::Paper => &[Domain::Rock],
+            Protocols::Authors => &[Domain::RockAuthors],
+            Protocols::Both => &[Domain::Rock, Domain::RockAuthors],
+        }
+    }
+
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Protocols::Paper => "paper",
+            Protocols::Authors => "authors",
+            Protocols::Both => "both",
         }
     }
 }
@@ -74,11 +122,20 @@ pub fn methods(figure: u8) -> &'static [Method] {
     }
 }
 
-/// The cells of a figure, in the order of its CSVs.
+/// The cells of a figure under the paper's protocol, in the order of its CSVs.
 pub fn cells(figure: u8) -> Vec<Cell> {
-    let rock = |n, k| RewardSetting::ALL.map(|s| Cell { domain: Domain::Rock, setting: Some(s), n, k });
+    cells_under(figure, Protocols::Paper)
+}
+
+/// The cells of a figure, its rock cells under each of `protocols`, in the order of its CSVs.
+pub fn cells_under(figure: u8, protocols: Protocols) -> Vec<Cell> {
+    let rock = |n, k| {
+        protocols.rock_domains().iter().flat_map(move |&domain| {
+            RewardSetting::ALL.map(|s| Cell { domain, setting: Some(s), n, k })
+        })
+    };
     match figure {
-        3 => rock(10, 2).to_vec(),
+        3 => rock(10, 2).collect(),
         5 | 6 => [(5, 2), (5, 3), (5, 4), (10, 2), (10, 5), (10, 8)]
             .into_iter()
             .flat_map(|(n, k)| rock(n, k))

@@ -1,13 +1,14 @@
 //! The claims table on synthetic summaries: from one set of numbers where every claim of the
 //! paper holds, each case changes a few numbers so that exactly its claim fails, and the table
-//! must say so. Claims that only report are marked as such, and short runs only indicate.
+//! must say so. Claims that only report are marked as such, and short runs only indicate. With
+//! both rock protocols, each protocol's claims are judged on its own numbers.
 
 use std::collections::BTreeMap;
 
-use evoi_reproduce::claims::claims_table;
+use evoi_reproduce::claims::{AUTHORS_OPTIMAL_N5_K2, claims_table};
 use evoi_reproduce::compute::Measurement;
 use evoi_reproduce::output::{MeanCi, RowKey, Rows, SummaryRow};
-use evoi_reproduce::spec::{Cell, Domain, Method, SAMPLING_10, SAMPLING_50};
+use evoi_reproduce::spec::{Cell, Domain, Method, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50};
 use evoi_rock::RewardSetting;
 
 use Method::*;
@@ -28,6 +29,8 @@ fn holding() -> World {
             (GreedyQi, 1.0, 0.01),
             (SAMPLING_10, 0.5, 0.001),
             (SAMPLING_50, 0.8, 0.005),
+            (SAMPLING_POOL_10, 0.7, 0.001),
+            (SAMPLING_POOL_50, 0.9, 0.005),
         ] {
             w.insert((3, s, 10, 2, m), (e, t));
         }
@@ -181,4 +184,91 @@ fn fewer_trials_only_indicate_and_reporting_rows_say_so() {
     let ties = "give the same EVOI up to ties";
     assert_eq!(verdict(&table, ties), "reports only (no claim to judge)");
     assert!(table.lines().any(|l| l.contains(ties) && l.contains("1 of 1 trials differ")), "{table}");
+}
+
+/// The summaries of `paper` with the rock rows of `authors` added under the authors' protocol.
+fn both(paper: &World, authors: &World) -> Vec<(u8, Vec<SummaryRow>)> {
+    let mut all = summaries(paper);
+    for (figure, rows) in summaries(authors) {
+        let extra = rows.into_iter().filter(|r| r.cell.domain == Domain::Rock).map(|mut r| {
+            r.cell.domain = Domain::RockAuthors;
+            r
+        });
+        if let Some((_, existing)) = all.iter_mut().find(|(f, _)| *f == figure) {
+            existing.extend(extra);
+        }
+    }
+    all
+}
+
+/// The verdict of the row whose figure column is `figure` and whose claim contains `text`.
+fn verdict_at(table: &str, figure: &str, text: &str) -> String {
+    let prefix = format!("| {figure} | ");
+    let line = table
+        .lines()
+        .find(|l| l.starts_with(&prefix) && l.contains(text))
+        .unwrap_or_else(|| panic!("no row {figure:?} for {text:?}:\n{table}"));
+    line.trim_end_matches(" |").rsplit(" | ").next().unwrap_or_default().to_string()
+}
+
+#[test]
+fn each_protocol_is_judged_on_its_own_numbers() {
+    for (text, change) in CASES.into_iter().filter(|(t, _)| !t.contains("Query projection performs") && !t.contains("Belief Change is worse") && !t.contains("never lowers")) {
+        let mut broken = holding();
+        change(&mut broken);
+        let figure = verdict_figure(text);
+        // Broken under the authors' protocol only: its row fails, the paper's row holds.
+        let table = claims_table(&both(&holding(), &broken), &Rows::default(), 40, 40);
+        assert_eq!(verdict_at(&table, figure, text), "yes", "{text}:\n{table}");
+        assert_eq!(verdict_at(&table, &format!("{figure} (authors' code)"), text), "no", "{text}:\n{table}");
+        // And the other way round.
+        let table = claims_table(&both(&broken, &holding()), &Rows::default(), 40, 40);
+        assert_eq!(verdict_at(&table, figure, text), "no", "{text}:\n{table}");
+        assert_eq!(verdict_at(&table, &format!("{figure} (authors' code)"), text), "yes", "{text}:\n{table}");
+    }
+    let table = claims_table(&both(&holding(), &holding()), &Rows::default(), 40, 40);
+    let split = "by Sampling variant (the method) and by protocol";
+    assert_eq!(verdict_at(&table, "3", split), "reports only (no claim to judge)");
+    assert!(table.contains("N = 10, authors' code: sampling-10 0.500 / 0.500 / 0.500, sampling-pool-10 0.300 / 0.300 / 0.300"), "{table}");
+}
+
+/// The figure column of a claim of the rock figures.
+fn verdict_figure(text: &str) -> &'static str {
+    let i = CASES.iter().position(|(t, _)| *t == text).unwrap_or(0);
+    match i {
+        0..=3 => "3",
+        4..=8 => "5",
+        _ => "6",
+    }
+}
+
+#[test]
+fn the_authors_reference_numbers_are_judged_within_the_interval_of_a_difference() {
+    let mut authors = holding();
+    for (s, v) in (1..=3).zip(AUTHORS_OPTIMAL_N5_K2) {
+        set(&mut authors, (5, s, 5, 2, Optimal), v);
+    }
+    let reference = "The authors' code gives the optimal query a mean EVOI";
+    let table = claims_table(&both(&holding(), &authors), &Rows::default(), 40, 40);
+    assert_eq!(verdict_at(&table, "5 (authors' code)", reference), "yes", "{table}");
+    // With zero spread the interval is empty: any difference fails.
+    set(&mut authors, (5, 2, 5, 2, Optimal), AUTHORS_OPTIMAL_N5_K2[1] + 0.01);
+    let table = claims_table(&both(&holding(), &authors), &Rows::default(), 40, 40);
+    assert_eq!(verdict_at(&table, "5 (authors' code)", reference), "no", "{table}");
+    // With a spread, a difference inside 1.96 sd sqrt(1/40 + 1/10) holds and one outside fails.
+    let spread = |shift: f64| {
+        let mut all = both(&holding(), &authors);
+        for (_, rows) in all.iter_mut().filter(|(f, _)| *f == 5) {
+            for r in rows.iter_mut().filter(|r| r.cell.domain == Domain::RockAuthors && r.method == Optimal && (r.cell.n, r.cell.k) == (5, 2)) {
+                let i = usize::from(r.cell.setting.map_or(1, |s| s.number())) - 1;
+                // sd = 1: ci95 = 1.96 / sqrt(40); allowed = 1.96 sqrt(0.125) = 0.693.
+                r.evoi = MeanCi { mean: AUTHORS_OPTIMAL_N5_K2[i] + shift, ci95: 1.96 / 40f64.sqrt() };
+            }
+        }
+        claims_table(&all, &Rows::default(), 40, 40)
+    };
+    assert_eq!(verdict_at(&spread(0.69), "5 (authors' code)", reference), "yes");
+    assert_eq!(verdict_at(&spread(-0.70), "5 (authors' code)", reference), "no");
+    // Without the authors' protocol there is no such row.
+    assert!(!claims_table(&summaries(&holding()), &Rows::default(), 40, 40).contains(reference));
 }

@@ -1,6 +1,7 @@
 //! One small figure end to end through the library: Figure 7 (driving) with 2 trials, on one
 //! thread and on two, gives the same CSVs but for the timings; a second run resumes every row;
-//! the files hold what the figure specifies.
+//! the files hold what the figure specifies. Figure 3 under both rock protocols, both Sampling
+//! variants included, is the same on one thread and two.
 
 use std::path::{Path, PathBuf};
 
@@ -19,9 +20,38 @@ fn root() -> PathBuf {
 }
 
 fn run(out: &Path, extra: &[&str]) {
-    let mut argv = vec!["t", "--figures", "7", "--trials", "2", "--out", out.to_str().unwrap()];
+    run_figure(out, &["--figures", "7", "--trials", "2"], extra);
+}
+
+fn run_figure(out: &Path, figure: &[&str], extra: &[&str]) {
+    let mut argv = vec!["t", "--out", out.to_str().unwrap()];
+    argv.extend_from_slice(figure);
     argv.extend_from_slice(extra);
     evoi_reproduce::run(Cli::parse_from(argv).args, &root()).unwrap();
+}
+
+#[test]
+fn figure_3_under_both_protocols_does_not_depend_on_the_thread_count() {
+    let base = std::env::temp_dir().join(format!("evoi-reproduce-e2e3-{}", std::process::id()));
+    let (one, two) = (base.join("one"), base.join("two"));
+    let figure = ["--figures", "3", "--trials", "1", "--protocol", "both", "--skip", "greedy-milp"];
+    run_figure(&one, &figure, &["--threads", "1"]);
+    run_figure(&two, &figure, &["--threads", "2"]);
+    for file in ["fig3_raw.csv", "fig3_summary.csv"] {
+        let diff = compare_ignoring_timings(&one.join(file), &two.join(file)).unwrap();
+        assert_eq!(diff, None, "{file}: one thread and two differ");
+    }
+    let raw = std::fs::read_to_string(one.join("fig3_raw.csv")).unwrap();
+    // 2 protocols x 3 settings x 7 methods (greedy-milp skipped) x 1 trial.
+    assert_eq!(raw.lines().count(), 1 + 2 * 3 * 7);
+    for domain in ["rock", "rock-authors"] {
+        for method in ["sampling-10", "sampling-50", "sampling-pool-10", "sampling-pool-50"] {
+            assert!(raw.contains(&format!("3,{domain},1,10,2,{method},0,")), "{domain} {method}:\n{raw}");
+        }
+    }
+    let claims = std::fs::read_to_string(one.join("claims.md")).unwrap();
+    assert!(claims.contains("| 3 (authors' code) |") && claims.contains("by Sampling variant"), "{claims}");
+    std::fs::remove_dir_all(&base).unwrap();
 }
 
 #[test]
