@@ -115,7 +115,7 @@ enum Command {
         #[arg(long, short)]
         k: usize,
         /// How to choose it: optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N,
-        /// query-projection, belief-change, disagreement or random.
+        /// sampling-pool-N, query-projection, belief-change, disagreement or random.
         #[arg(long, default_value = "greedy")]
         method: Method,
         /// Seed of the method's random draws.

@@ -53,14 +53,24 @@ fn the_best_drawn_partition_is_asked_on_a_hand_built_instance() {
     for k in 2..=4 {
         for samples in [1, 2, 3, 10] {
             for seed in 0..25 {
-                let q = sampling(&model, belief, QuerySize::new(k, 4).unwrap(), samples, &mut ChaCha8Rng::seed_from_u64(seed))
-                    .unwrap();
+                let q = sampling(
+                    &model,
+                    belief,
+                    QuerySize::new(k, 4).unwrap(),
+                    samples,
+                    &mut ChaCha8Rng::seed_from_u64(seed),
+                )
+                .unwrap();
                 let by_hand = |p: &Vec<usize>| -> f64 {
                     blocks(p, k).iter().map(|z| z.members().map(|r| weights[r]).fold(0.0, f64::max)).sum()
                 };
                 let drawn = drawn_partitions(seed, samples, 4, k);
                 let best = drawn.iter().map(by_hand).fold(f64::NEG_INFINITY, f64::max);
-                assert!((q.eus - best).abs() <= 1e-12, "k {k}, N {samples}, seed {seed}: {} vs {best}", q.eus);
+                assert!(
+                    (q.eus - best).abs() <= 1e-12,
+                    "k {k}, N {samples}, seed {seed}: {} vs {best}",
+                    q.eus
+                );
                 // The first partition reaching the best is asked: its blocks, in block order.
                 let first = drawn.iter().find(|p| (by_hand(p) - best).abs() <= 1e-12).unwrap();
                 assert_eq!(q.subsets, blocks(first, k));
@@ -87,10 +97,12 @@ fn blocks_with_one_policy_are_one_option() {
     b.terminal(end).start(s0);
     let mdp = b.build().unwrap();
     let r = |v: [f64; 2]| Reward::new(&mdp, vec![v[0], v[1], 0.0, 0.0]).unwrap();
-    let model = RewardUncertainMdp::new(mdp.clone(), &[r([1.0, 0.0]), r([1.0, 0.0])], Belief::uniform(2).unwrap())
-        .unwrap();
-    let q = sampling(&model, model.prior(), QuerySize::new(2, 2).unwrap(), 20, &mut ChaCha8Rng::seed_from_u64(3))
-        .unwrap();
+    let model =
+        RewardUncertainMdp::new(mdp.clone(), &[r([1.0, 0.0]), r([1.0, 0.0])], Belief::uniform(2).unwrap())
+            .unwrap();
+    let q =
+        sampling(&model, model.prior(), QuerySize::new(2, 2).unwrap(), 20, &mut ChaCha8Rng::seed_from_u64(3))
+            .unwrap();
     assert_eq!(q.policies.len(), 1);
     assert_eq!(q.subsets, vec![CandidateSet::full(2)]);
 }

@@ -19,7 +19,8 @@ impl Table {
         let mut evoi = BTreeMap::new();
         let mut seconds = BTreeMap::new();
         for (figure, rows) in summaries {
-            for r in rows.iter().filter(|r| r.cell.domain == rock || r.cell.domain.rock_protocol().is_none()) {
+            for r in rows.iter().filter(|r| r.cell.domain == rock || r.cell.domain.rock_protocol().is_none())
+            {
                 let key = (*figure, r.cell.setting_label(), r.cell.n, r.cell.k, r.method);
                 evoi.insert(key.clone(), r.evoi.mean);
                 seconds.insert(key, r.seconds.mean);
@@ -110,7 +111,10 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows, trials: us
 /// Where the verdicts of the two Sampling claims come from: greedy's lead over each Sampling
 /// variant (the method) under each protocol.
 fn protocol_against_method(summaries: &[(u8, Vec<SummaryRow>)], claims: &mut Vec<Claim>) {
-    let tables = [("paper's text", Table::new(summaries, Domain::Rock)), ("authors' code", Table::new(summaries, Domain::RockAuthors))];
+    let tables = [
+        ("paper's text", Table::new(summaries, Domain::Rock)),
+        ("authors' code", Table::new(summaries, Domain::RockAuthors)),
+    ];
     let mut parts = Vec::new();
     for (n, authors, pool) in [(10, SAMPLING_10, SAMPLING_POOL_10), (50, SAMPLING_50, SAMPLING_POOL_50)] {
         for (protocol, t) in &tables {
@@ -149,7 +153,9 @@ fn authors_reference(summaries: &[(u8, Vec<SummaryRow>)], trials: usize, claims:
         .filter(|(f, _)| *f == 5)
         .flat_map(|(_, rows)| rows)
         .filter(|r| {
-            r.cell.domain == Domain::RockAuthors && r.method == Method::Optimal && (r.cell.n, r.cell.k) == (5, 2)
+            r.cell.domain == Domain::RockAuthors
+                && r.method == Method::Optimal
+                && (r.cell.n, r.cell.k) == (5, 2)
         })
         .collect();
     if ours.len() != 3 {
@@ -161,7 +167,11 @@ fn authors_reference(summaries: &[(u8, Vec<SummaryRow>)], trials: usize, claims:
         let sd = r.evoi.ci95 * (r.trials as f64).sqrt() / 1.96;
         let allowed = 1.96 * sd * (1.0 / trials.max(1) as f64 + 0.1).sqrt();
         within &= (r.evoi.mean - theirs).abs() <= allowed;
-        parts.push(format!("#{}: {:.3} against {theirs:.2} (allowed +- {allowed:.3})", r.cell.setting_label(), r.evoi.mean));
+        parts.push(format!(
+            "#{}: {:.3} against {theirs:.2} (allowed +- {allowed:.3})",
+            r.cell.setting_label(),
+            r.evoi.mean
+        ));
     }
     claims.push(Claim {
         figure: "5 (authors' code)".into(),
@@ -348,7 +358,6 @@ fn rock_claims(t: &Table, figure: &dyn Fn(&str) -> String, claims: &mut Vec<Clai
             holds: Some(o > qp && qp > g && g > bc.max(d)),
         });
     }
-
 }
 
 /// The claims about driving (Figure 7) and ours about the backends and query iteration.

@@ -64,12 +64,15 @@ pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
     // Wider panels when both protocols put six groups of bars in each.
     let groups = panels
         .iter()
-        .map(|((n, k), _)| groups(&rows.iter().filter(|r| r.cell.n == *n && r.cell.k == *k).collect::<Vec<_>>()).len())
+        .map(|((n, k), _)| {
+            groups(&rows.iter().filter(|r| r.cell.n == *n && r.cell.k == *k).collect::<Vec<_>>()).len()
+        })
         .max()
         .unwrap_or(1);
     let panel_width = 520 * groups.div_ceil(3).max(1) as u32;
     let w = panel_width * columns as u32;
-    let shown: Vec<Method> = methods(figure).iter().copied().filter(|m| rows.iter().any(|r| r.method == *m)).collect();
+    let shown: Vec<Method> =
+        methods(figure).iter().copied().filter(|m| rows.iter().any(|r| r.method == *m)).collect();
     let per_row = (w / LEGEND_ENTRY).max(1) as usize;
     let legend_height = LEGEND_ROW * shown.len().div_ceil(per_row) as u32 + 8;
     let h = 330 * panel_rows as u32 + 40 + legend_height;

@@ -114,7 +114,16 @@ pub const FIGURES: [u8; 4] = [3, 5, 6, 7];
 pub fn methods(figure: u8) -> &'static [Method] {
     use Method::*;
     match figure {
-        3 => &[Optimal, Greedy, GreedyMilp, GreedyQi, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50],
+        3 => &[
+            Optimal,
+            Greedy,
+            GreedyMilp,
+            GreedyQi,
+            SAMPLING_10,
+            SAMPLING_50,
+            SAMPLING_POOL_10,
+            SAMPLING_POOL_50,
+        ],
         5 => &[Optimal, Greedy, GreedyQi, QueryProjection, BeliefChange, Disagreement, Random],
         6 => &[Optimal, Greedy, GreedyMilp, QueryProjection, BeliefChange, Disagreement, Random],
         7 => &[Optimal, Greedy, GreedyQi, QueryProjection, BeliefChange, Disagreement, Random],
@@ -130,9 +139,10 @@ pub fn cells(figure: u8) -> Vec<Cell> {
 /// The cells of a figure, its rock cells under each of `protocols`, in the order of its CSVs.
 pub fn cells_under(figure: u8, protocols: Protocols) -> Vec<Cell> {
     let rock = |n, k| {
-        protocols.rock_domains().iter().flat_map(move |&domain| {
-            RewardSetting::ALL.map(|s| Cell { domain, setting: Some(s), n, k })
-        })
+        protocols
+            .rock_domains()
+            .iter()
+            .flat_map(move |&domain| RewardSetting::ALL.map(|s| Cell { domain, setting: Some(s), n, k }))
     };
     match figure {
         3 => rock(10, 2).collect(),

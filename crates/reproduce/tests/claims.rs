@@ -8,7 +8,9 @@ use std::collections::BTreeMap;
 use evoi_reproduce::claims::{AUTHORS_OPTIMAL_N5_K2, claims_table};
 use evoi_reproduce::compute::Measurement;
 use evoi_reproduce::output::{MeanCi, RowKey, Rows, SummaryRow};
-use evoi_reproduce::spec::{Cell, Domain, Method, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50};
+use evoi_reproduce::spec::{
+    Cell, Domain, Method, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50,
+};
 use evoi_rock::RewardSetting;
 
 use Method::*;
@@ -213,7 +215,11 @@ fn verdict_at(table: &str, figure: &str, text: &str) -> String {
 
 #[test]
 fn each_protocol_is_judged_on_its_own_numbers() {
-    for (text, change) in CASES.into_iter().filter(|(t, _)| !t.contains("Query projection performs") && !t.contains("Belief Change is worse") && !t.contains("never lowers")) {
+    for (text, change) in CASES.into_iter().filter(|(t, _)| {
+        !t.contains("Query projection performs")
+            && !t.contains("Belief Change is worse")
+            && !t.contains("never lowers")
+    }) {
         let mut broken = holding();
         change(&mut broken);
         let figure = verdict_figure(text);
@@ -229,7 +235,12 @@ fn each_protocol_is_judged_on_its_own_numbers() {
     let table = claims_table(&both(&holding(), &holding()), &Rows::default(), 40, 40);
     let split = "by Sampling variant (the method) and by protocol";
     assert_eq!(verdict_at(&table, "3", split), "reports only (no claim to judge)");
-    assert!(table.contains("N = 10, authors' code: sampling-10 0.500 / 0.500 / 0.500, sampling-pool-10 0.300 / 0.300 / 0.300"), "{table}");
+    assert!(
+        table.contains(
+            "N = 10, authors' code: sampling-10 0.500 / 0.500 / 0.500, sampling-pool-10 0.300 / 0.300 / 0.300"
+        ),
+        "{table}"
+    );
 }
 
 /// The figure column of a claim of the rock figures.
@@ -259,7 +270,9 @@ fn the_authors_reference_numbers_are_judged_within_the_interval_of_a_difference(
     let spread = |shift: f64| {
         let mut all = both(&holding(), &authors);
         for (_, rows) in all.iter_mut().filter(|(f, _)| *f == 5) {
-            for r in rows.iter_mut().filter(|r| r.cell.domain == Domain::RockAuthors && r.method == Optimal && (r.cell.n, r.cell.k) == (5, 2)) {
+            for r in rows.iter_mut().filter(|r| {
+                r.cell.domain == Domain::RockAuthors && r.method == Optimal && (r.cell.n, r.cell.k) == (5, 2)
+            }) {
                 let i = usize::from(r.cell.setting.map_or(1, |s| s.number())) - 1;
                 // sd = 1: ci95 = 1.96 / sqrt(40); allowed = 1.96 sqrt(0.125) = 0.693.
                 r.evoi = MeanCi { mean: AUTHORS_OPTIMAL_N5_K2[i] + shift, ci95: 1.96 / 40f64.sqrt() };

@@ -283,9 +283,7 @@ impl GridSpec {
                     let row = match self.noise_rule {
                         NoiseRule::UniformMove => {
                             let mut row = vec![(target(cell, a), 1.0 - self.noise)];
-                            row.extend(
-                                (0..a_count).map(|m| (target(cell, m), self.noise / a_count as f64)),
-                            );
+                            row.extend((0..a_count).map(|m| (target(cell, m), self.noise / a_count as f64)));
                             row
                         }
                         NoiseRule::PerReachableCell => {
@@ -295,9 +293,7 @@ impl GridSpec {
                             reached.dedup();
                             let slips = reached.iter().filter(|&&t| t != intended).count();
                             let mut row = vec![(intended, 1.0 - self.noise * slips as f64)];
-                            row.extend(
-                                reached.iter().filter(|&&t| t != intended).map(|&t| (t, self.noise)),
-                            );
+                            row.extend(reached.iter().filter(|&&t| t != intended).map(|&t| (t, self.noise)));
                             row
                         }
                     };

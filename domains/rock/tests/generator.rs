@@ -8,8 +8,7 @@ use std::collections::HashSet;
 
 #[test]
 fn counts_ranges_and_partition_follow_the_spec() {
-    for (n, setting) in
-        [(5, RewardSetting::One), (10, RewardSetting::HalfTwo), (10, RewardSetting::OneFive)]
+    for (n, setting) in [(5, RewardSetting::One), (10, RewardSetting::HalfTwo), (10, RewardSetting::OneFive)]
     {
         let inst = RockConfig::paper(n, setting).generate(42).unwrap();
         let m = 4 * n;
@@ -107,8 +106,7 @@ fn rendering_shows_rocks_start_and_paths() {
     assert_eq!(lines.len(), 31);
     assert!(lines[30].contains('S'));
     assert!(lines[29].contains('*'));
-    let rock_marks: usize =
-        lines[1..].iter().map(|l| l.chars().filter(|c| c.is_ascii_digit()).count()).sum();
+    let rock_marks: usize = lines[1..].iter().map(|l| l.chars().filter(|c| c.is_ascii_digit()).count()).sum();
     // A rock may hide under the start or the path.
     assert!(rock_marks >= 18, "{text}");
 }
@@ -163,7 +161,7 @@ fn authors_protocol_starts_in_the_corner_with_overlapping_bonus_sets() {
         assert_eq!(inst.rocks.len(), 20);
         assert!(inst.rocks.iter().all(|c| c.y <= 28), "no rock on the terminal row");
         assert!(inst.bonus.iter().all(|b| b.len() == 4), "m / n = 4 bonus rocks each");
-        let mut holders = vec![0; 20];
+        let mut holders = [0; 20];
         inst.bonus.iter().flatten().for_each(|&r| holders[r] += 1);
         if holders.iter().any(|&h| h > 1) {
             overlapped += 1;
