@@ -1,0 +1,159 @@
+//! One round's question: the chosen query with duplicates removed, why it may have fewer options
+//! than asked for, each option's score under each candidate, and the answers it accepts.
+
+use evoi_methods::{Asked, MethodResult, QueryKind};
+use evoi_query::{Belief, score_policy_query};
+
+use crate::{Session, SessionError};
+
+/// An answer to a question.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Reply {
+    /// Option j, 0-based.
+    Option(usize),
+    /// "About equal / no preference": the operator model's no-preference response.
+    NoPreference,
+}
+
+/// A question of a session.
+#[derive(Debug, Clone)]
+pub struct Question {
+    /// 1-based round number.
+    pub round: usize,
+    /// The belief it was chosen under.
+    pub belief: Belief,
+    /// The query and its exact scores. Its options are distinct: a method's repeated policy
+    /// is asked once, and the scores are those of the query as shown.
+    pub result: MethodResult,
+    /// Wall-clock seconds spent choosing it.
+    pub seconds: f64,
+    /// Options the session asked for (its k).
+    pub asked_for: usize,
+    /// Candidates with weight when it was chosen.
+    pub support: usize,
+    /// `scores[r][j]`: how candidate r rates option j, higher is better: the policy's value
+    /// V_r, or minus the expected distance of the trajectory from r's own.
+    pub scores: Vec<Vec<f64>>,
+}
+
+impl Question {
+    pub(crate) fn new(
+        session: &Session<'_>,
+        round: usize,
+        belief: Belief,
+        mut result: MethodResult,
+        seconds: f64,
+        support: usize,
+    ) -> Result<Self, SessionError> {
+        let model = session.model();
+        let operator = session.options().methods.operator;
+        let scores = match &mut result.asked {
+            Asked::Policies { policies, subsets, .. } => {
+                let mut keep: Vec<usize> = Vec::new();
+                for j in 0..policies.len() {
+                    if !keep.iter().any(|&i| policies[i] == policies[j]) {
+                        keep.push(j);
+                    }
+                }
+                if keep.len() < policies.len() {
+                    if subsets.len() == policies.len() {
+                        *subsets = keep.iter().map(|&j| subsets[j].clone()).collect();
+                    }
+                    *policies = keep.iter().map(|&j| policies[j].clone()).collect();
+                    let s = score_policy_query(model, &belief, policies, operator)?;
+                    result.responses = s.responses;
+                    result.eus = Some(s.eus);
+                    result.epu = s.epu;
+                    result.evoi = s.evoi;
+                }
+                let values = model.value_matrix(policies)?;
+                (0..model.num_candidates()).map(|r| values.row(r).to_vec()).collect()
+            }
+            Asked::Trajectories { query, .. } => {
+                let context = session.runner().trajectory_context(result.method)?;
+                let marginals = context.marginals(query.start).map_err(evoi_methods::MethodError::from)?;
+                context
+                    .expected_distances(&marginals, &query.trajectories)
+                    .into_iter()
+                    .map(|row| row.into_iter().map(|d| -d).collect())
+                    .collect()
+            }
+        };
+        Ok(Self { round, belief, result, seconds, asked_for: session.options().k, support, scores })
+    }
+
+    /// Whether it asks about plans or short trajectories.
+    pub fn kind(&self) -> QueryKind {
+        match self.result.asked {
+            Asked::Policies { .. } => QueryKind::Policy,
+            Asked::Trajectories { .. } => QueryKind::Trajectory,
+        }
+    }
+
+    /// Options shown.
+    pub fn options(&self) -> usize {
+        match &self.result.asked {
+            Asked::Policies { policies, .. } => policies.len(),
+            Asked::Trajectories { query, .. } => query.trajectories.len(),
+        }
+    }
+
+    /// Whether "about equal" is an answer.
+    pub fn allows_no_preference(&self) -> bool {
+        self.result.responses.num_responses() > self.options()
+    }
+
+    /// The question in plain words.
+    pub fn text(&self) -> &'static str {
+        match self.kind() {
+            QueryKind::Policy => "Which plan would you rather the robot follow?",
+            QueryKind::Trajectory => "Which of these short paths is most like what you would do from here?",
+        }
+    }
+
+    /// What an answer does, in one line.
+    pub fn effect(&self) -> &'static str {
+        match self.kind() {
+            QueryKind::Policy => {
+                "The robot will then plan for the candidate rewards that prefer the plan you pick."
+            }
+            QueryKind::Trajectory => {
+                "The robot will then plan for the candidate rewards whose own paths are most like the one you pick."
+            }
+        }
+    }
+
+    /// Why fewer options are shown than were asked for, if they are.
+    pub fn fewer_note(&self) -> Option<String> {
+        let shown = self.options();
+        if shown >= self.asked_for {
+            return None;
+        }
+        let what = match self.kind() {
+            QueryKind::Policy => "plans",
+            QueryKind::Trajectory => "paths",
+        };
+        Some(if self.support < self.asked_for && shown == self.support {
+            format!(
+                "Only {shown} candidate rewards still have weight, so {shown} {what} are asked about rather than {}.",
+                self.asked_for
+            )
+        } else {
+            format!(
+                "Only {shown} distinct {what} are worth asking about: no further one serves any candidate better ({} asked for).",
+                self.asked_for
+            )
+        })
+    }
+
+    /// The response index of a reply, checked.
+    pub(crate) fn response_index(&self, reply: Reply) -> Result<usize, SessionError> {
+        let options = self.options();
+        match reply {
+            Reply::Option(j) if j < options => Ok(j),
+            Reply::Option(j) => Err(SessionError::OutOfRange { given: j + 1, options }),
+            Reply::NoPreference if self.allows_no_preference() => Ok(options),
+            Reply::NoPreference => Err(SessionError::NoPreferenceUnavailable),
+        }
+    }
+}
