@@ -1,20 +1,23 @@
-//! The elicitation loop: a sequence of queries, each chosen for the current posterior, answered
-//! by a person at a terminal or by a simulated operator.
+//! The elicitation loop at a terminal: an [`evoi_session::Session`] whose questions are drawn
+//! for a person (or answered by a simulated operator), with "about equal", undo and each
+//! option's values as answers, a transcript rewritten after every round, and resuming from one.
 
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 
-use anyhow::bail;
+use anyhow::{Context as _, bail};
 use evoi_domain_file::LoadedDomain;
 use evoi_grid::{Cell, render_panels};
-use evoi_methods::{Method, MethodOptions};
-use evoi_query::{Belief, RewardUncertainMdp, posterior, weighted_index};
+use evoi_methods::{Method, MethodOptions, QueryKind};
+use evoi_query::{Belief, RewardUncertainMdp, weighted_index};
+use evoi_session::{Question, Reply, Session, SessionOptions, Status};
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
 
 use crate::render::background;
-use crate::transcript::TranscriptFile;
-use crate::{Chosen, QueryJson, choose, format_belief, likely_path, render, runner, to_json};
+use crate::transcript::{
+    AboutEqual, AnswerJson, RoundRecord, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript, TranscriptFile,
+};
+use crate::{Chosen, format_belief, likely_path, progress, render, to_json};
 
 /// Who answers the questions.
 #[derive(Debug)]
@@ -36,28 +39,62 @@ pub enum Operator<R, W> {
     },
 }
 
+/// What the operator does with a question.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Answers it.
+    Reply(Reply),
+    /// Takes back the last answer.
+    Undo,
+    /// Stops (`q` or the end of input).
+    Stop,
+}
+
 impl<R: BufRead, W: Write> Operator<R, W> {
-    /// The operator's answer (0-based), or `None` to stop (end of input or `q`).
-    pub fn answer(&mut self, chosen: &Chosen) -> anyhow::Result<Option<usize>> {
-        let m = chosen.result.responses.num_responses();
+    /// The operator's action on `question`.
+    pub fn act(
+        &mut self,
+        domain: &LoadedDomain,
+        question: &Question,
+        can_undo: bool,
+    ) -> anyhow::Result<Action> {
+        let m = question.options();
         match self {
             Operator::Human { input, output } => loop {
-                write!(output, "Your answer (1-{m}, or q to stop): ")?;
+                let equal = if question.allows_no_preference() { ", = about equal" } else { "" };
+                let undo = if can_undo { ", u undo" } else { "" };
+                write!(output, "Your answer (1-{m}{equal}{undo}, ? values, or q to stop): ")?;
                 output.flush()?;
                 let Some(line) = read_answer(input)? else {
                     writeln!(output)?;
-                    return Ok(None);
+                    return Ok(Action::Stop);
                 };
                 match parse_answer(&line, m) {
-                    Answer::Stop => return Ok(None),
-                    Answer::Option(j) => return Ok(Some(j)),
-                    Answer::Invalid(echoed) => {
-                        writeln!(output, "Please answer with a number from 1 to {m} (got {echoed}).")?
+                    Answer::Stop => return Ok(Action::Stop),
+                    Answer::Option(j) => return Ok(Action::Reply(Reply::Option(j))),
+                    Answer::AboutEqual if question.allows_no_preference() => {
+                        return Ok(Action::Reply(Reply::NoPreference));
                     }
+                    Answer::AboutEqual => writeln!(
+                        output,
+                        "\"About equal\" is off for this session (see --about-equal); please pick an option."
+                    )?,
+                    Answer::Undo if can_undo => return Ok(Action::Undo),
+                    Answer::Undo => writeln!(output, "There is no answer to take back yet.")?,
+                    Answer::Values => write!(output, "{}", values_table(domain, question))?,
+                    Answer::Invalid(echoed) => writeln!(
+                        output,
+                        "Please answer with a number from 1 to {m}, or one of = u ? q (got {echoed})."
+                    )?,
                 }
             },
             Operator::Simulated { candidate, rng } => {
-                Ok(weighted_index(chosen.result.responses.row(*candidate), rng.as_mut()))
+                let row = question.result.responses.row(*candidate);
+                Ok(match weighted_index(row, rng.as_mut()) {
+                    Some(j) if j < m => Action::Reply(Reply::Option(j)),
+                    Some(_) => Action::Reply(Reply::NoPreference),
+                    None => Action::Stop,
+                })
             }
         }
     }
@@ -70,7 +107,7 @@ pub struct ElicitOptions {
     pub k: usize,
     /// How each query is chosen.
     pub method: Method,
-    /// At most this many rounds.
+    /// At most this many rounds in all (resumed rounds included).
     pub rounds: usize,
     /// Stop when the next query's EVOI is below this.
     pub min_evoi: f64,
@@ -79,37 +116,13 @@ pub struct ElicitOptions {
     /// The methods' options, with the operator model the robot assumes.
     pub methods: MethodOptions,
     /// Where to save the transcript, rewritten after every round (checked before the first
-    /// question).
+    /// question); with `resume` and no path of its own, the resumed file.
     pub transcript: Option<PathBuf>,
-}
-
-/// One round of elicitation.
-#[derive(Debug, Clone, Serialize)]
-pub struct RoundRecord {
-    /// 1-based round.
-    pub round: usize,
-    /// The query asked.
-    pub query: QueryJson,
-    /// The answer (1-based).
-    pub answer: usize,
-    /// The belief after the answer.
-    pub posterior: Vec<f64>,
-    /// For a simulated operator: regret of the policy the robot would now follow, under the
-    /// true reward.
-    pub regret: Option<f64>,
-}
-
-/// The whole elicitation.
-#[derive(Debug, Clone, Serialize)]
-pub struct Transcript {
-    /// Rounds asked.
-    pub rounds: Vec<RoundRecord>,
-    /// Regret before any question (simulated operators).
-    pub initial_regret: Option<f64>,
-    /// The final belief.
-    pub final_belief: Vec<f64>,
-    /// Why the loop stopped.
-    pub stopped: String,
+    /// The belief to start from (default: the file's prior).
+    pub belief: Option<Belief>,
+    /// A transcript to continue: its rounds are kept and the session goes on from its last
+    /// belief.
+    pub resume: Option<PathBuf>,
 }
 
 /// Regret of the policy optimal for `belief` under candidate `truth`: V*_truth - V_truth^pi.
@@ -119,6 +132,10 @@ pub fn regret(model: &RewardUncertainMdp, belief: &Belief, truth: usize) -> anyh
     Ok(model.candidate_optima()?.max_values()[truth] - values[truth])
 }
 
+const NUMBERS: &str = "(EVOI: how much the robot expects its plan to gain from your answer.\n \
+     EPU: what it expects its plan to be worth after the answer.\n \
+     Value without asking: what its plan is worth now. All are expected under its belief.)";
+
 /// Runs the elicitation loop, writing what a person sees to `out`.
 pub fn elicit<R: BufRead, W: Write>(
     domain: &LoadedDomain,
@@ -126,84 +143,171 @@ pub fn elicit<R: BufRead, W: Write>(
     operator: &mut Operator<R, W>,
     out: &mut dyn Write,
 ) -> anyhow::Result<Transcript> {
+    let n = domain.model.num_candidates();
     let truth = match operator {
         Operator::Simulated { candidate, .. } => Some(*candidate),
         Operator::Human { .. } => None,
     };
     if let Some(t) = truth
-        && t >= domain.model.num_candidates()
+        && t >= n
     {
-        bail!(
-            "--operator candidate:{t}: the domain has {} candidates (0-based)",
-            domain.model.num_candidates()
-        );
+        bail!("--operator candidate:{t}: the domain has {n} candidates (0-based)");
     }
     if !(options.min_evoi.is_finite()) {
         bail!("--min-evoi {}: expected a finite number", options.min_evoi);
     }
-    let file = options.transcript.as_deref().map(TranscriptFile::new).transpose()?;
-    let runner = runner(domain, options.methods.clone());
-    let mut belief = domain.model.prior().clone();
-    let initial_regret = truth.map(|t| regret(&domain.model, &belief, t)).transpose()?;
-    let mut rounds = Vec::new();
+    let saved = options.resume.as_deref().map(SavedTranscript::read).transpose()?;
+    let start = match (&saved, &options.belief) {
+        (Some(s), _) => Belief::new(s.start_belief.clone()).context("--resume: the starting belief")?,
+        (None, Some(b)) => b.clone(),
+        (None, None) => domain.model.prior().clone(),
+    };
+    if let Some(s) = &saved {
+        let method = options.method.name();
+        if (s.method.as_str(), s.k, s.seed) != (method.as_str(), options.k, options.seed) {
+            bail!(
+                "--resume: the transcript was made with --method {} --k {} --seed {}; pass the same to continue it",
+                s.method,
+                s.k,
+                s.seed
+            );
+        }
+    }
+    let path = options.transcript.clone().or_else(|| options.resume.clone());
+    let file = path.as_deref().map(TranscriptFile::new).transpose()?;
+    let session_options = SessionOptions {
+        k: options.k,
+        method: options.method,
+        seed: options.seed,
+        methods: options.methods.clone(),
+    };
+    let distance = domain.geometry.as_ref().map(|g| g as &(dyn evoi_mdp::StateDistance + Sync));
+    let mut session = Session::new(&domain.model, distance, session_options, start.clone())?;
+    let mut records: Vec<RoundRecord> = Vec::new();
+    if let Some(s) = saved {
+        let mut restored = Vec::new();
+        for (i, r) in s.rounds.into_iter().enumerate() {
+            let reply = match r.answer {
+                AnswerJson::Option(j) if j >= 1 => Reply::Option(j - 1),
+                AnswerJson::Option(_) => bail!("--resume: round {} has answer 0", i + 1),
+                AnswerJson::Word(AboutEqual::AboutEqual) => Reply::NoPreference,
+            };
+            let (before, after) = (Belief::new(r.before.clone())?, Belief::new(r.posterior.clone())?);
+            restored.push((reply, before, after));
+            records.push(RoundRecord {
+                round: i + 1,
+                query: r.query,
+                answer: r.answer,
+                before: r.before,
+                posterior: r.posterior,
+                regret: r.regret,
+            });
+        }
+        session.restore(restored)?;
+        writeln!(
+            out,
+            "Resumed after {} answered rounds. Belief: {}",
+            records.len(),
+            format_belief(domain, session.belief())
+        )?;
+    }
+    let initial_regret = truth.map(|t| regret(&domain.model, &start, t)).transpose()?;
+    let transcript = |records: &[RoundRecord], belief: &Belief, stopped: String| Transcript {
+        schema: TRANSCRIPT_SCHEMA,
+        method: options.method.name(),
+        k: options.k,
+        seed: options.seed,
+        candidates: domain.candidate_names.clone(),
+        start_belief: start.probabilities().to_vec(),
+        rounds: records.to_vec(),
+        initial_regret,
+        final_belief: belief.probabilities().to_vec(),
+        stopped,
+    };
     let mut stopped = format!("asked all {} rounds", options.rounds);
-    for round in 1..=options.rounds {
-        let support = belief.support().count();
-        if support < 2 {
+    let mut explained = false;
+    while session.rounds().len() < options.rounds {
+        let label = format!("choosing a {} query over {n} candidates", options.method);
+        if progress::while_running(&label, || session.prepare())? == Status::Certain {
             stopped = "the belief is certain".into();
             break;
         }
-        let k = options.k.min(support.max(1)).min(domain.model.num_candidates());
-        let chosen = choose(&runner, &belief, k, options.method, options.seed.wrapping_add(round as u64))?;
-        let r = &chosen.result;
+        let question = session.question().context("a prepared question")?.clone();
+        let r = &question.result;
         if r.evoi < options.min_evoi {
             stopped = format!("the next query's EVOI {:.6} is below {}", r.evoi, options.min_evoi);
             break;
         }
         writeln!(
             out,
-            "\n== Round {round}: EVOI {:.4} (EPU {:.4}, value without asking {:.4})",
-            r.evoi, r.epu, r.value_without_asking
+            "\n== Round {}: EVOI {:.4} (EPU {:.4}, value without asking {:.4})",
+            question.round, r.evoi, r.epu, r.value_without_asking
         )?;
-        write!(out, "{}", render(domain, &chosen))?;
-        let Some(answer) = operator.answer(&chosen)? else {
-            stopped = "the operator stopped".into();
-            break;
-        };
-        let query = to_json(domain, &belief, &chosen)?;
-        match posterior(&belief, &chosen.result.responses, answer)? {
-            Some(post) => belief = post,
-            None => writeln!(out, "No candidate would give answer {}; the belief is unchanged.", answer + 1)?,
+        if !explained {
+            writeln!(out, "{NUMBERS}")?;
+            explained = true;
         }
-        let regret = truth.map(|t| regret(&domain.model, &belief, t)).transpose()?;
-        writeln!(out, "Answer {}. Belief: {}", answer + 1, format_belief(domain, &belief))?;
+        let chosen = Chosen { result: question.result.clone(), seconds: question.seconds };
+        write!(out, "{}", render(domain, &chosen))?;
+        if let Some(note) = question.fewer_note() {
+            writeln!(out, "{note}")?;
+        }
+        writeln!(out, "{}\n{}", question.text(), question.effect())?;
+        let reply = match operator.act(domain, &question, !session.rounds().is_empty())? {
+            Action::Stop => {
+                stopped = "the operator stopped".into();
+                break;
+            }
+            Action::Undo => {
+                if let Some(undone) = session.undo() {
+                    records.pop();
+                    writeln!(out, "Took back the answer of round {}; its question again:", undone.round)?;
+                }
+                continue;
+            }
+            Action::Reply(reply) => reply,
+        };
+        let query = serde_json::to_value(to_json(domain, &question.belief, &chosen)?)?;
+        let round = session.answer(reply)?.clone();
+        if !round.informative {
+            writeln!(out, "No candidate with weight would give that answer; the belief is unchanged.")?;
+        }
+        let answer = match reply {
+            Reply::Option(j) => AnswerJson::Option(j + 1),
+            Reply::NoPreference => AnswerJson::Word(AboutEqual::AboutEqual),
+        };
+        let regret = truth.map(|t| regret(&domain.model, &round.after, t)).transpose()?;
+        match reply {
+            Reply::Option(j) => {
+                writeln!(out, "Answer {}. Belief: {}", j + 1, format_belief(domain, &round.after))?
+            }
+            Reply::NoPreference => {
+                writeln!(out, "Answer: about equal. Belief: {}", format_belief(domain, &round.after))?
+            }
+        }
         if let Some(r) = regret {
             writeln!(out, "Regret of the plan under the true reward: {r:.6}")?;
         }
-        rounds.push(RoundRecord {
-            round,
+        records.push(RoundRecord {
+            round: round.round,
             query,
-            answer: answer + 1,
-            posterior: belief.probabilities().to_vec(),
+            answer,
+            before: round.before.probabilities().to_vec(),
+            posterior: round.after.probabilities().to_vec(),
             regret,
         });
         if let Some(file) = &file {
-            let so_far = Transcript {
-                rounds: rounds.clone(),
-                initial_regret,
-                final_belief: belief.probabilities().to_vec(),
-                stopped: format!("in progress: {round} of at most {} rounds answered", options.rounds),
-            };
-            file.write(&so_far)?;
+            let progress =
+                format!("in progress: {} of at most {} rounds answered", records.len(), options.rounds);
+            file.write(&transcript(&records, session.belief(), progress))?;
         }
     }
-    let transcript =
-        Transcript { rounds, initial_regret, final_belief: belief.probabilities().to_vec(), stopped };
+    let belief = session.belief().clone();
+    let done = transcript(&records, &belief, stopped);
     if let Some(file) = &file {
-        file.write(&transcript)?;
+        file.write(&done)?;
     }
-    let stopped = &transcript.stopped;
-    writeln!(out, "\nStopped: {stopped}.\nFinal belief: {}", format_belief(domain, &belief))?;
+    writeln!(out, "\nStopped: {}.\nFinal belief: {}", done.stopped, format_belief(domain, &belief))?;
     let plan = domain.model.optimal_for(&belief)?.policy;
     let values = domain.model.values(&plan)?;
     writeln!(out, "The plan the robot now follows is worth, under each candidate:")?;
@@ -220,7 +324,36 @@ pub fn elicit<R: BufRead, W: Write>(
             render_panels(g, &background(domain, g, start), &[("final plan".into(), path, '*')])
         )?;
     }
-    Ok(transcript)
+    Ok(done)
+}
+
+/// Each option's score under each candidate with weight, for the `?` answer.
+fn values_table(domain: &LoadedDomain, question: &Question) -> String {
+    let what = match question.kind() {
+        QueryKind::Policy => "the plan's value under the candidate reward; higher is better",
+        QueryKind::Trajectory => {
+            "minus the expected distance from the candidate's own path; higher is better"
+        }
+    };
+    let mut text = format!("How each candidate with weight rates each option ({what}):\n");
+    let width = domain.candidate_names.iter().map(|s| s.chars().count()).max().unwrap_or(9).max(9);
+    text.push_str(&format!("  {:<width$}  weight", "candidate"));
+    for j in 0..question.options() {
+        text.push_str(&format!("  {:>10}", format!("option {}", j + 1)));
+    }
+    text.push('\n');
+    for (r, name) in domain.candidate_names.iter().enumerate() {
+        let p = question.belief.probabilities()[r];
+        if p <= 0.0 {
+            continue;
+        }
+        text.push_str(&format!("  {name:<width$}  {p:>6.3}"));
+        for v in &question.scores[r] {
+            text.push_str(&format!("  {v:>10.4}"));
+        }
+        text.push('\n');
+    }
+    text
 }
 
 /// Longest answer line kept; the rest of a longer line is read and dropped.
@@ -233,15 +366,26 @@ pub enum Answer {
     Stop,
     /// Option j (0-based) of the query.
     Option(usize),
+    /// `=`: about equal, no preference.
+    AboutEqual,
+    /// `u` (any case): take back the last answer.
+    Undo,
+    /// `?`: show each option's values.
+    Values,
     /// Anything else, as echoed back to the person (quoted, escaped, cut at 40 characters).
     Invalid(String),
 }
 
-/// Reads one answer line of a query with `m` options: a number from 1 to m, or `q`.
+/// Reads one answer line of a query with `m` options: a number from 1 to m, `=`, `u`, `?` or
+/// `q`.
 pub fn parse_answer(line: &str, m: usize) -> Answer {
     let line = line.trim();
-    if line.eq_ignore_ascii_case("q") {
-        return Answer::Stop;
+    match line {
+        "=" => return Answer::AboutEqual,
+        "?" => return Answer::Values,
+        _ if line.eq_ignore_ascii_case("q") => return Answer::Stop,
+        _ if line.eq_ignore_ascii_case("u") => return Answer::Undo,
+        _ => {}
     }
     match line.parse::<usize>() {
         Ok(j) if (1..=m).contains(&j) => Answer::Option(j - 1),

@@ -18,12 +18,14 @@ use evoi_policy_query::MAX_OPTIMAL_CANDIDATES;
 use evoi_query::{Belief, QuerySize};
 
 pub use elicit::{
-    Answer, ElicitOptions, MAX_ANSWER_BYTES, Operator, RoundRecord, Transcript, elicit, parse_answer,
-    read_answer, regret,
+    Action, Answer, ElicitOptions, MAX_ANSWER_BYTES, Operator, elicit, parse_answer, read_answer, regret,
 };
-pub use json::{OptionJson, QueryJson, StepJson, to_json};
+pub use json::{OptionJson, QueryJson, SolveCandidateJson, SolveJson, StepJson, solve_json, to_json};
 pub use render::{PATH_SHOWN, format_belief, likely_path, render, state_number, state_path};
-pub use transcript::TranscriptFile;
+pub use transcript::{
+    AboutEqual, AnswerJson, RoundRecord, SavedRound, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript,
+    TranscriptFile,
+};
 
 /// A chosen query, and how long choosing and scoring it took.
 #[derive(Debug, Clone)]

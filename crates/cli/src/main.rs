@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use evoi_cli::{ElicitOptions, Operator, choose, elicit, likely_path, render, runner, state_path, to_json};
-use evoi_domain_file::load;
+use evoi_domain_file::{LoadedDomain, load, load_str};
 use evoi_grid::render_panels;
 use evoi_methods::{Method, MethodOptions, StartStates};
 use evoi_policy_query::{GreedyBackend, GreedyOptions};
@@ -62,6 +62,37 @@ struct GreedyArgs {
     starts: StartStates,
 }
 
+/// `--about-equal`: a fraction of the value scale, or off.
+#[derive(Clone, Copy, Debug)]
+struct AboutEqualArg(Option<f64>);
+
+fn parse_about_equal(text: &str) -> Result<AboutEqualArg, String> {
+    if text == "off" {
+        return Ok(AboutEqualArg(None));
+    }
+    match text.parse::<f64>() {
+        Ok(f) if f.is_finite() && (0.0..=1.0).contains(&f) => Ok(AboutEqualArg(Some(f))),
+        _ => Err("expected a fraction in [0, 1] of the value scale, or off".into()),
+    }
+}
+
+/// `--belief`: a JSON list of weights, or a file holding one.
+fn parse_belief(text: &str, n: usize) -> anyhow::Result<evoi_query::Belief> {
+    let trimmed = text.trim_start();
+    let json = if trimmed.starts_with('[') {
+        text.to_string()
+    } else {
+        std::fs::read_to_string(text)
+            .with_context(|| format!("--belief {text}: not a JSON list, and not a readable file"))?
+    };
+    let weights: Vec<f64> = serde_json::from_str(&json)
+        .with_context(|| format!("--belief: expected a JSON list of {n} weights, for example [1, 1, 0]"))?;
+    if weights.len() != n {
+        anyhow::bail!("--belief: {} weights given for {n} candidates", weights.len());
+    }
+    evoi_query::Belief::from_weights(weights).context("--belief")
+}
+
 fn parse_starts(text: &str) -> Result<StartStates, String> {
     let number = |v: &str| v.parse::<u64>().map_err(|_| format!("{v:?} is not a whole number"));
     let parts: Vec<&str> = text.split(':').collect();
@@ -103,13 +134,22 @@ impl GreedyArgs {
 #[derive(Subcommand)]
 enum Command {
     /// The policy optimal under the prior and its value under each candidate.
+    #[command(after_help = "Examples:\n  evoi solve examples/domains/tabular.toml\n  \
+        evoi solve examples/domains/rock-collection.toml --format json\n  \
+        cat examples/domains/tabular.toml | evoi solve -")]
     Solve {
-        /// A domain file (see docs/DOMAIN-FORMAT.md).
+        /// A domain file (see docs/DOMAIN-FORMAT.md), or `-` to read it from standard input.
         file: PathBuf,
+        /// Output format (JSON schema `evoi-solve/1`, docs/CLI-JSON.md).
+        #[arg(long, value_enum, default_value = "text")]
+        format: Format,
     },
     /// Choose a k-option query and show it with its EUS, EPU, EVOI and time.
+    #[command(after_help = "Examples:\n  evoi query examples/domains/rock-collection.toml --k 2\n  \
+        evoi query examples/domains/rock-collection.toml --k 3 --method optimal --format json\n  \
+        evoi query examples/domains/custom-world.toml --k 2 --method query-projection --seed 7")]
     Query {
-        /// A domain file.
+        /// A domain file, or `-` to read it from standard input.
         file: PathBuf,
         /// Options in the query.
         #[arg(long, short)]
@@ -128,8 +168,17 @@ enum Command {
         greedy: GreedyArgs,
     },
     /// Ask a sequence of queries, update the belief after each answer, and show the final plan.
+    #[command(
+        after_help = "Answers: a number picks an option, = says they are about equal, u takes back the \
+        last answer, ? shows each option's value under each candidate, q stops.\n\nExamples:\n  \
+        evoi elicit examples/domains/rock-collection.toml --k 2 --transcript session.json\n  \
+        evoi elicit examples/domains/rock-collection.toml --k 2 --resume session.json\n  \
+        evoi elicit examples/domains/tabular.toml --k 2 --operator candidate:1 --beta 5\n  \
+        evoi elicit examples/domains/rock-collection.toml --k 2 --belief '[1, 1, 0, 0, 0]'"
+    )]
     Elicit {
-        /// A domain file.
+        /// A domain file, or `-` to read it from standard input (then only a simulated operator
+        /// can answer).
         file: PathBuf,
         /// Options per query.
         #[arg(long, short)]
@@ -148,10 +197,25 @@ enum Command {
         /// candidate I's reward, 0-based).
         #[arg(long, default_value = "human")]
         operator: String,
-        /// Boltzmann rationality of the operator (robot's model and simulated answers); none is
-        /// the noiseless operator.
+        /// Boltzmann rationality of the operator (the robot's model and simulated answers): the
+        /// inverse temperature on the plan's value (policy queries) or on minus the expected
+        /// distance from her own path (trajectory queries); none is the noiseless operator.
         #[arg(long, allow_negative_numbers = true)]
         beta: Option<f64>,
+        /// The operator may answer "about equal" (`=`) when her two best options are within
+        /// this fraction of the candidates' value scale; the robot models that answer, so the
+        /// posterior stays right. `off` removes the answer.
+        #[arg(long, default_value = "0.02", value_parser = parse_about_equal)]
+        about_equal: AboutEqualArg,
+        /// Start from this belief instead of the file's prior: a JSON list of weights, one per
+        /// candidate (for example `[1, 1, 0]`), or a file holding one.
+        #[arg(long)]
+        belief: Option<String>,
+        /// Continue the session saved in this transcript: its rounds are kept and the next
+        /// question is chosen for its last belief (pass the same --method, --k and --seed).
+        /// The transcript is rewritten in place unless --transcript names another file.
+        #[arg(long)]
+        resume: Option<PathBuf>,
         /// Seed of the methods' and the simulated operator's draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -178,16 +242,32 @@ fn main() -> std::process::ExitCode {
     }
 }
 
+/// Loads a domain file, or standard input for `-`.
+fn load_domain(file: &std::path::Path) -> anyhow::Result<LoadedDomain> {
+    if file.as_os_str() == "-" {
+        let mut text = String::new();
+        io::Read::read_to_string(&mut io::stdin(), &mut text)
+            .context("reading the domain from standard input")?;
+        return Ok(load_str(&text, "<stdin>")?);
+    }
+    Ok(load(file)?)
+}
+
 fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     let stdout = io::stdout();
     let mut out = stdout.lock();
     match cli.command {
-        Command::Solve { file } => {
-            let domain = load(&file)?;
+        Command::Solve { file, format } => {
+            let domain = load_domain(&file)?;
             let model = &domain.model;
             let plan = model.optimal_for(model.prior())?.policy;
             let values = model.values(&plan)?;
+            if let Format::Json = format {
+                serde_json::to_writer_pretty(&mut out, &evoi_cli::solve_json(&domain, &plan, &values)?)?;
+                writeln!(out)?;
+                return Ok(());
+            }
             if let Some(name) = &domain.name {
                 writeln!(out, "{name}")?;
             }
@@ -220,7 +300,7 @@ fn run() -> anyhow::Result<()> {
                 starts: greedy.starts,
                 ..MethodOptions::default()
             };
-            let domain = load(&file)?;
+            let domain = load_domain(&file)?;
             let belief = domain.model.prior().clone();
             let chosen = choose(&runner(&domain, options), &belief, k, method, seed)
                 .with_context(|| file.display().to_string())?;
@@ -247,24 +327,50 @@ fn run() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Elicit { file, k, method, rounds, min_evoi, operator, beta, seed, transcript, greedy } => {
-            let domain = load(&file)?;
+        Command::Elicit {
+            file,
+            k,
+            method,
+            rounds,
+            min_evoi,
+            operator,
+            beta,
+            about_equal,
+            belief,
+            resume,
+            seed,
+            transcript,
+            greedy,
+        } => {
+            if file.as_os_str() == "-" && operator == "human" {
+                anyhow::bail!(
+                    "elicit -: the domain comes from standard input, so a person cannot answer there; \
+                     give the file's path, or a simulated --operator candidate:I"
+                );
+            }
+            let domain = load_domain(&file)?;
             let method = method.unwrap_or(if domain.geometry.is_some() {
                 Method::QueryProjection
             } else {
                 Method::Greedy
             });
-            let model = match beta {
+            let mut model = match beta {
                 None => OperatorModel::noiseless(),
                 Some(beta) => OperatorModel::boltzmann(beta).context("--beta")?,
             };
+            if let AboutEqualArg(Some(fraction)) = about_equal {
+                let scale = domain.model.candidate_optima()?.value_scale();
+                model = model.with_no_preference(fraction * scale).context("--about-equal")?;
+            }
+            let belief = belief.map(|b| parse_belief(&b, domain.model.num_candidates())).transpose()?;
             let methods = MethodOptions {
                 greedy: greedy.options()?,
                 operator: model,
                 starts: greedy.starts,
                 ..MethodOptions::default()
             };
-            let options = ElicitOptions { k, method, rounds, min_evoi, seed, methods, transcript };
+            let options =
+                ElicitOptions { k, method, rounds, min_evoi, seed, methods, transcript, belief, resume };
             let stdin = io::stdin();
             let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {
                 "human" => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },

@@ -141,10 +141,7 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen) -> String {
                 .collect();
             let mut text = render_panels(g, &background(domain, g, Some(q.start)), &panels);
             let c = g.cell(q.start);
-            text.push_str(&format!(
-                "Starting at S = ({}, {}), which of these short plans is most like what you would do?\n",
-                c.x, c.y
-            ));
+            text.push_str(&format!("Each option starts at S = ({}, {}) and moves:\n", c.x, c.y));
             for (j, t) in q.trajectories.iter().enumerate() {
                 let moves: Vec<&str> =
                     t.steps().iter().map(|(a, _)| domain.moves[a.index()].as_str()).collect();

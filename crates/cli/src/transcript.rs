@@ -1,11 +1,132 @@
-//! Where an elicitation's transcript goes: the path is checked before the first question, and
-//! the file is rewritten whole after every round, so an interruption keeps every answered round.
+//! The elicitation transcript (schema `evoi-transcript/1`, docs/CLI-JSON.md): what it holds,
+//! where it goes (the path is checked before the first question, and the file is rewritten whole
+//! after every round, so an interruption keeps every answered round), and reading one back to
+//! resume.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, bail};
+use serde::{Deserialize, Serialize};
 
-use crate::Transcript;
+/// The transcript's schema name.
+pub const TRANSCRIPT_SCHEMA: &str = "evoi-transcript/1";
+
+/// An answer as a transcript records it: the option's number (1-based), or `"="` for "about
+/// equal".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AnswerJson {
+    /// Option number, 1-based.
+    Option(usize),
+    /// `"="`.
+    Word(AboutEqual),
+}
+
+/// The `"="` of an "about equal" answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AboutEqual {
+    /// "About equal / no preference".
+    #[serde(rename = "=")]
+    AboutEqual,
+}
+
+impl PartialEq<usize> for AnswerJson {
+    fn eq(&self, other: &usize) -> bool {
+        *self == AnswerJson::Option(*other)
+    }
+}
+
+/// One round of elicitation.
+#[derive(Debug, Clone, Serialize)]
+pub struct RoundRecord {
+    /// 1-based round.
+    pub round: usize,
+    /// The query asked (`evoi-query/1`).
+    pub query: serde_json::Value,
+    /// The answer.
+    pub answer: AnswerJson,
+    /// The belief the question was asked under.
+    pub before: Vec<f64>,
+    /// The belief after the answer.
+    pub posterior: Vec<f64>,
+    /// For a simulated operator: regret of the policy the robot would now follow, under the
+    /// true reward.
+    pub regret: Option<f64>,
+}
+
+/// The whole elicitation.
+#[derive(Debug, Clone, Serialize)]
+pub struct Transcript {
+    /// Always [`TRANSCRIPT_SCHEMA`].
+    pub schema: &'static str,
+    /// The method's registry name.
+    pub method: String,
+    /// Options asked for per question.
+    pub k: usize,
+    /// The seed.
+    pub seed: u64,
+    /// Candidate names.
+    pub candidates: Vec<String>,
+    /// The belief the session started from.
+    pub start_belief: Vec<f64>,
+    /// Rounds asked.
+    pub rounds: Vec<RoundRecord>,
+    /// Regret before any question (simulated operators).
+    pub initial_regret: Option<f64>,
+    /// The final belief.
+    pub final_belief: Vec<f64>,
+    /// Why the loop stopped.
+    pub stopped: String,
+}
+
+/// What `--resume` reads back from a transcript: the settings and, per round, the answer and
+/// the beliefs around it (every other field is ignored).
+#[derive(Debug, Clone, Deserialize)]
+pub struct SavedTranscript {
+    /// Must be [`TRANSCRIPT_SCHEMA`].
+    pub schema: String,
+    /// The method's registry name.
+    pub method: String,
+    /// Options asked for.
+    pub k: usize,
+    /// The seed.
+    pub seed: u64,
+    /// The starting belief.
+    pub start_belief: Vec<f64>,
+    /// The rounds.
+    pub rounds: Vec<SavedRound>,
+}
+
+/// One saved round.
+#[derive(Debug, Clone, Deserialize)]
+pub struct SavedRound {
+    /// The query, kept as it was.
+    pub query: serde_json::Value,
+    /// The regret after it, for simulated operators.
+    #[serde(default)]
+    pub regret: Option<f64>,
+    /// The answer.
+    pub answer: AnswerJson,
+    /// The belief before it.
+    pub before: Vec<f64>,
+    /// The belief after it.
+    pub posterior: Vec<f64>,
+}
+
+impl SavedTranscript {
+    /// Reads a transcript written by `evoi elicit --transcript`.
+    pub fn read(path: &Path) -> anyhow::Result<Self> {
+        let shown = path.display();
+        let text = std::fs::read_to_string(path).with_context(|| format!("--resume {shown}"))?;
+        let saved: SavedTranscript = serde_json::from_str(&text).with_context(|| {
+            format!("--resume {shown}: not a transcript of `evoi elicit` ({TRANSCRIPT_SCHEMA})")
+        })?;
+        if saved.schema != TRANSCRIPT_SCHEMA {
+            bail!("--resume {shown}: schema {:?}, expected {TRANSCRIPT_SCHEMA:?}", saved.schema);
+        }
+        Ok(saved)
+    }
+}
 
 /// A checked transcript destination.
 #[derive(Debug, Clone)]

@@ -43,11 +43,18 @@ fn elicit_reads_scripted_answers_and_rejects_bad_ones() {
             "3",
             "--transcript",
             transcript.to_str().unwrap(),
+            "--about-equal",
+            "off",
         ],
-        "abc\n7\n2\n",
+        "abc\n7\n=\nu\n2\n",
     );
     assert!(ok, "{stdout}");
-    assert!(stdout.contains("Please answer with a number from 1 to 2 (got \"abc\")"), "{stdout}");
+    assert!(
+        stdout.contains("Please answer with a number from 1 to 2, or one of = u ? q (got \"abc\")"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("\"About equal\" is off for this session"), "{stdout}");
+    assert!(stdout.contains("There is no answer to take back yet."), "{stdout}");
     assert!(stdout.contains("(got \"7\")"));
     let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&transcript).unwrap()).unwrap();
     std::fs::remove_file(&transcript).unwrap();
@@ -161,6 +168,8 @@ fn simulated_noiseless_operators_lower_regret() {
             seed,
             methods: MethodOptions::default(),
             transcript: None,
+            belief: None,
+            resume: None,
         };
         let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated {
             candidate: truth,
@@ -205,6 +214,8 @@ fn boltzmann_operators_are_modelled() {
             ..MethodOptions::default()
         },
         transcript: None,
+        belief: None,
+        resume: None,
     };
     let mut op: Operator<std::io::Empty, std::io::Sink> =
         Operator::Simulated { candidate: 1, rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(3)) };

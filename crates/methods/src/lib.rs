@@ -33,8 +33,8 @@ pub enum MethodError {
         /// The name given.
         name: String,
     },
-    /// `sampling-0`.
-    #[error("the Sampling baseline needs at least one sample (sampling-N with N >= 1)")]
+    /// `sampling-0` or `sampling-pool-0`.
+    #[error("the Sampling baselines need at least one sample (sampling-N or sampling-pool-N with N >= 1)")]
     NoSamples,
     /// A trajectory method on a model without a distance between states.
     #[error("{method}: trajectory queries need a grid world (a distance between states)")]

@@ -24,7 +24,7 @@ pub enum Method {
     /// `sampling-N`: the authors' Sampling baseline, the best of N random partitions of the
     /// candidates into k blocks.
     Sampling(NonZeroUsize),
-    /// `sampling-pool-N`: our stronger variant, the best k of the policies of N random subsets.
+    /// `sampling-pool-N`: our variant, the best k of the policies of N random subsets.
     SamplingPool(NonZeroUsize),
     /// `query-projection`: the trajectory query projected from the greedy query (Eq. 8).
     QueryProjection,
@@ -46,7 +46,7 @@ pub enum QueryKind {
 }
 
 impl Method {
-    /// Sampling with N = 10 subsets (one of the paper's two baselines).
+    /// Sampling with N = 10 partitions (one of the paper's two baselines).
     pub const SAMPLING_10: Method = Method::Sampling(NonZeroUsize::new(10).unwrap());
     /// Sampling with N = 50 partitions.
     pub const SAMPLING_50: Method = Method::Sampling(NonZeroUsize::new(50).unwrap());

@@ -16,7 +16,8 @@ use crate::{PolicyQuery, PolicyQueryError};
 /// `samples` partitions of the candidates: for each partition in turn, candidate 0, 1, ..., n - 1
 /// each goes to one of the k blocks uniformly (one `random_range(0..k)` draw each). Every
 /// non-empty block is solved for its (belief-weighted) mean reward, and the partition whose
-/// policies have the largest EUS is asked; ties go to the earliest partition drawn. Blocks whose
+/// policies have the largest EUS is asked; ties (equal EUS to the last bit) go to the earliest
+/// partition drawn. Blocks whose
 /// policies coincide are asked as one option, with the union of the blocks as its subset (a
 /// policy optimal for two disjoint blocks is optimal for their union), so the query can have
 /// fewer than k options.
@@ -90,7 +91,9 @@ pub fn sampling<R: rand::Rng>(
 /// exhaustively.
 pub const MAX_EXHAUSTIVE_SETS: u64 = 200_000;
 
-/// Our pool variant of Sampling (`sampling-pool-N`), a stronger search than the authors':
+/// Our pool variant of Sampling (`sampling-pool-N`), a search over C(N, k) sets of policies
+/// where the authors' covers N (on the rock instances it still does worse, its subsets' policies
+/// being less complementary than a partition's blocks'):
 /// samples `samples` subsets uniformly among the 2^n - 1 non-empty ones (seeded: one draw of a
 /// mask for n <= 63, one fair coin per candidate, redrawn while empty, above), solves each,
 /// and returns the k-set of distinct sampled policies of largest EUS (exhaustively when there are

@@ -4,7 +4,7 @@
 use evoi_mdp::{ActionId, MdpBuilder, Reward, StateId};
 use evoi_policy_query::{
     GreedyBackend, GreedyOptions, MAX_ENUMERATED_CANDIDATES, MAX_OPTIMAL_CANDIDATES, PolicyQueryError,
-    SubsetTable, best_known, greedy, optimal, query_iteration, sampling,
+    SubsetTable, best_known, greedy, optimal, query_iteration, sampling, sampling_pool,
 };
 use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
 use rand::SeedableRng;
@@ -53,6 +53,9 @@ fn ten_thousand_candidates() {
     assert!(qi.eus >= g.query.eus - 1e-12);
     let s = sampling(&m, m.prior(), k, 20, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
     assert!(s.evoi >= 0.0 && s.subsets.iter().all(|z| z.universe() == n && !z.is_empty()));
+    // The pool variant above 63 candidates draws a coin per candidate.
+    let pool = sampling_pool(&m, m.prior(), k, 20, &mut ChaCha8Rng::seed_from_u64(1)).unwrap();
+    assert!(pool.evoi >= 0.0 && pool.subsets.iter().all(|z| z.universe() == n && !z.is_empty()));
 }
 
 #[test]

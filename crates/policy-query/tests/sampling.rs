@@ -100,11 +100,16 @@ fn blocks_with_one_policy_are_one_option() {
     let model =
         RewardUncertainMdp::new(mdp.clone(), &[r([1.0, 0.0]), r([1.0, 0.0])], Belief::uniform(2).unwrap())
             .unwrap();
-    let q =
-        sampling(&model, model.prior(), QuerySize::new(2, 2).unwrap(), 20, &mut ChaCha8Rng::seed_from_u64(3))
-            .unwrap();
-    assert_eq!(q.policies.len(), 1);
-    assert_eq!(q.subsets, vec![CandidateSet::full(2)]);
+    // Every partition has the same EUS, so the first drawn is asked: take seeds whose first
+    // partition separates the two candidates, so that the merge is what is tested.
+    let separating: Vec<u64> = (0..40).filter(|&seed| drawn_partitions(seed, 1, 2, 2)[0] == [0, 1]).collect();
+    assert!(separating.len() >= 5, "{separating:?}");
+    for seed in separating {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let q = sampling(&model, model.prior(), QuerySize::new(2, 2).unwrap(), 20, &mut rng).unwrap();
+        assert_eq!(q.policies.len(), 1);
+        assert_eq!(q.subsets, vec![CandidateSet::full(2)]);
+    }
 }
 
 proptest! {

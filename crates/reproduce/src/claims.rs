@@ -92,7 +92,7 @@ pub fn claims_table(summaries: &[(u8, Vec<SummaryRow>)], rows: &Rows, trials: us
         protocol_against_method(summaries, &mut claims);
     }
     if rocks.contains(&Domain::RockAuthors) {
-        authors_reference(summaries, trials, &mut claims);
+        authors_reference(summaries, &mut claims);
     }
     other_claims(summaries, rows, &mut claims);
     let mut out = String::from("| figure | the paper says | we measure | holds here |\n|---|---|---|---|\n");
@@ -147,7 +147,7 @@ pub const AUTHORS_OPTIMAL_N5_K2: [f64; 3] = [0.95, 1.64, 2.06];
 /// Our optimal query under the authors' protocol against their code's means: each difference
 /// must lie within the 95% interval of a difference of two means, 1.96 sd sqrt(1/trials +
 /// 1/10), with our sd standing for both.
-fn authors_reference(summaries: &[(u8, Vec<SummaryRow>)], trials: usize, claims: &mut Vec<Claim>) {
+fn authors_reference(summaries: &[(u8, Vec<SummaryRow>)], claims: &mut Vec<Claim>) {
     let ours: Vec<&SummaryRow> = summaries
         .iter()
         .filter(|(f, _)| *f == 5)
@@ -163,9 +163,13 @@ fn authors_reference(summaries: &[(u8, Vec<SummaryRow>)], trials: usize, claims:
     }
     let mut parts = Vec::new();
     let mut within = true;
-    for (r, theirs) in ours.iter().zip(AUTHORS_OPTIMAL_N5_K2) {
-        let sd = r.evoi.ci95 * (r.trials as f64).sqrt() / 1.96;
-        let allowed = 1.96 * sd * (1.0 / trials.max(1) as f64 + 0.1).sqrt();
+    for r in &ours {
+        let Some(theirs) = r.cell.setting.map(|s| AUTHORS_OPTIMAL_N5_K2[usize::from(s.number()) - 1]) else {
+            return;
+        };
+        let trials = r.trials.max(1) as f64;
+        let sd = r.evoi.ci95 * trials.sqrt() / 1.96;
+        let allowed = 1.96 * sd * (1.0 / trials + 0.1).sqrt();
         within &= (r.evoi.mean - theirs).abs() <= allowed;
         parts.push(format!(
             "#{}: {:.3} against {theirs:.2} (allowed +- {allowed:.3})",

@@ -13,7 +13,8 @@ pub const SAMPLING_POOL_10: Method = Method::SAMPLING_POOL_10;
 pub const SAMPLING_POOL_50: Method = Method::SAMPLING_POOL_50;
 
 /// Every method a figure shows, in the order of the plots' colours. New methods go at the end:
-/// a method's place fixes its seed ([`method_seed`]).
+/// a method's place fixes its seed ([`method_seed`]), except the pool variants', which draw
+/// from the seeds of `sampling-10` and `sampling-50`.
 pub const FIGURE_METHODS: [Method; 12] = [
     Method::Optimal,
     Method::Greedy,

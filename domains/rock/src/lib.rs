@@ -195,16 +195,6 @@ pub enum RockProtocol {
     Authors,
 }
 
-impl RockProtocol {
-    /// Its name on the command line: `paper` or `authors`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Paper => "paper",
-            Self::Authors => "authors",
-        }
-    }
-}
-
 /// A generated instance: the model, its grid, the rocks and which candidate owns each.
 #[derive(Debug, Clone)]
 pub struct RockInstance {

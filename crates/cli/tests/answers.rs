@@ -1,0 +1,188 @@
+//! `evoi elicit`'s answers against the library: `=` gives the session's no-preference
+//! posterior, `u` restores the earlier belief exactly and asks its question again, `?` prints
+//! the library's values, and `--resume` after a session that stopped part way continues to the
+//! same final belief as an uninterrupted one. `--belief` starts from a given belief.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+use evoi_domain_file::load;
+use evoi_methods::{Method, MethodOptions};
+use evoi_query::{Belief, OperatorModel};
+use evoi_session::{Reply, Session, SessionOptions};
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains").join(name)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("evoi-answers-{}-{name}", std::process::id()))
+}
+
+fn evoi(args: &[&str], stdin: &str) -> (String, String, bool) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap(), out.status.success())
+}
+
+fn read_json(path: &PathBuf) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+const FRACTION: f64 = 0.3;
+
+/// The library's session with the CLI's settings for `--method greedy --k 2 --seed 0
+/// --about-equal 0.3`.
+fn library_session(domain: &evoi_domain_file::LoadedDomain, start: Belief) -> Session<'_> {
+    let scale = domain.model.candidate_optima().unwrap().value_scale();
+    let operator = OperatorModel::noiseless().with_no_preference(FRACTION * scale).unwrap();
+    let options = SessionOptions {
+        k: 2,
+        method: Method::Greedy,
+        seed: 0,
+        methods: MethodOptions { operator, ..MethodOptions::default() },
+    };
+    let distance = domain.geometry.as_ref().map(|g| g as &(dyn evoi_mdp::StateDistance + Sync));
+    Session::new(&domain.model, distance, options, start).unwrap()
+}
+
+const ARGS: [&str; 9] = ["--k", "2", "--method", "greedy", "--seed", "0", "--about-equal", "0.3", "--rounds"];
+
+#[test]
+fn about_equal_undo_and_values_answer_as_the_library_does() {
+    let file = example("rock-collection.toml");
+    let domain = load(&file).unwrap();
+    let transcript = scratch("answers.json");
+    let mut args = vec!["elicit", file.to_str().unwrap()];
+    args.extend(ARGS);
+    args.extend(["3", "--transcript", transcript.to_str().unwrap()]);
+    // Round 1: values, then "about equal"; round 2: answer 1, take it back, answer 2.
+    let (stdout, stderr, ok) = evoi(&args, "?\n=\n1\nu\n2\nq\n");
+    assert!(ok, "{stderr}");
+    let mut lib = library_session(&domain, domain.model.prior().clone());
+    lib.prepare().unwrap();
+    let q1 = lib.question().unwrap().clone();
+    // `?` prints each candidate's value of each option, as the library computes them.
+    assert!(stdout.contains("How each candidate with weight rates each option"), "{stdout}");
+    for (r, name) in domain.candidate_names.iter().enumerate() {
+        let row: String = q1.scores[r].iter().map(|v| format!("  {v:>10.4}")).collect();
+        assert!(
+            stdout.lines().any(|l| l.starts_with(&format!("  {name}")) && l.ends_with(&row)),
+            "{name}{row}\n{stdout}"
+        );
+    }
+    lib.answer(Reply::NoPreference).unwrap();
+    lib.prepare().unwrap();
+    lib.answer(Reply::Option(1)).unwrap();
+    let t = read_json(&transcript);
+    std::fs::remove_file(&transcript).unwrap();
+    assert_eq!(t["schema"], "evoi-transcript/1");
+    let rounds = t["rounds"].as_array().unwrap();
+    assert_eq!(rounds.len(), 2, "{t}");
+    assert_eq!(rounds[0]["answer"], "=");
+    assert_eq!(floats(&rounds[0]["posterior"]), lib.rounds()[0].after.probabilities());
+    // The undone answer left no trace: round 2 was asked under round 1's posterior again and
+    // answered 2.
+    assert!(stdout.contains("Took back the answer of round 2; its question again:"), "{stdout}");
+    assert_eq!(rounds[1]["answer"], 2);
+    assert_eq!(floats(&rounds[1]["before"]), lib.rounds()[0].after.probabilities());
+    assert_eq!(floats(&rounds[1]["posterior"]), lib.rounds()[1].after.probabilities());
+    assert_eq!(floats(&t["final_belief"]), lib.belief().probabilities());
+}
+
+#[test]
+fn a_resumed_session_ends_where_an_uninterrupted_one_does() {
+    let file = example("rock-collection.toml");
+    let (whole, part) = (scratch("whole.json"), scratch("part.json"));
+    let run = |transcript: &PathBuf, extra: &[&str], stdin: &str| {
+        let mut args = vec!["elicit", file.to_str().unwrap()];
+        args.extend(ARGS);
+        args.extend(["4", "--transcript", transcript.to_str().unwrap()]);
+        args.extend_from_slice(extra);
+        let (stdout, stderr, ok) = evoi(&args, stdin);
+        assert!(ok, "{stderr}\n{stdout}");
+        stdout
+    };
+    run(&whole, &[], "1\n2\n1\n2\n");
+    // Stopped after two answers (the end of input), then resumed from the transcript alone.
+    run(&part, &[], "1\n2\n");
+    assert_eq!(read_json(&part)["rounds"].as_array().unwrap().len(), 2);
+    let resumed = run(&part, &["--resume", part.to_str().unwrap()], "1\n2\n");
+    assert!(resumed.contains("Resumed after 2 answered rounds."), "{resumed}");
+    let (a, b) = (read_json(&whole), read_json(&part));
+    assert_eq!(b["rounds"].as_array().unwrap().len(), a["rounds"].as_array().unwrap().len());
+    assert_eq!(floats(&a["final_belief"]), floats(&b["final_belief"]));
+    for (x, y) in a["rounds"].as_array().unwrap().iter().zip(b["rounds"].as_array().unwrap()) {
+        assert_eq!(x["query"]["evoi"], y["query"]["evoi"]);
+        assert_eq!(x["posterior"], y["posterior"]);
+    }
+    // Other settings than the transcript's are refused.
+    let mut args = vec!["elicit", file.to_str().unwrap(), "--k", "3", "--resume", part.to_str().unwrap()];
+    args.extend(["--method", "greedy"]);
+    let (_, stderr, ok) = evoi(&args, "");
+    assert!(!ok && stderr.contains("pass the same to continue it"), "{stderr}");
+    std::fs::remove_file(&whole).unwrap();
+    std::fs::remove_file(&part).unwrap();
+}
+
+#[test]
+fn a_given_belief_is_the_start() {
+    let file = example("rock-collection.toml");
+    let domain = load(&file).unwrap();
+    let n = domain.model.num_candidates();
+    let transcript = scratch("belief.json");
+    let weights: Vec<String> = (0..n).map(|r| if r < 2 { "1".into() } else { "0".into() }).collect();
+    let belief = format!("[{}]", weights.join(", "));
+    let mut args = vec!["elicit", file.to_str().unwrap()];
+    args.extend(ARGS);
+    args.extend(["1", "--belief", &belief, "--transcript", transcript.to_str().unwrap()]);
+    let (stdout, stderr, ok) = evoi(&args, "1\n");
+    assert!(ok, "{stderr}");
+    let t = read_json(&transcript);
+    std::fs::remove_file(&transcript).unwrap();
+    let start = floats(&t["start_belief"]);
+    assert_eq!(start[..2], [0.5, 0.5]);
+    assert!(start[2..].iter().all(|&p| p == 0.0));
+    let mut lib = library_session(&domain, Belief::new(start).unwrap());
+    lib.prepare().unwrap();
+    lib.answer(Reply::Option(0)).unwrap();
+    assert_eq!(floats(&t["final_belief"]), lib.belief().probabilities(), "{stdout}");
+    let (_, stderr, ok) = evoi(&["elicit", file.to_str().unwrap(), "--k", "2", "--belief", "[1, 2]"], "");
+    assert!(!ok && stderr.contains(&format!("2 weights given for {n} candidates")), "{stderr}");
+}
+
+#[test]
+fn solve_reads_standard_input_and_writes_json() {
+    let file = example("tabular.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let (stdout, stderr, ok) = evoi(&["solve", "-", "--format", "json"], &text);
+    assert!(ok, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let domain = load(&file).unwrap();
+    let plan = domain.model.optimal_for(domain.model.prior()).unwrap().policy;
+    let values = domain.model.values(&plan).unwrap();
+    assert_eq!(v["schema"], "evoi-solve/1");
+    assert_eq!(v["value"].as_f64().unwrap(), domain.model.prior_value().unwrap());
+    let got: Vec<f64> =
+        v["candidates"].as_array().unwrap().iter().map(|c| c["value"].as_f64().unwrap()).collect();
+    assert_eq!(got, values);
+    assert_eq!(v["policy"].as_array().unwrap().len(), domain.model.mdp().num_states());
+    // The same through a file path, as text.
+    let (text_out, _, ok) = evoi(&["solve", file.to_str().unwrap()], "");
+    assert!(ok && text_out.contains("The policy optimal under the prior"), "{text_out}");
+    // A person cannot answer on the standard input that carries the file.
+    let (_, stderr, ok) = evoi(&["elicit", "-", "--k", "2"], &text);
+    assert!(!ok && stderr.contains("a person cannot answer there"), "{stderr}");
+}
