@@ -7,13 +7,13 @@ use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
 use evoi_domain_file::LoadedDomain;
-use evoi_grid::{Cell, render_panels};
+use evoi_grid::Cell;
 use evoi_methods::{Method, MethodOptions, QueryKind};
 use evoi_query::{Belief, RewardUncertainMdp, weighted_index};
 use evoi_session::{Question, Reply, Session, SessionOptions, Status};
 use rand_chacha::ChaCha8Rng;
 
-use crate::render::background;
+use crate::render::{Style, draw, reward_panels};
 use crate::transcript::{
     AboutEqual, AnswerJson, RoundRecord, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript, TranscriptFile,
 };
@@ -123,6 +123,10 @@ pub struct ElicitOptions {
     /// A transcript to continue: its rounds are kept and the session goes on from its last
     /// belief.
     pub resume: Option<PathBuf>,
+    /// How drawings are laid out (width, colour).
+    pub style: Style,
+    /// Draw what the rewards mark before the first question.
+    pub show_rewards: bool,
 }
 
 /// Regret of the policy optimal for `belief` under candidate `truth`: V*_truth - V_truth^pi.
@@ -224,6 +228,10 @@ pub fn elicit<R: BufRead, W: Write>(
         final_belief: belief.probabilities().to_vec(),
         stopped,
     };
+    if options.show_rewards {
+        writeln!(out, "What the rewards mark:")?;
+        write!(out, "{}", reward_panels(domain, &options.style))?;
+    }
     let mut stopped = format!("asked all {} rounds", options.rounds);
     let mut explained = false;
     while session.rounds().len() < options.rounds {
@@ -248,7 +256,7 @@ pub fn elicit<R: BufRead, W: Write>(
             explained = true;
         }
         let chosen = Chosen { result: question.result.clone(), seconds: question.seconds };
-        write!(out, "{}", render(domain, &chosen))?;
+        write!(out, "{}", render(domain, &chosen, &options.style))?;
         if let Some(note) = question.fewer_note() {
             writeln!(out, "{note}")?;
         }
@@ -318,11 +326,7 @@ pub fn elicit<R: BufRead, W: Write>(
         let path: Vec<Cell> =
             likely_path(domain.model.mdp(), &plan).iter().skip(1).map(|&s| g.cell(s)).collect();
         let start = domain.model.mdp().start_distribution().next().map(|x| x.0);
-        write!(
-            out,
-            "{}",
-            render_panels(g, &background(domain, g, start), &[("final plan".into(), path, '*')])
-        )?;
+        write!(out, "{}", draw(domain, g, start, &[("final plan".into(), path, '*')], &options.style))?;
     }
     Ok(done)
 }

@@ -6,9 +6,11 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
-use evoi_cli::{ElicitOptions, Operator, choose, elicit, likely_path, render, runner, state_path, to_json};
+use evoi_cli::{
+    ElicitOptions, Operator, Style, choose, elicit, likely_path, render, reward_panels, runner, state_path,
+    to_json,
+};
 use evoi_domain_file::{LoadedDomain, load, load_str};
-use evoi_grid::render_panels;
 use evoi_methods::{Method, MethodOptions, StartStates};
 use evoi_policy_query::{GreedyBackend, GreedyOptions};
 use evoi_query::OperatorModel;
@@ -143,6 +145,10 @@ enum Command {
         /// Output format (JSON schema `evoi-solve/1`, docs/CLI-JSON.md).
         #[arg(long, value_enum, default_value = "text")]
         format: Format,
+        /// Also draw what the rewards mark on a grid: each named feature's cells, or each
+        /// candidate's rewarded and penalised cells.
+        #[arg(long)]
+        show_rewards: bool,
     },
     /// Choose a k-option query and show it with its EUS, EPU, EVOI and time.
     #[command(after_help = "Examples:\n  evoi query examples/domains/rock-collection.toml --k 2\n  \
@@ -216,6 +222,11 @@ enum Command {
         /// The transcript is rewritten in place unless --transcript names another file.
         #[arg(long)]
         resume: Option<PathBuf>,
+        /// Draw what the rewards mark before the first question: each named feature's cells
+        /// (the features a person has preferences over), or each candidate's rewarded and
+        /// penalised cells.
+        #[arg(long)]
+        show_rewards: bool,
         /// Seed of the methods' and the simulated operator's draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -258,7 +269,7 @@ fn run() -> anyhow::Result<()> {
     let stdout = io::stdout();
     let mut out = stdout.lock();
     match cli.command {
-        Command::Solve { file, format } => {
+        Command::Solve { file, format, show_rewards } => {
             let domain = load_domain(&file)?;
             let model = &domain.model;
             let plan = model.optimal_for(model.prior())?.policy;
@@ -284,9 +295,12 @@ fn run() -> anyhow::Result<()> {
             match domain.geometry {
                 Some(g) => {
                     let path = likely_path(model.mdp(), &plan).iter().skip(1).map(|&s| g.cell(s)).collect();
-                    let start = model.mdp().start_distribution().next().map(|x| g.cell(x.0));
-                    let bg = |c| if Some(c) == start { 'S' } else { '.' };
-                    write!(out, "{}", render_panels(g, &bg, &[("most likely path".into(), path, '*')]))?;
+                    let start = model.mdp().start_distribution().next().map(|x| x.0);
+                    let panels = [("most likely path".to_string(), path, '*')];
+                    write!(out, "{}", evoi_cli::draw_panels(&domain, g, start, &panels, &Style::detect()))?;
+                    if show_rewards {
+                        write!(out, "What the rewards mark:\n{}", reward_panels(&domain, &Style::detect()))?;
+                    }
                 }
                 None => {
                     let path = likely_path(model.mdp(), &plan);
@@ -302,16 +316,35 @@ fn run() -> anyhow::Result<()> {
             };
             let domain = load_domain(&file)?;
             let belief = domain.model.prior().clone();
-            let chosen = choose(&runner(&domain, options), &belief, k, method, seed)
+            // As `elicit` does: at most one option per candidate with weight, and a note when
+            // fewer options are asked than --k.
+            let support = belief.support().count().max(1);
+            let chosen = choose(&runner(&domain, options), &belief, k.min(support), method, seed)
                 .with_context(|| file.display().to_string())?;
             let r = &chosen.result;
+            let shown = r.num_options();
+            let fewer = (shown < k).then(|| {
+                if support < k {
+                    format!(
+                        "Only {support} candidates have weight, so {shown} options are asked rather than {k}."
+                    )
+                } else {
+                    format!("Only {shown} distinct options are worth asking about ({k} asked for).")
+                }
+            });
             match format {
                 Format::Json => {
                     serde_json::to_writer_pretty(&mut out, &to_json(&domain, &belief, &chosen)?)?;
                     writeln!(out)?;
+                    if let Some(note) = fewer {
+                        eprintln!("evoi: {note}");
+                    }
                 }
                 Format::Text => {
-                    write!(out, "{}", render(&domain, &chosen))?;
+                    write!(out, "{}", render(&domain, &chosen, &Style::detect()))?;
+                    if let Some(note) = fewer {
+                        writeln!(out, "{note}")?;
+                    }
                     let eus = r.eus.map_or_else(|| "-".to_string(), |e| format!("{e:.6}"));
                     writeln!(
                         out,
@@ -338,6 +371,7 @@ fn run() -> anyhow::Result<()> {
             about_equal,
             belief,
             resume,
+            show_rewards,
             seed,
             transcript,
             greedy,
@@ -369,8 +403,19 @@ fn run() -> anyhow::Result<()> {
                 starts: greedy.starts,
                 ..MethodOptions::default()
             };
-            let options =
-                ElicitOptions { k, method, rounds, min_evoi, seed, methods, transcript, belief, resume };
+            let options = ElicitOptions {
+                k,
+                method,
+                rounds,
+                min_evoi,
+                seed,
+                methods,
+                transcript,
+                belief,
+                resume,
+                style: Style::detect(),
+                show_rewards,
+            };
             let stdin = io::stdin();
             let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {
                 "human" => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },

@@ -1,8 +1,9 @@
 //! The query as text for a person: plans drawn along their most likely paths, trajectories
-//! drawn cell by cell on the grid, and beliefs as names with probabilities.
+//! drawn cell by cell on the grid with their steps in order and a legend, wrapped to the
+//! terminal's width and optionally coloured, and beliefs as names with probabilities.
 
 use evoi_domain_file::LoadedDomain;
-use evoi_grid::{Cell, render_panels};
+use evoi_grid::{Cell, DrawOptions, render_panels_with};
 use evoi_mdp::{Mdp, Policy, StateId};
 use evoi_methods::Asked;
 use evoi_query::Belief;
@@ -65,8 +66,107 @@ fn same_path_note(paths: &[Vec<StateId>]) -> String {
     note
 }
 
-/// The background of a grid drawing: `S` at the start, `+` where some candidate has a positive
-/// reward, `-` where all rewards are negative, `.` elsewhere.
+/// How drawings are laid out for the terminal at hand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Style {
+    /// The widest line: panels wrap onto further rows to fit it.
+    pub width: usize,
+    /// ANSI colours.
+    pub colour: bool,
+}
+
+impl Style {
+    /// 80 columns, no colour.
+    pub fn plain() -> Self {
+        Self { width: 80, colour: false }
+    }
+
+    /// The width of `COLUMNS` (80 when unset or not a number), and colour when standard output
+    /// is a terminal and `NO_COLOR` is unset or empty.
+    pub fn detect() -> Self {
+        use std::io::IsTerminal as _;
+        let width =
+            std::env::var("COLUMNS").ok().and_then(|c| c.trim().parse::<usize>().ok()).filter(|&w| w >= 20);
+        let no_colour = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
+        Self { width: width.unwrap_or(80), colour: std::io::stdout().is_terminal() && !no_colour }
+    }
+
+    fn draw(&self) -> DrawOptions {
+        DrawOptions { width: self.width, steps: true }
+    }
+}
+
+/// What the marks of a drawing mean.
+pub const LEGEND: &str = "Legend: S start, # the episode ends there, + some candidate rewards the cell, \
+     - candidates only penalise it, 1-9 then a-z: the path's steps in order (a cell shows the last \
+     step that enters it).";
+
+/// The legend, wrapped to `width`.
+pub fn legend(width: usize) -> String {
+    let mut out = String::new();
+    let mut line = String::new();
+    for word in LEGEND.split(' ') {
+        if !line.is_empty() && line.len() + 1 + word.len() > width {
+            out.push_str(&line);
+            out.push('\n');
+            line = format!("  {word}");
+        } else {
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+    }
+    out.push_str(&line);
+    out.push('\n');
+    out
+}
+
+/// A drawing with ANSI colours on its grid rows: steps bold cyan, `+` green, `-` red, `S` bold
+/// and `#` dim.
+pub fn colourise(text: &str) -> String {
+    let mut out = String::with_capacity(text.len() * 2);
+    for line in text.split_inclusive('\n') {
+        if !line.starts_with('|') {
+            out.push_str(line);
+            continue;
+        }
+        for ch in line.chars() {
+            let code = match ch {
+                '+' => Some("32"),
+                '-' => Some("31"),
+                'S' => Some("1"),
+                '#' => Some("2"),
+                '0'..='9' | 'a'..='z' | '*' => Some("1;36"),
+                _ => None,
+            };
+            match code {
+                Some(c) => {
+                    let _ = std::fmt::Write::write_fmt(&mut out, format_args!("\x1b[{c}m{ch}\x1b[0m"));
+                }
+                None => out.push(ch),
+            }
+        }
+    }
+    out
+}
+
+/// A drawing of panels for a person: wrapped, marked by step, with the legend under it and
+/// colours if the style has them.
+pub fn draw(
+    domain: &LoadedDomain,
+    geometry: evoi_grid::Geometry,
+    start: Option<StateId>,
+    panels: &[(String, Vec<Cell>, char)],
+    style: &Style,
+) -> String {
+    let mut text = render_panels_with(geometry, &background(domain, geometry, start), panels, &style.draw());
+    text.push_str(&legend(style.width));
+    if style.colour { colourise(&text) } else { text }
+}
+
+/// The background of a grid drawing: `S` at the start, `#` on terminal cells, `+` where some
+/// candidate has a positive reward, `-` where all rewards are negative, `.` elsewhere.
 pub(crate) fn background(
     domain: &LoadedDomain,
     geometry: evoi_grid::Geometry,
@@ -74,21 +174,21 @@ pub(crate) fn background(
 ) -> impl Fn(Cell) -> char + '_ {
     let cells = geometry.width * geometry.height;
     let marks = domain.cell_marks();
+    let mdp = domain.model.mdp();
     move |c: Cell| {
         let s = geometry.state(c);
         if Some(s) == start {
             return 'S';
         }
+        if s.index() < mdp.num_states() && mdp.is_terminal(s) {
+            return '#';
+        }
         marks.get(s.index() % cells.max(1)).copied().unwrap_or('.')
     }
 }
 
-fn mark(j: usize) -> char {
-    char::from_digit((j + 1) as u32 % 36, 36).unwrap_or('#')
-}
-
 /// The query as text for a person.
-pub fn render(domain: &LoadedDomain, chosen: &Chosen) -> String {
+pub fn render(domain: &LoadedDomain, chosen: &Chosen, style: &Style) -> String {
     let mdp = domain.model.mdp();
     let describe = |states: &[StateId]| -> Vec<Cell> {
         domain.geometry.map(|g| states.iter().map(|&s| g.cell(s)).collect()).unwrap_or_default()
@@ -102,10 +202,10 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen) -> String {
                     let panels: Vec<(String, Vec<Cell>, char)> = paths
                         .iter()
                         .enumerate()
-                        .map(|(j, p)| (format!("plan {}", j + 1), describe(&p[1..]), mark(j)))
+                        .map(|(j, p)| (format!("plan {}", j + 1), describe(&p[1..]), '*'))
                         .collect();
-                    let mut text = render_panels(g, &background(domain, g, start), &panels);
-                    text.push_str("Each plan is drawn along its most likely path; S is the start.\n");
+                    let mut text = draw(domain, g, start, &panels, style);
+                    text.push_str("Each plan is drawn along its most likely path from S.\n");
                     text.push_str(&same_path_note(&paths));
                     text
                 }
@@ -135,11 +235,9 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen) -> String {
                 .trajectories
                 .iter()
                 .enumerate()
-                .map(|(j, t)| {
-                    (format!("option {}", j + 1), describe(&t.states().collect::<Vec<_>>()), mark(j))
-                })
+                .map(|(j, t)| (format!("option {}", j + 1), describe(&t.states().collect::<Vec<_>>()), '*'))
                 .collect();
-            let mut text = render_panels(g, &background(domain, g, Some(q.start)), &panels);
+            let mut text = draw(domain, g, Some(q.start), &panels, style);
             let c = g.cell(q.start);
             text.push_str(&format!("Each option starts at S = ({}, {}) and moves:\n", c.x, c.y));
             for (j, t) in q.trajectories.iter().enumerate() {
@@ -150,6 +248,50 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen) -> String {
             text
         }
     }
+}
+
+/// Most panels `--show-rewards` draws.
+pub const REWARD_PANELS: usize = 12;
+
+/// What the rewards mark, for `--show-rewards`: each named feature's cells (`x`), or, for a
+/// domain without features, each candidate's rewarded (`+`) and penalised (`-`) cells; at most
+/// [`REWARD_PANELS`] panels.
+pub fn reward_panels(domain: &LoadedDomain, style: &Style) -> String {
+    let Some(g) = domain.geometry else {
+        return "This model has no grid, so its rewards cannot be drawn.\n".into();
+    };
+    let cells = g.width * g.height;
+    let blank = |_: Cell| '.';
+    let (panels, of): (Vec<(String, Vec<Cell>, char)>, usize) = if !domain.features.is_empty() {
+        let panels = domain
+            .features
+            .iter()
+            .take(REWARD_PANELS)
+            .map(|f| (f.name.clone(), f.cells.iter().map(|&c| g.cell(StateId::new(c as u32))).collect(), 'x'))
+            .collect();
+        (panels, domain.features.len())
+    } else {
+        let mut panels = Vec::new();
+        for (name, values) in domain.candidate_names.iter().zip(&domain.cell_values).take(REWARD_PANELS / 2) {
+            let pick = |positive: bool| -> Vec<Cell> {
+                (0..cells.min(values.len()))
+                    .filter(|&c| if positive { values[c] > 0.0 } else { values[c] < 0.0 })
+                    .map(|c| g.cell(StateId::new(c as u32)))
+                    .collect()
+            };
+            panels.push((format!("{name} +"), pick(true), '+'));
+            panels.push((format!("{name} -"), pick(false), '-'));
+        }
+        (panels, 2 * domain.cell_values.len())
+    };
+    if panels.is_empty() {
+        return "This domain's rewards are not given cell by cell, so they cannot be drawn.\n".into();
+    }
+    let mut text = render_panels_with(g, &blank, &panels, &DrawOptions { width: style.width, steps: false });
+    if of > panels.len() {
+        text.push_str(&format!("(The first {} of {of} panels.)\n", panels.len()));
+    }
+    if style.colour { colourise(&text) } else { text }
 }
 
 /// `name: p` for every candidate with positive probability.

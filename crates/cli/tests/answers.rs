@@ -186,3 +186,55 @@ fn solve_reads_standard_input_and_writes_json() {
     let (_, stderr, ok) = evoi(&["elicit", "-", "--k", "2"], &text);
     assert!(!ok && stderr.contains("a person cannot answer there"), "{stderr}");
 }
+
+#[test]
+fn drawings_have_a_legend_terminal_marks_steps_and_fit_the_width() {
+    let file = example("rock-collection.toml");
+    for width in [80usize, 200] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
+            .args(["elicit", file.to_str().unwrap(), "--k", "4", "--method", "greedy", "--rounds", "1"])
+            .env("COLUMNS", width.to_string())
+            .env_remove("NO_COLOR")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        child.stdin.take().unwrap().write_all(b"1\n").unwrap();
+        let out = child.wait_with_output().unwrap();
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        assert!(out.status.success(), "{stdout}");
+        // Not a terminal: no colour codes.
+        assert!(!stdout.contains('\u{1b}'), "{stdout}");
+        let grid: Vec<&str> = stdout.lines().filter(|l| l.starts_with('|')).collect();
+        assert!(grid.iter().all(|l| l.chars().count() <= width), "width {width}:\n{stdout}");
+        let titles = stdout.lines().filter(|l| l.starts_with("plan 1")).count();
+        // 4 panels of 11 columns: one row at 200 and at 80 (4 x 14 - 3 = 53).
+        assert_eq!(titles, 1, "{stdout}");
+        assert!(stdout.contains("Legend: S start, # the episode ends there"), "{stdout}");
+        // The top row is terminal; the steps 1, 2, 3 leave the start in order.
+        assert!(grid[0].contains('#'), "{stdout}");
+        assert!(stdout.contains("Which plan would you rather the robot follow?"));
+    }
+    let coloured = evoi_cli::colourise("title + -\n|S 1 + - #|\n");
+    assert!(coloured.starts_with("title + -\n"), "only grid rows are coloured");
+    assert!(coloured.contains("\u{1b}[1;36m1\u{1b}[0m") && coloured.contains("\u{1b}[32m+\u{1b}[0m"));
+    assert!(evoi_cli::legend(40).lines().all(|l| l.len() <= 40));
+}
+
+#[test]
+fn show_rewards_draws_each_named_feature() {
+    let (stdout, stderr, ok) = evoi(
+        &["elicit", example("custom-world.toml").to_str().unwrap(), "--k", "2", "--show-rewards"],
+        "q\n",
+    );
+    assert!(ok, "{stderr}");
+    let domain = load(&example("custom-world.toml")).unwrap();
+    assert!(stdout.starts_with("What the rewards mark:\n"), "{stdout}");
+    let titles = stdout.lines().nth(1).unwrap();
+    for f in &domain.features {
+        assert!(titles.contains(&f.name), "{}: {titles}", f.name);
+    }
+    let marks: usize = stdout.lines().skip(2).take(5).map(|l| l.matches('x').count()).sum();
+    assert_eq!(marks, domain.features.iter().map(|f| f.cells.len()).sum::<usize>(), "{stdout}");
+}

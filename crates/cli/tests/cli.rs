@@ -128,8 +128,14 @@ fn bad_arguments_are_clear_errors() {
         "",
     );
     assert!(!ok && stderr.contains("trajectory queries need a grid world"), "{stderr}");
-    let (_, stderr, ok) = evoi(&["query", example("tabular.toml").to_str().unwrap(), "--k", "5"], "");
-    assert!(!ok && stderr.contains("k = 5"), "{stderr}");
+    // More options than candidates: asked as `elicit` asks them, one per candidate, and said so.
+    let (stdout, stderr, ok) = evoi(&["query", example("tabular.toml").to_str().unwrap(), "--k", "5"], "");
+    assert!(
+        ok && stdout.contains("Only 2 candidates have weight, so 2 options are asked rather than 5."),
+        "{stderr}{stdout}"
+    );
+    let (_, stderr, ok) = evoi(&["query", example("tabular.toml").to_str().unwrap(), "--k", "0"], "");
+    assert!(!ok && stderr.contains("k = 0"), "{stderr}");
     let (_, stderr, ok) = evoi(&["solve", "/nonexistent.toml"], "");
     assert!(!ok && stderr.contains("/nonexistent.toml"), "{stderr}");
     let (_, stderr, ok) =
@@ -170,6 +176,8 @@ fn simulated_noiseless_operators_lower_regret() {
             transcript: None,
             belief: None,
             resume: None,
+            style: evoi_cli::Style::plain(),
+            show_rewards: false,
         };
         let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated {
             candidate: truth,
@@ -216,6 +224,8 @@ fn boltzmann_operators_are_modelled() {
         transcript: None,
         belief: None,
         resume: None,
+        style: evoi_cli::Style::plain(),
+        show_rewards: false,
     };
     let mut op: Operator<std::io::Empty, std::io::Sink> =
         Operator::Simulated { candidate: 1, rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(3)) };

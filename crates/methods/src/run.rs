@@ -106,6 +106,14 @@ pub struct MethodResult {
 }
 
 impl MethodResult {
+    /// Options asked (distinct: a method never repeats one, but it may ask fewer than k).
+    pub fn num_options(&self) -> usize {
+        match &self.asked {
+            Asked::Policies { policies, .. } => policies.len(),
+            Asked::Trajectories { query, .. } => query.trajectories.len(),
+        }
+    }
+
     /// (upper bound - EPU) / |upper bound|, for methods with a bound.
     pub fn relative_gap(&self) -> Option<f64> {
         self.epu_upper_bound.map(|b| evoi_policy_query::relative_gap(b, self.epu))

@@ -92,10 +92,7 @@ impl Question {
 
     /// Options shown.
     pub fn options(&self) -> usize {
-        match &self.result.asked {
-            Asked::Policies { policies, .. } => policies.len(),
-            Asked::Trajectories { query, .. } => query.trajectories.len(),
-        }
+        self.result.num_options()
     }
 
     /// Whether "about equal" is an answer.

@@ -2,7 +2,9 @@
 //! terminal rows or cells, built into an [`evoi_mdp::Mdp`] with coordinates, Manhattan distance
 //! and text rendering. The rock collection and driving domains are grid worlds.
 
-use std::fmt::Write as _;
+mod render;
+
+pub use render::{DRAW_LIMIT, DrawOptions, render_panels, render_panels_with, step_mark};
 
 use evoi_mdp::{ActionId, Criterion, Mdp, MdpBuilder, MdpError, StateDistance, StateId};
 
@@ -399,79 +401,4 @@ impl GridWorld {
     pub fn into_parts(self) -> (Mdp, Geometry) {
         (self.mdp, self.geometry)
     }
-}
-
-/// Grids wider or taller than this are drawn as a window of this many columns or rows.
-pub const DRAW_LIMIT: usize = 60;
-
-/// Draws grids as text, north at the top, `panels` side by side. Each panel has a title and a
-/// path of cells marked with `mark`; other cells show `background(cell)`. A grid wider or
-/// taller than [`DRAW_LIMIT`] is drawn as a window of that size around the paths (from the
-/// first cell of the first path where they spread further), with a last line saying which part
-/// of the grid is shown; the cost is proportional to the cells drawn and the paths' lengths.
-pub fn render_panels(
-    geometry: Geometry,
-    background: &dyn Fn(Cell) -> char,
-    panels: &[(String, Vec<Cell>, char)],
-) -> String {
-    let first = panels.iter().find_map(|(_, path, _)| path.first().copied());
-    let cells = || panels.iter().flat_map(|(_, path, _)| path.iter().copied());
-    let xs = window(geometry.width, first.map(|c| c.x), cells().map(|c| c.x));
-    let ys = window(geometry.height, first.map(|c| c.y), cells().map(|c| c.y));
-    let w = xs.len();
-    let panel_width = (2 * w + 1).max(panels.iter().map(|(t, _, _)| t.chars().count()).max().unwrap_or(0));
-    let marked: Vec<std::collections::HashSet<Cell>> =
-        panels.iter().map(|(_, path, _)| path.iter().copied().collect()).collect();
-    let mut out = String::new();
-    for (title, _, _) in panels {
-        let _ = write!(out, "{title:<panel_width$}   ");
-    }
-    out = out.trim_end().to_string();
-    out.push('\n');
-    for y in ys.clone().rev() {
-        let mut line = String::new();
-        for ((_, _, mark), path) in panels.iter().zip(&marked) {
-            let mut row = String::from("|");
-            for x in xs.clone() {
-                let c = Cell::new(x, y);
-                row.push(if path.contains(&c) { *mark } else { background(c) });
-                row.push(if x + 1 == xs.end { '|' } else { ' ' });
-            }
-            let _ = write!(line, "{row:<panel_width$}   ");
-        }
-        out.push_str(line.trim_end());
-        out.push('\n');
-    }
-    if w < geometry.width || ys.len() < geometry.height {
-        let _ = writeln!(
-            out,
-            "(Columns {}..={} and rows {}..={} of the {} x {} grid, around the paths.)",
-            xs.start,
-            xs.end - 1,
-            ys.start,
-            ys.end - 1,
-            geometry.width,
-            geometry.height
-        );
-    }
-    out
-}
-
-/// The drawn range of one axis of `size` cells: all of it up to [`DRAW_LIMIT`]; otherwise the
-/// span of `coords` with a margin of 2 when it fits, else [`DRAW_LIMIT`] cells from a little
-/// before `anchor`.
-fn window(size: usize, anchor: Option<usize>, coords: impl Iterator<Item = usize>) -> std::ops::Range<usize> {
-    if size <= DRAW_LIMIT {
-        return 0..size;
-    }
-    let (lo, hi) = coords.fold((usize::MAX, 0), |(lo, hi), v| (lo.min(v), hi.max(v)));
-    if lo > hi {
-        // No paths: the first DRAW_LIMIT cells.
-        return 0..DRAW_LIMIT;
-    }
-    let (lo, hi) = (lo.saturating_sub(2), (hi + 3).min(size));
-    let start = if hi - lo <= DRAW_LIMIT { lo } else { anchor.unwrap_or(lo).saturating_sub(DRAW_LIMIT / 4) };
-    let start = start.min(size - DRAW_LIMIT);
-    let end = if hi - lo <= DRAW_LIMIT { hi.max(start + 1) } else { start + DRAW_LIMIT };
-    start..end
 }

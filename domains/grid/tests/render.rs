@@ -1,7 +1,7 @@
-//! Drawing grids as text: whole grids up to the draw limit, and a window around the paths with
-//! a note beyond it.
+//! Drawing grids as text: whole grids up to the draw limit, a window around the paths with a
+//! note beyond it, panels wrapped to a width, and steps marked in order.
 
-use evoi_grid::{Cell, DRAW_LIMIT, Geometry, render_panels};
+use evoi_grid::{Cell, DRAW_LIMIT, DrawOptions, Geometry, render_panels, render_panels_with, step_mark};
 
 #[test]
 fn small_grids_are_drawn_whole_and_large_ones_as_a_window_around_the_paths() {
@@ -42,4 +42,42 @@ fn a_large_grid_without_paths_draws_its_first_window() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 1 + DRAW_LIMIT + 1);
     assert!(lines.last().unwrap().contains(&format!("Columns 0..={0} and rows 0..={0}", DRAW_LIMIT - 1)));
+}
+
+#[test]
+fn panels_wrap_to_the_width_and_mark_steps_in_order() {
+    // The case: a 20-wide grid with k = 4 gave 173-column lines.
+    let g = Geometry { width: 20, height: 6 };
+    let path = |dx: usize| -> Vec<Cell> { (0..5).map(|y| Cell::new((y + dx) % 20, y + 1)).collect() };
+    let panels: Vec<(String, Vec<Cell>, char)> =
+        (0..4).map(|j| (format!("plan {}", j + 1), path(3 * j), '*')).collect();
+    for (width, rows_of_panels) in [(80, 4), (200, 1), (100, 2)] {
+        let text = render_panels_with(g, &|_| '.', &panels, &DrawOptions { width, steps: true });
+        assert!(text.lines().all(|l| l.chars().count() <= width), "width {width}:\n{text}");
+        let titles = text.lines().filter(|l| l.starts_with("plan")).count();
+        assert_eq!(titles, rows_of_panels, "width {width}:\n{text}");
+        for j in 1..=4 {
+            assert!(text.contains(&format!("plan {j}")));
+        }
+        // Steps 1-5 in order along each path: row y + 1 holds step y + 1.
+        let first_grid: Vec<&str> = text.lines().skip(1).take(6).collect();
+        for step in 1..=5 {
+            let line = first_grid[6 - 1 - step];
+            assert!(line.contains(char::from(b'0' + step as u8)), "step {step}:\n{text}");
+        }
+    }
+    // Narrower than one panel: one panel per row all the same.
+    let text = render_panels_with(g, &|_| '.', &panels, &DrawOptions { width: 10, steps: false });
+    assert_eq!(text.lines().filter(|l| l.starts_with("plan")).count(), 4);
+    // A revisited cell shows the last step that enters it.
+    let small = Geometry { width: 3, height: 1 };
+    let back = vec![Cell::new(1, 0), Cell::new(2, 0), Cell::new(1, 0)];
+    let text = render_panels_with(
+        small,
+        &|_| '.',
+        &[("p".into(), back, '*')],
+        &DrawOptions { width: 80, steps: true },
+    );
+    assert_eq!(text.lines().nth(1), Some("|. 3 2|"));
+    assert_eq!((step_mark(9), step_mark(10), step_mark(35), step_mark(36)), ('9', 'a', 'z', '*'));
 }
