@@ -185,8 +185,8 @@ pub fn elicit<R: BufRead, W: Write>(
         seed: options.seed,
         methods: options.methods.clone(),
     };
-    let distance = domain.geometry.as_ref().map(|g| g as &(dyn evoi_mdp::StateDistance + Sync));
-    let mut session = Session::new(&domain.model, distance, session_options, start.clone())?;
+    let mut session =
+        Session::new(&domain.model, Some(crate::distance(domain)), session_options, start.clone())?;
     let mut records: Vec<RoundRecord> = Vec::new();
     if let Some(s) = saved {
         let mut restored = Vec::new();

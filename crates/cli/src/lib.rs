@@ -40,10 +40,19 @@ pub struct Chosen {
     pub seconds: f64,
 }
 
-/// The method runner of a loaded domain (its grid's distance, when it has one).
+/// The distance between states that trajectory queries use on a loaded domain: its grid's
+/// Manhattan distance, or on a tabular model 0 for the same state and 1 for any other (so a
+/// trajectory's distance from another counts the steps at which they differ).
+pub fn distance(domain: &LoadedDomain) -> &(dyn evoi_mdp::StateDistance + Sync) {
+    match &domain.geometry {
+        Some(g) => g,
+        None => &evoi_mdp::DiscreteDistance,
+    }
+}
+
+/// The method runner of a loaded domain, with its [`distance`].
 pub fn runner(domain: &LoadedDomain, options: MethodOptions) -> Runner<'_> {
-    let distance = domain.geometry.as_ref().map(|g| g as &(dyn evoi_mdp::StateDistance + Sync));
-    Runner::new(&domain.model, distance, options)
+    Runner::new(&domain.model, Some(distance(domain)), options)
 }
 
 /// Chooses a query of at most `k` options under `belief` with `method`, showing progress on a

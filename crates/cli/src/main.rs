@@ -62,6 +62,10 @@ struct GreedyArgs {
     /// `sample:N[:SEED]`.
     #[arg(long, default_value = "auto", value_parser = parse_starts)]
     starts: StartStates,
+    /// Trajectory methods: steps per trajectory (the paper's l = 4). On a tabular model two
+    /// trajectories are compared by the number of steps at which their states differ.
+    #[arg(long, default_value_t = std::num::NonZeroUsize::new(4).unwrap_or(std::num::NonZeroUsize::MIN))]
+    length: std::num::NonZeroUsize,
 }
 
 /// `--about-equal`: a fraction of the value scale, or off.
@@ -135,6 +139,15 @@ impl GreedyArgs {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Print a shell completion script for evoi.
+    #[command(
+        after_help = "Examples:\n  evoi completions bash > ~/.local/share/bash-completion/completions/evoi\n  \
+        evoi completions zsh > ~/.zfunc/_evoi\n  evoi completions fish > ~/.config/fish/completions/evoi.fish"
+    )]
+    Completions {
+        /// The shell: bash, zsh, fish, elvish or powershell.
+        shell: clap_complete::Shell,
+    },
     /// The policy optimal under the prior and its value under each candidate.
     #[command(after_help = "Examples:\n  evoi solve examples/domains/tabular.toml\n  \
         evoi solve examples/domains/rock-collection.toml --format json\n  \
@@ -269,6 +282,10 @@ fn run() -> anyhow::Result<()> {
     let stdout = io::stdout();
     let mut out = stdout.lock();
     match cli.command {
+        Command::Completions { shell } => {
+            use clap::CommandFactory as _;
+            clap_complete::generate(shell, &mut Cli::command(), "evoi", &mut out);
+        }
         Command::Solve { file, format, show_rewards } => {
             let domain = load_domain(&file)?;
             let model = &domain.model;
@@ -312,6 +329,7 @@ fn run() -> anyhow::Result<()> {
             let options = MethodOptions {
                 greedy: greedy.options()?,
                 starts: greedy.starts,
+                length: greedy.length,
                 ..MethodOptions::default()
             };
             let domain = load_domain(&file)?;
@@ -401,6 +419,7 @@ fn run() -> anyhow::Result<()> {
                 greedy: greedy.options()?,
                 operator: model,
                 starts: greedy.starts,
+                length: greedy.length,
                 ..MethodOptions::default()
             };
             let options = ElicitOptions {

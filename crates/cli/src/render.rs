@@ -222,14 +222,14 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen, style: &Style) -> String {
         }
         Asked::Trajectories { query: q, .. } => {
             let Some(g) = domain.geometry else {
-                // Trajectory methods need a grid's distance, so this is not reached; say what
-                // was asked rather than fail.
-                let states: Vec<String> = q
-                    .trajectories
-                    .iter()
-                    .map(|t| format!("{:?}", t.states().map(|s| s.index()).collect::<Vec<_>>()))
-                    .collect();
-                return format!("trajectories from state {}: {}\n", q.start.index(), states.join(", "));
+                // A tabular model: each option as its states after the start.
+                let mut text =
+                    format!("Each option starts at state {} and visits:\n", state_number(mdp, q.start));
+                for (j, t) in q.trajectories.iter().enumerate() {
+                    let states: Vec<StateId> = t.states().collect();
+                    text.push_str(&format!("  {}: states {}\n", j + 1, state_path(mdp, &states)));
+                }
+                return text;
             };
             let panels: Vec<(String, Vec<Cell>, char)> = q
                 .trajectories

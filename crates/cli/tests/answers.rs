@@ -238,3 +238,42 @@ fn show_rewards_draws_each_named_feature() {
     let marks: usize = stdout.lines().skip(2).take(5).map(|l| l.matches('x').count()).sum();
     assert_eq!(marks, domain.features.iter().map(|f| f.cells.len()).sum::<usize>(), "{stdout}");
 }
+
+#[test]
+fn trajectory_queries_on_a_tabular_model_count_differing_steps() {
+    let file = example("tabular.toml");
+    let domain = load(&file).unwrap();
+    let args = ["query", file.to_str().unwrap(), "--k", "2", "--method", "query-projection", "--length", "1"];
+    let (stdout, stderr, ok) = evoi(&[&args[..], &["--format", "json"]].concat(), "");
+    assert!(ok, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let options =
+        MethodOptions { length: std::num::NonZeroUsize::new(1).unwrap(), ..MethodOptions::default() };
+    let runner = evoi_methods::Runner::new(&domain.model, Some(&evoi_mdp::DiscreteDistance), options);
+    let r = runner
+        .run(Method::QueryProjection, domain.model.prior(), evoi_query::QuerySize::new(2, 2).unwrap(), 0)
+        .unwrap();
+    assert_eq!(v["kind"], "trajectory");
+    assert_eq!(v["evoi"].as_f64().unwrap(), r.evoi);
+    let (text, _, ok) = evoi(&args, "");
+    assert!(ok && text.contains("Each option starts at state 0 and visits:"), "{text}");
+    use evoi_mdp::{StateDistance, StateId};
+    let d = evoi_mdp::DiscreteDistance;
+    assert_eq!(
+        (d.distance(StateId::new(2), StateId::new(2)), d.distance(StateId::new(1), StateId::new(3))),
+        (0.0, 1.0)
+    );
+}
+
+#[test]
+fn completions_cover_every_command() {
+    for shell in ["bash", "zsh", "fish"] {
+        let (stdout, stderr, ok) = evoi(&["completions", shell], "");
+        assert!(ok, "{stderr}");
+        for word in ["elicit", "query", "solve", "about-equal", "resume"] {
+            assert!(stdout.contains(word), "{shell}: {word}");
+        }
+    }
+    let (_, stderr, ok) = evoi(&["completions", "tcsh"], "");
+    assert!(!ok && stderr.contains("tcsh"), "{stderr}");
+}

@@ -127,7 +127,9 @@ fn bad_arguments_are_clear_errors() {
         &["query", example("tabular.toml").to_str().unwrap(), "--k", "2", "--method", "disagreement"],
         "",
     );
-    assert!(!ok && stderr.contains("trajectory queries need a grid world"), "{stderr}");
+    // Tabular models take trajectory queries (with their 0/1 distance), but this one's paths are
+    // shorter than the default 4 steps: the error says what to change.
+    assert!(!ok && stderr.contains("try shorter trajectories, --length"), "{stderr}");
     // More options than candidates: asked as `elicit` asks them, one per candidate, and said so.
     let (stdout, stderr, ok) = evoi(&["query", example("tabular.toml").to_str().unwrap(), "--k", "5"], "");
     assert!(

@@ -47,5 +47,6 @@ pub use model::{
 pub use policy::{Policy, PolicyRef, StochasticPolicy};
 pub use reward::{MAX_REWARD_ENTRIES, Reward, RewardSet, check_reward_size};
 pub use trajectory::{
-    StateDistance, Trajectory, sample_trajectory, state_marginals, trajectory_distribution, weighted_index,
+    DiscreteDistance, StateDistance, Trajectory, sample_trajectory, state_marginals, trajectory_distribution,
+    weighted_index,
 };

@@ -168,6 +168,17 @@ pub trait StateDistance {
     }
 }
 
+/// The distance of models without geometry: 0 between a state and itself, 1 between any two
+/// others, so that the distance of two trajectories counts the steps at which they differ.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct DiscreteDistance;
+
+impl StateDistance for DiscreteDistance {
+    fn distance(&self, a: StateId, b: StateId) -> f64 {
+        if a == b { 0.0 } else { 1.0 }
+    }
+}
+
 /// The distribution of the state reached after each of `steps` steps of `policy` from `start`
 /// (terminal states absorb: a trajectory that ends early stays at its last state). Exact, by
 /// forward propagation; each step's states are sorted by index. Expected step-summed distances

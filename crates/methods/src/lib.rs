@@ -37,7 +37,9 @@ pub enum MethodError {
     #[error("the Sampling baselines need at least one sample (sampling-N or sampling-pool-N with N >= 1)")]
     NoSamples,
     /// A trajectory method on a model without a distance between states.
-    #[error("{method}: trajectory queries need a grid world (a distance between states)")]
+    #[error(
+        "{method}: trajectory queries need a distance between states (a grid world's, or evoi_mdp::DiscreteDistance)"
+    )]
     NoDistance {
         /// The method's name.
         method: String,

@@ -43,7 +43,7 @@ pub const DEFAULT_LENGTH: usize = 4;
 pub enum TrajectoryError {
     /// No state of those chosen (`StartStates`) has `length` steps before every terminal state.
     #[error(
-        "no start state has {length} steps to go before a terminal state among those chosen (with --starts reachable:H, try a larger H or all)"
+        "no start state has {length} steps to go before a terminal state among those chosen (try shorter trajectories, --length on the command line; with --starts reachable:H, a larger H or all)"
     )]
     NoStartState {
         /// Trajectory length.
