@@ -7,6 +7,7 @@ mod elicit;
 mod json;
 mod progress;
 mod render;
+mod simulate;
 mod transcript;
 
 use std::time::Instant;
@@ -25,6 +26,9 @@ pub use render::draw as draw_panels;
 pub use render::{
     LEGEND, PATH_SHOWN, REWARD_PANELS, Style, colourise, format_belief, legend, likely_path, render,
     reward_panels, state_number, state_path,
+};
+pub use simulate::{
+    SIMULATE_HEADER, SimulateOptions, SimulatedRound, regret_curves, simulate, to_csv, to_svg, write_study,
 };
 pub use transcript::{
     AboutEqual, AnswerJson, RoundRecord, SavedRound, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript,

@@ -4,16 +4,16 @@
 use std::io::{self, BufRead, Write};
 use std::path::PathBuf;
 
+mod args;
+
 use anyhow::Context as _;
-use clap::{Parser, Subcommand, ValueEnum};
+use args::{AboutEqualArg, Format, GreedyArgs, load_domain, operator_model, parse_about_equal, parse_belief};
+use clap::{Parser, Subcommand};
 use evoi_cli::{
-    ElicitOptions, Operator, Style, choose, elicit, likely_path, render, reward_panels, runner, state_path,
-    to_json,
+    ElicitOptions, Operator, SimulateOptions, Style, choose, elicit, likely_path, regret_curves, render,
+    reward_panels, runner, simulate, state_path, to_csv, to_json, to_svg, write_study,
 };
-use evoi_domain_file::{LoadedDomain, load, load_str};
-use evoi_methods::{Method, MethodOptions, StartStates};
-use evoi_policy_query::{GreedyBackend, GreedyOptions};
-use evoi_query::OperatorModel;
+use evoi_methods::{Method, MethodOptions};
 use rand::SeedableRng;
 
 #[derive(Parser)]
@@ -27,118 +27,52 @@ struct Cli {
     command: Command,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum Format {
-    Text,
-    Json,
-}
-
-/// How greedy steps are found.
-#[derive(Clone, Copy, ValueEnum)]
-enum Backend {
-    /// Enumeration while it is cheap (about 16 candidates on the paper's grid), ascent above.
-    Auto,
-    /// Exact subset enumeration (at most 24 candidates).
-    Enumeration,
-    /// Local ascent with certified bounds (any number of candidates).
-    Ascent,
-    /// The paper's MILP, started from the ascent's policy: certifies or improves each step
-    /// within --time-limit.
-    Milp,
-}
-
-/// Options of greedy steps shared by `query` and `elicit`.
-#[derive(clap::Args)]
-struct GreedyArgs {
-    /// How each greedy step is found (greedy, best-known, and query-projection).
-    #[arg(long, value_enum, default_value = "auto")]
-    backend: Backend,
-    /// Seconds the MILP may spend on one step (`--backend milp`); it then keeps the best policy
-    /// found, never worse than the ascent's.
-    #[arg(long, allow_negative_numbers = true)]
-    time_limit: Option<f64>,
-    /// Trajectory methods: the start states scored: `auto` (every state up to 10,000 of them,
-    /// else a sample of 1,000), `all`, `reachable:H` (within H steps of the start) or
-    /// `sample:N[:SEED]`.
-    #[arg(long, default_value = "auto", value_parser = parse_starts)]
-    starts: StartStates,
-    /// Trajectory methods: steps per trajectory (the paper's l = 4). On a tabular model two
-    /// trajectories are compared by the number of steps at which their states differ.
-    #[arg(long, default_value_t = std::num::NonZeroUsize::new(4).unwrap_or(std::num::NonZeroUsize::MIN))]
-    length: std::num::NonZeroUsize,
-}
-
-/// `--about-equal`: a fraction of the value scale, or off.
-#[derive(Clone, Copy, Debug)]
-struct AboutEqualArg(Option<f64>);
-
-fn parse_about_equal(text: &str) -> Result<AboutEqualArg, String> {
-    if text == "off" {
-        return Ok(AboutEqualArg(None));
-    }
-    match text.parse::<f64>() {
-        Ok(f) if f.is_finite() && (0.0..=1.0).contains(&f) => Ok(AboutEqualArg(Some(f))),
-        _ => Err("expected a fraction in [0, 1] of the value scale, or off".into()),
-    }
-}
-
-/// `--belief`: a JSON list of weights, or a file holding one.
-fn parse_belief(text: &str, n: usize) -> anyhow::Result<evoi_query::Belief> {
-    let trimmed = text.trim_start();
-    let json = if trimmed.starts_with('[') {
-        text.to_string()
-    } else {
-        std::fs::read_to_string(text)
-            .with_context(|| format!("--belief {text}: not a JSON list, and not a readable file"))?
-    };
-    let weights: Vec<f64> = serde_json::from_str(&json)
-        .with_context(|| format!("--belief: expected a JSON list of {n} weights, for example [1, 1, 0]"))?;
-    if weights.len() != n {
-        anyhow::bail!("--belief: {} weights given for {n} candidates", weights.len());
-    }
-    evoi_query::Belief::from_weights(weights).context("--belief")
-}
-
-fn parse_starts(text: &str) -> Result<StartStates, String> {
-    let number = |v: &str| v.parse::<u64>().map_err(|_| format!("{v:?} is not a whole number"));
-    let parts: Vec<&str> = text.split(':').collect();
-    match parts.as_slice() {
-        ["auto"] => Ok(StartStates::Auto),
-        ["all"] => Ok(StartStates::All),
-        ["reachable", h] => Ok(StartStates::Reachable { steps: number(h)? as usize }),
-        ["sample", n] | ["sample", n, _] => {
-            let count = std::num::NonZeroUsize::new(number(n)? as usize).ok_or("sample:N needs N >= 1")?;
-            let seed = if let ["sample", _, seed] = parts.as_slice() { number(seed)? } else { 0 };
-            Ok(StartStates::Sample { count, seed })
-        }
-        _ => Err("expected auto, all, reachable:H or sample:N[:SEED]".into()),
-    }
-}
-
-impl GreedyArgs {
-    fn options(&self) -> anyhow::Result<GreedyOptions> {
-        let mut options = GreedyOptions {
-            backend: match self.backend {
-                Backend::Auto => GreedyBackend::Auto,
-                Backend::Enumeration => GreedyBackend::Enumeration,
-                Backend::Ascent => GreedyBackend::Ascent,
-                Backend::Milp => GreedyBackend::Milp,
-            },
-            warm_start: true,
-            ..GreedyOptions::default()
-        };
-        if let Some(seconds) = self.time_limit {
-            if !(seconds.is_finite() && seconds > 0.0 && seconds <= 1e9) {
-                anyhow::bail!("--time-limit {seconds}: expected a number of seconds in (0, 1e9]");
-            }
-            options.solver = options.solver.with_time_limit(std::time::Duration::from_secs_f64(seconds))?;
-        }
-        Ok(options)
-    }
-}
-
 #[derive(Subcommand)]
 enum Command {
+    /// Simulated-user studies: each true candidate in turn answers R rounds of each method's
+    /// questions over S seeds; writes the regret and the belief on the truth per round (CSV) and
+    /// regret against rounds (SVG).
+    #[command(
+        after_help = "Examples:\n  evoi simulate examples/domains/rock-collection.toml --k 2 --methods greedy,query-projection,random\n  \
+        evoi simulate examples/domains/tabular.toml --k 2 --methods greedy,optimal --beta 5 --seeds 20 --out study"
+    )]
+    Simulate {
+        /// A domain file, or `-` to read it from standard input.
+        file: PathBuf,
+        /// Options per question.
+        #[arg(long, short)]
+        k: usize,
+        /// The methods compared, comma-separated (names as for `query`).
+        #[arg(long, value_delimiter = ',', default_value = "greedy,random")]
+        methods: Vec<Method>,
+        /// Rounds per session.
+        #[arg(long, default_value_t = 5)]
+        rounds: usize,
+        /// Sessions per method and true candidate, with seeds --seed, --seed + 1, ...
+        #[arg(long, default_value_t = 10)]
+        seeds: usize,
+        /// The first seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// `all` (every candidate in turn is the truth) or `candidate:I`.
+        #[arg(long, default_value = "all")]
+        operator: String,
+        /// Boltzmann rationality of the simulated operators and of the robot's model of them,
+        /// as for `elicit`; none is the noiseless operator.
+        #[arg(long, allow_negative_numbers = true)]
+        beta: Option<f64>,
+        /// The "about equal" answer, as for `elicit` (a fraction of the value scale, or off).
+        #[arg(long, default_value = "off", value_parser = parse_about_equal)]
+        about_equal: AboutEqualArg,
+        /// Worker threads (default: all cores); the results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Where simulate.csv and simulate.svg go.
+        #[arg(long, default_value = "evoi-simulate")]
+        out: PathBuf,
+        #[command(flatten)]
+        greedy: GreedyArgs,
+    },
     /// Print a shell completion script for evoi.
     #[command(
         after_help = "Examples:\n  evoi completions bash > ~/.local/share/bash-completion/completions/evoi\n  \
@@ -266,22 +200,83 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-/// Loads a domain file, or standard input for `-`.
-fn load_domain(file: &std::path::Path) -> anyhow::Result<LoadedDomain> {
-    if file.as_os_str() == "-" {
-        let mut text = String::new();
-        io::Read::read_to_string(&mut io::stdin(), &mut text)
-            .context("reading the domain from standard input")?;
-        return Ok(load_str(&text, "<stdin>")?);
-    }
-    Ok(load(file)?)
-}
-
 fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
     let stdout = io::stdout();
     let mut out = stdout.lock();
     match cli.command {
+        Command::Simulate {
+            file,
+            k,
+            methods,
+            rounds,
+            seeds,
+            seed,
+            operator,
+            beta,
+            about_equal,
+            threads,
+            out: dir,
+            greedy,
+        } => {
+            let domain = load_domain(&file)?;
+            let n = domain.model.num_candidates();
+            let truths = match operator.as_str() {
+                "all" => (0..n).collect(),
+                other => vec![
+                    other
+                        .strip_prefix("candidate:")
+                        .and_then(|i| i.parse::<usize>().ok())
+                        .with_context(|| format!("--operator {other:?}: expected `all` or `candidate:I`"))?,
+                ],
+            };
+            let operator = operator_model(beta, about_equal, &domain)?;
+            let methods_options = MethodOptions {
+                greedy: greedy.options()?,
+                operator,
+                starts: greedy.starts,
+                length: greedy.length,
+                ..MethodOptions::default()
+            };
+            let options =
+                SimulateOptions { k, methods: methods.clone(), rounds, seeds, seed, truths, methods_options };
+            let jobs = (methods.len() * options.truths.len() * seeds) as u64;
+            let bar = indicatif::ProgressBar::new(jobs);
+            bar.set_style(indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} sessions, eta {eta}",
+            )?);
+            let threads =
+                threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()));
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
+            let rows = pool.install(|| simulate(&domain, &options, &|| bar.inc(1)))?;
+            bar.finish_and_clear();
+            let title = format!(
+                "{}: regret against answers (k = {k})",
+                domain.name.as_deref().unwrap_or("simulated users")
+            );
+            write_study(&dir, &to_csv(&rows), &to_svg(&rows, &methods, &title)?)?;
+            // Regret is >= 0; a mean below zero by rounding (relative to the value scale) shows as 0.
+            let scale = domain.model.candidate_optima()?.value_scale();
+            let shown = |x: f64| if x.abs() <= 1e-12 * scale { 0.0 } else { x };
+            writeln!(out, "{:<18} {:>12} {:>18}", "method", "regret at 0", format!("regret after {rounds}"))?;
+            for (m, curve) in regret_curves(&rows, &methods) {
+                let (first, last) = (curve[0], curve[curve.len() - 1]);
+                writeln!(
+                    out,
+                    "{:<18} {:>12.4} {:>10.4} +- {:.4}",
+                    m.name(),
+                    shown(first.0),
+                    shown(last.0),
+                    shown(last.1)
+                )?;
+            }
+            writeln!(
+                out,
+                "Wrote {} and {}",
+                dir.join("simulate.csv").display(),
+                dir.join("simulate.svg").display()
+            )?;
+        }
         Command::Completions { shell } => {
             use clap::CommandFactory as _;
             clap_complete::generate(shell, &mut Cli::command(), "evoi", &mut out);
@@ -406,14 +401,7 @@ fn run() -> anyhow::Result<()> {
             } else {
                 Method::Greedy
             });
-            let mut model = match beta {
-                None => OperatorModel::noiseless(),
-                Some(beta) => OperatorModel::boltzmann(beta).context("--beta")?,
-            };
-            if let AboutEqualArg(Some(fraction)) = about_equal {
-                let scale = domain.model.candidate_optima()?.value_scale();
-                model = model.with_no_preference(fraction * scale).context("--about-equal")?;
-            }
+            let model = operator_model(beta, about_equal, &domain)?;
             let belief = belief.map(|b| parse_belief(&b, domain.model.num_candidates())).transpose()?;
             let methods = MethodOptions {
                 greedy: greedy.options()?,

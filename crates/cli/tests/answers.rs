@@ -277,3 +277,59 @@ fn completions_cover_every_command() {
     let (_, stderr, ok) = evoi(&["completions", "tcsh"], "");
     assert!(!ok && stderr.contains("tcsh"), "{stderr}");
 }
+
+#[test]
+fn simulate_is_thread_independent_and_starts_at_the_prior_plans_regret() {
+    let file = example("rock-collection.toml");
+    let (one, two) = (scratch("sim-one"), scratch("sim-two"));
+    let args = |out: &PathBuf, threads: &str| -> Vec<String> {
+        [
+            "simulate",
+            file.to_str().unwrap(),
+            "--k",
+            "2",
+            "--methods",
+            "greedy,random",
+            "--seeds",
+            "3",
+            "--rounds",
+            "3",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(
+            ["--beta", "2", "--threads", threads, "--out", out.to_str().unwrap()]
+                .iter()
+                .map(|s| s.to_string()),
+        )
+        .collect()
+    };
+    for (out, threads) in [(&one, "1"), (&two, "2")] {
+        let a = args(out, threads);
+        let (stdout, stderr, ok) = evoi(&a.iter().map(String::as_str).collect::<Vec<_>>(), "");
+        assert!(ok && stdout.contains("regret after 3"), "{stderr}{stdout}");
+    }
+    let csv = std::fs::read_to_string(one.join("simulate.csv")).unwrap();
+    assert_eq!(csv, std::fs::read_to_string(two.join("simulate.csv")).unwrap(), "1 and 2 threads");
+    assert_eq!(
+        std::fs::read_to_string(one.join("simulate.svg")).unwrap(),
+        std::fs::read_to_string(two.join("simulate.svg")).unwrap()
+    );
+    // 2 methods x 5 candidates x 3 seeds x (1 + 3 rounds).
+    assert_eq!(csv.lines().count(), 1 + 2 * 5 * 3 * 4);
+    let domain = load(&file).unwrap();
+    for line in csv.lines().skip(1).filter(|l| l.split(',').nth(3) == Some("0")) {
+        let f: Vec<&str> = line.split(',').collect();
+        let truth: usize = f[1].parse().unwrap();
+        let expected = evoi_cli::regret(&domain.model, domain.model.prior(), truth).unwrap();
+        assert_eq!(f[4], format!("{expected:.9}"), "{line}");
+    }
+    // Files that are not ours are never replaced.
+    std::fs::write(one.join("simulate.csv"), "my own data\n").unwrap();
+    let a = args(&one, "1");
+    let (_, stderr, ok) = evoi(&a.iter().map(String::as_str).collect::<Vec<_>>(), "");
+    assert!(!ok && stderr.contains("was not written by evoi simulate"), "{stderr}");
+    assert_eq!(std::fs::read_to_string(one.join("simulate.csv")).unwrap(), "my own data\n");
+    std::fs::remove_dir_all(&one).unwrap();
+    std::fs::remove_dir_all(&two).unwrap();
+}

@@ -1,0 +1,266 @@
+//! `evoi simulate`: simulated-user studies on a domain file. Each true candidate in turn answers
+//! R rounds of each method's questions, over S seeds, through the same session type as
+//! `elicit`; the regret of the robot's plan and the belief on the truth are recorded per round,
+//! in parallel and deterministically.
+
+use std::path::Path;
+
+use anyhow::{Context as _, bail};
+use evoi_domain_file::LoadedDomain;
+use evoi_methods::{Method, MethodOptions};
+use evoi_query::weighted_index;
+use evoi_session::{Reply, Session, SessionOptions, Status};
+use plotters::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::regret;
+
+/// What a study runs.
+#[derive(Debug, Clone)]
+pub struct SimulateOptions {
+    /// Options per question.
+    pub k: usize,
+    /// The methods compared.
+    pub methods: Vec<Method>,
+    /// Rounds per session.
+    pub rounds: usize,
+    /// Seeds per (method, true candidate): seed, seed + 1, ...
+    pub seeds: usize,
+    /// The first seed.
+    pub seed: u64,
+    /// The true candidates (default: every candidate in turn).
+    pub truths: Vec<usize>,
+    /// The methods' options, with the operator model (the simulated operators answer by it).
+    pub methods_options: MethodOptions,
+}
+
+/// One row of the study's CSV: after `round` answers (0: before any question).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulatedRound {
+    /// The method.
+    pub method: Method,
+    /// The true candidate.
+    pub truth: usize,
+    /// The session's seed.
+    pub seed: u64,
+    /// Answers given so far.
+    pub round: usize,
+    /// V*_truth - V_truth of the plan optimal for the belief.
+    pub regret: f64,
+    /// The belief's probability of the true candidate.
+    pub belief_on_truth: f64,
+}
+
+/// The CSV header.
+pub const SIMULATE_HEADER: &str = "method,truth,seed,round,regret,belief_on_truth";
+
+/// Runs the study: one session per (method, truth, seed), in parallel; rows in that order, then
+/// by round. A session whose belief becomes certain keeps its last regret for the rounds left.
+pub fn simulate(
+    domain: &LoadedDomain,
+    options: &SimulateOptions,
+    progress: &(dyn Fn() + Sync),
+) -> anyhow::Result<Vec<SimulatedRound>> {
+    let n = domain.model.num_candidates();
+    if let Some(&t) = options.truths.iter().find(|&&t| t >= n) {
+        bail!("--operator candidate:{t}: the domain has {n} candidates (0-based)");
+    }
+    if options.methods.is_empty() || options.seeds == 0 || options.rounds == 0 {
+        bail!("simulate needs at least one method, one seed and one round");
+    }
+    domain.model.candidate_optima()?;
+    let jobs: Vec<(usize, Method, usize, u64)> = options
+        .methods
+        .iter()
+        .enumerate()
+        .flat_map(|(m, &method)| {
+            options
+                .truths
+                .iter()
+                .flat_map(move |&truth| (0..options.seeds as u64).map(move |s| (m, method, truth, s)))
+        })
+        .collect();
+    let runs: Vec<Vec<SimulatedRound>> = jobs
+        .par_iter()
+        .map(|&(m, method, truth, s)| {
+            let seed = options.seed.wrapping_add(s);
+            let rows = one_session(domain, options, method, truth, seed, (m * n + truth) as u64);
+            progress();
+            rows.with_context(|| format!("{method}, candidate {truth}, seed {seed}"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    Ok(runs.into_iter().flatten().collect())
+}
+
+fn one_session(
+    domain: &LoadedDomain,
+    options: &SimulateOptions,
+    method: Method,
+    truth: usize,
+    seed: u64,
+    stream: u64,
+) -> anyhow::Result<Vec<SimulatedRound>> {
+    let model = &domain.model;
+    let session_options =
+        SessionOptions { k: options.k, method, seed, methods: options.methods_options.clone() };
+    let mut session =
+        Session::new(model, Some(crate::distance(domain)), session_options, model.prior().clone())?;
+    // The operator's answers: one ChaCha8 stream per (method, truth), seeded by the session's seed.
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(stream);
+    let row = |round: usize, belief: &evoi_query::Belief| -> anyhow::Result<SimulatedRound> {
+        Ok(SimulatedRound {
+            method,
+            truth,
+            seed,
+            round,
+            regret: regret(model, belief, truth)?,
+            belief_on_truth: belief.probabilities()[truth],
+        })
+    };
+    let mut rows = vec![row(0, session.belief())?];
+    for round in 1..=options.rounds {
+        let asking = session.prepare()? == Status::Asking;
+        let reply = match session.question() {
+            Some(q) if asking => {
+                let m = q.options();
+                match weighted_index(q.result.responses.row(truth), &mut rng) {
+                    Some(j) if j < m => Some(Reply::Option(j)),
+                    Some(_) => Some(Reply::NoPreference),
+                    None => None,
+                }
+            }
+            _ => None,
+        };
+        match reply {
+            Some(reply) => {
+                session.answer(reply)?;
+                rows.push(row(round, session.belief())?);
+            }
+            None => {
+                // Certain (or an answer no model gives): the plan no longer changes.
+                let last = rows[rows.len() - 1].clone();
+                rows.push(SimulatedRound { round, ..last });
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// The rows as CSV, numbers with 9 decimals.
+pub fn to_csv(rows: &[SimulatedRound]) -> String {
+    let mut text = format!("{SIMULATE_HEADER}\n");
+    for r in rows {
+        text.push_str(&format!(
+            "{},{},{},{},{:.9},{:.9}\n",
+            r.method, r.truth, r.seed, r.round, r.regret, r.belief_on_truth
+        ));
+    }
+    text
+}
+
+/// Mean regret and its 95% interval (1.96 sd / sqrt(count)) per method and round.
+pub fn regret_curves(rows: &[SimulatedRound], methods: &[Method]) -> Vec<(Method, Vec<(f64, f64)>)> {
+    methods
+        .iter()
+        .map(|&m| {
+            let rounds = rows.iter().filter(|r| r.method == m).map(|r| r.round).max().unwrap_or(0);
+            let curve = (0..=rounds)
+                .map(|round| {
+                    let xs: Vec<f64> =
+                        rows.iter().filter(|r| r.method == m && r.round == round).map(|r| r.regret).collect();
+                    let count = xs.len().max(1) as f64;
+                    let mean = xs.iter().sum::<f64>() / count;
+                    let var = if xs.len() > 1 {
+                        xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (count - 1.0)
+                    } else {
+                        0.0
+                    };
+                    (mean, 1.96 * var.sqrt() / count.sqrt())
+                })
+                .collect();
+            (m, curve)
+        })
+        .collect()
+}
+
+const COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+/// The SVG of regret against rounds: one line per method with its 95% intervals.
+pub fn to_svg(rows: &[SimulatedRound], methods: &[Method], title: &str) -> anyhow::Result<String> {
+    let curves = regret_curves(rows, methods);
+    let rounds = curves.iter().map(|(_, c)| c.len()).max().unwrap_or(1).max(2) - 1;
+    let top =
+        curves.iter().flat_map(|(_, c)| c.iter().map(|(m, ci)| m + ci)).fold(0.0f64, f64::max).max(1e-9)
+            * 1.1;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 480)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(64)
+            .build_cartesian_2d(-0.2f64..rounds as f64 + 0.2, 0.0f64..top)?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .x_desc("answers given")
+            .y_desc("regret of the robot's plan")
+            .x_labels(rounds + 1)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .draw()?;
+        // Methods are set a little apart along x, so that equal curves stay visible.
+        let spread = 0.12 / curves.len().max(1) as f64;
+        for (i, (method, curve)) in curves.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            let dx = (i as f64 - (curves.len() as f64 - 1.0) / 2.0) * spread;
+            let points: Vec<(f64, f64)> =
+                curve.iter().enumerate().map(|(r, (m, _))| (r as f64 + dx, *m)).collect();
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))?
+                .label(method.name())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2)));
+            chart.draw_series(curve.iter().enumerate().map(|(r, (m, ci))| {
+                ErrorBar::new_vertical(r as f64 + dx, (m - ci).max(0.0), *m, m + ci, colour.filled(), 6)
+            }))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()?;
+        root.present()?;
+    }
+    Ok(svg.replacen("<svg ", "<!-- written by evoi simulate -->\n<svg ", 1))
+}
+
+/// Writes `simulate.csv` and `simulate.svg` into `dir`, replacing only files an earlier
+/// `evoi simulate` wrote.
+pub fn write_study(dir: &Path, csv: &str, svg: &str) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
+    for (name, text, ours) in
+        [("simulate.csv", csv, SIMULATE_HEADER), ("simulate.svg", svg, "<!-- written by evoi simulate -->")]
+    {
+        let path = dir.join(name);
+        if std::fs::symlink_metadata(&path).is_ok() {
+            let ours = path.is_file() && std::fs::read_to_string(&path).is_ok_and(|text| text.contains(ours));
+            if !ours {
+                bail!("{}: exists and was not written by evoi simulate; not replacing it", path.display());
+            }
+        }
+        evoi_io::write_atomic(&path, text.as_bytes()).with_context(|| path.display().to_string())?;
+    }
+    Ok(())
+}
