@@ -66,21 +66,37 @@ pub(crate) fn parse_about_equal(text: &str) -> Result<AboutEqualArg, String> {
     }
 }
 
-/// The operator model of `--beta` and `--about-equal`.
-pub(crate) fn operator_model(
+/// The operator models of `--beta` and `--about-equal F`, for policy queries and for
+/// trajectory queries of `length` steps. "About equal" is in each kind's own units: within F of
+/// the largest range of a candidate's values (max over r of V*_r - min_r, unchanged when a
+/// reward is shifted) for plans, and within F of the largest distance two trajectories can have
+/// (length times the largest distance between two states: the grid's width + height - 2, or 1 on
+/// a tabular model) for paths.
+pub(crate) fn operator_models(
     beta: Option<f64>,
     about_equal: AboutEqualArg,
     domain: &LoadedDomain,
-) -> anyhow::Result<OperatorModel> {
-    let mut model = match beta {
+    length: std::num::NonZeroUsize,
+) -> anyhow::Result<(OperatorModel, Option<OperatorModel>)> {
+    let base = match beta {
         None => OperatorModel::noiseless(),
         Some(beta) => OperatorModel::boltzmann(beta).context("--beta")?,
     };
-    if let AboutEqualArg(Some(fraction)) = about_equal {
-        let scale = domain.model.candidate_optima()?.value_scale();
-        model = model.with_no_preference(fraction * scale).context("--about-equal")?;
-    }
-    Ok(model)
+    let AboutEqualArg(Some(fraction)) = about_equal else { return Ok((base, None)) };
+    let optima = domain.model.candidate_optima()?;
+    let range =
+        optima.max_values().iter().zip(optima.min_values()).fold(0.0_f64, |m, (hi, lo)| m.max(hi - lo));
+    let step = domain.geometry.map_or(1.0, |g| (g.width + g.height).saturating_sub(2).max(1) as f64);
+    let policies = base.with_no_preference(fraction * range).context("--about-equal")?;
+    let paths = base.with_no_preference(fraction * step * length.get() as f64).context("--about-equal")?;
+    Ok((policies, Some(paths)))
+}
+
+/// `--operator candidate:I`, where the other accepted word is `other`.
+pub(crate) fn parse_candidate(text: &str, other: &str) -> anyhow::Result<usize> {
+    text.strip_prefix("candidate:")
+        .and_then(|i| i.parse::<usize>().ok())
+        .with_context(|| format!("--operator {text:?}: expected `{other}` or `candidate:I`"))
 }
 
 /// `--belief`: a JSON list of weights, or a file holding one.

@@ -7,17 +7,16 @@ use std::path::PathBuf;
 
 use anyhow::{Context as _, bail};
 use evoi_domain_file::LoadedDomain;
-use evoi_grid::Cell;
 use evoi_methods::{Method, MethodOptions, QueryKind};
-use evoi_query::{Belief, RewardUncertainMdp, weighted_index};
+use evoi_query::{Belief, RewardUncertainMdp};
 use evoi_session::{Question, Reply, Session, SessionOptions, Status};
-use rand_chacha::ChaCha8Rng;
 
-use crate::render::{Style, draw, reward_panels};
+use crate::render::{Style, draw_plan, reward_panels};
 use crate::transcript::{
-    AboutEqual, AnswerJson, RoundRecord, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript, TranscriptFile,
+    AboutEqual, AnswerJson, ResumeCheck, RoundRecord, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript,
+    TranscriptFile,
 };
-use crate::{Chosen, format_belief, likely_path, progress, render, to_json};
+use crate::{Chosen, format_belief, progress, render, to_json};
 
 /// Who answers the questions.
 #[derive(Debug)]
@@ -31,11 +30,13 @@ pub enum Operator<R, W> {
     },
     /// A simulated operator holding candidate `candidate`'s reward, who answers by the query's
     /// response model: noiseless, or Boltzmann-rational when the methods' operator model is.
+    /// Round r's answer is drawn with the round's own seed from `seed` (the session's seed), so
+    /// a resumed session answers as an uninterrupted one.
     Simulated {
         /// The true candidate.
         candidate: usize,
-        /// Seeded draws of Boltzmann answers.
-        rng: Box<ChaCha8Rng>,
+        /// The seed of the draws.
+        seed: u64,
     },
 }
 
@@ -88,13 +89,8 @@ impl<R: BufRead, W: Write> Operator<R, W> {
                     )?,
                 }
             },
-            Operator::Simulated { candidate, rng } => {
-                let row = question.result.responses.row(*candidate);
-                Ok(match weighted_index(row, rng.as_mut()) {
-                    Some(j) if j < m => Action::Reply(Reply::Option(j)),
-                    Some(_) => Action::Reply(Reply::NoPreference),
-                    None => Action::Stop,
-                })
+            Operator::Simulated { candidate, seed } => {
+                Ok(question.simulated_reply(*candidate, *seed).map_or(Action::Stop, Action::Reply))
             }
         }
     }
@@ -160,23 +156,22 @@ pub fn elicit<R: BufRead, W: Write>(
     if !(options.min_evoi.is_finite()) {
         bail!("--min-evoi {}: expected a finite number", options.min_evoi);
     }
+    if options.resume.is_some() && options.belief.is_some() {
+        bail!(
+            "--belief and --resume: a resumed session starts from its transcript's belief; give one of them"
+        );
+    }
+    let m = &options.methods;
+    let settings = format!(
+        "operator {:?}; trajectory operator {:?}; length {}; starts {:?}; backend {:?}",
+        m.operator, m.trajectory_operator, m.length, m.starts, m.greedy.backend
+    );
     let saved = options.resume.as_deref().map(SavedTranscript::read).transpose()?;
     let start = match (&saved, &options.belief) {
         (Some(s), _) => Belief::new(s.start_belief.clone()).context("--resume: the starting belief")?,
         (None, Some(b)) => b.clone(),
         (None, None) => domain.model.prior().clone(),
     };
-    if let Some(s) = &saved {
-        let method = options.method.name();
-        if (s.method.as_str(), s.k, s.seed) != (method.as_str(), options.k, options.seed) {
-            bail!(
-                "--resume: the transcript was made with --method {} --k {} --seed {}; pass the same to continue it",
-                s.method,
-                s.k,
-                s.seed
-            );
-        }
-    }
     let path = options.transcript.clone().or_else(|| options.resume.clone());
     let file = path.as_deref().map(TranscriptFile::new).transpose()?;
     let session_options = SessionOptions {
@@ -189,15 +184,15 @@ pub fn elicit<R: BufRead, W: Write>(
         Session::new(&domain.model, Some(crate::distance(domain)), session_options, start.clone())?;
     let mut records: Vec<RoundRecord> = Vec::new();
     if let Some(s) = saved {
-        let mut restored = Vec::new();
+        let restored = s.checked_rounds(&ResumeCheck {
+            method: options.method.name(),
+            k: options.k,
+            seed: options.seed,
+            settings: &settings,
+            candidates: &domain.candidate_names,
+            rounds: options.rounds,
+        })?;
         for (i, r) in s.rounds.into_iter().enumerate() {
-            let reply = match r.answer {
-                AnswerJson::Option(j) if j >= 1 => Reply::Option(j - 1),
-                AnswerJson::Option(_) => bail!("--resume: round {} has answer 0", i + 1),
-                AnswerJson::Word(AboutEqual::AboutEqual) => Reply::NoPreference,
-            };
-            let (before, after) = (Belief::new(r.before.clone())?, Belief::new(r.posterior.clone())?);
-            restored.push((reply, before, after));
             records.push(RoundRecord {
                 round: i + 1,
                 query: r.query,
@@ -208,9 +203,10 @@ pub fn elicit<R: BufRead, W: Write>(
             });
         }
         session.restore(restored)?;
+        let rounds = if records.len() == 1 { "round" } else { "rounds" };
         writeln!(
             out,
-            "Resumed after {} answered rounds. Belief: {}",
+            "Resumed after {} answered {rounds}. Belief: {}",
             records.len(),
             format_belief(domain, session.belief())
         )?;
@@ -221,6 +217,7 @@ pub fn elicit<R: BufRead, W: Write>(
         method: options.method.name(),
         k: options.k,
         seed: options.seed,
+        settings: settings.clone(),
         candidates: domain.candidate_names.clone(),
         start_belief: start.probabilities().to_vec(),
         rounds: records.to_vec(),
@@ -243,7 +240,10 @@ pub fn elicit<R: BufRead, W: Write>(
         let question = session.question().context("a prepared question")?.clone();
         let r = &question.result;
         if r.evoi < options.min_evoi {
-            stopped = format!("the next query's EVOI {:.6} is below {}", r.evoi, options.min_evoi);
+            // EVOI >= 0; a value below zero by rounding (relative to the value scale) shows as 0.
+            let scale = domain.model.candidate_optima()?.value_scale();
+            let evoi = if r.evoi.abs() <= 1e-12 * scale { 0.0 } else { r.evoi };
+            stopped = format!("the next query's EVOI {evoi:.6} is below {}", options.min_evoi);
             break;
         }
         writeln!(
@@ -270,6 +270,11 @@ pub fn elicit<R: BufRead, W: Write>(
                 if let Some(undone) = session.undo() {
                     records.pop();
                     writeln!(out, "Took back the answer of round {}; its question again:", undone.round)?;
+                    if let Some(file) = &file {
+                        let progress =
+                            format!("in progress: {} rounds answered after an undo", records.len());
+                        file.write(&transcript(&records, session.belief(), progress))?;
+                    }
                 }
                 continue;
             }
@@ -278,6 +283,15 @@ pub fn elicit<R: BufRead, W: Write>(
         let query = serde_json::to_value(to_json(domain, &question.belief, &chosen)?)?;
         let round = session.answer(reply)?.clone();
         if !round.informative {
+            if truth.is_none() {
+                // It tells the robot nothing: ask again rather than spend a round on it.
+                session.undo();
+                writeln!(
+                    out,
+                    "No candidate with weight would give that answer, so it tells the robot nothing; please answer again (this round is not counted)."
+                )?;
+                continue;
+            }
             writeln!(out, "No candidate with weight would give that answer; the belief is unchanged.")?;
         }
         let answer = match reply {
@@ -322,11 +336,8 @@ pub fn elicit<R: BufRead, W: Write>(
     for (name, v) in domain.candidate_names.iter().zip(&values) {
         writeln!(out, "  {name}: {v:.4}")?;
     }
-    if let Some(g) = domain.geometry {
-        let path: Vec<Cell> =
-            likely_path(domain.model.mdp(), &plan).iter().skip(1).map(|&s| g.cell(s)).collect();
-        let start = domain.model.mdp().start_distribution().next().map(|x| x.0);
-        write!(out, "{}", draw(domain, g, start, &[("final plan".into(), path, '*')], &options.style))?;
+    if let Some(drawing) = draw_plan(domain, &plan, "final plan", &options.style) {
+        write!(out, "{drawing}")?;
     }
     Ok(done)
 }

@@ -156,7 +156,7 @@ pub fn to_json(domain: &LoadedDomain, belief: &Belief, chosen: &Chosen) -> anyho
         schema: "evoi-query/1",
         method: result.method.name(),
         kind,
-        k: r.num_responses(),
+        k: result.num_options(),
         candidates: domain.candidate_names.clone(),
         belief: belief.probabilities().to_vec(),
         start,

@@ -22,13 +22,14 @@ pub use elicit::{
     Action, Answer, ElicitOptions, MAX_ANSWER_BYTES, Operator, elicit, parse_answer, read_answer, regret,
 };
 pub use json::{OptionJson, QueryJson, SolveCandidateJson, SolveJson, StepJson, solve_json, to_json};
-pub use render::draw as draw_panels;
 pub use render::{
     LEGEND, PATH_SHOWN, REWARD_PANELS, Style, colourise, format_belief, legend, likely_path, render,
     reward_panels, state_number, state_path,
 };
+pub use render::{draw as draw_panels, draw_plan};
 pub use simulate::{
-    SIMULATE_HEADER, SimulateOptions, SimulatedRound, regret_curves, simulate, to_csv, to_svg, write_study,
+    SIMULATE_HEADER, SimulateOptions, SimulatedRound, check_study_dir, regret_curves, simulate, to_csv,
+    to_svg, write_study,
 };
 pub use transcript::{
     AboutEqual, AnswerJson, RoundRecord, SavedRound, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript,

@@ -7,14 +7,16 @@ use std::path::PathBuf;
 mod args;
 
 use anyhow::Context as _;
-use args::{AboutEqualArg, Format, GreedyArgs, load_domain, operator_model, parse_about_equal, parse_belief};
+use args::{
+    AboutEqualArg, Format, GreedyArgs, load_domain, operator_models, parse_about_equal, parse_belief,
+    parse_candidate,
+};
 use clap::{Parser, Subcommand};
 use evoi_cli::{
-    ElicitOptions, Operator, SimulateOptions, Style, choose, elicit, likely_path, regret_curves, render,
-    reward_panels, runner, simulate, state_path, to_csv, to_json, to_svg, write_study,
+    ElicitOptions, Operator, SimulateOptions, Style, check_study_dir, choose, elicit, likely_path,
+    regret_curves, render, reward_panels, runner, simulate, state_path, to_csv, to_json, to_svg, write_study,
 };
 use evoi_methods::{Method, MethodOptions};
-use rand::SeedableRng;
 
 #[derive(Parser)]
 #[command(
@@ -61,7 +63,8 @@ enum Command {
         /// as for `elicit`; none is the noiseless operator.
         #[arg(long, allow_negative_numbers = true)]
         beta: Option<f64>,
-        /// The "about equal" answer, as for `elicit` (a fraction of the value scale, or off).
+        /// The "about equal" answer, as for `elicit` (a fraction, or off; off by default here, so
+        /// that simulated operators always pick an option).
         #[arg(long, default_value = "off", value_parser = parse_about_equal)]
         about_equal: AboutEqualArg,
         /// Worker threads (default: all cores); the results do not depend on it.
@@ -155,9 +158,10 @@ enum Command {
         /// distance from her own path (trajectory queries); none is the noiseless operator.
         #[arg(long, allow_negative_numbers = true)]
         beta: Option<f64>,
-        /// The operator may answer "about equal" (`=`) when her two best options are within
-        /// this fraction of the candidates' value scale; the robot models that answer, so the
-        /// posterior stays right. `off` removes the answer.
+        /// The operator may answer "about equal" (`=`) when her two best options are within this
+        /// fraction of the largest difference options can have: of a candidate's range of plan
+        /// values for plans, of the largest distance between two paths for paths. The robot
+        /// models that answer, so the posterior stays right. `off` removes the answer.
         #[arg(long, default_value = "0.02", value_parser = parse_about_equal)]
         about_equal: AboutEqualArg,
         /// Start from this belief instead of the file's prior: a JSON list of weights, one per
@@ -223,17 +227,13 @@ fn run() -> anyhow::Result<()> {
             let n = domain.model.num_candidates();
             let truths = match operator.as_str() {
                 "all" => (0..n).collect(),
-                other => vec![
-                    other
-                        .strip_prefix("candidate:")
-                        .and_then(|i| i.parse::<usize>().ok())
-                        .with_context(|| format!("--operator {other:?}: expected `all` or `candidate:I`"))?,
-                ],
+                other => vec![parse_candidate(other, "all")?],
             };
-            let operator = operator_model(beta, about_equal, &domain)?;
+            let (operator, trajectory_operator) = operator_models(beta, about_equal, &domain, greedy.length)?;
             let methods_options = MethodOptions {
                 greedy: greedy.options()?,
                 operator,
+                trajectory_operator,
                 starts: greedy.starts,
                 length: greedy.length,
                 ..MethodOptions::default()
@@ -248,6 +248,7 @@ fn run() -> anyhow::Result<()> {
             let threads =
                 threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()));
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
+            check_study_dir(&dir)?;
             let rows = pool.install(|| simulate(&domain, &options, &|| bar.inc(1)))?;
             bar.finish_and_clear();
             let title = format!(
@@ -304,12 +305,9 @@ fn run() -> anyhow::Result<()> {
             {
                 writeln!(out, "  {name:<24} prior {p:.3}  value {v:.4}")?;
             }
-            match domain.geometry {
-                Some(g) => {
-                    let path = likely_path(model.mdp(), &plan).iter().skip(1).map(|&s| g.cell(s)).collect();
-                    let start = model.mdp().start_distribution().next().map(|x| x.0);
-                    let panels = [("most likely path".to_string(), path, '*')];
-                    write!(out, "{}", evoi_cli::draw_panels(&domain, g, start, &panels, &Style::detect()))?;
+            match evoi_cli::draw_plan(&domain, &plan, "most likely path", &Style::detect()) {
+                Some(drawing) => {
+                    write!(out, "{drawing}")?;
                     if show_rewards {
                         write!(out, "What the rewards mark:\n{}", reward_panels(&domain, &Style::detect()))?;
                     }
@@ -336,15 +334,7 @@ fn run() -> anyhow::Result<()> {
                 .with_context(|| file.display().to_string())?;
             let r = &chosen.result;
             let shown = r.num_options();
-            let fewer = (shown < k).then(|| {
-                if support < k {
-                    format!(
-                        "Only {support} candidates have weight, so {shown} options are asked rather than {k}."
-                    )
-                } else {
-                    format!("Only {shown} distinct options are worth asking about ({k} asked for).")
-                }
-            });
+            let fewer = evoi_session::fewer_options_note(r.method.kind(), shown, k, support);
             match format {
                 Format::Json => {
                     serde_json::to_writer_pretty(&mut out, &to_json(&domain, &belief, &chosen)?)?;
@@ -401,11 +391,13 @@ fn run() -> anyhow::Result<()> {
             } else {
                 Method::Greedy
             });
-            let model = operator_model(beta, about_equal, &domain)?;
+            let (policy_operator, trajectory_operator) =
+                operator_models(beta, about_equal, &domain, greedy.length)?;
             let belief = belief.map(|b| parse_belief(&b, domain.model.num_candidates())).transpose()?;
             let methods = MethodOptions {
                 greedy: greedy.options()?,
-                operator: model,
+                operator: policy_operator,
+                trajectory_operator,
                 starts: greedy.starts,
                 length: greedy.length,
                 ..MethodOptions::default()
@@ -426,16 +418,7 @@ fn run() -> anyhow::Result<()> {
             let stdin = io::stdin();
             let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {
                 "human" => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },
-                other => {
-                    let index =
-                        other.strip_prefix("candidate:").and_then(|i| i.parse::<usize>().ok()).with_context(
-                            || format!("--operator {other:?}: expected `human` or `candidate:I`"),
-                        )?;
-                    Operator::Simulated {
-                        candidate: index,
-                        rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(seed)),
-                    }
-                }
+                other => Operator::Simulated { candidate: parse_candidate(other, "human")?, seed },
             };
             elicit(&domain, &options, &mut op, &mut out).with_context(|| file.display().to_string())?;
         }

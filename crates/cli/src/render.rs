@@ -81,14 +81,19 @@ impl Style {
         Self { width: 80, colour: false }
     }
 
-    /// The width of `COLUMNS` (80 when unset or not a number), and colour when standard output
-    /// is a terminal and `NO_COLOR` is unset or empty.
+    /// The width of `COLUMNS` when it is set (at least 20), else of the terminal that standard
+    /// output is, else 80; colour when standard output is a terminal and `NO_COLOR` is unset or
+    /// empty.
     pub fn detect() -> Self {
         use std::io::IsTerminal as _;
-        let width =
-            std::env::var("COLUMNS").ok().and_then(|c| c.trim().parse::<usize>().ok()).filter(|&w| w >= 20);
+        let columns =
+            std::env::var("COLUMNS").ok().and_then(|c| c.trim().parse::<usize>().ok()).map(|w| w.max(20));
+        let terminal = || terminal_size::terminal_size().map(|(w, _)| usize::from(w.0).max(20));
         let no_colour = std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty());
-        Self { width: width.unwrap_or(80), colour: std::io::stdout().is_terminal() && !no_colour }
+        Self {
+            width: columns.or_else(terminal).unwrap_or(80),
+            colour: std::io::stdout().is_terminal() && !no_colour,
+        }
     }
 
     fn draw(&self) -> DrawOptions {
@@ -96,30 +101,38 @@ impl Style {
     }
 }
 
-/// What the marks of a drawing mean.
-pub const LEGEND: &str = "Legend: S start, # the episode ends there, + some candidate rewards the cell, \
-     - candidates only penalise it, 1-9 then a-z: the path's steps in order (a cell shows the last \
-     step that enters it).";
+/// What the marks of a drawing mean, entry by entry.
+pub const LEGEND: [&str; 5] = [
+    "S start",
+    "# the episode ends there",
+    "+ some candidate rewards the cell",
+    "- candidates only penalise it",
+    "1-9 then a-z: the path's steps in order (a cell shows the last step that enters it)",
+];
 
-/// The legend, wrapped to `width`.
+/// The legend, wrapped to `width` between entries (and within an entry only when it is wider
+/// than a line).
 pub fn legend(width: usize) -> String {
-    let mut out = String::new();
-    let mut line = String::new();
-    for word in LEGEND.split(' ') {
-        if !line.is_empty() && line.len() + 1 + word.len() > width {
-            out.push_str(&line);
-            out.push('\n');
-            line = format!("  {word}");
-        } else {
-            if !line.is_empty() {
-                line.push(' ');
+    let mut lines: Vec<String> = vec!["Legend:".into()];
+    for (i, entry) in LEGEND.iter().enumerate() {
+        let piece = format!("{entry}{}", if i + 1 == LEGEND.len() { "." } else { ";" });
+        let last = lines.len() - 1;
+        if lines[last].chars().count() + 1 + piece.chars().count() <= width {
+            lines[last].push(' ');
+            lines[last].push_str(&piece);
+            continue;
+        }
+        let mut line = String::from(" ");
+        for word in piece.split(' ') {
+            if line.chars().count() + 1 + word.chars().count() > width && !line.trim().is_empty() {
+                lines.push(std::mem::replace(&mut line, String::from(" ")));
             }
+            line.push(' ');
             line.push_str(word);
         }
+        lines.push(line);
     }
-    out.push_str(&line);
-    out.push('\n');
-    out
+    lines.join("\n") + "\n"
 }
 
 /// A drawing with ANSI colours on its grid rows: steps bold cyan, `+` green, `-` red, `S` bold
@@ -163,6 +176,15 @@ pub fn draw(
     let mut text = render_panels_with(geometry, &background(domain, geometry, start), panels, &style.draw());
     text.push_str(&legend(style.width));
     if style.colour { colourise(&text) } else { text }
+}
+
+/// A plan drawn along its most likely path from the start, under `title`; `None` without a grid.
+pub fn draw_plan(domain: &LoadedDomain, plan: &Policy, title: &str, style: &Style) -> Option<String> {
+    let g = domain.geometry?;
+    let mdp = domain.model.mdp();
+    let path: Vec<Cell> = likely_path(mdp, plan).iter().skip(1).map(|&s| g.cell(s)).collect();
+    let start = mdp.start_distribution().next().map(|x| x.0);
+    Some(draw(domain, g, start, &[(title.to_string(), path, '*')], style))
 }
 
 /// The background of a grid drawing: `S` at the start, `#` on terminal cells, `+` where some
@@ -291,7 +313,8 @@ pub fn reward_panels(domain: &LoadedDomain, style: &Style) -> String {
     if of > panels.len() {
         text.push_str(&format!("(The first {} of {of} panels.)\n", panels.len()));
     }
-    if style.colour { colourise(&text) } else { text }
+    // Not coloured: its marks are not path steps.
+    text
 }
 
 /// `name: p` for every candidate with positive probability.

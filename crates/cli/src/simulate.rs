@@ -8,11 +8,8 @@ use std::path::Path;
 use anyhow::{Context as _, bail};
 use evoi_domain_file::LoadedDomain;
 use evoi_methods::{Method, MethodOptions};
-use evoi_query::weighted_index;
-use evoi_session::{Reply, Session, SessionOptions, Status};
+use evoi_session::{Session, SessionOptions, Status};
 use plotters::prelude::*;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::regret;
@@ -71,22 +68,21 @@ pub fn simulate(
         bail!("simulate needs at least one method, one seed and one round");
     }
     domain.model.candidate_optima()?;
-    let jobs: Vec<(usize, Method, usize, u64)> = options
+    let jobs: Vec<(Method, usize, u64)> = options
         .methods
         .iter()
-        .enumerate()
-        .flat_map(|(m, &method)| {
+        .flat_map(|&method| {
             options
                 .truths
                 .iter()
-                .flat_map(move |&truth| (0..options.seeds as u64).map(move |s| (m, method, truth, s)))
+                .flat_map(move |&truth| (0..options.seeds as u64).map(move |s| (method, truth, s)))
         })
         .collect();
     let runs: Vec<Vec<SimulatedRound>> = jobs
         .par_iter()
-        .map(|&(m, method, truth, s)| {
+        .map(|&(method, truth, s)| {
             let seed = options.seed.wrapping_add(s);
-            let rows = one_session(domain, options, method, truth, seed, (m * n + truth) as u64);
+            let rows = one_session(domain, options, method, truth, seed);
             progress();
             rows.with_context(|| format!("{method}, candidate {truth}, seed {seed}"))
         })
@@ -100,16 +96,12 @@ fn one_session(
     method: Method,
     truth: usize,
     seed: u64,
-    stream: u64,
 ) -> anyhow::Result<Vec<SimulatedRound>> {
     let model = &domain.model;
     let session_options =
         SessionOptions { k: options.k, method, seed, methods: options.methods_options.clone() };
     let mut session =
         Session::new(model, Some(crate::distance(domain)), session_options, model.prior().clone())?;
-    // The operator's answers: one ChaCha8 stream per (method, truth), seeded by the session's seed.
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(stream);
     let row = |round: usize, belief: &evoi_query::Belief| -> anyhow::Result<SimulatedRound> {
         Ok(SimulatedRound {
             method,
@@ -123,15 +115,10 @@ fn one_session(
     let mut rows = vec![row(0, session.belief())?];
     for round in 1..=options.rounds {
         let asking = session.prepare()? == Status::Asking;
+        // The operator's answer depends on (seed, round, truth) only: every method meets the
+        // same draws, and `evoi elicit --operator candidate:I --seed S` answers alike.
         let reply = match session.question() {
-            Some(q) if asking => {
-                let m = q.options();
-                match weighted_index(q.result.responses.row(truth), &mut rng) {
-                    Some(j) if j < m => Some(Reply::Option(j)),
-                    Some(_) => Some(Reply::NoPreference),
-                    None => None,
-                }
-            }
+            Some(q) if asking => q.simulated_reply(truth, seed),
             _ => None,
         };
         match reply {
@@ -246,20 +233,33 @@ pub fn to_svg(rows: &[SimulatedRound], methods: &[Method], title: &str) -> anyho
     Ok(svg.replacen("<svg ", "<!-- written by evoi simulate -->\n<svg ", 1))
 }
 
-/// Writes `simulate.csv` and `simulate.svg` into `dir`, replacing only files an earlier
-/// `evoi simulate` wrote.
-pub fn write_study(dir: &Path, csv: &str, svg: &str) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
-    for (name, text, ours) in
-        [("simulate.csv", csv, SIMULATE_HEADER), ("simulate.svg", svg, "<!-- written by evoi simulate -->")]
-    {
+/// The files a study writes, and how each of them begins.
+const STUDY_FILES: [(&str, &str); 2] =
+    [("simulate.csv", SIMULATE_HEADER), ("simulate.svg", "<!-- written by evoi simulate -->")];
+
+/// Checks, before any work, that `dir` holds no `simulate.csv` or `simulate.svg` that an
+/// earlier `evoi simulate` did not write.
+pub fn check_study_dir(dir: &Path) -> anyhow::Result<()> {
+    for (name, ours) in STUDY_FILES {
         let path = dir.join(name);
         if std::fs::symlink_metadata(&path).is_ok() {
-            let ours = path.is_file() && std::fs::read_to_string(&path).is_ok_and(|text| text.contains(ours));
+            let ours =
+                path.is_file() && std::fs::read_to_string(&path).is_ok_and(|text| text.starts_with(ours));
             if !ours {
                 bail!("{}: exists and was not written by evoi simulate; not replacing it", path.display());
             }
         }
+    }
+    Ok(())
+}
+
+/// Writes `simulate.csv` and `simulate.svg` into `dir` (checked again, both before either is
+/// written), replacing only files an earlier `evoi simulate` wrote.
+pub fn write_study(dir: &Path, csv: &str, svg: &str) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("--out {}", dir.display()))?;
+    check_study_dir(dir)?;
+    for ((name, _), text) in STUDY_FILES.iter().zip([csv, svg]) {
+        let path = dir.join(name);
         evoi_io::write_atomic(&path, text.as_bytes()).with_context(|| path.display().to_string())?;
     }
     Ok(())

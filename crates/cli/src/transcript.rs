@@ -65,6 +65,9 @@ pub struct Transcript {
     pub k: usize,
     /// The seed.
     pub seed: u64,
+    /// The other settings that shape the questions (operator model, trajectory length, start
+    /// states, greedy backend), as text; `--resume` requires the same.
+    pub settings: String,
     /// Candidate names.
     pub candidates: Vec<String>,
     /// The belief the session started from.
@@ -91,6 +94,10 @@ pub struct SavedTranscript {
     pub k: usize,
     /// The seed.
     pub seed: u64,
+    /// The other settings, as text.
+    pub settings: String,
+    /// Candidate names.
+    pub candidates: Vec<String>,
     /// The starting belief.
     pub start_belief: Vec<f64>,
     /// The rounds.
@@ -113,7 +120,100 @@ pub struct SavedRound {
     pub posterior: Vec<f64>,
 }
 
+/// What a resumed session must match.
+#[derive(Debug, Clone)]
+pub struct ResumeCheck<'a> {
+    /// Method, k and seed.
+    pub method: String,
+    /// Options per question.
+    pub k: usize,
+    /// The seed.
+    pub seed: u64,
+    /// The other settings, as [`Transcript::settings`] writes them.
+    pub settings: &'a str,
+    /// The domain's candidate names.
+    pub candidates: &'a [String],
+    /// At most this many rounds in all.
+    pub rounds: usize,
+}
+
 impl SavedTranscript {
+    /// The saved rounds as (reply, belief before, belief after), after checking that the
+    /// transcript belongs to this session (settings and candidates), that its beliefs chain from
+    /// its starting belief, and that every posterior is Bayes' rule applied to the saved query's
+    /// responses, bit for bit. Every refusal names the round.
+    pub fn checked_rounds(
+        &self,
+        expect: &ResumeCheck<'_>,
+    ) -> anyhow::Result<Vec<(evoi_session::Reply, evoi_query::Belief, evoi_query::Belief)>> {
+        use evoi_query::{Belief, ResponseModel, posterior};
+        use evoi_session::Reply;
+        if (self.method.as_str(), self.k, self.seed) != (expect.method.as_str(), expect.k, expect.seed) {
+            bail!(
+                "--resume: the transcript was made with --method {} --k {} --seed {}; pass the same to continue it",
+                self.method,
+                self.k,
+                self.seed
+            );
+        }
+        if self.candidates != expect.candidates {
+            bail!("--resume: the transcript's candidates ({:?}) are not this domain's", self.candidates);
+        }
+        if self.settings != expect.settings {
+            bail!(
+                "--resume: the transcript was made with other settings ({}); this run has {}",
+                self.settings,
+                expect.settings
+            );
+        }
+        if self.rounds.len() > expect.rounds {
+            bail!(
+                "--resume: the transcript has {} rounds, more than --rounds {}",
+                self.rounds.len(),
+                expect.rounds
+            );
+        }
+        let n = expect.candidates.len();
+        let mut last = Belief::new(self.start_belief.clone()).context("--resume: the starting belief")?;
+        let mut out = Vec::new();
+        for (i, r) in self.rounds.iter().enumerate() {
+            let round = i + 1;
+            let before =
+                Belief::new(r.before.clone()).with_context(|| format!("--resume: round {round}: before"))?;
+            if before != last {
+                bail!(
+                    "--resume: round {round}: its belief before is not the belief after round {}",
+                    round - 1
+                );
+            }
+            let rows: Vec<Vec<f64>> = serde_json::from_value(r.query["responses"].clone())
+                .with_context(|| format!("--resume: round {round}: the query's responses"))?;
+            let options = r.query["options"].as_array().map_or(0, Vec::len);
+            let m = rows.first().map_or(0, Vec::len);
+            if rows.len() != n || rows.iter().any(|row| row.len() != m) || options == 0 || m < options {
+                bail!("--resume: round {round}: the query's responses are not {n} rows of its options");
+            }
+            let (reply, index) = match r.answer {
+                AnswerJson::Option(j) if (1..=options).contains(&j) => (Reply::Option(j - 1), j - 1),
+                AnswerJson::Word(AboutEqual::AboutEqual) if m > options => (Reply::NoPreference, options),
+                other => bail!("--resume: round {round}: answer {other:?} is not one of the question's"),
+            };
+            let responses = ResponseModel::from_likelihoods(n, m, rows.concat())
+                .with_context(|| format!("--resume: round {round}: the query's responses"))?;
+            let expected = posterior(&before, &responses, index)?.unwrap_or_else(|| before.clone());
+            let after = Belief::new(r.posterior.clone())
+                .with_context(|| format!("--resume: round {round}: posterior"))?;
+            if after != expected {
+                bail!(
+                    "--resume: round {round}: the posterior is not Bayes' rule applied to the saved question"
+                );
+            }
+            out.push((reply, before, after.clone()));
+            last = after;
+        }
+        Ok(out)
+    }
+
     /// Reads a transcript written by `evoi elicit --transcript`.
     pub fn read(path: &Path) -> anyhow::Result<Self> {
         let shown = path.display();
@@ -139,12 +239,23 @@ pub struct TranscriptFile {
 
 impl TranscriptFile {
     /// Checks that `path` can hold a transcript: an existing regular file (or a link to one) is
-    /// replaced; any other existing node (a device, a FIFO, a directory) is refused rather than
+    /// replaced only when it is empty or an earlier transcript (schema `evoi-transcript/1`); any
+    /// other file, and any other node (a device, a FIFO, a directory), is refused rather than
     /// replaced; a new file needs an existing, writable directory.
     pub fn new(path: &Path) -> anyhow::Result<Self> {
         let shown = path.display();
         let target = match std::fs::metadata(path) {
             Ok(meta) if meta.is_file() => {
+                let ours = meta.len() == 0
+                    || std::fs::read_to_string(path)
+                        .ok()
+                        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                        .is_some_and(|v| v["schema"] == TRANSCRIPT_SCHEMA);
+                if !ours {
+                    bail!(
+                        "--transcript {shown}: exists and is not an evoi transcript; not replacing it (give a new path)"
+                    );
+                }
                 path.canonicalize().with_context(|| format!("--transcript {shown}: resolving the path"))?
             }
             Ok(_) => bail!(
@@ -168,9 +279,17 @@ impl TranscriptFile {
         if !dir.is_dir() {
             bail!("--transcript {shown}: the directory {} does not exist", dir.display());
         }
-        // Writing needs a temporary file beside the target: try one now, before any question.
-        let probe = dir.join(format!(".evoi-transcript-probe-{}", std::process::id()));
-        std::fs::write(&probe, b"")
+        // Writing needs a temporary file beside the target: try a new one now, before any
+        // question (never touching a file that is there already).
+        let probe = dir.join(format!(
+            ".evoi-transcript-probe-{}-{}",
+            std::process::id(),
+            std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos())
+        ));
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&probe)
             .with_context(|| format!("--transcript {shown}: cannot write in {}", dir.display()))?;
         let _ = std::fs::remove_file(&probe);
         Ok(Self { given: path.to_path_buf(), target })

@@ -55,10 +55,17 @@ fn row_5_a_transcript_never_replaces_a_device_or_fifo_and_writes_through_a_link(
         evoi(&["elicit", &tabular, "--k", "2", "--transcript", fifo.to_str().unwrap()], b"2\n");
     assert!(!ok && stderr.contains("not a regular file"), "{stderr}");
     assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo_like());
-    // A link to a regular file: the file gets the transcript and the link stays a link.
+    // A file that is not a transcript is never replaced.
+    let other = scratch("notes.txt");
+    std::fs::write(&other, b"my notes").unwrap();
+    let (stdout, stderr, ok) =
+        evoi(&["elicit", &tabular, "--k", "2", "--transcript", other.to_str().unwrap()], b"2\n");
+    assert!(!ok && stderr.contains("is not an evoi transcript") && !stdout.contains("Round"), "{stderr}");
+    assert_eq!(std::fs::read(&other).unwrap(), b"my notes");
+    // A link to a regular (empty) file: the file gets the transcript and the link stays a link.
     let target = scratch("target.json");
     let link = scratch("link.json");
-    std::fs::write(&target, b"old").unwrap();
+    std::fs::write(&target, b"").unwrap();
     let _ = std::fs::remove_file(&link);
     std::os::unix::fs::symlink(&target, &link).unwrap();
     let (_, stderr, ok) =

@@ -44,10 +44,12 @@ fn floats(v: &serde_json::Value) -> Vec<f64> {
 const FRACTION: f64 = 0.3;
 
 /// The library's session with the CLI's settings for `--method greedy --k 2 --seed 0
-/// --about-equal 0.3`.
+/// --about-equal 0.3`: the plans' threshold is 0.3 of the largest range of a candidate's values.
 fn library_session(domain: &evoi_domain_file::LoadedDomain, start: Belief) -> Session<'_> {
-    let scale = domain.model.candidate_optima().unwrap().value_scale();
-    let operator = OperatorModel::noiseless().with_no_preference(FRACTION * scale).unwrap();
+    let optima = domain.model.candidate_optima().unwrap();
+    let range =
+        optima.max_values().iter().zip(optima.min_values()).fold(0.0_f64, |m, (hi, lo)| m.max(hi - lo));
+    let operator = OperatorModel::noiseless().with_no_preference(FRACTION * range).unwrap();
     let options = SessionOptions {
         k: 2,
         method: Method::Greedy,
@@ -61,15 +63,14 @@ fn library_session(domain: &evoi_domain_file::LoadedDomain, start: Belief) -> Se
 const ARGS: [&str; 9] = ["--k", "2", "--method", "greedy", "--seed", "0", "--about-equal", "0.3", "--rounds"];
 
 #[test]
-fn about_equal_undo_and_values_answer_as_the_library_does() {
+fn about_equal_and_values_answer_as_the_library_does() {
     let file = example("rock-collection.toml");
     let domain = load(&file).unwrap();
     let transcript = scratch("answers.json");
     let mut args = vec!["elicit", file.to_str().unwrap()];
     args.extend(ARGS);
     args.extend(["3", "--transcript", transcript.to_str().unwrap()]);
-    // Round 1: values, then "about equal"; round 2: answer 1, take it back, answer 2.
-    let (stdout, stderr, ok) = evoi(&args, "?\n=\n1\nu\n2\nq\n");
+    let (stdout, stderr, ok) = evoi(&args, "?\n=\nq\n");
     assert!(ok, "{stderr}");
     let mut lib = library_session(&domain, domain.model.prior().clone());
     lib.prepare().unwrap();
@@ -83,23 +84,42 @@ fn about_equal_undo_and_values_answer_as_the_library_does() {
             "{name}{row}\n{stdout}"
         );
     }
-    lib.answer(Reply::NoPreference).unwrap();
-    lib.prepare().unwrap();
-    lib.answer(Reply::Option(1)).unwrap();
+    // "About equal" through the no-preference response: here only one candidate would say it.
+    let round = lib.answer(Reply::NoPreference).unwrap().clone();
+    assert!(round.informative);
     let t = read_json(&transcript);
     std::fs::remove_file(&transcript).unwrap();
     assert_eq!(t["schema"], "evoi-transcript/1");
     let rounds = t["rounds"].as_array().unwrap();
-    assert_eq!(rounds.len(), 2, "{t}");
+    assert_eq!(rounds.len(), 1, "{t}");
     assert_eq!(rounds[0]["answer"], "=");
-    assert_eq!(floats(&rounds[0]["posterior"]), lib.rounds()[0].after.probabilities());
-    // The undone answer left no trace: round 2 was asked under round 1's posterior again and
-    // answered 2.
-    assert!(stdout.contains("Took back the answer of round 2; its question again:"), "{stdout}");
-    assert_eq!(rounds[1]["answer"], 2);
-    assert_eq!(floats(&rounds[1]["before"]), lib.rounds()[0].after.probabilities());
-    assert_eq!(floats(&rounds[1]["posterior"]), lib.rounds()[1].after.probabilities());
+    assert_eq!(floats(&rounds[0]["posterior"]), round.after.probabilities());
     assert_eq!(floats(&t["final_belief"]), lib.belief().probabilities());
+}
+
+#[test]
+fn undo_restores_the_belief_and_asks_again() {
+    let file = example("rock-collection.toml");
+    let domain = load(&file).unwrap();
+    let transcript = scratch("undo.json");
+    let mut args = vec!["elicit", file.to_str().unwrap()];
+    args.extend(ARGS);
+    args.extend(["3", "--transcript", transcript.to_str().unwrap()]);
+    // Answer 1, take it back at the next question, answer 2, then the input ends.
+    let (stdout, stderr, ok) = evoi(&args, "1\nu\n2\n");
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("Took back the answer of round 1; its question again:"), "{stdout}");
+    let mut lib = library_session(&domain, domain.model.prior().clone());
+    lib.prepare().unwrap();
+    lib.answer(Reply::Option(1)).unwrap();
+    let t = read_json(&transcript);
+    std::fs::remove_file(&transcript).unwrap();
+    let rounds = t["rounds"].as_array().unwrap();
+    // The undone answer left no trace.
+    assert_eq!(rounds.len(), 1, "{t}");
+    assert_eq!(rounds[0]["answer"], 2);
+    assert_eq!(floats(&rounds[0]["before"]), domain.model.prior().probabilities());
+    assert_eq!(floats(&rounds[0]["posterior"]), lib.belief().probabilities());
 }
 
 #[test]
@@ -190,7 +210,7 @@ fn solve_reads_standard_input_and_writes_json() {
 #[test]
 fn drawings_have_a_legend_terminal_marks_steps_and_fit_the_width() {
     let file = example("rock-collection.toml");
-    for width in [80usize, 200] {
+    for (width, rows) in [(80usize, 1), (200, 1), (30, 2)] {
         let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
             .args(["elicit", file.to_str().unwrap(), "--k", "4", "--method", "greedy", "--rounds", "1"])
             .env("COLUMNS", width.to_string())
@@ -208,10 +228,15 @@ fn drawings_have_a_legend_terminal_marks_steps_and_fit_the_width() {
         assert!(!stdout.contains('\u{1b}'), "{stdout}");
         let grid: Vec<&str> = stdout.lines().filter(|l| l.starts_with('|')).collect();
         assert!(grid.iter().all(|l| l.chars().count() <= width), "width {width}:\n{stdout}");
-        let titles = stdout.lines().filter(|l| l.starts_with("plan 1")).count();
-        // 4 panels of 11 columns: one row at 200 and at 80 (4 x 14 - 3 = 53).
-        assert_eq!(titles, 1, "{stdout}");
-        assert!(stdout.contains("Legend: S start, # the episode ends there"), "{stdout}");
+        // 4 panels of 11 columns: one row at 200 and at 80 (4 x 14 - 3 = 53), two at 30.
+        let titles = stdout.lines().filter(|l| l.starts_with("plan ")).count();
+        assert_eq!(titles, rows, "{stdout}");
+        assert!(stdout.lines().all(|l| !l.starts_with("Legend") || l.chars().count() <= width), "{stdout}");
+        // The start row, then steps 1 and 2 in the rows above it.
+        let start = grid.iter().position(|l| l.contains('S')).unwrap();
+        assert!(grid[start - 1].contains('1') && grid[start - 2].contains('2'), "{stdout}");
+        let legend = if width >= 80 { "Legend: S start; # the episode ends there;" } else { "Legend:" };
+        assert!(stdout.contains(legend), "{stdout}");
         // The top row is terminal; the steps 1, 2, 3 leave the start in order.
         assert!(grid[0].contains('#'), "{stdout}");
         assert!(stdout.contains("Which plan would you rather the robot follow?"));
@@ -332,4 +357,76 @@ fn simulate_is_thread_independent_and_starts_at_the_prior_plans_regret() {
     assert_eq!(std::fs::read_to_string(one.join("simulate.csv")).unwrap(), "my own data\n");
     std::fs::remove_dir_all(&one).unwrap();
     std::fs::remove_dir_all(&two).unwrap();
+}
+
+#[test]
+fn a_resumed_simulated_operator_answers_as_an_uninterrupted_one() {
+    let file = example("rock-collection.toml");
+    let (whole, part) = (scratch("sim-whole.json"), scratch("sim-part.json"));
+    let run = |transcript: &PathBuf, rounds: &str, extra: &[&str]| {
+        let mut args =
+            vec!["elicit", file.to_str().unwrap(), "--k", "3", "--method", "random", "--seed", "5"];
+        args.extend(["--operator", "candidate:2", "--beta", "0.5", "--min-evoi", "-1", "--rounds", rounds]);
+        args.extend(["--transcript", transcript.to_str().unwrap()]);
+        args.extend_from_slice(extra);
+        let (stdout, stderr, ok) = evoi(&args, "");
+        assert!(ok, "{stderr}\n{stdout}");
+    };
+    run(&whole, "5", &[]);
+    run(&part, "2", &[]);
+    run(&part, "5", &["--resume", part.to_str().unwrap()]);
+    let answers = |t: &serde_json::Value| -> Vec<serde_json::Value> {
+        t["rounds"].as_array().unwrap().iter().map(|r| r["answer"].clone()).collect()
+    };
+    let (a, b) = (read_json(&whole), read_json(&part));
+    assert_eq!(answers(&a).len(), 5);
+    assert_eq!(answers(&a), answers(&b));
+    assert_eq!(a["final_belief"], b["final_belief"]);
+    std::fs::remove_file(&whole).unwrap();
+    std::fs::remove_file(&part).unwrap();
+}
+
+#[test]
+fn resume_refuses_a_transcript_of_another_session_or_a_tampered_one() {
+    let file = example("rock-collection.toml");
+    let saved = scratch("tamper.json");
+    let mut args = vec!["elicit", file.to_str().unwrap()];
+    args.extend(ARGS);
+    args.extend(["3", "--transcript", saved.to_str().unwrap()]);
+    let (_, stderr, ok) = evoi(&args, "1\n2\n");
+    assert!(ok, "{stderr}");
+    let resume = |domain: &str, extra: &[&str]| {
+        let mut args = vec!["elicit", domain];
+        args.extend(ARGS);
+        args.extend(["3", "--resume", saved.to_str().unwrap()]);
+        args.extend_from_slice(extra);
+        evoi(&args, "")
+    };
+    // Another domain with as many candidates.
+    let driving = example("driving.toml");
+    let (_, stderr, ok) = resume(driving.to_str().unwrap(), &[]);
+    assert!(!ok && stderr.contains("are not this domain's"), "{stderr}");
+    // Other settings.
+    let (_, stderr, ok) = resume(file.to_str().unwrap(), &["--beta", "2"]);
+    assert!(!ok && stderr.contains("other settings"), "{stderr}");
+    let (_, stderr, ok) = resume(file.to_str().unwrap(), &["--belief", "[1, 1, 1, 1, 1]"]);
+    assert!(!ok && stderr.contains("give one of them"), "{stderr}");
+    // A posterior edited by hand, and an answer out of range.
+    let original = std::fs::read_to_string(&saved).unwrap();
+    let mut t: serde_json::Value = serde_json::from_str(&original).unwrap();
+    t["rounds"][0]["posterior"] = serde_json::json!([1.0, 0.0, 0.0, 0.0, 0.0]);
+    t["rounds"][1]["before"] = serde_json::json!([1.0, 0.0, 0.0, 0.0, 0.0]);
+    std::fs::write(&saved, serde_json::to_string(&t).unwrap()).unwrap();
+    let (_, stderr, ok) = resume(file.to_str().unwrap(), &[]);
+    assert!(!ok && stderr.contains("round 1: the posterior is not Bayes' rule"), "{stderr}");
+    let mut t: serde_json::Value = serde_json::from_str(&original).unwrap();
+    t["rounds"][1]["answer"] = serde_json::json!(9);
+    std::fs::write(&saved, serde_json::to_string(&t).unwrap()).unwrap();
+    let (_, stderr, ok) = resume(file.to_str().unwrap(), &[]);
+    assert!(!ok && stderr.contains("round 2: answer"), "{stderr}");
+    // Untouched, it resumes.
+    std::fs::write(&saved, &original).unwrap();
+    let (stdout, stderr, ok) = resume(file.to_str().unwrap(), &[]);
+    assert!(ok && stdout.contains("Resumed after 2 answered rounds."), "{stderr}{stdout}");
+    std::fs::remove_file(&saved).unwrap();
 }

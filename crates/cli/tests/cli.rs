@@ -10,7 +10,6 @@ use evoi_domain_file::{LoadedDomain, load};
 use evoi_methods::{Method, MethodOptions};
 use evoi_policy_query::GreedyOptions;
 use evoi_query::posterior;
-use rand::SeedableRng;
 
 fn example(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains").join(name)
@@ -133,7 +132,8 @@ fn bad_arguments_are_clear_errors() {
     // More options than candidates: asked as `elicit` asks them, one per candidate, and said so.
     let (stdout, stderr, ok) = evoi(&["query", example("tabular.toml").to_str().unwrap(), "--k", "5"], "");
     assert!(
-        ok && stdout.contains("Only 2 candidates have weight, so 2 options are asked rather than 5."),
+        ok && stdout
+            .contains("Only 2 candidate rewards have weight, so 2 plans are asked about rather than 5."),
         "{stderr}{stdout}"
     );
     let (_, stderr, ok) = evoi(&["query", example("tabular.toml").to_str().unwrap(), "--k", "0"], "");
@@ -181,10 +181,7 @@ fn simulated_noiseless_operators_lower_regret() {
             style: evoi_cli::Style::plain(),
             show_rewards: false,
         };
-        let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated {
-            candidate: truth,
-            rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(seed)),
-        };
+        let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated { candidate: truth, seed };
         let t = elicit(&domain, &options, &mut op, &mut std::io::sink()).unwrap();
         for r in &t.rounds {
             assert!(r.posterior[truth] > 0.0, "the true candidate keeps positive mass");
@@ -229,8 +226,7 @@ fn boltzmann_operators_are_modelled() {
         style: evoi_cli::Style::plain(),
         show_rewards: false,
     };
-    let mut op: Operator<std::io::Empty, std::io::Sink> =
-        Operator::Simulated { candidate: 1, rng: Box::new(rand_chacha::ChaCha8Rng::seed_from_u64(3)) };
+    let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated { candidate: 1, seed: 3 };
     let t = elicit(&domain, &options, &mut op, &mut std::io::sink()).unwrap();
     // A noisy answer moves the belief but never rules a candidate out.
     for r in &t.rounds {

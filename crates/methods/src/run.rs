@@ -40,6 +40,10 @@ pub struct MethodOptions {
     /// policy methods choose for the noiseless operator (their definition) and are scored under
     /// it.
     pub operator: OperatorModel,
+    /// The operator model of trajectory queries when it differs from `operator`: a no-preference
+    /// threshold is in the units of the options' scores, values for policies and distances for
+    /// trajectories, so the two kinds may need different ones.
+    pub trajectory_operator: Option<OperatorModel>,
 }
 
 impl Default for MethodOptions {
@@ -52,6 +56,7 @@ impl Default for MethodOptions {
             final_query: trajectory.final_query,
             starts: StartStates::default(),
             operator: OperatorModel::noiseless(),
+            trajectory_operator: None,
         }
     }
 }
@@ -166,7 +171,7 @@ impl<'a> Runner<'a> {
         }
         let distance = self.distance.ok_or_else(|| MethodError::NoDistance { method: method.name() })?;
         let built = TrajectoryContext::new(self.model, distance, self.options.length.get())?
-            .with_operator(self.options.operator)
+            .with_operator(self.options.trajectory_operator.unwrap_or(self.options.operator))
             .with_start_states(self.options.starts);
         Ok(self.context.get_or_init(|| built))
     }

@@ -1,4 +1,5 @@
-//! Seeded draws of several distinct candidates in proportion to their weights.
+//! Seeded draws of several distinct candidates in proportion to their weights, and the seed
+//! mixer that derives independent seeds from a seed and an index.
 
 use evoi_mdp::weighted_index;
 use rand::Rng;
@@ -18,6 +19,20 @@ pub fn weighted_sample_without_replacement<R: Rng + ?Sized>(
         w[pick] = 0.0;
     }
     out
+}
+
+/// SplitMix64: a seed mixer, so that nearby inputs give unrelated seeds.
+pub fn splitmix(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// The seed of draw `index` under `seed`: unrelated for every (seed, index), so that seed s's
+/// draw i + 1 is not seed s + 1's draw i.
+pub fn derived_seed(seed: u64, index: u64) -> u64 {
+    splitmix(splitmix(seed) ^ index)
 }
 
 #[cfg(test)]

@@ -33,7 +33,7 @@ mod uncertain;
 
 pub use belief::{BELIEF_TOLERANCE, Belief};
 pub use candidates::CandidateSet;
-pub use draw::weighted_sample_without_replacement;
+pub use draw::{derived_seed, splitmix, weighted_sample_without_replacement};
 pub use error::QueryError;
 pub use evoi_mdp::weighted_index;
 pub use metrics::{

@@ -157,12 +157,7 @@ pub fn cells_under(figure: u8, protocols: Protocols) -> Vec<Cell> {
 }
 
 /// SplitMix64: a seed mixer, so that nearby inputs give unrelated seeds.
-pub fn mix(mut x: u64) -> u64 {
-    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    x ^ (x >> 31)
-}
+pub use evoi_query::splitmix as mix;
 
 /// The instance seed of a cell's trial: every method of the trial sees this instance.
 pub fn instance_seed(base: u64, cell: &Cell, trial: usize) -> u64 {

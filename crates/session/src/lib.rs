@@ -1,11 +1,12 @@
 //! An elicitation session: rounds of queries, each chosen for the current belief, answered with an
 //! option or "about equal", with undo, and resumable from the beliefs a transcript saved. The
-//! command line (`evoi elicit`), the browser server and the Python bindings drive this one type,
-//! so rounds, answers, undo and posteriors have one implementation.
+//! command line (`evoi elicit`, `evoi simulate`) drives this one type, and a browser server or
+//! language bindings are meant to drive it too, so that rounds, answers, undo and posteriors
+//! have one implementation.
 
 mod question;
 
-pub use question::{Question, Reply};
+pub use question::{Question, Reply, fewer_options_note};
 
 use evoi_mdp::StateDistance;
 use evoi_methods::{Method, MethodError, MethodOptions, Runner};
@@ -50,11 +51,18 @@ pub struct SessionOptions {
     pub k: usize,
     /// The method choosing each question.
     pub method: Method,
-    /// Seed of the methods' draws: round r (1-based) uses `seed + r`.
+    /// Seed of the methods' draws: round r (1-based) uses [`round_seed`]`(seed, r)`.
     pub seed: u64,
     /// The methods' options, with the operator model the robot assumes (give it a
     /// no-preference threshold to allow "about equal").
     pub methods: MethodOptions,
+}
+
+/// The seed of round `round`'s draws (the method's, and a simulated operator's) in a session
+/// seeded with `seed`: unrelated for every (seed, round), so that sessions of nearby seeds do not
+/// share rounds.
+pub fn round_seed(seed: u64, round: usize) -> u64 {
+    evoi_query::derived_seed(seed, round as u64)
 }
 
 /// One answered round.
@@ -184,7 +192,7 @@ impl<'a> Session<'a> {
         let n = self.model().num_candidates();
         let k = self.options.k.min(support).min(n);
         let round = self.rounds.len() + 1;
-        let seed = self.options.seed.wrapping_add(round as u64);
+        let seed = round_seed(self.options.seed, round);
         let start = std::time::Instant::now();
         let result = self.runner.run(self.options.method, &belief, QuerySize::new(k, n)?, seed)?;
         let seconds = start.elapsed().as_secs_f64();

@@ -2,7 +2,9 @@
 //! than asked for, each option's score under each candidate, and the answers it accepts.
 
 use evoi_methods::{Asked, MethodResult, QueryKind};
-use evoi_query::{Belief, score_policy_query};
+use evoi_query::{Belief, score_policy_query, weighted_index};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 use crate::{Session, SessionError};
 
@@ -57,7 +59,15 @@ impl Question {
                 }
                 if keep.len() < policies.len() {
                     if subsets.len() == policies.len() {
-                        *subsets = keep.iter().map(|&j| subsets[j].clone()).collect();
+                        // A policy optimal for several disjoint subsets is optimal for their union.
+                        let mut merged: Vec<evoi_query::CandidateSet> =
+                            keep.iter().map(|&j| subsets[j].clone()).collect();
+                        for j in 0..policies.len() {
+                            if let Some(at) = keep.iter().position(|&i| policies[i] == policies[j]) {
+                                subsets[j].members().for_each(|r| merged[at].insert(r));
+                            }
+                        }
+                        *subsets = merged;
                     }
                     *policies = keep.iter().map(|&j| policies[j].clone()).collect();
                     let s = score_policy_query(model, &belief, policies, operator)?;
@@ -75,7 +85,7 @@ impl Question {
                 context
                     .expected_distances(&marginals, &query.trajectories)
                     .into_iter()
-                    .map(|row| row.into_iter().map(|d| -d).collect())
+                    .map(|row| row.into_iter().map(|d| 0.0 - d).collect())
                     .collect()
             }
         };
@@ -95,9 +105,23 @@ impl Question {
         self.result.num_options()
     }
 
-    /// Whether "about equal" is an answer.
+    /// Whether "about equal" is an answer (never with a single option, which no one can tie).
     pub fn allows_no_preference(&self) -> bool {
-        self.result.responses.num_responses() > self.options()
+        self.options() >= 2 && self.result.responses.num_responses() > self.options()
+    }
+
+    /// The answer of a simulated operator holding candidate `truth`'s reward, drawn from the
+    /// question's response model with the round's own seed ([`crate::round_seed`]), so that
+    /// it depends only on (seed, round, truth): a resumed session draws what an uninterrupted one
+    /// would, and every method of a study meets the same draws. `None` when the candidate could
+    /// give no answer.
+    pub fn simulated_reply(&self, truth: usize, seed: u64) -> Option<Reply> {
+        let mut rng = ChaCha8Rng::seed_from_u64(crate::round_seed(seed, self.round));
+        let m = self.options();
+        match weighted_index(self.result.responses.row(truth), &mut rng)? {
+            j if j < m => Some(Reply::Option(j)),
+            _ => Some(Reply::NoPreference),
+        }
     }
 
     /// The question in plain words.
@@ -122,25 +146,7 @@ impl Question {
 
     /// Why fewer options are shown than were asked for, if they are.
     pub fn fewer_note(&self) -> Option<String> {
-        let shown = self.options();
-        if shown >= self.asked_for {
-            return None;
-        }
-        let what = match self.kind() {
-            QueryKind::Policy => "plans",
-            QueryKind::Trajectory => "paths",
-        };
-        Some(if self.support < self.asked_for && shown == self.support {
-            format!(
-                "Only {shown} candidate rewards still have weight, so {shown} {what} are asked about rather than {}.",
-                self.asked_for
-            )
-        } else {
-            format!(
-                "Only {shown} distinct {what} are worth asking about: no further one serves any candidate better ({} asked for).",
-                self.asked_for
-            )
-        })
+        fewer_options_note(self.kind(), self.options(), self.asked_for, self.support)
     }
 
     /// The response index of a reply, checked.
@@ -153,4 +159,25 @@ impl Question {
             Reply::NoPreference => Err(SessionError::NoPreferenceUnavailable),
         }
     }
+}
+
+/// Why a query of `kind` shows `shown` options where `asked_for` were asked, with `support`
+/// candidates having weight; `None` when nothing is missing.
+pub fn fewer_options_note(kind: QueryKind, shown: usize, asked_for: usize, support: usize) -> Option<String> {
+    if shown >= asked_for {
+        return None;
+    }
+    let what = match kind {
+        QueryKind::Policy => "plans",
+        QueryKind::Trajectory => "paths",
+    };
+    Some(if shown == support {
+        format!(
+            "Only {support} candidate rewards have weight, so {shown} {what} are asked about rather than {asked_for}."
+        )
+    } else {
+        format!(
+            "Only {shown} distinct {what} are worth asking about: no further one serves any candidate better ({asked_for} asked for)."
+        )
+    })
 }

@@ -60,20 +60,13 @@ fn about_equal_uses_the_no_preference_response() {
     assert_eq!(q.result.responses.num_responses(), k + 1);
     let expected = posterior(&q.belief, &q.result.responses, k).unwrap();
     let round = s.answer(Reply::NoPreference).unwrap().clone();
-    match expected {
-        Some(post) => {
-            assert!(round.informative);
-            assert_eq!(round.after, post);
-        }
-        None => {
-            assert!(!round.informative);
-            assert_eq!(round.after, round.before);
-        }
-    }
+    let post = expected.expect("some candidate rates the two options about equal at this threshold");
+    assert!(round.informative);
+    assert_eq!(round.after, post);
     // The candidates left are exactly those that could answer "about equal".
     for (r, p) in round.after.probabilities().iter().enumerate() {
         let could = q.result.responses.likelihood(r, k) > 0.0 && q.belief.probabilities()[r] > 0.0;
-        assert_eq!(*p > 0.0, could || !round.informative, "candidate {r}");
+        assert_eq!(*p > 0.0, could, "candidate {r}");
     }
 }
 
@@ -92,6 +85,7 @@ fn a_restored_session_continues_to_the_same_questions_and_final_belief() {
     };
     let mut whole = Session::new(&inst.model, None, opts.clone(), inst.model.prior().clone()).unwrap();
     run(&mut whole, &replies);
+    assert_eq!(whole.rounds().len(), 4, "Boltzmann answers never make the belief certain");
     // Interrupted after two rounds: restore them from their beliefs alone.
     let mut first = Session::new(&inst.model, None, opts.clone(), inst.model.prior().clone()).unwrap();
     run(&mut first, &replies[..2]);
@@ -125,7 +119,7 @@ fn fewer_options_than_asked_are_explained() {
     let q = s.question().unwrap();
     assert!(q.options() <= 2);
     let note = q.fewer_note().unwrap();
-    assert!(note.contains("still have weight") || note.contains("distinct"), "{note}");
+    assert!(note.contains("have weight") || note.contains("distinct"), "{note}");
     assert!(matches!(
         Session::new(
             &inst.model,
