@@ -180,7 +180,7 @@ fn row_22_eus_never_exceeds_epu_in_the_output() {
 }
 
 /// Sends SIGINT to the elicitation after it printed round 3's question: the transcript holds
-/// rounds 1 and 2, as answered.
+/// rounds 1 and 2, as answered, and `--resume` from it ends where an uninterrupted session ends.
 #[test]
 fn an_interrupted_elicitation_keeps_every_answered_round() {
     let transcript = scratch("interrupted.json");
@@ -237,6 +237,28 @@ fn an_interrupted_elicitation_keeps_every_answered_round() {
     assert_eq!(rounds.len(), 2, "{t}");
     assert_eq!(rounds[1]["answer"], 1);
     assert!(t["stopped"].as_str().unwrap().contains("in progress"));
+    // Resumed from what the interruption left, it ends where an uninterrupted session ends.
+    let rock = example("rock-collection.toml");
+    let args =
+        ["elicit", rock.as_str(), "--k", "2", "--method", "greedy", "--rounds", "5", "--min-evoi", "-1"];
+    let whole = scratch("uninterrupted.json");
+    let _ = std::fs::remove_file(&whole);
+    let (_, stderr, ok) =
+        evoi(&[&args[..], &["--transcript", whole.to_str().unwrap()]].concat(), b"1\n1\n1\n1\n1\n");
+    assert!(ok, "{stderr}");
+    let (stdout, stderr, ok) =
+        evoi(&[&args[..], &["--resume", transcript.to_str().unwrap()]].concat(), b"1\n1\n1\n");
+    assert!(ok && stdout.contains("Resumed after 2 answered rounds."), "{stderr}{stdout}");
+    let read = |p: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&whole), read(&transcript));
+    assert_eq!(a["final_belief"], b["final_belief"]);
+    let posteriors = |t: &serde_json::Value| -> Vec<serde_json::Value> {
+        t["rounds"].as_array().unwrap().iter().map(|r| r["posterior"].clone()).collect()
+    };
+    assert_eq!(posteriors(&a), posteriors(&b));
+    assert_eq!(a["stopped"], b["stopped"]);
 }
 
 #[test]
