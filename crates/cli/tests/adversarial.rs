@@ -7,40 +7,19 @@ use std::io::{BufRead, BufReader, Read, Write};
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
+mod common;
+
+use common::{evoi, evoi_env};
+
+/// An example domain's path, as an argument.
 fn example(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains").join(name).display().to_string()
+    common::example(name).display().to_string()
 }
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("evoi-adversarial-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
-}
-
-/// Runs `evoi` with `stdin` bytes and extra environment; (stdout, stderr, success).
-fn evoi_env(args: &[&str], stdin: &[u8], env: &[(&str, &str)]) -> (String, String, bool) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_evoi"));
-    cmd.args(args).stdin(Stdio::piped()).stdout(Stdio::piped()).stderr(Stdio::piped());
-    for (k, v) in env {
-        cmd.env(k, v);
-    }
-    let mut child = cmd.spawn().unwrap();
-    let mut input = child.stdin.take().unwrap();
-    let bytes = stdin.to_vec();
-    let writer = std::thread::spawn(move || {
-        let _ = input.write_all(&bytes);
-    });
-    let out = child.wait_with_output().unwrap();
-    writer.join().unwrap();
-    (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        out.status.success(),
-    )
-}
-
-fn evoi(args: &[&str], stdin: &[u8]) -> (String, String, bool) {
-    evoi_env(args, stdin, &[])
 }
 
 #[test]

@@ -12,25 +12,12 @@ use evoi_methods::{Method, MethodOptions};
 use evoi_query::{Belief, OperatorModel};
 use evoi_session::{Reply, Session, SessionOptions};
 
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains").join(name)
-}
+mod common;
+
+use common::{evoi, example};
 
 fn scratch(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("evoi-answers-{}-{name}", std::process::id()))
-}
-
-fn evoi(args: &[&str], stdin: &str) -> (String, String, bool) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
-    let out = child.wait_with_output().unwrap();
-    (String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap(), out.status.success())
 }
 
 fn read_json(path: &PathBuf) -> serde_json::Value {

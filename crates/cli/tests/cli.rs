@@ -1,9 +1,7 @@
 //! The `evoi` command end to end (scripted stdin, JSON output) and the elicitation loop with
 //! simulated operators on seeded rock collection instances.
 
-use std::io::Write;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
 
 use evoi_cli::{ElicitOptions, Operator, choose, elicit, regret, runner};
 use evoi_domain_file::{LoadedDomain, load};
@@ -11,22 +9,9 @@ use evoi_methods::{Method, MethodOptions};
 use evoi_policy_query::GreedyOptions;
 use evoi_query::posterior;
 
-fn example(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains").join(name)
-}
+mod common;
 
-fn evoi(args: &[&str], stdin: &str) -> (String, String, bool) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
-    let out = child.wait_with_output().unwrap();
-    (String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap(), out.status.success())
-}
+use common::{evoi, example};
 
 #[test]
 fn elicit_reads_scripted_answers_and_rejects_bad_ones() {
