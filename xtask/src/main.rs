@@ -1,13 +1,15 @@
 //! Project task runner: makes sure the build tools are there, then runs the real work.
 //!
 //! - `cargo xtask reproduce-figures [ARGS]`: the paper's figures (`evoi-reproduce ARGS`);
-//! - `cargo xtask test`: the test suite and the figures' regression check;
+//! - `cargo xtask test`: the test suite and the figures' regression check (with Chromium for
+//!   the browser test, installed if missing);
 //! - `cargo xtask clippy`: the lints, with the same tools;
 //! - `cargo xtask bench [ARGS]`: `cargo bench ARGS` (criterion), with the same tools.
 //!
 //! It depends on no crate that builds HiGHS, so it compiles on a machine without cmake or
 //! libclang, and runs everything in the one `dev` profile, so HiGHS compiles once.
 
+mod browser;
 mod tools;
 
 use std::path::{Path, PathBuf};
@@ -20,6 +22,7 @@ tasks:
   reproduce-figures [ARGS]  Figures 3, 5, 6 and 7 as CSVs, SVGs and a claims table
                             (ARGS: see `cargo xtask reproduce-figures --help`)
   test                      cargo test --workspace, then reproduce-figures --check
+                            (installs Chromium for the browser test when root and missing)
   clippy                    cargo clippy --workspace --all-targets -- -D warnings
   bench [ARGS]              cargo bench ARGS (for example: bench -p evoi-policy-query)
 
@@ -74,6 +77,15 @@ fn run(args: &[String]) -> Result<(), String> {
         }
         "test" => {
             let env = tools::ensure(&root, install)?;
+            // Chromium (for the browser test) installs while the tests compile.
+            let chromium = browser::ensure_in_background(&root, install);
+            cargo(&root, &env, &["test", "--workspace", "--no-run"])?;
+            // Without it the browser test fails under CI and is skipped elsewhere, and says why.
+            match chromium.map(|done| done.join()) {
+                Some(Ok(Err(e))) => eprintln!("xtask: installing chromium: {e}"),
+                Some(Err(_)) => eprintln!("xtask: installing chromium failed"),
+                _ => {}
+            }
             cargo(&root, &env, &["test", "--workspace"])?;
             reproduce(&["--check"], &env)
         }

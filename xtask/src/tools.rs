@@ -55,7 +55,7 @@ pub(crate) fn ensure(root: &Path, install: bool) -> Result<Env, String> {
                     "pip could not install the wheels"
                 }
             );
-            apt_install()?;
+            apt_install(&["cmake", "libclang-dev"], None)?;
             cmake = cmake.or_else(|| find_cmake(&dir));
             clang = clang.or_else(|| find_libclang(&dir));
         }
@@ -168,26 +168,35 @@ fn pip_install(dir: &Path, missing: &[&str]) -> bool {
     matches!(status, Ok(s) if s.success())
 }
 
-fn apt_install() -> Result<(), String> {
+/// Installs Debian's `packages` with apt-get (as root), its output to `log` if given.
+pub(crate) fn apt_install(packages: &[&str], log: Option<&Path>) -> Result<(), String> {
     let run = |args: &[&str]| {
-        Command::new("apt-get")
-            .args(args)
-            .env("DEBIAN_FRONTEND", "noninteractive")
-            .status()
-            .map_err(|e| format!("apt-get: {e}"))
-            .and_then(|s| {
-                if s.success() { Ok(()) } else { Err(format!("apt-get {} failed: {s}", args.join(" "))) }
-            })
+        let mut command = Command::new("apt-get");
+        command.args(args).env("DEBIAN_FRONTEND", "noninteractive");
+        if let Some(log) = log {
+            let file = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(log)
+                .map_err(|e| format!("{}: {e}", log.display()))?;
+            let err = file.try_clone().map_err(|e| e.to_string())?;
+            command.stdout(file).stderr(err);
+        }
+        command.status().map_err(|e| format!("apt-get: {e}")).and_then(|s| {
+            if s.success() { Ok(()) } else { Err(format!("apt-get {} failed: {s}", args.join(" "))) }
+        })
     };
     run(&["update", "-qq"])?;
-    run(&["install", "-y", "-qq", "--no-install-recommends", "cmake", "libclang-dev"])
+    let mut install = vec!["install", "-y", "-qq", "--no-install-recommends"];
+    install.extend_from_slice(packages);
+    run(&install)
 }
 
-fn has(program: &str) -> bool {
+pub(crate) fn has(program: &str) -> bool {
     Command::new(program).arg("--version").output().is_ok()
 }
 
-fn is_root() -> bool {
+pub(crate) fn is_root() -> bool {
     Command::new("id").arg("-u").output().is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
 }
 

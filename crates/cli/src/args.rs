@@ -9,7 +9,6 @@ use clap::ValueEnum;
 use evoi_domain_file::{LoadedDomain, load, load_str};
 use evoi_methods::StartStates;
 use evoi_policy_query::{GreedyBackend, GreedyOptions};
-use evoi_query::OperatorModel;
 
 #[derive(Clone, Copy, ValueEnum)]
 pub(crate) enum Format {
@@ -52,6 +51,62 @@ pub(crate) struct GreedyArgs {
     pub(crate) length: std::num::NonZeroUsize,
 }
 
+/// What shapes a session's questions, shared by `elicit` and `serve`.
+#[derive(clap::Args)]
+pub(crate) struct SessionArgs {
+    /// At most this many rounds.
+    #[arg(long, default_value_t = 5)]
+    pub(crate) rounds: usize,
+    /// Stop when the next query's EVOI falls below this.
+    #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
+    pub(crate) min_evoi: f64,
+    /// Boltzmann rationality of the operator (the robot's model and simulated answers): the
+    /// inverse temperature on the plan's value (policy queries) or on minus the expected
+    /// distance from her own path (trajectory queries); none is the noiseless operator.
+    #[arg(long, allow_negative_numbers = true)]
+    pub(crate) beta: Option<f64>,
+    /// The operator may answer "about equal" (`=`) when her two best options are within this
+    /// fraction of the largest difference options can have: of a candidate's range of plan
+    /// values for plans, of the largest distance between two paths for paths. The robot
+    /// models that answer, so the posterior stays right. `off` removes the answer.
+    #[arg(long, default_value = "0.02", value_parser = parse_about_equal)]
+    pub(crate) about_equal: AboutEqualArg,
+    /// Seed of the methods' draws (and of a simulated operator's).
+    #[arg(long, default_value_t = 0)]
+    pub(crate) seed: u64,
+    #[command(flatten)]
+    pub(crate) greedy: GreedyArgs,
+}
+
+impl SessionArgs {
+    /// The session's options: `method` (by default query-projection on grid worlds, greedy
+    /// otherwise), k, the seed, and the methods' options with the operator models.
+    pub(crate) fn options(
+        &self,
+        domain: &LoadedDomain,
+        k: usize,
+        method: Option<evoi_methods::Method>,
+    ) -> anyhow::Result<evoi_session::SessionOptions> {
+        use evoi_methods::Method;
+        let method = method.unwrap_or(if domain.geometry.is_some() {
+            Method::QueryProjection
+        } else {
+            Method::Greedy
+        });
+        let (operator, trajectory_operator) =
+            evoi_cli::operator_models(self.beta, self.about_equal.0, domain, self.greedy.length)?;
+        let methods = evoi_methods::MethodOptions {
+            greedy: self.greedy.options()?,
+            operator,
+            trajectory_operator,
+            starts: self.greedy.starts,
+            length: self.greedy.length,
+            ..evoi_methods::MethodOptions::default()
+        };
+        Ok(evoi_session::SessionOptions { k, method, seed: self.seed, methods })
+    }
+}
+
 /// `--about-equal`: a fraction of the value scale, or off.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct AboutEqualArg(pub(crate) Option<f64>);
@@ -64,32 +119,6 @@ pub(crate) fn parse_about_equal(text: &str) -> Result<AboutEqualArg, String> {
         Ok(f) if f.is_finite() && (0.0..=1.0).contains(&f) => Ok(AboutEqualArg(Some(f))),
         _ => Err("expected a fraction in [0, 1] of the value scale, or off".into()),
     }
-}
-
-/// The operator models of `--beta` and `--about-equal F`, for policy queries and for
-/// trajectory queries of `length` steps. "About equal" is in each kind's own units: within F of
-/// the largest range of a candidate's values (max over r of V*_r - min_r, unchanged when a
-/// reward is shifted) for plans, and within F of the largest distance two trajectories can have
-/// (length times the largest distance between two states: the grid's width + height - 2, or 1 on
-/// a tabular model) for paths.
-pub(crate) fn operator_models(
-    beta: Option<f64>,
-    about_equal: AboutEqualArg,
-    domain: &LoadedDomain,
-    length: std::num::NonZeroUsize,
-) -> anyhow::Result<(OperatorModel, Option<OperatorModel>)> {
-    let base = match beta {
-        None => OperatorModel::noiseless(),
-        Some(beta) => OperatorModel::boltzmann(beta).context("--beta")?,
-    };
-    let AboutEqualArg(Some(fraction)) = about_equal else { return Ok((base, None)) };
-    let optima = domain.model.candidate_optima()?;
-    let range =
-        optima.max_values().iter().zip(optima.min_values()).fold(0.0_f64, |m, (hi, lo)| m.max(hi - lo));
-    let step = domain.geometry.map_or(1.0, |g| (g.width + g.height).saturating_sub(2).max(1) as f64);
-    let policies = base.with_no_preference(fraction * range).context("--about-equal")?;
-    let paths = base.with_no_preference(fraction * step * length.get() as f64).context("--about-equal")?;
-    Ok((policies, Some(paths)))
 }
 
 /// `--operator candidate:I`, where the other accepted word is `other`.

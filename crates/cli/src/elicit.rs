@@ -13,10 +13,9 @@ use evoi_session::{Question, Reply, Session, SessionOptions, Status};
 
 use crate::render::{Style, draw_plan, reward_panels};
 use crate::transcript::{
-    AboutEqual, AnswerJson, ResumeCheck, RoundRecord, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript,
-    TranscriptFile,
+    ResumeCheck, RoundRecord, SavedTranscript, Transcript, TranscriptFile, TranscriptHead, settings_text,
 };
-use crate::{Chosen, format_belief, progress, render, to_json};
+use crate::{Chosen, format_belief, progress, render};
 
 /// Who answers the questions.
 #[derive(Debug)]
@@ -161,11 +160,7 @@ pub fn elicit<R: BufRead, W: Write>(
             "--belief and --resume: a resumed session starts from its transcript's belief; give one of them"
         );
     }
-    let m = &options.methods;
-    let settings = format!(
-        "operator {:?}; trajectory operator {:?}; length {}; starts {:?}; backend {:?}",
-        m.operator, m.trajectory_operator, m.length, m.starts, m.greedy.backend
-    );
+    let settings = settings_text(&options.methods);
     let saved = options.resume.as_deref().map(SavedTranscript::read).transpose()?;
     let start = match (&saved, &options.belief) {
         (Some(s), _) => Belief::new(s.start_belief.clone()).context("--resume: the starting belief")?,
@@ -212,40 +207,25 @@ pub fn elicit<R: BufRead, W: Write>(
         )?;
     }
     let initial_regret = truth.map(|t| regret(&domain.model, &start, t)).transpose()?;
-    let transcript = |records: &[RoundRecord], belief: &Belief, stopped: String| Transcript {
-        schema: TRANSCRIPT_SCHEMA,
-        method: options.method.name(),
-        k: options.k,
-        seed: options.seed,
-        settings: settings.clone(),
-        candidates: domain.candidate_names.clone(),
-        start_belief: start.probabilities().to_vec(),
-        rounds: records.to_vec(),
-        initial_regret,
-        final_belief: belief.probabilities().to_vec(),
-        stopped,
+    let head = TranscriptHead::new(domain, session.options(), &start, initial_regret);
+    let transcript = |records: &[RoundRecord], belief: &Belief, stopped: String| -> Transcript {
+        head.transcript(records, belief, stopped)
     };
     if options.show_rewards {
         writeln!(out, "What the rewards mark:")?;
         write!(out, "{}", reward_panels(domain, &options.style))?;
     }
-    let mut stopped = format!("asked all {} rounds", options.rounds);
+    let stopped;
     let mut explained = false;
-    while session.rounds().len() < options.rounds {
+    loop {
         let label = format!("choosing a {} query over {n} candidates", options.method);
-        if progress::while_running(&label, || session.prepare())? == Status::Certain {
-            stopped = "the belief is certain".into();
+        let prepare = |s: &mut Session<'_>| progress::while_running(&label, || s.prepare());
+        if let Some(reason) = stop_reason(&mut session, options.rounds, options.min_evoi, prepare)? {
+            stopped = reason;
             break;
         }
         let question = session.question().context("a prepared question")?.clone();
         let r = &question.result;
-        if r.evoi < options.min_evoi {
-            // EVOI >= 0; a value below zero by rounding (relative to the value scale) shows as 0.
-            let scale = domain.model.candidate_optima()?.value_scale();
-            let evoi = if r.evoi.abs() <= 1e-12 * scale { 0.0 } else { r.evoi };
-            stopped = format!("the next query's EVOI {evoi:.6} is below {}", options.min_evoi);
-            break;
-        }
         writeln!(
             out,
             "\n== Round {}: EVOI {:.4} (EPU {:.4}, value without asking {:.4})",
@@ -280,7 +260,6 @@ pub fn elicit<R: BufRead, W: Write>(
             }
             Action::Reply(reply) => reply,
         };
-        let query = serde_json::to_value(to_json(domain, &question.belief, &chosen)?)?;
         let round = session.answer(reply)?.clone();
         if !round.informative {
             if truth.is_none() {
@@ -294,10 +273,6 @@ pub fn elicit<R: BufRead, W: Write>(
             }
             writeln!(out, "No candidate with weight would give that answer; the belief is unchanged.")?;
         }
-        let answer = match reply {
-            Reply::Option(j) => AnswerJson::Option(j + 1),
-            Reply::NoPreference => AnswerJson::Word(AboutEqual::AboutEqual),
-        };
         let regret = truth.map(|t| regret(&domain.model, &round.after, t)).transpose()?;
         match reply {
             Reply::Option(j) => {
@@ -310,14 +285,7 @@ pub fn elicit<R: BufRead, W: Write>(
         if let Some(r) = regret {
             writeln!(out, "Regret of the plan under the true reward: {r:.6}")?;
         }
-        records.push(RoundRecord {
-            round: round.round,
-            query,
-            answer,
-            before: round.before.probabilities().to_vec(),
-            posterior: round.after.probabilities().to_vec(),
-            regret,
-        });
+        records.push(RoundRecord::new(domain, &question, &round, regret)?);
         if let Some(file) = &file {
             let progress =
                 format!("in progress: {} of at most {} rounds answered", records.len(), options.rounds);
@@ -340,6 +308,31 @@ pub fn elicit<R: BufRead, W: Write>(
         write!(out, "{drawing}")?;
     }
     Ok(done)
+}
+
+/// Why a session stops before its next question, if it does: it asked `rounds` rounds, its
+/// belief is certain, or the next question's EVOI is below `min_evoi`; otherwise the question
+/// is prepared (by `prepare`) and `None` returned. `elicit` and `serve` stop alike.
+pub(crate) fn stop_reason(
+    session: &mut Session<'_>,
+    rounds: usize,
+    min_evoi: f64,
+    prepare: impl FnOnce(&mut Session<'_>) -> Result<Status, evoi_session::SessionError>,
+) -> anyhow::Result<Option<String>> {
+    if session.rounds().len() >= rounds {
+        return Ok(Some(format!("asked all {rounds} rounds")));
+    }
+    if prepare(session)? == Status::Certain {
+        return Ok(Some("the belief is certain".into()));
+    }
+    let evoi = session.question().context("a prepared question")?.result.evoi;
+    if evoi < min_evoi {
+        // EVOI >= 0; a value below zero by rounding (relative to the value scale) shows as 0.
+        let scale = session.model().candidate_optima()?.value_scale();
+        let evoi = if evoi.abs() <= 1e-12 * scale { 0.0 } else { evoi };
+        return Ok(Some(format!("the next query's EVOI {evoi:.6} is below {min_evoi}")));
+    }
+    Ok(None)
 }
 
 /// Each option's score under each candidate with weight, for the `?` answer.

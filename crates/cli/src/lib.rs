@@ -7,12 +7,13 @@ mod elicit;
 mod json;
 mod progress;
 mod render;
+pub mod serve;
 mod simulate;
 mod transcript;
 
 use std::time::Instant;
 
-use anyhow::bail;
+use anyhow::{Context as _, bail};
 use evoi_domain_file::LoadedDomain;
 use evoi_methods::{Method, MethodOptions, MethodResult, Runner};
 use evoi_policy_query::MAX_OPTIMAL_CANDIDATES;
@@ -33,7 +34,7 @@ pub use simulate::{
 };
 pub use transcript::{
     AboutEqual, AnswerJson, RoundRecord, SavedRound, SavedTranscript, TRANSCRIPT_SCHEMA, Transcript,
-    TranscriptFile,
+    TranscriptFile, TranscriptHead, answer_json, settings_text,
 };
 
 /// A chosen query, and how long choosing and scoring it took.
@@ -53,6 +54,32 @@ pub fn distance(domain: &LoadedDomain) -> &(dyn evoi_mdp::StateDistance + Sync) 
         Some(g) => g,
         None => &evoi_mdp::DiscreteDistance,
     }
+}
+
+/// The operator models of `--beta` (none: noiseless) and `--about-equal F` (none: off), for policy queries and for
+/// trajectory queries of `length` steps. "About equal" is in each kind's own units: within F of
+/// the largest range of a candidate's values (max over r of V*_r - min_r, unchanged when a
+/// reward is shifted) for plans, and within F of the largest distance two trajectories can have
+/// (length times the largest distance between two states: the grid's width + height - 2, or 1 on
+/// a tabular model) for paths.
+pub fn operator_models(
+    beta: Option<f64>,
+    about_equal: Option<f64>,
+    domain: &LoadedDomain,
+    length: std::num::NonZeroUsize,
+) -> anyhow::Result<(evoi_query::OperatorModel, Option<evoi_query::OperatorModel>)> {
+    let base = match beta {
+        None => evoi_query::OperatorModel::noiseless(),
+        Some(beta) => evoi_query::OperatorModel::boltzmann(beta).context("--beta")?,
+    };
+    let Some(fraction) = about_equal else { return Ok((base, None)) };
+    let optima = domain.model.candidate_optima()?;
+    let range =
+        optima.max_values().iter().zip(optima.min_values()).fold(0.0_f64, |m, (hi, lo)| m.max(hi - lo));
+    let step = domain.geometry.map_or(1.0, |g| (g.width + g.height).saturating_sub(2).max(1) as f64);
+    let policies = base.with_no_preference(fraction * range).context("--about-equal")?;
+    let paths = base.with_no_preference(fraction * step * length.get() as f64).context("--about-equal")?;
+    Ok((policies, Some(paths)))
 }
 
 /// The method runner of a loaded domain, with its [`distance`].

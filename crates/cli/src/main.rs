@@ -8,13 +8,14 @@ mod args;
 
 use anyhow::Context as _;
 use args::{
-    AboutEqualArg, Format, GreedyArgs, load_domain, operator_models, parse_about_equal, parse_belief,
+    AboutEqualArg, Format, GreedyArgs, SessionArgs, load_domain, parse_about_equal, parse_belief,
     parse_candidate,
 };
 use clap::{Parser, Subcommand};
 use evoi_cli::{
     ElicitOptions, Operator, SimulateOptions, Style, check_study_dir, choose, elicit, likely_path,
-    regret_curves, render, reward_panels, runner, simulate, state_path, to_csv, to_json, to_svg, write_study,
+    operator_models, regret_curves, render, reward_panels, runner, simulate, state_path, to_csv, to_json,
+    to_svg, write_study,
 };
 use evoi_methods::{Method, MethodOptions};
 
@@ -75,6 +76,36 @@ enum Command {
         out: PathBuf,
         #[command(flatten)]
         greedy: GreedyArgs,
+    },
+    /// Elicitation in a browser: serves a page that draws each question and takes the answer as
+    /// a click, over the same sessions as `elicit`.
+    #[command(after_help = "Examples:\n  evoi serve examples/domains/custom-world.toml\n  \
+        evoi serve examples/domains/rock-collection.toml --k 3 --port 8000\n  \
+        evoi serve examples/domains/tabular.toml --k 2 --method greedy --beta 5")]
+    Serve {
+        /// A domain file.
+        file: PathBuf,
+        /// Options per question.
+        #[arg(long, short, default_value_t = 2)]
+        k: usize,
+        /// How to choose each question, as for `elicit`.
+        #[arg(long)]
+        method: Option<Method>,
+        /// The address to listen on. Only this machine can reach the default; any other address
+        /// is warned about.
+        #[arg(long, default_value = "127.0.0.1")]
+        host: String,
+        /// The port (0: any free one).
+        #[arg(long, default_value_t = 8765)]
+        port: u16,
+        #[command(flatten)]
+        session: SessionArgs,
+        /// At most this many sessions at once (each browser tab is one).
+        #[arg(long, default_value_t = 8)]
+        max_sessions: usize,
+        /// A session unused for this many minutes is dropped.
+        #[arg(long, default_value_t = 60)]
+        idle_minutes: u64,
     },
     /// Print a shell completion script for evoi.
     #[command(
@@ -143,27 +174,10 @@ enum Command {
         /// greedy otherwise).
         #[arg(long)]
         method: Option<Method>,
-        /// At most this many rounds.
-        #[arg(long, default_value_t = 5)]
-        rounds: usize,
-        /// Stop when the next query's EVOI falls below this.
-        #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
-        min_evoi: f64,
         /// `human` (answers from standard input) or `candidate:I` (a simulated operator with
         /// candidate I's reward, 0-based).
         #[arg(long, default_value = "human")]
         operator: String,
-        /// Boltzmann rationality of the operator (the robot's model and simulated answers): the
-        /// inverse temperature on the plan's value (policy queries) or on minus the expected
-        /// distance from her own path (trajectory queries); none is the noiseless operator.
-        #[arg(long, allow_negative_numbers = true)]
-        beta: Option<f64>,
-        /// The operator may answer "about equal" (`=`) when her two best options are within this
-        /// fraction of the largest difference options can have: of a candidate's range of plan
-        /// values for plans, of the largest distance between two paths for paths. The robot
-        /// models that answer, so the posterior stays right. `off` removes the answer.
-        #[arg(long, default_value = "0.02", value_parser = parse_about_equal)]
-        about_equal: AboutEqualArg,
         /// Start from this belief instead of the file's prior: a JSON list of weights, one per
         /// candidate (for example `[1, 1, 0]`), or a file holding one.
         #[arg(long)]
@@ -178,14 +192,11 @@ enum Command {
         /// penalised cells.
         #[arg(long)]
         show_rewards: bool,
-        /// Seed of the methods' and the simulated operator's draws.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
         /// Save every question, answer and posterior as JSON.
         #[arg(long)]
         transcript: Option<PathBuf>,
         #[command(flatten)]
-        greedy: GreedyArgs,
+        session: SessionArgs,
     },
 }
 
@@ -229,7 +240,8 @@ fn run() -> anyhow::Result<()> {
                 "all" => (0..n).collect(),
                 other => vec![parse_candidate(other, "all")?],
             };
-            let (operator, trajectory_operator) = operator_models(beta, about_equal, &domain, greedy.length)?;
+            let (operator, trajectory_operator) =
+                operator_models(beta, about_equal.0, &domain, greedy.length)?;
             let methods_options = MethodOptions {
                 greedy: greedy.options()?,
                 operator,
@@ -277,6 +289,18 @@ fn run() -> anyhow::Result<()> {
                 dir.join("simulate.csv").display(),
                 dir.join("simulate.svg").display()
             )?;
+        }
+        Command::Serve { file, k, method, host, port, session, max_sessions, idle_minutes } => {
+            let domain = load_domain(&file)?;
+            let options = evoi_cli::serve::ServeOptions {
+                session: session.options(&domain, k, method)?,
+                rounds: session.rounds,
+                min_evoi: session.min_evoi,
+                max_sessions,
+                idle: std::time::Duration::from_secs(idle_minutes.saturating_mul(60)),
+            };
+            let app = evoi_cli::serve::App::new(&domain, options, evoi_cli::serve::new_token()?)?;
+            evoi_cli::serve::serve(&app, &host, port, &mut out)?;
         }
         Command::Completions { shell } => {
             use clap::CommandFactory as _;
@@ -363,22 +387,7 @@ fn run() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Elicit {
-            file,
-            k,
-            method,
-            rounds,
-            min_evoi,
-            operator,
-            beta,
-            about_equal,
-            belief,
-            resume,
-            show_rewards,
-            seed,
-            transcript,
-            greedy,
-        } => {
+        Command::Elicit { file, k, method, operator, belief, resume, show_rewards, transcript, session } => {
             if file.as_os_str() == "-" && operator == "human" {
                 anyhow::bail!(
                     "elicit -: the domain comes from standard input, so a person cannot answer there; \
@@ -386,29 +395,16 @@ fn run() -> anyhow::Result<()> {
                 );
             }
             let domain = load_domain(&file)?;
-            let method = method.unwrap_or(if domain.geometry.is_some() {
-                Method::QueryProjection
-            } else {
-                Method::Greedy
-            });
-            let (policy_operator, trajectory_operator) =
-                operator_models(beta, about_equal, &domain, greedy.length)?;
+            let options = session.options(&domain, k, method)?;
             let belief = belief.map(|b| parse_belief(&b, domain.model.num_candidates())).transpose()?;
-            let methods = MethodOptions {
-                greedy: greedy.options()?,
-                operator: policy_operator,
-                trajectory_operator,
-                starts: greedy.starts,
-                length: greedy.length,
-                ..MethodOptions::default()
-            };
+            let seed = options.seed;
             let options = ElicitOptions {
                 k,
-                method,
-                rounds,
-                min_evoi,
+                method: options.method,
+                rounds: session.rounds,
+                min_evoi: session.min_evoi,
                 seed,
-                methods,
+                methods: options.methods,
                 transcript,
                 belief,
                 resume,

@@ -11,12 +11,14 @@ use evoi_query::Belief;
 use crate::Chosen;
 
 /// The most likely path of a policy from the start: the most probable successor at each step,
-/// until a terminal state (or as many steps as there are states).
+/// until a terminal state, or until it enters a state it visited before (from there it repeats
+/// itself, the policy being deterministic).
 pub fn likely_path(mdp: &Mdp, policy: &Policy) -> Vec<StateId> {
-    let mut s = mdp.start_distribution().max_by(|a, b| a.1.total_cmp(&b.1)).map_or(StateId::new(0), |x| x.0);
+    let mut s = start_state(mdp);
     let mut path = vec![s];
+    let mut seen = std::collections::HashSet::from([s]);
     for _ in 0..mdp.num_states() {
-        if mdp.is_terminal(s) {
+        if mdp.is_terminal(s) || (path.len() > 1 && !seen.insert(s)) {
             break;
         }
         let (succ, probs) = mdp.successors(s, policy.action(s));
@@ -26,6 +28,11 @@ pub fn likely_path(mdp: &Mdp, policy: &Policy) -> Vec<StateId> {
         path.push(s);
     }
     path
+}
+
+/// The most likely start state (of equally likely ones, the last listed).
+pub(crate) fn start_state(mdp: &Mdp) -> StateId {
+    mdp.start_distribution().max_by(|a, b| a.1.total_cmp(&b.1)).map_or(StateId::new(0), |x| x.0)
 }
 
 /// A state as the user numbered it: the original state of an unrolled finite-horizon model (the
@@ -49,21 +56,26 @@ pub fn state_path(mdp: &Mdp, path: &[StateId]) -> String {
     format!("{} -> ... ({} more) -> {last}", head.join(" -> "), path.len() - PATH_SHOWN)
 }
 
-/// A note under plans whose drawn paths coincide, so that a person knows they differ elsewhere.
-fn same_path_note(paths: &[Vec<StateId>]) -> String {
-    let mut note = String::new();
+/// Notes on plans whose drawn paths coincide, so that a person knows they differ elsewhere.
+pub(crate) fn same_path_notes(paths: &[Vec<StateId>]) -> Vec<String> {
+    let mut notes = Vec::new();
     for i in 0..paths.len() {
         for j in i + 1..paths.len() {
             if paths[i] == paths[j] {
-                note.push_str(&format!(
-                    "Plans {} and {} follow the same most likely path; they differ after less likely outcomes or from another start state.\n",
+                notes.push(format!(
+                    "Plans {} and {} follow the same most likely path; they differ after less likely outcomes or from another start state.",
                     i + 1,
                     j + 1
                 ));
             }
         }
     }
-    note
+    notes
+}
+
+/// [`same_path_notes`] as lines under a drawing.
+fn same_path_note(paths: &[Vec<StateId>]) -> String {
+    same_path_notes(paths).into_iter().map(|n| n + "\n").collect()
 }
 
 /// How drawings are laid out for the terminal at hand.

@@ -82,6 +82,105 @@ pub struct Transcript {
     pub stopped: String,
 }
 
+/// An answer as a transcript records it.
+pub fn answer_json(reply: evoi_session::Reply) -> AnswerJson {
+    match reply {
+        evoi_session::Reply::Option(j) => AnswerJson::Option(j + 1),
+        evoi_session::Reply::NoPreference => AnswerJson::Word(AboutEqual::AboutEqual),
+    }
+}
+
+/// The settings that shape a session's questions besides its method, k and seed, as a
+/// transcript records them and `--resume` compares them.
+pub fn settings_text(m: &evoi_methods::MethodOptions) -> String {
+    format!(
+        "operator {:?}; trajectory operator {:?}; length {}; starts {:?}; backend {:?}",
+        m.operator, m.trajectory_operator, m.length, m.starts, m.greedy.backend
+    )
+}
+
+impl RoundRecord {
+    /// The record of `round`, answered to `question` (its query as `evoi-query/1`), with the
+    /// regret after it for simulated operators.
+    pub fn new(
+        domain: &evoi_domain_file::LoadedDomain,
+        question: &evoi_session::Question,
+        round: &evoi_session::Round,
+        regret: Option<f64>,
+    ) -> anyhow::Result<Self> {
+        let chosen = crate::Chosen { result: question.result.clone(), seconds: question.seconds };
+        Ok(Self {
+            round: round.round,
+            query: serde_json::to_value(crate::to_json(domain, &question.belief, &chosen)?)?,
+            answer: answer_json(round.reply),
+            before: round.before.probabilities().to_vec(),
+            posterior: round.after.probabilities().to_vec(),
+            regret,
+        })
+    }
+}
+
+/// What every transcript of one session shares: its settings, candidates and starting belief.
+#[derive(Debug, Clone)]
+pub struct TranscriptHead {
+    /// The method's registry name.
+    pub method: String,
+    /// Options asked for per question.
+    pub k: usize,
+    /// The seed.
+    pub seed: u64,
+    /// [`settings_text`] of the methods' options.
+    pub settings: String,
+    /// Candidate names.
+    pub candidates: Vec<String>,
+    /// The belief the session started from.
+    pub start_belief: Vec<f64>,
+    /// Regret before any question (simulated operators).
+    pub initial_regret: Option<f64>,
+}
+
+impl TranscriptHead {
+    /// The head of a session on `domain` with these options, started from `start`.
+    pub fn new(
+        domain: &evoi_domain_file::LoadedDomain,
+        options: &evoi_session::SessionOptions,
+        start: &evoi_query::Belief,
+        initial_regret: Option<f64>,
+    ) -> Self {
+        Self {
+            method: options.method.name(),
+            k: options.k,
+            seed: options.seed,
+            settings: settings_text(&options.methods),
+            candidates: domain.candidate_names.clone(),
+            start_belief: start.probabilities().to_vec(),
+            initial_regret,
+        }
+    }
+
+    /// The transcript of `records`, ending at `belief`, stopped for `stopped`.
+    pub fn transcript(
+        &self,
+        records: &[RoundRecord],
+        belief: &evoi_query::Belief,
+        stopped: String,
+    ) -> Transcript {
+        Transcript {
+            schema: TRANSCRIPT_SCHEMA,
+            method: self.method.clone(),
+            k: self.k,
+            seed: self.seed,
+            settings: self.settings.clone(),
+            candidates: self.candidates.clone(),
+            start_belief: self.start_belief.clone(),
+            rounds: records.to_vec(),
+            initial_regret: self.initial_regret,
+            final_belief: belief.probabilities().to_vec(),
+            stopped,
+        }
+    }
+}
+
 /// What `--resume` reads back from a transcript: the settings and, per round, the answer and
 /// the beliefs around it (every other field is ignored).
 #[derive(Debug, Clone, Deserialize)]

@@ -1,0 +1,237 @@
+//! The server's requests and answers, apart from HTTP itself: the token check, the routes, and
+//! errors as JSON with a 4xx status (5xx only for a fault of ours).
+
+use serde::Deserialize;
+
+use super::ServeOptions;
+use super::sessions::{Entry, Sessions};
+use super::view::DomainView;
+use crate::transcript::{AboutEqual, AnswerJson};
+use evoi_domain_file::LoadedDomain;
+use evoi_session::Reply;
+
+/// An error answered to a request.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ApiError {
+    /// The HTTP status.
+    pub status: u16,
+    /// What went wrong, for a person.
+    pub message: String,
+}
+
+impl ApiError {
+    pub(crate) fn new(status: u16, message: impl Into<String>) -> Self {
+        Self { status, message: message.into() }
+    }
+
+    pub(crate) fn internal(message: impl Into<String>) -> Self {
+        Self::new(500, message)
+    }
+}
+
+/// A request's method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verb {
+    /// GET (and HEAD).
+    Get,
+    /// POST.
+    Post,
+    /// Anything else.
+    Other,
+}
+
+/// A request, read.
+#[derive(Debug, Clone)]
+pub struct Request<'r> {
+    /// Its method.
+    pub verb: Verb,
+    /// Its path and query, as sent.
+    pub url: &'r str,
+    /// Its `X-Evoi-Token` header.
+    pub token: Option<&'r str>,
+    /// Its body, or `None` when it was over the size limit.
+    pub body: Option<&'r [u8]>,
+}
+
+/// An answer to a request.
+#[derive(Debug, Clone)]
+pub struct Response {
+    /// The HTTP status.
+    pub status: u16,
+    /// Its content type.
+    pub content_type: &'static str,
+    /// Its body.
+    pub body: Vec<u8>,
+    /// For a download, the file name it is saved under.
+    pub download: Option<String>,
+}
+
+impl Response {
+    fn json(status: u16, value: &impl serde::Serialize) -> Self {
+        match serde_json::to_vec(value) {
+            Ok(body) => Self { status, content_type: "application/json", body, download: None },
+            Err(e) => Self::error(&ApiError::internal(e.to_string())),
+        }
+    }
+
+    /// An error as `{"error": message, "status": status}`.
+    pub fn error(e: &ApiError) -> Self {
+        let body = serde_json::json!({ "error": e.message, "status": e.status });
+        Self {
+            status: e.status,
+            content_type: "application/json",
+            body: body.to_string().into_bytes(),
+            download: None,
+        }
+    }
+}
+
+/// The server's state: the domain, the settings, the token and the sessions.
+pub struct App<'a> {
+    domain: &'a LoadedDomain,
+    options: ServeOptions,
+    token: String,
+    page: String,
+    domain_view: Vec<u8>,
+    sessions: Sessions<'a>,
+}
+
+impl std::fmt::Debug for App<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("App")
+            .field("options", &self.options)
+            .field("sessions", &self.sessions)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The body of an answer: `{"answer": 2}` (an option, 1-based) or `{"answer": "="}`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AnswerBody {
+    answer: AnswerJson,
+}
+
+/// Whether two strings are equal, in time independent of where they differ.
+fn same(a: &str, b: &str) -> bool {
+    a.len() == b.len() && a.bytes().zip(b.bytes()).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
+impl<'a> App<'a> {
+    /// The server of `domain` with these settings; requests must carry `token`.
+    pub fn new(domain: &'a LoadedDomain, options: ServeOptions, token: String) -> anyhow::Result<Self> {
+        if options.session.k == 0 {
+            anyhow::bail!("--k 0: a question needs at least one option");
+        }
+        if options.max_sessions == 0 {
+            anyhow::bail!("--max-sessions 0: the server needs room for one session");
+        }
+        let view = DomainView::new(domain, options.session.method.name(), options.session.k, options.rounds);
+        let domain_view = serde_json::to_vec(&view)?;
+        let page = super::page::html();
+        let sessions = Sessions::new(options.max_sessions, options.idle);
+        Ok(Self { domain, options, token, page, domain_view, sessions })
+    }
+
+    /// The domain's name, for messages.
+    pub fn domain_name(&self) -> &str {
+        self.domain.name.as_deref().unwrap_or("this domain's")
+    }
+
+    /// The token requests must carry.
+    pub fn token(&self) -> &str {
+        &self.token
+    }
+
+    /// Answers a request.
+    pub fn handle(&self, request: &Request<'_>) -> Response {
+        match self.route(request) {
+            Ok(response) => response,
+            Err(e) => Response::error(&e),
+        }
+    }
+
+    fn route(&self, request: &Request<'_>) -> Result<Response, ApiError> {
+        let (path, query) = request.url.split_once('?').unwrap_or((request.url, ""));
+        let given = request.token.or_else(|| query.split('&').find_map(|kv| kv.strip_prefix("token=")));
+        if !given.is_some_and(|t| same(t, &self.token)) {
+            return Err(ApiError::new(
+                403,
+                "missing or wrong token: open the address that `evoi serve` printed, token included",
+            ));
+        }
+        let Some(body) = request.body else {
+            return Err(ApiError::new(413, format!("the request body is over {} bytes", super::BODY_LIMIT)));
+        };
+        let parts: Vec<&str> = path.trim_matches('/').split('/').collect();
+        let verb = request.verb;
+        match (verb, parts.as_slice()) {
+            (Verb::Get, [""] | ["index.html"]) => Ok(Response {
+                status: 200,
+                content_type: "text/html; charset=utf-8",
+                body: self.page.as_bytes().to_vec(),
+                download: None,
+            }),
+            (Verb::Get, ["api", "domain"]) => Ok(Response {
+                status: 200,
+                content_type: "application/json",
+                body: self.domain_view.clone(),
+                download: None,
+            }),
+            (Verb::Post, ["api", "sessions"]) => {
+                let (_, view) = self.sessions.open(|| Entry::new(self.domain, &self.options))?;
+                Ok(Response::json(201, &view))
+            }
+            (Verb::Get, ["api", "sessions", id]) => {
+                let view = self.sessions.with(id, |e| e.view(id, None))?;
+                Ok(Response::json(200, &view))
+            }
+            (Verb::Post, ["api", "sessions", id, "answer"]) => {
+                let parsed: AnswerBody = serde_json::from_slice(body).map_err(|e| {
+                    ApiError::new(400, format!("expected {{\"answer\": N}} or {{\"answer\": \"=\"}}: {e}"))
+                })?;
+                let reply = match parsed.answer {
+                    AnswerJson::Option(0) => {
+                        return Err(ApiError::new(422, "answer 0: options are numbered from 1"));
+                    }
+                    AnswerJson::Option(j) => Reply::Option(j - 1),
+                    AnswerJson::Word(AboutEqual::AboutEqual) => Reply::NoPreference,
+                };
+                let view = self.sessions.with(id, |e| {
+                    let notice = e.answer(reply)?;
+                    e.view(id, notice)
+                })?;
+                Ok(Response::json(200, &view))
+            }
+            (Verb::Post, ["api", "sessions", id, "undo"]) => {
+                let view = self.sessions.with(id, |e| {
+                    let notice = e.undo()?;
+                    e.view(id, notice)
+                })?;
+                Ok(Response::json(200, &view))
+            }
+            (Verb::Post, ["api", "sessions", id, "finish"]) => {
+                let view = self.sessions.with(id, |e| {
+                    e.finish();
+                    e.view(id, None)
+                })?;
+                Ok(Response::json(200, &view))
+            }
+            (Verb::Get, ["api", "sessions", id, "transcript"]) => {
+                let transcript = self.sessions.with(id, |e| Ok(e.transcript()))?;
+                let body =
+                    serde_json::to_vec_pretty(&transcript).map_err(|e| ApiError::internal(e.to_string()))?;
+                Ok(Response {
+                    status: 200,
+                    content_type: "application/json",
+                    body,
+                    download: Some(format!("evoi-transcript-{id}.json")),
+                })
+            }
+            (_, ["" | "index.html"] | ["api", "domain"] | ["api", "sessions", ..]) => {
+                Err(ApiError::new(405, format!("{path} does not take this method")))
+            }
+            _ => Err(ApiError::new(404, format!("no such page or API route: {path}"))),
+        }
+    }
+}

@@ -1,0 +1,304 @@
+//! What the browser page draws, as JSON: the domain (its grid's cells, named features, each
+//! candidate's reward per cell, terminal cells and start) and a session's state (the open
+//! question's options as cell paths or state sequences, the belief, the answers so far, and at
+//! the end the plan the robot will follow).
+
+use evoi_domain_file::LoadedDomain;
+use evoi_mdp::StateId;
+use evoi_methods::Asked;
+use evoi_session::Question;
+use serde::Serialize;
+
+use crate::render::{likely_path, same_path_notes, start_state, state_number};
+use crate::transcript::AnswerJson;
+
+/// Largest grid the page draws (cells); larger models are shown as state sequences.
+pub const MAX_DRAWN_CELLS: usize = 10_000;
+
+/// Longest path sent to the page (states); a longer one is cut and says so.
+pub const MAX_PATH_STATES: usize = 1_000;
+
+/// A cell as `[x, y]`, x to the east and y to the north from the south-west corner.
+type XY = [usize; 2];
+
+/// The domain as the page draws it.
+#[derive(Debug, Serialize)]
+pub(crate) struct DomainView {
+    /// The file's name.
+    pub name: Option<String>,
+    /// Candidate names.
+    pub candidates: Vec<String>,
+    /// The method choosing the questions.
+    pub method: String,
+    /// Options asked for per question.
+    pub k: usize,
+    /// At most this many rounds.
+    pub rounds: usize,
+    /// The grid, when there is one small enough to draw.
+    pub grid: Option<GridView>,
+    /// Why no grid is drawn.
+    pub grid_note: Option<String>,
+}
+
+/// A grid world's drawing.
+#[derive(Debug, Serialize)]
+pub(crate) struct GridView {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// The most likely start cell.
+    pub start: Option<XY>,
+    /// Cells where the episode ends.
+    pub terminal: Vec<XY>,
+    /// Named features and their cells.
+    pub features: Vec<FeatureView>,
+    /// `rewards[r][y * width + x]`: candidate r's reward on the cell as the file gives it
+    /// (empty when the file does not give rewards cell by cell).
+    pub rewards: Vec<Vec<f64>>,
+}
+
+/// A named feature.
+#[derive(Debug, Serialize)]
+pub(crate) struct FeatureView {
+    /// Its name.
+    pub name: String,
+    /// Its cells.
+    pub cells: Vec<XY>,
+}
+
+/// A path drawn on the page: the states from the start, as the user numbered them, and their
+/// cells on a drawn grid.
+#[derive(Debug, Serialize)]
+pub(crate) struct PathView {
+    /// States, the start first.
+    pub states: Vec<usize>,
+    /// Their cells, when the grid is drawn.
+    pub cells: Option<Vec<XY>>,
+    /// Moves taken, for trajectory options on a grid.
+    pub moves: Vec<String>,
+    /// States left out past [`MAX_PATH_STATES`].
+    pub cut: usize,
+}
+
+/// The open question.
+#[derive(Debug, Serialize)]
+pub(crate) struct QuestionView {
+    /// 1-based round.
+    pub round: usize,
+    /// `policy` or `trajectory`.
+    pub kind: &'static str,
+    /// The question in plain words.
+    pub text: &'static str,
+    /// What the answer does.
+    pub effect: &'static str,
+    /// Why fewer options are shown than asked for.
+    pub fewer_note: Option<String>,
+    /// Notes on plans whose drawn paths coincide.
+    pub notes: Vec<String>,
+    /// Expected value of the answer to the robot.
+    pub evoi: f64,
+    /// Expected value of its plan after the answer.
+    pub epu: f64,
+    /// Value of its plan without asking.
+    pub value_without_asking: f64,
+    /// Seconds spent choosing it.
+    pub seconds: f64,
+    /// Whether "about equal" is an answer.
+    pub about_equal: bool,
+    /// The options.
+    pub options: Vec<PathView>,
+    /// `scores[r][j]`: candidate r's rating of option j, higher is better.
+    pub scores: Vec<Vec<f64>>,
+    /// `responses[r][i]`: the probability that an operator holding candidate r gives answer i
+    /// (the options, then "about equal" when it is one).
+    pub responses: Vec<Vec<f64>>,
+}
+
+/// One answered round.
+#[derive(Debug, Serialize)]
+pub(crate) struct AnsweredView {
+    /// 1-based round.
+    pub round: usize,
+    /// The answer.
+    pub answer: AnswerJson,
+    /// The belief after it.
+    pub posterior: Vec<f64>,
+}
+
+/// The plan the robot follows at the end.
+#[derive(Debug, Serialize)]
+pub(crate) struct PlanView {
+    /// Its most likely path.
+    pub path: PathView,
+    /// Its value under each candidate.
+    pub values: Vec<f64>,
+}
+
+/// A session's state.
+#[derive(Debug, Serialize)]
+pub(crate) struct StateView {
+    /// The session's id.
+    pub session: String,
+    /// `asking` or `done`.
+    pub status: &'static str,
+    /// Why it stopped.
+    pub stopped: Option<String>,
+    /// A message about the last request (an answer that was not counted).
+    pub notice: Option<String>,
+    /// Rounds answered.
+    pub answered: usize,
+    /// At most this many rounds.
+    pub max_rounds: usize,
+    /// The current belief.
+    pub belief: Vec<f64>,
+    /// Whether an answer can be taken back.
+    pub can_undo: bool,
+    /// The open question (while asking).
+    pub question: Option<QuestionView>,
+    /// The answers so far.
+    pub history: Vec<AnsweredView>,
+    /// The plan the robot will follow (when done).
+    pub plan: Option<PlanView>,
+}
+
+/// The grid the page draws, if the domain has one of at most [`MAX_DRAWN_CELLS`] cells.
+fn drawn_grid(domain: &LoadedDomain) -> Option<evoi_grid::Geometry> {
+    domain.geometry.filter(|g| g.width.saturating_mul(g.height) <= MAX_DRAWN_CELLS)
+}
+
+fn xy(g: evoi_grid::Geometry, s: StateId) -> XY {
+    let c = g.cell(s);
+    [c.x, c.y]
+}
+
+impl DomainView {
+    /// The domain's drawing.
+    pub(crate) fn new(domain: &LoadedDomain, method: String, k: usize, rounds: usize) -> Self {
+        let mdp = domain.model.mdp();
+        let grid = drawn_grid(domain).map(|g| {
+            let cells = g.width * g.height;
+            let terminal = (0..cells.min(mdp.num_states()))
+                .map(|s| StateId::new(s as u32))
+                .filter(|&s| mdp.is_terminal(s))
+                .map(|s| xy(g, s))
+                .collect();
+            let features = domain
+                .features
+                .iter()
+                .map(|f| FeatureView {
+                    name: f.name.clone(),
+                    cells: f.cells.iter().map(|&c| xy(g, StateId::new(c as u32))).collect(),
+                })
+                .collect();
+            GridView {
+                width: g.width,
+                height: g.height,
+                start: Some(xy(g, start_state(mdp))),
+                terminal,
+                features,
+                rewards: cell_rewards(domain, cells),
+            }
+        });
+        let grid_note = match (domain.geometry, &grid) {
+            (Some(g), None) => Some(format!(
+                "The grid has {} cells, more than the {MAX_DRAWN_CELLS} this page draws, so paths are shown as state sequences.",
+                g.width.saturating_mul(g.height)
+            )),
+            (None, _) => Some("This model has no grid, so plans are shown as the states they visit.".into()),
+            _ => None,
+        };
+        Self {
+            name: domain.name.clone(),
+            candidates: domain.candidate_names.clone(),
+            method,
+            k,
+            rounds,
+            grid,
+            grid_note,
+        }
+    }
+}
+
+/// Each candidate's reward per cell as the file gives it: its `cells` values, or for candidates
+/// given by feature weights, the sum of the weights of the features holding the cell.
+fn cell_rewards(domain: &LoadedDomain, cells: usize) -> Vec<Vec<f64>> {
+    if !domain.cell_values.is_empty() {
+        return domain.cell_values.iter().map(|v| v.iter().copied().take(cells).collect()).collect();
+    }
+    let Some((_, weights)) = domain.model.rewards().linear_parts() else { return Vec::new() };
+    weights
+        .iter()
+        .map(|w| {
+            let mut value = vec![0.0; cells];
+            for (feature, &wf) in domain.features.iter().zip(w.iter()) {
+                for &c in feature.cells.iter().filter(|&&c| c < cells) {
+                    value[c] += wf;
+                }
+            }
+            value
+        })
+        .collect()
+}
+
+/// A path of states (the start first) as the page draws it.
+pub(crate) fn path_view(domain: &LoadedDomain, states: &[StateId], moves: Vec<String>) -> PathView {
+    let mdp = domain.model.mdp();
+    let kept = &states[..states.len().min(MAX_PATH_STATES)];
+    PathView {
+        states: kept.iter().map(|&s| state_number(mdp, s)).collect(),
+        cells: drawn_grid(domain).map(|g| kept.iter().map(|&s| xy(g, s)).collect()),
+        moves: moves.into_iter().take(MAX_PATH_STATES).collect(),
+        cut: states.len() - kept.len(),
+    }
+}
+
+impl QuestionView {
+    /// The drawing of `question`.
+    pub(crate) fn new(domain: &LoadedDomain, question: &Question) -> Self {
+        let mdp = domain.model.mdp();
+        let r = &question.result;
+        let (kind, options, notes) = match &r.asked {
+            Asked::Policies { policies, .. } => {
+                let paths: Vec<Vec<StateId>> = policies.iter().map(|p| likely_path(mdp, p)).collect();
+                let options = paths.iter().map(|p| path_view(domain, p, Vec::new())).collect();
+                ("policy", options, same_path_notes(&paths))
+            }
+            Asked::Trajectories { query, .. } => {
+                let options = query
+                    .trajectories
+                    .iter()
+                    .map(|t| {
+                        let states: Vec<StateId> = std::iter::once(query.start).chain(t.states()).collect();
+                        let moves = t
+                            .steps()
+                            .iter()
+                            .map(|(a, _)| {
+                                domain.moves.get(a.index()).cloned().unwrap_or_else(|| a.index().to_string())
+                            })
+                            .collect();
+                        path_view(domain, &states, moves)
+                    })
+                    .collect();
+                ("trajectory", options, Vec::new())
+            }
+        };
+        let responses = &r.responses;
+        Self {
+            round: question.round,
+            kind,
+            text: question.text(),
+            effect: question.effect(),
+            fewer_note: question.fewer_note(),
+            notes,
+            evoi: r.evoi,
+            epu: r.epu,
+            value_without_asking: r.value_without_asking,
+            seconds: question.seconds,
+            about_equal: question.allows_no_preference(),
+            options,
+            scores: question.scores.clone(),
+            responses: (0..responses.num_candidates()).map(|c| responses.row(c).to_vec()).collect(),
+        }
+    }
+}

@@ -1,0 +1,196 @@
+//! The page in headless Chromium: `evoi serve` on the courtyard example, two rounds answered by
+//! mouse clicks and one undo, the belief the page shows against the library's, the toggles,
+//! the final plan and the transcript link, and a screenshot.
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+use evoi_domain_file::load;
+use evoi_methods::Asked;
+use evoi_session::{Reply, Session, Status};
+use serde_json::Value;
+
+use super::cdp::{Browser, find_chromium};
+use super::common::example;
+use super::options_of;
+
+/// `evoi serve`, killed when dropped.
+struct Served(Child);
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// The belief the page shows: per bar, the candidate, its probability in full (`data-p`) and
+/// as printed.
+fn page_belief(browser: &mut Browser) -> Vec<(usize, f64, String)> {
+    let rows = browser
+        .eval(
+            "[...document.querySelectorAll('#belief .bar-row')].map(r => \
+             [Number(r.dataset.candidate), r.dataset.p, r.querySelector('.p').textContent])",
+        )
+        .expect("the belief bars");
+    rows.as_array()
+        .expect("a list")
+        .iter()
+        .map(|r| {
+            let candidate = r[0].as_u64().expect("a candidate") as usize;
+            let p: f64 = r[1].as_str().expect("data-p").parse().expect("a number");
+            (candidate, p, r[2].as_str().expect("text").to_string())
+        })
+        .collect()
+}
+
+fn assert_belief(browser: &mut Browser, expected: &[f64], when: &str) {
+    let shown = page_belief(browser);
+    assert_eq!(shown.len(), expected.len(), "{when}: one bar per candidate");
+    for (candidate, p, text) in shown {
+        assert_eq!(p.to_bits(), expected[candidate].to_bits(), "{when}: candidate {candidate}'s probability");
+        assert_eq!(text, format!("{:.3}", expected[candidate]), "{when}: candidate {candidate} as printed");
+    }
+    let error = browser.eval("document.getElementById('error').hidden").expect("the error line");
+    assert_eq!(error, Value::Bool(true), "{when}: the page shows no error");
+}
+
+fn ready(browser: &mut Browser, round: &str) {
+    browser
+        .wait_for(
+            &format!("document.body.dataset.state === 'ready' && document.body.dataset.round === '{round}'"),
+            Duration::from_secs(120),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs() {
+    let Some(chromium) = find_chromium() else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI needs Chromium for the browser test: install Debian's `chromium` (cargo xtask test does when root) or set EVOI_CHROMIUM"
+        );
+        eprintln!("skipped: no Chromium found (install Debian's `chromium`, or set EVOI_CHROMIUM)");
+        return;
+    };
+    let file = example("custom-world.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
+        .args(["serve", file.to_str().expect("UTF-8"), "--port", "0", "--beta", "1"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("evoi serve starts");
+    let stdout = child.stdout.take().expect("piped");
+    let _served = Served(child);
+    let url = BufReader::new(stdout)
+        .lines()
+        .map_while(Result::ok)
+        .find_map(|l| l.split_whitespace().find(|w| w.starts_with("http://")).map(str::to_string))
+        .expect("evoi serve prints its address");
+    assert!(url.starts_with("http://127.0.0.1:") && url.contains("/?token="), "{url}");
+
+    // The library's session with the same settings, answered alike.
+    let domain = load(&file).expect("the example loads");
+    let mut library = Session::new(
+        &domain.model,
+        Some(evoi_cli::distance(&domain)),
+        options_of(&domain, 2, Some(1.0)),
+        domain.model.prior().clone(),
+    )
+    .expect("a library session");
+
+    let tmp = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let profile = tmp.join(format!("chromium-profile-{}", std::process::id()));
+    let mut browser = Browser::launch(&chromium, &profile, 1280, 900).unwrap_or_else(|e| panic!("{e}"));
+    browser.navigate(&url).expect("the page opens");
+    ready(&mut browser, "1");
+    assert_eq!(library.prepare().expect("a question"), Status::Asking);
+    assert_belief(&mut browser, library.belief().probabilities(), "at the start");
+    let evoi = |b: &mut Browser| -> f64 {
+        b.eval("Number(document.getElementById('evoi-line').dataset.evoi)")
+            .expect("EVOI")
+            .as_f64()
+            .expect("a number")
+    };
+    assert_eq!(evoi(&mut browser), library.question().expect("open").result.evoi);
+    let options = library.question().expect("open").options();
+    let drawn = browser.eval("document.querySelectorAll('#options svg polyline').length").expect("paths");
+    assert_eq!(drawn, Value::from(options), "one path per option, side by side");
+    // Each option's cells are labelled with the steps that enter them, in the order visited.
+    let Asked::Trajectories { query, .. } = &library.question().expect("open").result.asked else {
+        panic!("the courtyard's default method asks about paths")
+    };
+    let geometry = domain.geometry.expect("a grid");
+    for (j, t) in query.trajectories.iter().enumerate() {
+        let mut labels: Vec<(evoi_grid::Cell, Vec<String>)> = Vec::new();
+        for (i, s) in t.states().enumerate() {
+            let cell = geometry.cell(s);
+            match labels.iter_mut().find(|(c, _)| *c == cell) {
+                Some((_, steps)) => steps.push((i + 1).to_string()),
+                None => labels.push((cell, vec![(i + 1).to_string()])),
+            }
+        }
+        let expected: Vec<String> = labels.into_iter().map(|(_, steps)| steps.join(",")).collect();
+        let shown = browser
+            .eval(&format!(
+                "[...document.querySelectorAll('#option-{} svg text.step')].map(t => t.textContent)",
+                j + 1
+            ))
+            .expect("step labels");
+        assert_eq!(shown, serde_json::json!(expected), "option {}'s steps", j + 1);
+    }
+
+    // The toggles redraw: overlaid options in one drawing, and cells shaded by a candidate's reward.
+    browser.click("input[name=layout][value=overlay]").expect("the layout toggle");
+    let overlaid =
+        browser.eval("document.querySelectorAll('#option-all svg polyline').length").expect("overlay");
+    assert_eq!(overlaid, Value::from(options));
+    let fills = "[...document.querySelector('#options svg').querySelectorAll('rect.cell')].map(r => r.getAttribute('fill')).join()";
+    let by_features = browser.eval(fills).expect("fills");
+    browser.click("input[name=shade][value=rewards]").expect("the shading toggle");
+    assert_ne!(browser.eval(fills).expect("fills"), by_features, "shading by rewards changes the cells");
+    browser.click("input[name=layout][value=side]").expect("the layout toggle");
+    browser.click("input[name=shade][value=features]").expect("the shading toggle");
+    assert_eq!(browser.eval(fills).expect("fills"), by_features, "back to the features' shading");
+
+    // Round 1: option 1; round 2: option 2; each by a mouse click on its button.
+    for (round, j) in [(1usize, 0usize), (2, 1)] {
+        browser.click(&format!("#answer-{}", j + 1)).expect("an answer button");
+        let after = library.answer(Reply::Option(j)).expect("answered").after.clone();
+        let next = match library.prepare().expect("the next question") {
+            Status::Asking => (round + 1).to_string(),
+            Status::Certain => "done".into(),
+        };
+        ready(&mut browser, &next);
+        assert_belief(&mut browser, after.probabilities(), &format!("after round {round}"));
+    }
+    let history = browser.eval("document.querySelectorAll('#history li').length").expect("history");
+    assert_eq!(history, Value::from(2));
+
+    // Undo: the belief after round 1, and round 2's question again.
+    browser.click("#undo").expect("the undo button");
+    library.undo().expect("a round to undo");
+    ready(&mut browser, "2");
+    assert_belief(&mut browser, library.belief().probabilities(), "after the undo");
+    assert_eq!(evoi(&mut browser), library.question().expect("reopened").result.evoi);
+    let shot = tmp.join("evoi-serve.png");
+    let png = browser.screenshot(&shot).expect("a screenshot");
+    assert!(png.starts_with(b"\x89PNG") && png.len() > 20_000, "a PNG of the page ({} bytes)", png.len());
+    if let Some(copy) = std::env::var_os("EVOI_SCREENSHOT") {
+        std::fs::write(copy, &png).expect("the screenshot's copy");
+    }
+
+    // Finish: the final plan is drawn, and the transcript link downloads the session.
+    browser.click("#finish").expect("the finish button");
+    ready(&mut browser, "done");
+    let plan = browser.eval("document.querySelectorAll('#plan svg polyline').length").expect("the plan");
+    assert_eq!(plan, Value::from(1));
+    let transcript = browser
+        .eval("fetch(document.getElementById('download').href).then(r => r.json())")
+        .expect("the transcript");
+    assert_eq!(transcript["schema"], "evoi-transcript/1");
+    assert_eq!(transcript["rounds"].as_array().map(Vec::len), Some(1));
+    assert_eq!(transcript["final_belief"], serde_json::json!(library.belief().probabilities()));
+}

@@ -1,0 +1,305 @@
+//! `evoi serve`: its HTTP API in process (a whole session against the library's posteriors,
+//! every kind of bad request, the token, the session limit and idle expiry, and a downloaded
+//! transcript that `evoi elicit --resume` accepts), and the page in headless Chromium.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod browser;
+mod cdp;
+mod http;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use common::{evoi, example};
+use evoi_cli::serve::{App, BODY_LIMIT, Listener, ServeOptions};
+use evoi_domain_file::{LoadedDomain, load};
+use evoi_methods::{Method, MethodOptions};
+use evoi_policy_query::{GreedyBackend, GreedyOptions};
+use evoi_query::posterior;
+use evoi_session::{Reply, Session, SessionOptions, Status};
+use http::{Reply as HttpReply, request};
+use serde_json::{Value, json};
+
+/// The session options `evoi serve FILE --k K --beta BETA` uses (about-equal 0.02, seed 0, the
+/// default method for the domain), built the way the command builds them.
+fn options_of(domain: &LoadedDomain, k: usize, beta: Option<f64>) -> SessionOptions {
+    let length = std::num::NonZeroUsize::new(4).expect("4 > 0");
+    let (operator, trajectory_operator) =
+        evoi_cli::operator_models(beta, Some(0.02), domain, length).expect("operator models");
+    let method = if domain.geometry.is_some() { Method::QueryProjection } else { Method::Greedy };
+    let methods = MethodOptions {
+        greedy: GreedyOptions { backend: GreedyBackend::Auto, warm_start: true, ..GreedyOptions::default() },
+        operator,
+        trajectory_operator,
+        length,
+        ..MethodOptions::default()
+    };
+    SessionOptions { k, method, seed: 0, methods }
+}
+
+/// A server running in this process on a free loopback port, stopped when dropped.
+struct TestServer {
+    base: String,
+    token: String,
+    domain: &'static LoadedDomain,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl TestServer {
+    fn start(
+        file: &str,
+        session: impl FnOnce(&LoadedDomain) -> SessionOptions,
+        max_sessions: usize,
+        idle: Duration,
+    ) -> Self {
+        let domain: &'static LoadedDomain =
+            Box::leak(Box::new(load(&example(file)).expect("the example loads")));
+        let options =
+            ServeOptions { session: session(domain), rounds: 5, min_evoi: 1e-9, max_sessions, idle };
+        let token = evoi_cli::serve::new_token().expect("a token");
+        let app: &'static App<'static> =
+            Box::leak(Box::new(App::new(domain, options, token.clone()).expect("the server starts")));
+        let listener: &'static Listener =
+            Box::leak(Box::new(Listener::bind("127.0.0.1", 0).expect("a free port")));
+        let base = format!("http://{}", listener.addr());
+        let stop = Arc::new(AtomicBool::new(false));
+        let flag = Arc::clone(&stop);
+        let thread = std::thread::spawn(move || listener.run(app, 2, &flag));
+        Self { base, token, domain, stop, thread: Some(thread) }
+    }
+
+    /// A request carrying the token in its header.
+    fn call(&self, method: &str, path: &str, body: Option<&Value>) -> HttpReply {
+        let body = body.map(|b| b.to_string().into_bytes()).unwrap_or_default();
+        request(&self.base, method, path, &[("X-Evoi-Token", &self.token)], &body)
+    }
+}
+
+impl Drop for TestServer {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array().expect("a list").iter().map(|x| x.as_f64().expect("a number")).collect()
+}
+
+fn rows(v: &Value) -> Vec<Vec<f64>> {
+    v.as_array().expect("a list of rows").iter().map(floats).collect()
+}
+
+#[test]
+fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resumes_at_a_terminal() {
+    let server = TestServer::start(
+        "rock-collection.toml",
+        |d| options_of(d, 2, Some(2.0)),
+        4,
+        Duration::from_secs(600),
+    );
+    let domain = server.domain;
+    let mut library = Session::new(
+        &domain.model,
+        Some(evoi_cli::distance(domain)),
+        options_of(domain, 2, Some(2.0)),
+        domain.model.prior().clone(),
+    )
+    .expect("a library session");
+    let created = server.call("POST", "/api/sessions", None);
+    assert_eq!(created.status, 201, "{}", created.text);
+    let id = created.json["session"].as_str().expect("an id").to_string();
+    let mut state = created.json;
+    let answers = [json!(1), json!("="), json!(2)];
+    for (round, answer) in answers.iter().enumerate() {
+        assert_eq!(library.prepare().expect("a question"), Status::Asking);
+        let question = library.question().expect("open").clone();
+        let shown = &state["question"];
+        assert_eq!(shown["round"], round + 1);
+        assert_eq!(state["belief"], json!(library.belief().probabilities()), "round {}", round + 1);
+        let responses: Vec<Vec<f64>> =
+            (0..domain.model.num_candidates()).map(|r| question.result.responses.row(r).to_vec()).collect();
+        assert_eq!(rows(&shown["responses"]), responses, "round {}: the question's responses", round + 1);
+        assert_eq!(rows(&shown["scores"]), question.scores);
+        assert_eq!(shown["evoi"].as_f64(), Some(question.result.evoi));
+        let reply = match answer.as_u64() {
+            Some(j) => Reply::Option(j as usize - 1),
+            None => Reply::NoPreference,
+        };
+        let index = match reply {
+            Reply::Option(j) => j,
+            Reply::NoPreference => question.options(),
+        };
+        let expected = posterior(&question.belief, &question.result.responses, index)
+            .expect("a valid answer")
+            .expect("an answer some candidate gives");
+        let after = library.answer(reply).expect("answered").after.clone();
+        assert_eq!(after, expected);
+        let answered =
+            server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": answer })));
+        assert_eq!(answered.status, 200, "{}", answered.text);
+        state = answered.json;
+        assert_eq!(floats(&state["belief"]), expected.probabilities(), "round {}: the posterior", round + 1);
+        assert_eq!(state["answered"], round + 1);
+        assert_eq!(state["history"][round]["answer"], *answer);
+    }
+    // Undo restores the belief before the last answer exactly and asks its question again.
+    let undone = server.call("POST", &format!("/api/sessions/{id}/undo"), None);
+    assert_eq!(undone.status, 200, "{}", undone.text);
+    library.undo().expect("a round to take back");
+    assert_eq!(floats(&undone.json["belief"]), library.belief().probabilities());
+    assert_eq!(undone.json["question"]["round"], 3);
+    let again = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 2 })));
+    assert_eq!(again.json["belief"], state["belief"], "the same answer again gives the same posterior");
+
+    // The transcript downloads as `evoi-transcript/1`, and the terminal continues it.
+    let got = server.call("GET", &format!("/api/sessions/{id}/transcript"), None);
+    assert_eq!(got.status, 200);
+    assert!(got.headers.to_ascii_lowercase().contains("content-disposition: attachment"), "{}", got.headers);
+    assert_eq!(got.json["schema"], "evoi-transcript/1");
+    assert_eq!(got.json["rounds"].as_array().map(Vec::len), Some(3));
+    let path = std::env::temp_dir().join(format!("evoi-serve-{}-transcript.json", std::process::id()));
+    std::fs::write(&path, &got.body).expect("a scratch file");
+    let file = example("rock-collection.toml");
+    let (stdout, stderr, ok) = evoi(
+        &[
+            "elicit",
+            file.to_str().expect("a UTF-8 path"),
+            "--k",
+            "2",
+            "--beta",
+            "2",
+            "--resume",
+            path.to_str().expect("UTF-8"),
+        ],
+        b"q\n",
+    );
+    let _ = std::fs::remove_file(&path);
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(stdout.contains("Resumed after 3 answered rounds"), "{stdout}");
+
+    // Finishing shows the plan optimal for the final belief, with its values.
+    let finished = server.call("POST", &format!("/api/sessions/{id}/finish"), None);
+    assert_eq!(finished.json["status"], "done");
+    let belief = evoi_query::Belief::new(floats(&finished.json["belief"])).expect("a belief");
+    let plan = domain.model.optimal_for(&belief).expect("a plan").policy;
+    assert_eq!(floats(&finished.json["plan"]["values"]), domain.model.values(&plan).expect("values"));
+    let late = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 1 })));
+    assert_eq!(late.status, 409, "{}", late.text);
+}
+
+#[test]
+fn the_token_is_required_on_every_route() {
+    let server =
+        TestServer::start("custom-world.toml", |d| options_of(d, 2, None), 4, Duration::from_secs(600));
+    for path in ["/", "/api/domain", "/api/sessions/x", "/nothing"] {
+        let none = request(&server.base, "GET", path, &[], b"");
+        assert_eq!(none.status, 403, "{path}: {}", none.text);
+        assert!(none.json["error"].as_str().is_some_and(|e| e.contains("token")), "{}", none.text);
+        let wrong = request(&server.base, "GET", path, &[("X-Evoi-Token", "0123")], b"");
+        assert_eq!(wrong.status, 403, "{path}");
+        let near = format!("{}0", server.token);
+        assert_eq!(request(&server.base, "GET", &format!("{path}?token={near}"), &[], b"").status, 403);
+    }
+    let post = request(&server.base, "POST", "/api/sessions", &[], b"");
+    assert_eq!(post.status, 403);
+    let page = request(&server.base, "GET", &format!("/?token={}", server.token), &[], b"");
+    assert_eq!(page.status, 200);
+    assert!(page.text.contains("<svg") || page.text.contains("createElementNS"), "the page draws SVG");
+    // The SVG namespace is a name, not an address; nothing else names another host.
+    let text = page.text.replace("http://www.w3.org/2000/svg", "");
+    assert!(
+        !text.contains("http://") && !text.contains("https://") && !text.contains("//cdn"),
+        "the page requests nothing outside"
+    );
+    assert!(!text.contains(" src=") && !text.contains("stylesheet"), "the page loads no further file");
+    assert_eq!(server.call("GET", "/api/domain", None).json["grid"]["width"], 4);
+}
+
+#[test]
+fn bad_requests_get_json_errors_with_4xx_statuses() {
+    let server =
+        TestServer::start("custom-world.toml", |d| options_of(d, 2, Some(1.0)), 4, Duration::from_secs(600));
+    let id = server.call("POST", "/api/sessions", None).json["session"].as_str().expect("an id").to_string();
+    let answer = format!("/api/sessions/{id}/answer");
+    let raw = |method: &str, path: &str, body: &[u8]| {
+        request(&server.base, method, path, &[("X-Evoi-Token", &server.token)], body)
+    };
+    let cases: Vec<(&str, HttpReply, u16)> = vec![
+        ("malformed JSON", raw("POST", &answer, b"{\"answer\": "), 400),
+        ("not an answer", raw("POST", &answer, b"{\"answer\": \"maybe\"}"), 400),
+        ("an unknown field", raw("POST", &answer, b"{\"answer\": 1, \"x\": 2}"), 400),
+        ("a negative option", raw("POST", &answer, b"{\"answer\": -1}"), 400),
+        ("option 0", raw("POST", &answer, b"{\"answer\": 0}"), 422),
+        ("option 3 of 2", raw("POST", &answer, b"{\"answer\": 3}"), 422),
+        ("a body over the limit", raw("POST", &answer, &vec![b' '; BODY_LIMIT + 1]), 413),
+        ("an unknown session", raw("POST", "/api/sessions/0000/answer", b"{\"answer\": 1}"), 404),
+        ("an unknown route", raw("GET", "/api/nothing", b""), 404),
+        ("a wrong method", raw("DELETE", &format!("/api/sessions/{id}"), b""), 405),
+        ("undo before any answer", raw("POST", &format!("/api/sessions/{id}/undo"), b""), 409),
+    ];
+    for (what, reply, status) in cases {
+        assert_eq!(reply.status, status, "{what}: {}", reply.text);
+        assert_eq!(reply.json["status"], status, "{what}");
+        assert!(reply.json["error"].as_str().is_some_and(|e| !e.is_empty()), "{what}: {}", reply.text);
+    }
+    // None of them changed the session.
+    let state = server.call("GET", &format!("/api/sessions/{id}"), None);
+    assert_eq!(state.json["answered"], 0);
+    assert_eq!(state.json["belief"], json!([0.5, 0.5]));
+    let chunked = http::request_chunked(&server.base, &answer, &server.token, &vec![b' '; 3 * BODY_LIMIT]);
+    assert_eq!(chunked.status, 413, "a chunked body over the limit: {}", chunked.text);
+}
+
+#[test]
+fn about_equal_is_refused_when_it_is_off() {
+    let off = TestServer::start(
+        "custom-world.toml",
+        |d| {
+            let mut o = options_of(d, 2, None);
+            let length = o.methods.length;
+            let (operator, trajectory_operator) =
+                evoi_cli::operator_models(None, None, d, length).expect("models");
+            o.methods.operator = operator;
+            o.methods.trajectory_operator = trajectory_operator;
+            o
+        },
+        2,
+        Duration::from_secs(600),
+    );
+    let created = off.call("POST", "/api/sessions", None);
+    assert_eq!(created.json["question"]["about_equal"], false, "{}", created.text);
+    let id = created.json["session"].as_str().expect("an id").to_string();
+    let refused = off.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": "=" })));
+    assert_eq!(refused.status, 422, "{}", refused.text);
+    assert_eq!(off.call("GET", &format!("/api/sessions/{id}"), None).json["answered"], 0);
+}
+
+#[test]
+fn sessions_are_bounded_in_number_and_expire_when_idle() {
+    let server =
+        TestServer::start("tabular.toml", |d| options_of(d, 2, Some(1.0)), 2, Duration::from_millis(300));
+    let a = server.call("POST", "/api/sessions", None);
+    let b = server.call("POST", "/api/sessions", None);
+    assert_eq!((a.status, b.status), (201, 201));
+    // A tabular model's options are state sequences, with no cells.
+    let option = &a.json["question"]["options"][0];
+    assert!(
+        option["cells"].is_null() && option["states"].as_array().is_some_and(|s| !s.is_empty()),
+        "{option}"
+    );
+    assert!(server.call("GET", "/api/domain", None).json["grid"].is_null());
+    let full = server.call("POST", "/api/sessions", None);
+    assert_eq!(full.status, 429, "{}", full.text);
+    std::thread::sleep(Duration::from_millis(600));
+    let id = a.json["session"].as_str().expect("an id");
+    let gone = server.call("GET", &format!("/api/sessions/{id}"), None);
+    assert_eq!(gone.status, 404, "an idle session expires: {}", gone.text);
+    assert_eq!(server.call("POST", "/api/sessions", None).status, 201, "expired sessions free their room");
+}
