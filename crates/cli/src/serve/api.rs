@@ -133,9 +133,16 @@ impl<'a> App<'a> {
         Ok(Self { domain, options, token, page, domain_view, sessions })
     }
 
-    /// The domain's name, for messages.
-    pub fn domain_name(&self) -> &str {
-        self.domain.name.as_deref().unwrap_or("this domain's")
+    /// What it serves, in a line: the domain, its candidates and the questions.
+    pub fn describe(&self) -> String {
+        let name = self.domain.name.as_deref().map_or_else(String::new, |n| format!("{n:?}, "));
+        let s = &self.options.session;
+        format!(
+            "{name}{} candidate rewards, {} questions of up to {} options",
+            self.domain.model.num_candidates(),
+            s.method,
+            s.k
+        )
     }
 
     /// The token requests must carry.

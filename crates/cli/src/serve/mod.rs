@@ -17,7 +17,7 @@ use anyhow::Context as _;
 use evoi_session::SessionOptions;
 
 pub use api::{ApiError, App, Request, Response, Verb};
-pub use view::{MAX_DRAWN_CELLS, MAX_PATH_STATES};
+pub use view::{MAX_DRAWN_CELLS, MAX_PATH_STATES, MAX_REWARD_VALUES};
 
 /// Largest request body read, in bytes (an answer is a few dozen).
 pub const BODY_LIMIT: usize = 4096;
@@ -161,7 +161,7 @@ pub fn serve(app: &App<'_>, host: &str, port: u16, out: &mut dyn std::io::Write)
             listener.addr()
         );
     }
-    writeln!(out, "Serving {} sessions; open this address in a browser:", app.domain_name())?;
+    writeln!(out, "evoi serve: {}. Open this address in a browser:", app.describe())?;
     writeln!(out, "  {}", listener.url(app.token()))?;
     writeln!(out, "Press Ctrl-C to stop. Download each session's transcript from the page before stopping.")?;
     out.flush()?;

@@ -163,7 +163,12 @@ impl<'a> Entry<'a> {
             history: self
                 .records
                 .iter()
-                .map(|r| AnsweredView { round: r.round, answer: r.answer, posterior: r.posterior.clone() })
+                .map(|r| AnsweredView {
+                    round: r.round,
+                    kind: r.query["kind"].as_str().unwrap_or("policy").to_string(),
+                    answer: r.answer,
+                    posterior: r.posterior.clone(),
+                })
                 .collect(),
             plan,
         })

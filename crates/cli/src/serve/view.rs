@@ -15,6 +15,10 @@ use crate::transcript::AnswerJson;
 /// Largest grid the page draws (cells); larger models are shown as state sequences.
 pub const MAX_DRAWN_CELLS: usize = 10_000;
 
+/// Most reward values (candidates times cells) sent to the page; past it, cells are shaded by
+/// feature only.
+pub const MAX_REWARD_VALUES: usize = 500_000;
+
 /// Longest path sent to the page (states); a longer one is cut and says so.
 pub const MAX_PATH_STATES: usize = 1_000;
 
@@ -54,7 +58,8 @@ pub(crate) struct GridView {
     /// Named features and their cells.
     pub features: Vec<FeatureView>,
     /// `rewards[r][y * width + x]`: candidate r's reward on the cell as the file gives it
-    /// (empty when the file does not give rewards cell by cell).
+    /// (empty when the file does not give rewards cell by cell, or when they are more than
+    /// [`MAX_REWARD_VALUES`] values).
     pub rewards: Vec<Vec<f64>>,
 }
 
@@ -120,6 +125,8 @@ pub(crate) struct QuestionView {
 pub(crate) struct AnsweredView {
     /// 1-based round.
     pub round: usize,
+    /// The question's kind, `policy` or `trajectory`.
+    pub kind: String,
     /// The answer.
     pub answer: AnswerJson,
     /// The belief after it.
@@ -197,7 +204,11 @@ impl DomainView {
                 start: Some(xy(g, start_state(mdp))),
                 terminal,
                 features,
-                rewards: cell_rewards(domain, cells),
+                rewards: if domain.model.num_candidates().saturating_mul(cells) <= MAX_REWARD_VALUES {
+                    cell_rewards(domain, cells)
+                } else {
+                    Vec::new()
+                },
             }
         });
         let grid_note = match (domain.geometry, &grid) {

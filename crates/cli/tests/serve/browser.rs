@@ -166,8 +166,9 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
         ready(&mut browser, &next);
         assert_belief(&mut browser, after.probabilities(), &format!("after round {round}"));
     }
-    let history = browser.eval("document.querySelectorAll('#history li').length").expect("history");
-    assert_eq!(history, Value::from(2));
+    let history = "[...document.querySelectorAll('#history li')].map(l => l.textContent)";
+    let answered = browser.eval(history).expect("history");
+    assert_eq!(answered, serde_json::json!(["Round 1: path 1", "Round 2: path 2"]));
 
     // Undo: the belief after round 1, and round 2's question again.
     browser.click("#undo").expect("the undo button");
@@ -187,6 +188,7 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
     ready(&mut browser, "done");
     let plan = browser.eval("document.querySelectorAll('#plan svg polyline').length").expect("the plan");
     assert_eq!(plan, Value::from(1));
+    assert_eq!(browser.eval(history).expect("history"), serde_json::json!(["Round 1: path 1"]));
     let transcript = browser
         .eval("fetch(document.getElementById('download').href).then(r => r.json())")
         .expect("the transcript");

@@ -6,7 +6,10 @@
   const OPTION_COLOURS = ['#0072B2', '#D55E00', '#009E73', '#CC79A7', '#E69F00', '#56B4E9', '#8B4513', '#444444'];
   const FEATURE_COLOURS = ['#f3d17a', '#a6d8f0', '#d3c0f0', '#f7c59f', '#b9e4a8', '#f4b6c2', '#c8d6a0', '#dddddd'];
   const SVG = 'http://www.w3.org/2000/svg';
-  const BELIEF_ROWS = 40;
+  // Past this many candidates, the belief is drawn as one column per candidate, and only the
+  // most likely are listed by name.
+  const BELIEF_ROWS = 20;
+  const BELIEF_LISTED = 10;
   const $ = (id) => document.getElementById(id);
   let domain = null;
   let state = null;
@@ -174,7 +177,8 @@
     buttons.replaceChildren();
     const layout = document.querySelector('input[name=layout]:checked').value;
     const grid = domain.grid !== null;
-    const width = Math.max(240, Math.min(420, (box.clientWidth || 800) / (layout === 'side' ? q.options.length : 1) - 30));
+    const across = layout === 'side' ? q.options.length : 1;
+    const width = Math.max(200, Math.min(420, ((box.clientWidth || 800) - 16 * (across - 1)) / across - 44));
     if (grid && layout === 'overlay') {
       const fig = html('div', { class: 'option', id: 'option-all' }, null, box);
       html('h4', {}, 'All options, overlaid', fig);
@@ -217,9 +221,24 @@
   function renderBelief() {
     const box = $('belief');
     box.replaceChildren();
+    const n = domain.candidates.length;
     const order = domain.candidates.map((_, r) => r);
-    if (order.length > BELIEF_ROWS) order.sort((a, b) => state.belief[b] - state.belief[a] || a - b);
-    order.slice(0, BELIEF_ROWS).forEach((r) => {
+    if (n > BELIEF_ROWS) {
+      // Every candidate as a column, in the file's order, scaled to the largest weight.
+      const top = Math.max(...state.belief) || 1;
+      const w = 280;
+      const h = 70;
+      const svg = el('svg', { width: w, height: h, viewBox: `0 0 ${w} ${h}`, role: 'img', 'aria-label': 'the belief over every candidate', id: 'belief-columns' }, box);
+      const step = w / n;
+      state.belief.forEach((p, r) => {
+        const bh = (h - 2) * (p / top);
+        el('rect', { x: r * step, y: h - 1 - bh, width: Math.max(0.6, step * 0.8), height: bh, fill: '#4a7bb7' }, svg);
+      });
+      el('line', { x1: 0, y1: h - 0.5, x2: w, y2: h - 0.5, stroke: '#999' }, svg);
+      order.sort((a, b) => state.belief[b] - state.belief[a] || a - b);
+      html('p', { class: 'quiet' }, `Each column is one of the ${n} candidates; the most likely:`, box);
+    }
+    order.slice(0, n > BELIEF_ROWS ? BELIEF_LISTED : n).forEach((r) => {
       const p = state.belief[r];
       const row = html('div', { class: 'bar-row', 'data-candidate': String(r), 'data-p': String(p) }, null, box);
       html('span', { class: 'name', title: domain.candidates[r] }, domain.candidates[r], row);
@@ -227,7 +246,6 @@
       html('span', { style: `width: ${(100 * p).toFixed(2)}%` }, null, bar);
       html('span', { class: 'p' }, p.toFixed(3), row);
     });
-    if (order.length > BELIEF_ROWS) html('p', { class: 'quiet' }, `The ${BELIEF_ROWS} most likely of ${order.length} candidates.`, box);
   }
 
   function renderLegend(kind) {
@@ -314,7 +332,7 @@
     renderBelief();
     const history = $('history');
     history.replaceChildren();
-    for (const h of state.history) html('li', {}, `Round ${h.round}: ${answerText(h.answer, kind)}`, history);
+    for (const h of state.history) html('li', {}, `Round ${h.round}: ${answerText(h.answer, h.kind)}`, history);
     $('download').href = `${sessionPath()}/transcript?token=${encodeURIComponent(token)}`;
     renderLegend(kind);
   }
@@ -343,7 +361,8 @@
         document.querySelector('input[name=shade][value=rewards]').disabled = true;
         select.disabled = true;
       }
-      const saved = sessionStorage.getItem(`evoi-session-${token}`);
+      // A session named in the address (?session=ID), else this tab's last one, else a new one.
+      const saved = new URLSearchParams(location.search).get('session') || sessionStorage.getItem(`evoi-session-${token}`);
       state = null;
       if (saved) {
         try {
