@@ -8,7 +8,8 @@ use std::thread::JoinHandle;
 
 use crate::tools;
 
-/// Chromium's executable, where the browser test finds it.
+/// Chromium's executable, where the browser test finds it (`crates/cli/tests/serve/cdp.rs`,
+/// which xtask cannot share code with: it builds without the workspace's crates).
 fn find() -> Option<PathBuf> {
     if let Some(path) = std::env::var_os("EVOI_CHROMIUM") {
         return Some(PathBuf::from(path));

@@ -243,7 +243,7 @@ pub fn elicit<R: BufRead, W: Write>(
         writeln!(out, "{}\n{}", question.text(), question.effect())?;
         let reply = match operator.act(domain, &question, !session.rounds().is_empty())? {
             Action::Stop => {
-                stopped = "the operator stopped".into();
+                stopped = FINISHED.into();
                 break;
             }
             Action::Undo => {
@@ -310,6 +310,12 @@ pub fn elicit<R: BufRead, W: Write>(
     Ok(done)
 }
 
+/// Why a session stops when at most one candidate has weight.
+pub(crate) const CERTAIN: &str = "the belief is certain";
+
+/// Why a session stops when the operator stops it.
+pub(crate) const FINISHED: &str = "the operator stopped";
+
 /// Why a session stops before its next question, if it does: it asked `rounds` rounds, its
 /// belief is certain, or the next question's EVOI is below `min_evoi`; otherwise the question
 /// is prepared (by `prepare`) and `None` returned. `elicit` and `serve` stop alike.
@@ -323,7 +329,7 @@ pub(crate) fn stop_reason(
         return Ok(Some(format!("asked all {rounds} rounds")));
     }
     if prepare(session)? == Status::Certain {
-        return Ok(Some("the belief is certain".into()));
+        return Ok(Some(CERTAIN.into()));
     }
     let evoi = session.question().context("a prepared question")?.result.evoi;
     if evoi < min_evoi {

@@ -6,6 +6,7 @@ use evoi_methods::Asked;
 use evoi_query::{Belief, response_probabilities};
 use serde::Serialize;
 
+use crate::render::cell_xy;
 use crate::{Chosen, likely_path, state_number};
 
 /// The JSON form of a chosen query (schema `evoi-query/1`, documented in docs/CLI-JSON.md).
@@ -89,9 +90,7 @@ pub fn to_json(domain: &LoadedDomain, belief: &Belief, chosen: &Chosen) -> anyho
     let result = &chosen.result;
     let mdp = domain.model.mdp();
     let cells = |states: &[usize]| {
-        domain
-            .geometry
-            .map(|g| states.iter().map(|&s| g.cell(StateId::new(s as u32))).map(|c| [c.x, c.y]).collect())
+        domain.geometry.map(|g| states.iter().map(|&s| cell_xy(g, StateId::new(s as u32))).collect())
     };
     let (kind, start, options): (&str, Option<usize>, Vec<OptionJson>) = match &result.asked {
         Asked::Policies { policies, subsets, .. } => (

@@ -87,6 +87,19 @@ pub fn runner(domain: &LoadedDomain, options: MethodOptions) -> Runner<'_> {
     Runner::new(&domain.model, Some(distance(domain)), options)
 }
 
+/// Refuses a method that cannot serve `n` candidates (`optimal` past
+/// [`MAX_OPTIMAL_CANDIDATES`]), naming the methods that can.
+pub fn check_method(method: Method, n: usize) -> anyhow::Result<()> {
+    if method == Method::Optimal && n > MAX_OPTIMAL_CANDIDATES {
+        bail!(
+            "--method optimal is exact up to {MAX_OPTIMAL_CANDIDATES} candidates and this domain has {n}: \
+             use --method best-known (greedy, then query iteration, with an upper bound on the optimum and the gap) \
+             or --method greedy"
+        );
+    }
+    Ok(())
+}
+
 /// Chooses a query of at most `k` options under `belief` with `method`, showing progress on a
 /// terminal while it runs.
 pub fn choose(
@@ -97,13 +110,7 @@ pub fn choose(
     seed: u64,
 ) -> anyhow::Result<Chosen> {
     let n = runner.model().num_candidates();
-    if method == Method::Optimal && n > MAX_OPTIMAL_CANDIDATES {
-        bail!(
-            "--method optimal is exact up to {MAX_OPTIMAL_CANDIDATES} candidates and this belief has {n}: \
-             use --method best-known (greedy, then query iteration, with an upper bound on the optimum and the gap) \
-             or --method greedy"
-        );
-    }
+    check_method(method, n)?;
     let size = QuerySize::new(k, n)?;
     let label = format!("choosing a {method} query over {} candidates", belief.len());
     progress::while_running(&label, || {

@@ -35,6 +35,12 @@ pub(crate) fn start_state(mdp: &Mdp) -> StateId {
     mdp.start_distribution().max_by(|a, b| a.1.total_cmp(&b.1)).map_or(StateId::new(0), |x| x.0)
 }
 
+/// A state's cell on the grid as `[x, y]` (x east, y north from the south-west corner).
+pub(crate) fn cell_xy(g: evoi_grid::Geometry, s: StateId) -> [usize; 2] {
+    let c = g.cell(s);
+    [c.x, c.y]
+}
+
 /// A state as the user numbered it: the original state of an unrolled finite-horizon model (the
 /// time step is its position along a path).
 pub fn state_number(mdp: &Mdp, s: StateId) -> usize {

@@ -30,6 +30,18 @@ pub enum AboutEqual {
     AboutEqual,
 }
 
+impl AnswerJson {
+    /// The session's reply: option j (1-based here) as `Reply::Option(j - 1)`; `None` for
+    /// option 0, which no question has.
+    pub fn reply(self) -> Option<evoi_session::Reply> {
+        match self {
+            AnswerJson::Option(0) => None,
+            AnswerJson::Option(j) => Some(evoi_session::Reply::Option(j - 1)),
+            AnswerJson::Word(AboutEqual::AboutEqual) => Some(evoi_session::Reply::NoPreference),
+        }
+    }
+}
+
 impl PartialEq<usize> for AnswerJson {
     fn eq(&self, other: &usize) -> bool {
         *self == AnswerJson::Option(*other)
@@ -292,10 +304,10 @@ impl SavedTranscript {
             if rows.len() != n || rows.iter().any(|row| row.len() != m) || options == 0 || m < options {
                 bail!("--resume: round {round}: the query's responses are not {n} rows of its options");
             }
-            let (reply, index) = match r.answer {
-                AnswerJson::Option(j) if (1..=options).contains(&j) => (Reply::Option(j - 1), j - 1),
-                AnswerJson::Word(AboutEqual::AboutEqual) if m > options => (Reply::NoPreference, options),
-                other => bail!("--resume: round {round}: answer {other:?} is not one of the question's"),
+            let (reply, index) = match r.answer.reply() {
+                Some(Reply::Option(j)) if j < options => (Reply::Option(j), j),
+                Some(Reply::NoPreference) if m > options => (Reply::NoPreference, options),
+                _ => bail!("--resume: round {round}: answer {:?} is not one of the question's", r.answer),
             };
             let responses = ResponseModel::from_likelihoods(n, m, rows.concat())
                 .with_context(|| format!("--resume: round {round}: the query's responses"))?;

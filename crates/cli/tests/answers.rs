@@ -14,7 +14,7 @@ use evoi_session::{Reply, Session, SessionOptions};
 
 mod common;
 
-use common::{evoi, example};
+use common::{evoi, example, floats};
 
 fn scratch(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("evoi-answers-{}-{name}", std::process::id()))
@@ -22,10 +22,6 @@ fn scratch(name: &str) -> PathBuf {
 
 fn read_json(path: &PathBuf) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
 }
 
 const FRACTION: f64 = 0.3;

@@ -6,9 +6,8 @@ use serde::Deserialize;
 use super::ServeOptions;
 use super::sessions::{Entry, Sessions};
 use super::view::DomainView;
-use crate::transcript::{AboutEqual, AnswerJson};
+use crate::transcript::AnswerJson;
 use evoi_domain_file::LoadedDomain;
-use evoi_session::Reply;
 
 /// An error answered to a request.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -36,6 +35,8 @@ pub enum Verb {
     Get,
     /// POST.
     Post,
+    /// DELETE.
+    Delete,
     /// Anything else.
     Other,
 }
@@ -49,8 +50,8 @@ pub struct Request<'r> {
     pub url: &'r str,
     /// Its `X-Evoi-Token` header.
     pub token: Option<&'r str>,
-    /// Its body, or `None` when it was over the size limit.
-    pub body: Option<&'r [u8]>,
+    /// Its body (at most [`super::BODY_LIMIT`] bytes: the HTTP layer refuses longer ones).
+    pub body: &'r [u8],
 }
 
 /// An answer to a request.
@@ -126,6 +127,13 @@ impl<'a> App<'a> {
         if options.max_sessions == 0 {
             anyhow::bail!("--max-sessions 0: the server needs room for one session");
         }
+        if options.idle.is_zero() {
+            anyhow::bail!("--idle-minutes 0: every session would expire between two requests");
+        }
+        if !options.min_evoi.is_finite() {
+            anyhow::bail!("--min-evoi {}: expected a finite number", options.min_evoi);
+        }
+        crate::check_method(options.session.method, domain.model.num_candidates())?;
         let view = DomainView::new(domain, options.session.method.name(), options.session.k, options.rounds);
         let domain_view = serde_json::to_vec(&view)?;
         let page = super::page::html();
@@ -158,18 +166,25 @@ impl<'a> App<'a> {
         }
     }
 
-    fn route(&self, request: &Request<'_>) -> Result<Response, ApiError> {
-        let (path, query) = request.url.split_once('?').unwrap_or((request.url, ""));
-        let given = request.token.or_else(|| query.split('&').find_map(|kv| kv.strip_prefix("token=")));
-        if !given.is_some_and(|t| same(t, &self.token)) {
-            return Err(ApiError::new(
+    /// Whether a request to `url` with this `X-Evoi-Token` header carries the token (in the
+    /// header, or as the query parameter `token`).
+    pub fn authorise(&self, url: &str, header: Option<&str>) -> Result<(), ApiError> {
+        let query = url.split_once('?').map_or("", |(_, q)| q);
+        let given = header.or_else(|| query.split('&').find_map(|kv| kv.strip_prefix("token=")));
+        if given.is_some_and(|t| same(t, &self.token)) {
+            Ok(())
+        } else {
+            Err(ApiError::new(
                 403,
                 "missing or wrong token: open the address that `evoi serve` printed, token included",
-            ));
+            ))
         }
-        let Some(body) = request.body else {
-            return Err(ApiError::new(413, format!("the request body is over {} bytes", super::BODY_LIMIT)));
-        };
+    }
+
+    fn route(&self, request: &Request<'_>) -> Result<Response, ApiError> {
+        self.authorise(request.url, request.token)?;
+        let path = request.url.split_once('?').map_or(request.url, |(p, _)| p);
+        let body = request.body;
         let parts: Vec<&str> = path.trim_matches('/').split('/').collect();
         let verb = request.verb;
         match (verb, parts.as_slice()) {
@@ -197,13 +212,10 @@ impl<'a> App<'a> {
                 let parsed: AnswerBody = serde_json::from_slice(body).map_err(|e| {
                     ApiError::new(400, format!("expected {{\"answer\": N}} or {{\"answer\": \"=\"}}: {e}"))
                 })?;
-                let reply = match parsed.answer {
-                    AnswerJson::Option(0) => {
-                        return Err(ApiError::new(422, "answer 0: options are numbered from 1"));
-                    }
-                    AnswerJson::Option(j) => Reply::Option(j - 1),
-                    AnswerJson::Word(AboutEqual::AboutEqual) => Reply::NoPreference,
-                };
+                let reply = parsed
+                    .answer
+                    .reply()
+                    .ok_or_else(|| ApiError::new(422, "answer 0: options are numbered from 1"))?;
                 let view = self.sessions.with(id, |e| {
                     let notice = e.answer(reply)?;
                     e.view(id, notice)
@@ -235,9 +247,17 @@ impl<'a> App<'a> {
                     download: Some(format!("evoi-transcript-{id}.json")),
                 })
             }
-            (_, ["" | "index.html"] | ["api", "domain"] | ["api", "sessions", ..]) => {
-                Err(ApiError::new(405, format!("{path} does not take this method")))
+            (Verb::Delete, ["api", "sessions", id]) => {
+                self.sessions.close(id)?;
+                Ok(Response::json(200, &serde_json::json!({ "closed": id })))
             }
+            (
+                _,
+                ["" | "index.html"]
+                | ["api", "domain" | "sessions"]
+                | ["api", "sessions", _]
+                | ["api", "sessions", _, "answer" | "undo" | "finish" | "transcript"],
+            ) => Err(ApiError::new(405, format!("{path} does not take this method"))),
             _ => Err(ApiError::new(404, format!("no such page or API route: {path}"))),
         }
     }

@@ -3,7 +3,7 @@
 //! stopping go through the session type and [`crate::elicit`]'s stopping rule, as at a terminal.
 
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex, PoisonError, TryLockError};
 use std::time::{Duration, Instant};
 
 use evoi_domain_file::LoadedDomain;
@@ -12,7 +12,7 @@ use evoi_session::{Reply, Session, SessionError};
 use super::ServeOptions;
 use super::api::ApiError;
 use super::view::{AnsweredView, PlanView, QuestionView, StateView, path_view};
-use crate::elicit::stop_reason;
+use crate::elicit::{CERTAIN, FINISHED, stop_reason};
 use crate::render::likely_path;
 use crate::transcript::{RoundRecord, Transcript, TranscriptHead};
 
@@ -65,15 +65,17 @@ impl<'a> Entry<'a> {
             rounds: options.rounds,
             min_evoi: options.min_evoi,
         };
-        entry.advance()?;
+        entry.advance();
         Ok(entry)
     }
 
-    /// Prepares the next question, or records why there is none.
-    fn advance(&mut self) -> Result<(), ApiError> {
-        self.stopped = stop_reason(&mut self.session, self.rounds, self.min_evoi, |s| s.prepare())
-            .map_err(|e| ApiError::internal(format!("{e:#}")))?;
-        Ok(())
+    /// Prepares the next question, or records why there is none (a method that fails ends the
+    /// session with its message, which undo can take back).
+    fn advance(&mut self) {
+        self.stopped = match stop_reason(&mut self.session, self.rounds, self.min_evoi, |s| s.prepare()) {
+            Ok(reason) => reason,
+            Err(e) => Some(format!("choosing the next question failed: {e:#}")),
+        };
     }
 
     fn ended(&self) -> Result<(), ApiError> {
@@ -99,28 +101,52 @@ impl<'a> Entry<'a> {
                 "No candidate with weight would give that answer, so it tells the robot nothing; please answer again (this round is not counted).".into(),
             ));
         }
-        let record = RoundRecord::new(self.domain, &question, &round, None)
-            .map_err(|e| ApiError::internal(format!("{e:#}")))?;
-        self.records.push(record);
-        self.advance()?;
+        match RoundRecord::new(self.domain, &question, &round, None) {
+            Ok(record) => self.records.push(record),
+            Err(e) => {
+                // The session and its records stay in step: the answer is not kept.
+                self.session.undo();
+                return Err(ApiError::internal(format!("{e:#}")));
+            }
+        }
+        self.advance();
         Ok(None)
     }
 
-    /// Takes back the last answer and asks its question again.
+    /// Whether undo resumes asking rather than takes back an answer: after Finish, or when a
+    /// session stopped before its first answer for a reason other than a certain belief.
+    fn resumes(&self) -> bool {
+        match self.stopped.as_deref() {
+            Some(FINISHED) => true,
+            Some(CERTAIN) | None => false,
+            Some(_) => self.session.rounds().is_empty(),
+        }
+    }
+
+    /// Takes back the last action: Finish (asking again), or else the last answer, whose
+    /// question is asked again.
     pub(crate) fn undo(&mut self) -> Result<Option<String>, ApiError> {
+        if self.resumes() {
+            self.advance();
+            return Ok(Some("Asking again.".into()));
+        }
         let Some(undone) = self.session.undo() else {
             return Err(ApiError::new(409, "there is no answer to take back yet"));
         };
         self.records.pop();
-        self.stopped = None;
-        self.advance()?;
+        self.advance();
         Ok(Some(format!("Took back the answer of round {}; its question again.", undone.round)))
+    }
+
+    /// Whether undo has something to do.
+    fn can_undo(&self) -> bool {
+        self.resumes() || !self.session.rounds().is_empty()
     }
 
     /// Stops asking.
     pub(crate) fn finish(&mut self) {
         if self.stopped.is_none() {
-            self.stopped = Some("the operator stopped".into());
+            self.stopped = Some(FINISHED.into());
         }
     }
 
@@ -158,7 +184,7 @@ impl<'a> Entry<'a> {
             answered: self.records.len(),
             max_rounds: self.rounds,
             belief: belief.probabilities().to_vec(),
-            can_undo: !self.session.rounds().is_empty(),
+            can_undo: self.can_undo(),
             question,
             history: self
                 .records
@@ -210,8 +236,12 @@ impl<'a> Sessions<'a> {
     /// in use, not idle).
     fn expire(&self, slots: &mut HashMap<String, Arc<Slot<'a>>>) {
         let now = Instant::now();
-        slots.retain(|_, slot| {
-            now.duration_since(*lock(&slot.used)) <= self.idle || slot.entry.try_lock().is_err()
+        // A session whose request failed part way (a poisoned lock) is dropped: it may be half
+        // updated.
+        slots.retain(|_, slot| match slot.entry.try_lock() {
+            Err(TryLockError::WouldBlock) => true,
+            Err(TryLockError::Poisoned(_)) => false,
+            Ok(_) => now.duration_since(*lock(&slot.used)) <= self.idle,
         });
     }
 
@@ -261,8 +291,24 @@ impl<'a> Sessions<'a> {
                 ApiError::new(404, format!("no session {id:?}: it may have expired after {} s idle; reload the page to start a new one", self.idle.as_secs()))
             })?
         };
-        let out = work(&mut lock(&slot.entry));
+        let out = match slot.entry.lock() {
+            Ok(mut entry) => work(&mut entry),
+            Err(_) => {
+                lock(&self.slots).remove(id);
+                return Err(ApiError::internal(
+                    "this session failed on an earlier request; reload the page to start a new one",
+                ));
+            }
+        };
         *lock(&slot.used) = Instant::now();
         out
+    }
+
+    /// Closes session `id`.
+    pub(crate) fn close(&self, id: &str) -> Result<(), ApiError> {
+        match lock(&self.slots).remove(id) {
+            Some(_) => Ok(()),
+            None => Err(ApiError::new(404, format!("no session {id:?}"))),
+        }
     }
 }

@@ -9,7 +9,7 @@ use evoi_methods::Asked;
 use evoi_session::Question;
 use serde::Serialize;
 
-use crate::render::{likely_path, same_path_notes, start_state, state_number};
+use crate::render::{cell_xy, likely_path, same_path_notes, start_state, state_number};
 use crate::transcript::AnswerJson;
 
 /// Largest grid the page draws (cells); larger models are shown as state sequences.
@@ -174,11 +174,6 @@ fn drawn_grid(domain: &LoadedDomain) -> Option<evoi_grid::Geometry> {
     domain.geometry.filter(|g| g.width.saturating_mul(g.height) <= MAX_DRAWN_CELLS)
 }
 
-fn xy(g: evoi_grid::Geometry, s: StateId) -> XY {
-    let c = g.cell(s);
-    [c.x, c.y]
-}
-
 impl DomainView {
     /// The domain's drawing.
     pub(crate) fn new(domain: &LoadedDomain, method: String, k: usize, rounds: usize) -> Self {
@@ -188,20 +183,20 @@ impl DomainView {
             let terminal = (0..cells.min(mdp.num_states()))
                 .map(|s| StateId::new(s as u32))
                 .filter(|&s| mdp.is_terminal(s))
-                .map(|s| xy(g, s))
+                .map(|s| cell_xy(g, s))
                 .collect();
             let features = domain
                 .features
                 .iter()
                 .map(|f| FeatureView {
                     name: f.name.clone(),
-                    cells: f.cells.iter().map(|&c| xy(g, StateId::new(c as u32))).collect(),
+                    cells: f.cells.iter().map(|&c| cell_xy(g, StateId::new(c as u32))).collect(),
                 })
                 .collect();
             GridView {
                 width: g.width,
                 height: g.height,
-                start: Some(xy(g, start_state(mdp))),
+                start: Some(cell_xy(g, start_state(mdp))),
                 terminal,
                 features,
                 rewards: if domain.model.num_candidates().saturating_mul(cells) <= MAX_REWARD_VALUES {
@@ -258,7 +253,7 @@ pub(crate) fn path_view(domain: &LoadedDomain, states: &[StateId], moves: Vec<St
     let kept = &states[..states.len().min(MAX_PATH_STATES)];
     PathView {
         states: kept.iter().map(|&s| state_number(mdp, s)).collect(),
-        cells: drawn_grid(domain).map(|g| kept.iter().map(|&s| xy(g, s)).collect()),
+        cells: drawn_grid(domain).map(|g| kept.iter().map(|&s| cell_xy(g, s)).collect()),
         moves: moves.into_iter().take(MAX_PATH_STATES).collect(),
         cut: states.len() - kept.len(),
     }

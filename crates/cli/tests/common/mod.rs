@@ -38,3 +38,8 @@ pub fn evoi_env(args: &[&str], stdin: impl AsRef<[u8]>, env: &[(&str, &str)]) ->
 pub fn evoi(args: &[&str], stdin: impl AsRef<[u8]>) -> (String, String, bool) {
     evoi_env(args, stdin, &[])
 }
+
+/// A JSON list of numbers.
+pub fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array().expect("a list").iter().map(|x| x.as_f64().expect("a number")).collect()
+}

@@ -84,11 +84,12 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
         .expect("evoi serve starts");
     let stdout = child.stdout.take().expect("piped");
     let _served = Served(child);
-    let url = BufReader::new(stdout)
-        .lines()
-        .map_while(Result::ok)
+    let mut lines = BufReader::new(stdout).lines().map_while(Result::ok);
+    let url = lines
         .find_map(|l| l.split_whitespace().find(|w| w.starts_with("http://")).map(str::to_string))
         .expect("evoi serve prints its address");
+    // The rest of its output is read on, so that it never writes to a closed pipe.
+    std::thread::spawn(move || lines.for_each(drop));
     assert!(url.starts_with("http://127.0.0.1:") && url.contains("/?token="), "{url}");
 
     // The library's session with the same settings, answered alike.
@@ -140,6 +141,26 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
             ))
             .expect("step labels");
         assert_eq!(shown, serde_json::json!(expected), "option {}'s steps", j + 1);
+        // Each label, and the start's S, sits in its cell: the cell under its middle.
+        let placed = browser
+            .eval(&format!(
+                "(() => {{ const svg = document.querySelector('#option-{} svg'); \
+                 const cell = (t) => {{ const b = t.getBBox(); const x = b.x + b.width / 2, y = b.y + b.height / 2; \
+                 const r = [...svg.querySelectorAll('rect.cell')].find(r => {{ const c = r.getBBox(); \
+                 return x >= c.x && x < c.x + c.width && y >= c.y && y < c.y + c.height; }}); \
+                 return r ? [Number(r.dataset.x), Number(r.dataset.y)] : null; }}; \
+                 return [cell(svg.querySelector('text.start')), ...[...svg.querySelectorAll('text.step')].map(cell)]; }})()",
+                j + 1
+            ))
+            .expect("positions");
+        let mut cells = vec![geometry.cell(query.start)];
+        for s in t.states() {
+            if !cells[1..].contains(&geometry.cell(s)) {
+                cells.push(geometry.cell(s));
+            }
+        }
+        let cells: Vec<[usize; 2]> = cells.iter().map(|c| [c.x, c.y]).collect();
+        assert_eq!(placed, serde_json::json!(cells), "option {}: the start, then each labelled cell", j + 1);
     }
 
     // The toggles redraw: overlaid options in one drawing, and cells shaded by a candidate's reward.

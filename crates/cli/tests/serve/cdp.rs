@@ -12,7 +12,8 @@ use serde_json::{Value, json};
 use tungstenite::{Message, WebSocket};
 
 /// Chromium's executable: `EVOI_CHROMIUM`, else `chromium`, `chromium-browser`, `google-chrome`
-/// or `google-chrome-stable` on the PATH.
+/// or `google-chrome-stable` on the PATH (`xtask/src/browser.rs` looks in the same places,
+/// to install it when it is missing).
 pub(crate) fn find_chromium() -> Option<PathBuf> {
     if let Some(path) = std::env::var_os("EVOI_CHROMIUM") {
         return Some(PathBuf::from(path));

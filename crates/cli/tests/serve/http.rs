@@ -14,7 +14,8 @@ pub(crate) struct Reply {
     pub(crate) json: serde_json::Value,
 }
 
-fn send(base: &str, head: &str, body: &[u8]) -> Reply {
+/// Sends `head` (a request line and headers, as given) and `body`, and reads the answer.
+pub(crate) fn send(base: &str, head: &str, body: &[u8]) -> Reply {
     let addr = base.trim_start_matches("http://");
     let mut stream = TcpStream::connect(addr).expect("the server accepts");
     stream.set_read_timeout(Some(std::time::Duration::from_secs(120))).expect("a timeout");

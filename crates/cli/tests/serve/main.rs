@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use common::{evoi, example};
+use common::{evoi, example, floats};
 use evoi_cli::serve::{App, BODY_LIMIT, Listener, ServeOptions};
 use evoi_domain_file::{LoadedDomain, load};
 use evoi_methods::{Method, MethodOptions};
@@ -68,7 +68,7 @@ impl TestServer {
         let base = format!("http://{}", listener.addr());
         let stop = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&stop);
-        let thread = std::thread::spawn(move || listener.run(app, 2, &flag));
+        let thread = std::thread::spawn(move || listener.run(app, 2, &flag).expect("the server runs"));
         Self { base, token, domain, stop, thread: Some(thread) }
     }
 
@@ -86,10 +86,6 @@ impl Drop for TestServer {
             let _ = t.join();
         }
     }
-}
-
-fn floats(v: &Value) -> Vec<f64> {
-    v.as_array().expect("a list").iter().map(|x| x.as_f64().expect("a number")).collect()
 }
 
 fn rows(v: &Value) -> Vec<Vec<f64>> {
@@ -211,7 +207,7 @@ fn the_token_is_required_on_every_route() {
     assert_eq!(post.status, 403);
     let page = request(&server.base, "GET", &format!("/?token={}", server.token), &[], b"");
     assert_eq!(page.status, 200);
-    assert!(page.text.contains("<svg") || page.text.contains("createElementNS"), "the page draws SVG");
+    assert!(page.headers.contains("Content-Security-Policy: default-src 'none';"), "{}", page.headers);
     // The SVG namespace is a name, not an address; nothing else names another host.
     let text = page.text.replace("http://www.w3.org/2000/svg", "");
     assert!(
@@ -220,6 +216,60 @@ fn the_token_is_required_on_every_route() {
     );
     assert!(!text.contains(" src=") && !text.contains("stylesheet"), "the page loads no further file");
     assert_eq!(server.call("GET", "/api/domain", None).json["grid"]["width"], 4);
+
+    // A real session cannot be driven, read or closed without the token.
+    let id = server.call("POST", "/api/sessions", None).json["session"].as_str().expect("an id").to_string();
+    for (method, path, body) in [
+        ("POST", format!("/api/sessions/{id}/answer"), &b"{\"answer\": 1}"[..]),
+        ("POST", format!("/api/sessions/{id}/undo"), b""),
+        ("POST", format!("/api/sessions/{id}/finish"), b""),
+        ("GET", format!("/api/sessions/{id}/transcript"), b""),
+        ("GET", format!("/api/sessions/{id}"), b""),
+        ("DELETE", format!("/api/sessions/{id}"), b""),
+    ] {
+        let refused = request(&server.base, method, &path, &[("X-Evoi-Token", "nope")], body);
+        assert_eq!(refused.status, 403, "{method} {path}");
+    }
+    let state = server.call("GET", &format!("/api/sessions/{id}"), None);
+    assert_eq!((state.json["answered"].clone(), state.json["status"].clone()), (json!(0), json!("asking")));
+}
+
+#[test]
+fn a_huge_or_slow_request_is_refused_and_the_server_keeps_answering() {
+    let server =
+        TestServer::start("custom-world.toml", |d| options_of(d, 2, None), 4, Duration::from_secs(600));
+    let host = server.base.trim_start_matches("http://").to_string();
+    for length in ["18446744073709551615", "4611686018427387904", "99999999999999999999999"] {
+        for token in [server.token.as_str(), "wrong"] {
+            let head = format!(
+                "POST /api/sessions/x/answer HTTP/1.1\r\nHost: {host}\r\nX-Evoi-Token: {token}\r\nContent-Length: {length}\r\n\r\n"
+            );
+            let reply = http::send(&server.base, &head, b"{\"answer\": 1}");
+            let expected = match (token == server.token, length.len() > 20) {
+                (_, true) => 400,
+                (true, false) => 413,
+                (false, false) => 403,
+            };
+            assert_eq!(reply.status, expected, "Content-Length {length}, token {token}: {}", reply.text);
+        }
+    }
+    // Without the token, a declared body is not waited for.
+    let start = std::time::Instant::now();
+    let head = format!("POST /api/sessions HTTP/1.1\r\nHost: {host}\r\nContent-Length: 1000\r\n\r\n");
+    assert_eq!(http::send(&server.base, &head, b"").status, 403);
+    assert!(start.elapsed() < evoi_cli::serve::REQUEST_TIME, "refused at once");
+    // A head that never ends is cut at its limit.
+    let long = format!(
+        "GET /?token={} HTTP/1.1\r\nX-Long: {}\r\n",
+        server.token,
+        "a".repeat(evoi_cli::serve::HEAD_LIMIT)
+    );
+    assert_eq!(http::send(&server.base, &long, b"").status, 431);
+    // Not HTTP at all.
+    assert_eq!(http::send(&server.base, "\x01\x02 nonsense\r\n\r\n", b"").status, 400);
+    // Still serving.
+    assert_eq!(server.call("GET", "/api/domain", None).status, 200);
+    assert_eq!(server.call("POST", "/api/sessions", None).status, 201);
 }
 
 #[test]
@@ -241,7 +291,8 @@ fn bad_requests_get_json_errors_with_4xx_statuses() {
         ("a body over the limit", raw("POST", &answer, &vec![b' '; BODY_LIMIT + 1]), 413),
         ("an unknown session", raw("POST", "/api/sessions/0000/answer", b"{\"answer\": 1}"), 404),
         ("an unknown route", raw("GET", "/api/nothing", b""), 404),
-        ("a wrong method", raw("DELETE", &format!("/api/sessions/{id}"), b""), 405),
+        ("a wrong method", raw("PUT", &format!("/api/sessions/{id}"), b""), 405),
+        ("an unknown session route", raw("POST", &format!("/api/sessions/{id}/nothing"), b""), 404),
         ("undo before any answer", raw("POST", &format!("/api/sessions/{id}/undo"), b""), 409),
     ];
     for (what, reply, status) in cases {
@@ -254,7 +305,8 @@ fn bad_requests_get_json_errors_with_4xx_statuses() {
     assert_eq!(state.json["answered"], 0);
     assert_eq!(state.json["belief"], json!([0.5, 0.5]));
     let chunked = http::request_chunked(&server.base, &answer, &server.token, &vec![b' '; 3 * BODY_LIMIT]);
-    assert_eq!(chunked.status, 413, "a chunked body over the limit: {}", chunked.text);
+    assert_eq!(chunked.status, 411, "a chunked body: {}", chunked.text);
+    assert_eq!(server.call("GET", &format!("/api/sessions/{id}"), None).json["answered"], 0);
 }
 
 #[test]
@@ -284,7 +336,7 @@ fn about_equal_is_refused_when_it_is_off() {
 #[test]
 fn sessions_are_bounded_in_number_and_expire_when_idle() {
     let server =
-        TestServer::start("tabular.toml", |d| options_of(d, 2, Some(1.0)), 2, Duration::from_millis(300));
+        TestServer::start("tabular.toml", |d| options_of(d, 2, Some(1.0)), 2, Duration::from_secs(3));
     let a = server.call("POST", "/api/sessions", None);
     let b = server.call("POST", "/api/sessions", None);
     assert_eq!((a.status, b.status), (201, 201));
@@ -297,9 +349,41 @@ fn sessions_are_bounded_in_number_and_expire_when_idle() {
     assert!(server.call("GET", "/api/domain", None).json["grid"].is_null());
     let full = server.call("POST", "/api/sessions", None);
     assert_eq!(full.status, 429, "{}", full.text);
-    std::thread::sleep(Duration::from_millis(600));
+    std::thread::sleep(Duration::from_millis(3500));
     let id = a.json["session"].as_str().expect("an id");
     let gone = server.call("GET", &format!("/api/sessions/{id}"), None);
     assert_eq!(gone.status, 404, "an idle session expires: {}", gone.text);
-    assert_eq!(server.call("POST", "/api/sessions", None).status, 201, "expired sessions free their room");
+    let c = server.call("POST", "/api/sessions", None);
+    assert_eq!(c.status, 201, "expired sessions free their room");
+    // Closing a session frees its room at once.
+    let id = c.json["session"].as_str().expect("an id");
+    assert_eq!(server.call("POST", "/api/sessions", None).status, 201, "b expired too");
+    assert_eq!(server.call("POST", "/api/sessions", None).status, 429);
+    assert_eq!(server.call("DELETE", &format!("/api/sessions/{id}"), None).status, 200);
+    assert_eq!(server.call("GET", &format!("/api/sessions/{id}"), None).status, 404);
+    assert_eq!(server.call("POST", "/api/sessions", None).status, 201);
+}
+
+#[test]
+fn undo_after_finish_asks_again_without_losing_an_answer() {
+    let server =
+        TestServer::start("custom-world.toml", |d| options_of(d, 2, Some(1.0)), 2, Duration::from_secs(600));
+    let id = server.call("POST", "/api/sessions", None).json["session"].as_str().expect("an id").to_string();
+    let finished = server.call("POST", &format!("/api/sessions/{id}/finish"), None);
+    assert_eq!(
+        (finished.json["status"].clone(), finished.json["can_undo"].clone()),
+        (json!("done"), json!(true))
+    );
+    let again = server.call("POST", &format!("/api/sessions/{id}/undo"), None);
+    assert_eq!(again.json["status"], "asking", "{}", again.text);
+    assert_eq!(again.json["question"]["round"], 1);
+    let answered = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 1 })));
+    let belief = answered.json["belief"].clone();
+    server.call("POST", &format!("/api/sessions/{id}/finish"), None);
+    let resumed = server.call("POST", &format!("/api/sessions/{id}/undo"), None);
+    assert_eq!((resumed.json["answered"].clone(), resumed.json["belief"].clone()), (json!(1), belief));
+    assert_eq!(resumed.json["question"]["round"], 2);
+    let undone = server.call("POST", &format!("/api/sessions/{id}/undo"), None);
+    assert_eq!(undone.json["answered"], 0);
+    assert_eq!(undone.json["belief"], json!([0.5, 0.5]));
 }

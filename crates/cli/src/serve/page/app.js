@@ -96,7 +96,7 @@
       const weight = who < 0 ? state.belief[r] : (r === who ? 1 : 0);
       if (weight > 0) row.forEach((v, c) => { values[c] += weight * v; });
     });
-    const scale = Math.max(...values.map(Math.abs)) || 1;
+    const scale = values.reduce((m, v) => Math.max(m, Math.abs(v)), 0) || 1;
     values.forEach((v, c) => {
       const t = Math.min(1, Math.abs(v) / scale);
       const mix = (a, b) => Math.round(255 + (b - 255) * t);
@@ -122,7 +122,7 @@
     const fills = cellFills();
     for (let y = 0; y < g.height; y++) {
       for (let x = 0; x < g.width; x++) {
-        el('rect', { x: X(x), y: Y(y), width: size, height: size, fill: fills[y * g.width + x], stroke: '#bbb', 'stroke-width': 1, class: 'cell' }, svg);
+        el('rect', { x: X(x), y: Y(y), width: size, height: size, fill: fills[y * g.width + x], stroke: '#bbb', 'stroke-width': 1, class: 'cell', 'data-x': x, 'data-y': y }, svg);
       }
     }
     for (const [x, y] of g.terminal) {
@@ -137,7 +137,8 @@
       s.textContent = 'S';
     }
     paths.forEach((p, j) => {
-      const off = paths.length > 1 ? (j - (paths.length - 1) / 2) * size * 0.16 : 0;
+      // Overlaid paths are shifted apart, all within their cells.
+      const off = paths.length > 1 ? (j - (paths.length - 1) / 2) * size * Math.min(0.16, 0.6 / paths.length) : 0;
       const centre = ([x, y]) => [X(x) + size / 2 + off, Y(y) + size / 2 + off];
       const points = p.cells.map(centre);
       el('polyline', { points: points.map((q) => q.join(',')).join(' '), fill: 'none', stroke: p.colour, 'stroke-width': Math.max(2, size / 9), 'stroke-linejoin': 'round', 'stroke-linecap': 'round', opacity: 0.85 }, svg);
@@ -192,6 +193,7 @@
         const fig = html('div', { class: 'option', id: `option-${j + 1}`, style: `border-color: ${colour}` }, null, box);
         html('h4', { style: `color: ${colour}` }, name, fig);
         if (grid) fig.appendChild(drawGrid([{ cells: o.cells, colour }], width, name));
+        if (grid && o.cut > 0) html('div', { class: 'moves' }, `(${o.cut} more states not drawn)`, fig);
         else html('div', { class: 'states' }, statesText(o), fig);
         if (o.moves.length > 0) html('div', { class: 'moves' }, `moves (a move may slip): ${o.moves.join(', ')}`, fig);
       }
@@ -225,7 +227,7 @@
     const order = domain.candidates.map((_, r) => r);
     if (n > BELIEF_ROWS) {
       // Every candidate as a column, in the file's order, scaled to the largest weight.
-      const top = Math.max(...state.belief) || 1;
+      const top = state.belief.reduce((m, p) => Math.max(m, p), 0) || 1;
       const w = 280;
       const h = 70;
       const svg = el('svg', { width: w, height: h, viewBox: `0 0 ${w} ${h}`, role: 'img', 'aria-label': 'the belief over every candidate', id: 'belief-columns' }, box);
@@ -260,7 +262,8 @@
     if (!domain.grid) {
       html('p', { class: 'quiet' }, domain.grid_note, box);
     } else {
-      row({ border: '2px solid #222' }, 'S: where the options start');
+      const paths = state && state.status === 'asking' && kind === 'trajectory';
+      row({ border: '2px solid #222' }, paths ? 'S: where the paths start' : 'S: the start');
       row({ background: 'repeating-linear-gradient(45deg, #fff 0 3px, #999 3px 5px)' }, 'the episode ends there');
       const mode = document.querySelector('input[name=shade]:checked').value;
       if (mode === 'features' || domain.grid.rewards.length === 0) {
@@ -279,7 +282,10 @@
     const box = $('plan');
     box.replaceChildren();
     if (!plan) return;
-    if (domain.grid) box.appendChild(drawGrid([{ cells: plan.path.cells, colour: '#222' }], 420, 'final plan'));
+    if (domain.grid) {
+      box.appendChild(drawGrid([{ cells: plan.path.cells, colour: '#222' }], 420, 'final plan'));
+      if (plan.path.cut > 0) html('p', { class: 'quiet' }, `(${plan.path.cut} more states not drawn)`, box);
+    }
     else html('p', { class: 'states' }, statesText(plan.path), box);
     const table = $('plan-values');
     table.replaceChildren();
@@ -323,7 +329,7 @@
       $('evoi-line').dataset.evoi = String(q.evoi);
       $('evoi-line').textContent = `This question is worth ${q.evoi.toFixed(4)} to the robot: the gain it expects in its plan's value from your answer (its plan is worth ${q.value_without_asking.toFixed(4)} now, ${q.epu.toFixed(4)} expected after).`;
     } else {
-      $('stopped').textContent = `Stopped: ${state.stopped}.`;
+      $('stopped').textContent = state.stopped ? `Stopped: ${state.stopped}.` : 'No question is open.';
       $('evoi-line').textContent = '';
       renderPlan();
     }
@@ -362,7 +368,8 @@
         select.disabled = true;
       }
       // A session named in the address (?session=ID), else this tab's last one, else a new one.
-      const saved = new URLSearchParams(location.search).get('session') || sessionStorage.getItem(`evoi-session-${token}`);
+      const named = new URLSearchParams(location.search).get('session');
+      const saved = [named, sessionStorage.getItem(`evoi-session-${token}`)].find((id) => id && /^[0-9a-f]{16}$/.test(id));
       state = null;
       if (saved) {
         try {
@@ -382,8 +389,24 @@
   }
 
   $('about-equal').addEventListener('click', () => answer('='));
-  $('undo').addEventListener('click', () => act('POST', `${sessionPath()}/undo`, undefined, 'Taking back the last answer…'));
-  $('finish').addEventListener('click', () => act('POST', `${sessionPath()}/finish`, undefined, 'Finding the plan…'));
+  $('undo').addEventListener('click', () => state && act('POST', `${sessionPath()}/undo`, undefined, 'Taking back the last action…'));
+  $('finish').addEventListener('click', () => state && act('POST', `${sessionPath()}/finish`, undefined, 'Finding the plan…'));
+  $('again').addEventListener('click', async () => {
+    if (!state || document.body.dataset.state === 'busy') return;
+    setBusy(true, 'Choosing the first question…');
+    try {
+      // The finished session is closed, so that it holds no room on the server.
+      await api('DELETE', sessionPath()).catch(() => null);
+      state = await api('POST', '/api/sessions');
+      sessionStorage.setItem(`evoi-session-${token}`, state.session);
+      showError(null);
+      render();
+    } catch (e) {
+      showError(e.message);
+    } finally {
+      setBusy(false);
+    }
+  });
   for (const input of document.querySelectorAll('input[name=shade], input[name=layout]')) input.addEventListener('change', redraw);
   $('shade-candidate').addEventListener('change', () => {
     document.querySelector('input[name=shade][value=rewards]').checked = true;
@@ -391,6 +414,7 @@
   });
   document.addEventListener('keydown', (event) => {
     if (!state || document.body.dataset.state === 'busy' || event.target.tagName === 'SELECT') return;
+    if (event.repeat || event.ctrlKey || event.metaKey || event.altKey) return;
     const q = state.question;
     if (state.status === 'asking' && q) {
       const j = Number(event.key);
