@@ -5,6 +5,34 @@
 //! baselines. Every method returns a [`PolicyQuery`] scored by the query math crate.
 //!
 //! Subsets of candidates are [`CandidateSet`]s at every size.
+//!
+//! ```
+//! use evoi_mdp::{ActionId, MdpBuilder, Reward, StateId};
+//! use evoi_policy_query::{GreedyOptions, greedy, optimal};
+//! use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
+//! // One decision among three actions; candidate r rewards action r.
+//! let mut b = MdpBuilder::new(2, 3);
+//! for a in 0..3 {
+//!     b.transition(StateId::new(0), ActionId::new(a), &[(StateId::new(1), 1.0)]);
+//! }
+//! b.terminal(StateId::new(1)).start(StateId::new(0));
+//! let mdp = b.build().unwrap();
+//! let rewards: Vec<Reward> = (0..3)
+//!     .map(|r| { let mut v = vec![0.0; 6]; v[r] = 1.0; Reward::new(&mdp, v).unwrap() })
+//!     .collect();
+//! let model = RewardUncertainMdp::new(mdp, &rewards, Belief::new(vec![0.5, 0.3, 0.2]).unwrap()).unwrap();
+//! let k = QuerySize::new(2, 3).unwrap();
+//! let g = greedy(&model, model.prior(), k, &GreedyOptions::default()).unwrap();
+//! let o = optimal(&model, model.prior(), k).unwrap();
+//! // Greedy asks "action 0, or action 1?", as good as the optimal query here: EUS 0.5 + 0.3.
+//! let asked: Vec<usize> = g.query.policies.iter().map(|p| p.action(StateId::new(0)).index()).collect();
+//! assert_eq!(asked, [0, 1]);
+//! assert!((o.query.eus - 0.8).abs() < 1e-12 && (g.query.eus - 0.8).abs() < 1e-12);
+//! // The optimal query's subsets (candidate indices) split the candidates among its plans.
+//! let mut split: Vec<usize> = o.query.subsets.iter().flat_map(|z| z.to_vec()).collect();
+//! split.sort();
+//! assert_eq!(split, [0, 1, 2]);
+//! ```
 
 mod ascent;
 mod best_known;

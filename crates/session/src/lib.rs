@@ -3,6 +3,23 @@
 //! command line (`evoi elicit`, `evoi simulate`) drives this one type, and a browser server or
 //! language bindings are meant to drive it too, so that rounds, answers, undo and posteriors
 //! have one implementation.
+//!
+//! ```
+//! use evoi_methods::{Method, MethodOptions};
+//! use evoi_rock::{RewardSetting, RockConfig};
+//! use evoi_session::{Reply, Session, SessionOptions, Status};
+//! let rock = RockConfig::paper(3, RewardSetting::One).generate(7).unwrap();
+//! let options = SessionOptions { k: 2, method: Method::Greedy, seed: 0, methods: MethodOptions::default() };
+//! let mut session = Session::new(&rock.model, None, options, rock.model.prior().clone()).unwrap();
+//! assert_eq!(session.prepare().unwrap(), Status::Asking);
+//! let question = session.question().unwrap().clone();
+//! // A simulated operator holding candidate 2's reward answers; the belief is Bayes' rule's.
+//! let reply = question.simulated_reply(2, 0).unwrap();
+//! let after = session.answer(reply).unwrap().after.clone();
+//! assert!(after.probabilities()[2] > rock.model.prior().probabilities()[2]);
+//! session.undo();
+//! assert_eq!(session.belief(), rock.model.prior());
+//! ```
 
 mod question;
 

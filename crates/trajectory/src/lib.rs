@@ -15,6 +15,29 @@
 //!
 //! **Determinism.** Each start state draws from its own ChaCha stream (seed, state), so one
 //! thread and many give identical queries.
+//!
+//! ```
+//! use evoi_grid::{Cell, GridSpec};
+//! use evoi_mdp::Reward;
+//! use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
+//! use evoi_trajectory::{TrajectoryContext, TrajectoryOptions, query_projection};
+//! // A 3 x 4 northward grid; one candidate rewards the west column's top, one the east's.
+//! let world = GridSpec::northward(3, 4, Cell::new(1, 0), 0.0).build().unwrap();
+//! let (mdp, geometry) = (world.mdp(), world.geometry());
+//! let reward = |x: usize| {
+//!     let mut v = vec![0.0; mdp.num_pairs()];
+//!     let s = geometry.state(Cell::new(x, 2));
+//!     for a in mdp.actions() { v[mdp.pair(s, a)] = 1.0; }
+//!     Reward::new(mdp, v).unwrap()
+//! };
+//! let rewards = [reward(0), reward(2)];
+//! let model = RewardUncertainMdp::new(mdp.clone(), &rewards, Belief::uniform(2).unwrap()).unwrap();
+//! let context = TrajectoryContext::new(&model, &geometry, 2).unwrap();
+//! let q = query_projection(&context, model.prior(), QuerySize::new(2, 2).unwrap(), &TrajectoryOptions::default()).unwrap();
+//! // Two 2-step paths from one start; the answer tells the candidates apart.
+//! assert_eq!(q.query.trajectories.len(), 2);
+//! assert!(q.evoi > 0.0);
+//! ```
 
 mod context;
 mod heuristics;

@@ -5,6 +5,35 @@
 //!
 //! **Invariant: loading never panics; every problem is a [`DomainFileError`] naming the file,
 //! the field, the value and what was expected.**
+//!
+//! ```
+//! let domain = evoi_domain_file::load_str(
+//!     r#"
+//! [tabular]
+//! states = 2
+//! actions = 2
+//! start = 0
+//! terminal = [1]
+//! criterion = "episodic"
+//! transitions = [
+//!   { state = 0, action = 0, to = [{ state = 1, p = 1.0 }] },
+//!   { state = 0, action = 1, to = [{ state = 1, p = 1.0 }] },
+//! ]
+//!
+//! [[candidates]]
+//! name = "left"
+//! pairs = [{ state = 0, action = 0, value = 1.0 }]
+//!
+//! [[candidates]]
+//! name = "right"
+//! pairs = [{ state = 0, action = 1, value = 1.0 }]
+//! "#,
+//!     "two.toml",
+//! )
+//! .unwrap();
+//! assert_eq!(domain.candidate_names, ["left", "right"]);
+//! assert_eq!(domain.model.prior().probabilities(), [0.5, 0.5]);
+//! ```
 
 mod features;
 mod sampled;
@@ -157,11 +186,24 @@ pub fn load(path: &Path) -> Result<LoadedDomain, DomainFileError> {
 /// name ends in `.json` is read as JSON with the same fields (no comments; it parses in a
 /// fraction of TOML's memory, for models of a million transitions); any other as TOML.
 pub fn load_str(text: &str, file: &str) -> Result<LoadedDomain, DomainFileError> {
+    parse_str(text, file)?.validate(file)
+}
+
+/// Parses the text of a domain file into its fields, unchecked, to read or change them before
+/// [`DomainFile::validate`] or [`to_toml`]; `file` names it in errors, and one ending in `.json`
+/// is read as JSON.
+pub fn parse_str(text: &str, file: &str) -> Result<DomainFile, DomainFileError> {
     let parse_error = |message: String| DomainFileError::Parse { file: file.to_string(), message };
-    let parsed: DomainFile = if file.ends_with(".json") {
-        serde_json::from_str(text).map_err(|e| parse_error(e.to_string()))?
+    if file.ends_with(".json") {
+        serde_json::from_str(text).map_err(|e| parse_error(e.to_string()))
     } else {
-        toml::from_str(text).map_err(|e| parse_error(e.to_string().trim_end().to_string()))?
-    };
-    validate::Validator { file }.domain(&parsed)
+        toml::from_str(text).map_err(|e| parse_error(e.to_string().trim_end().to_string()))
+    }
+}
+
+impl DomainFile {
+    /// Checks the fields and builds the model, as loading does; `file` names it in errors.
+    pub fn validate(&self, file: &str) -> Result<LoadedDomain, DomainFileError> {
+        validate::Validator { file }.domain(self)
+    }
 }
