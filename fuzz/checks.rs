@@ -1,5 +1,5 @@
 //! The checks of the fuzz targets, shared with the workspace test that replays the corpora
-//! (`crates/cli/tests/fuzz_corpus.rs`), so that CI runs them on stable Rust.
+//! (`crates/cli/tests/cli/fuzz_corpus.rs`), so that CI runs them on stable Rust.
 
 use evoi_cli::{OptionJson, QueryJson};
 

@@ -8,7 +8,7 @@ use std::thread::JoinHandle;
 
 use crate::tools;
 
-/// Chromium's executable, where the browser test finds it (`crates/cli/tests/serve/cdp.rs`,
+/// Chromium's executable, where the browser test finds it (`crates/cli/tests/cli/serve/cdp.rs`,
 /// which xtask cannot share code with: it builds without the workspace's crates).
 fn find() -> Option<PathBuf> {
     if let Some(path) = std::env::var_os("EVOI_CHROMIUM") {

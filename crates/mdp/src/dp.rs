@@ -128,7 +128,7 @@ fn expectation(succ: &[u32], probs: &[f64], values: &[f64]) -> f64 {
 /// induction asks for the values of a state's successors a few states ahead of their use.
 const PREFETCH_MIN_STATES: usize = 1 << 15;
 
-// `crates/mdp/tests/backward_induction.rs` reaches the prefetching pass with models of 35,000 states.
+// `crates/mdp/tests/mdp/backward_induction.rs` reaches the prefetching pass with models of 35,000 states.
 const _: () = assert!(PREFETCH_MIN_STATES <= 35_000);
 
 /// How many states ahead of their use the successor values are requested.

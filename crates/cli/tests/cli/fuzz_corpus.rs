@@ -1,7 +1,7 @@
 //! Replays the fuzz corpora (`fuzz/corpus/`) through the fuzz targets' own checks, on stable
 //! Rust: the smoke of the fuzzing that CI runs (the coverage-guided runs need `cargo fuzz`).
 
-#[path = "../../../fuzz/checks.rs"]
+#[path = "../../../../fuzz/checks.rs"]
 mod checks;
 
 use std::path::PathBuf;

@@ -9,7 +9,7 @@ use evoi_methods::{Method, MethodOptions};
 use evoi_policy_query::GreedyOptions;
 use evoi_query::posterior;
 
-mod common;
+use crate::common;
 
 use common::{evoi, example};
 

@@ -11,7 +11,7 @@ use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-mod common;
+use crate::common;
 
 /// Rewards uniform in [low, 1), random positive belief weights, some of them zero.
 fn random_model(rng: &mut ChaCha8Rng, n: usize, states: usize, low: f64) -> RewardUncertainMdp {

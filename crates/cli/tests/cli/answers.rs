@@ -12,7 +12,7 @@ use evoi_methods::{Method, MethodOptions};
 use evoi_query::{Belief, OperatorModel};
 use evoi_session::{Reply, Session, SessionOptions};
 
-mod common;
+use crate::common;
 
 use common::{evoi, example, floats};
 

@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-mod common;
+use crate::common;
 
 fn random_model(rng: &mut ChaCha8Rng, n: usize, states: usize) -> RewardUncertainMdp {
     common::random_model(rng, n, states, -1.0, false)

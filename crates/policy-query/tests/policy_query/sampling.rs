@@ -13,7 +13,7 @@ use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-mod common;
+use crate::common;
 
 fn one_decision(weights: &[f64]) -> RewardUncertainMdp {
     let n = weights.len();

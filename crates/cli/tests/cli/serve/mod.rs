@@ -2,8 +2,7 @@
 //! every kind of bad request, the token, the session limit and idle expiry, and a downloaded
 //! transcript that `evoi elicit --resume` accepts), and the page in headless Chromium.
 
-#[path = "../common/mod.rs"]
-mod common;
+use crate::common;
 
 mod browser;
 mod cdp;

@@ -1,0 +1,10 @@
+//! The integration tests of `crates/cli`, in one test binary (each module was a test file),
+//! so that the suite links fewer executables.
+
+mod common;
+
+mod adversarial;
+mod answers;
+mod cli;
+mod fuzz_corpus;
+mod serve;

@@ -1,0 +1,5 @@
+//! The integration tests of `crates/query`, in one test binary (each module was a test file),
+//! so that the suite links fewer executables.
+
+mod hand_computed;
+mod properties;
