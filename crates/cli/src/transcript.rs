@@ -71,23 +71,11 @@ pub struct RoundRecord {
 pub struct Transcript {
     /// Always [`TRANSCRIPT_SCHEMA`].
     pub schema: &'static str,
-    /// The method's registry name.
-    pub method: String,
-    /// Options asked for per question.
-    pub k: usize,
-    /// The seed.
-    pub seed: u64,
-    /// The other settings that shape the questions (operator model, trajectory length, start
-    /// states, greedy backend), as text; `--resume` requires the same.
-    pub settings: String,
-    /// Candidate names.
-    pub candidates: Vec<String>,
-    /// The belief the session started from.
-    pub start_belief: Vec<f64>,
+    /// The settings, candidates and starting belief (their fields sit at the top level).
+    #[serde(flatten)]
+    pub head: TranscriptHead,
     /// Rounds asked.
     pub rounds: Vec<RoundRecord>,
-    /// Regret before any question (simulated operators).
-    pub initial_regret: Option<f64>,
     /// The final belief.
     pub final_belief: Vec<f64>,
     /// Why the loop stopped.
@@ -133,7 +121,7 @@ impl RoundRecord {
 }
 
 /// What every transcript of one session shares: its settings, candidates and starting belief.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize)]
 pub struct TranscriptHead {
     /// The method's registry name.
     pub method: String,
@@ -141,7 +129,8 @@ pub struct TranscriptHead {
     pub k: usize,
     /// The seed.
     pub seed: u64,
-    /// [`settings_text`] of the methods' options.
+    /// The other settings that shape the questions ([`settings_text`]: operator model,
+    /// trajectory length, start states, greedy backend), as text; `--resume` requires the same.
     pub settings: String,
     /// Candidate names.
     pub candidates: Vec<String>,
@@ -179,14 +168,8 @@ impl TranscriptHead {
     ) -> Transcript {
         Transcript {
             schema: TRANSCRIPT_SCHEMA,
-            method: self.method.clone(),
-            k: self.k,
-            seed: self.seed,
-            settings: self.settings.clone(),
-            candidates: self.candidates.clone(),
-            start_belief: self.start_belief.clone(),
+            head: self.clone(),
             rounds: records.to_vec(),
-            initial_regret: self.initial_regret,
             final_belief: belief.probabilities().to_vec(),
             stopped,
         }

@@ -174,12 +174,12 @@ fn simulated_noiseless_operators_lower_regret() {
                 assert!(r.regret.unwrap().abs() < 1e-9, "a certain belief plans optimally for the truth");
             }
         }
-        before += t.initial_regret.unwrap();
-        after += t.rounds.last().and_then(|r| r.regret).unwrap_or(t.initial_regret.unwrap());
+        before += t.head.initial_regret.unwrap();
+        after += t.rounds.last().and_then(|r| r.regret).unwrap_or(t.head.initial_regret.unwrap());
         let belief = evoi_query::Belief::new(t.final_belief.clone()).unwrap();
         assert!(
             (regret(&domain.model, &belief, truth).unwrap()
-                - t.rounds.last().map_or(t.initial_regret.unwrap(), |r| r.regret.unwrap()))
+                - t.rounds.last().map_or(t.head.initial_regret.unwrap(), |r| r.regret.unwrap()))
             .abs()
                 < 1e-12
         );

@@ -62,11 +62,13 @@
     $('busy').textContent = on ? message : '';
   }
 
-  async function act(method, path, body, message) {
+  // Runs `work` (which returns the next state) with the buttons off, then shows its state or
+  // its error.
+  async function busyWith(message, work) {
     if (document.body.dataset.state === 'busy') return;
     setBusy(true, message);
     try {
-      state = await api(method, path, body);
+      state = await work();
       showError(null);
       render();
     } catch (e) {
@@ -75,6 +77,8 @@
       setBusy(false);
     }
   }
+
+  const act = (method, path, body, message) => busyWith(message, () => api(method, path, body));
 
   const sessionPath = () => `/api/sessions/${state.session}`;
   const answer = (a) => act('POST', `${sessionPath()}/answer`, { answer: a }, 'Choosing the next question…');
@@ -391,22 +395,13 @@
   $('about-equal').addEventListener('click', () => answer('='));
   $('undo').addEventListener('click', () => state && act('POST', `${sessionPath()}/undo`, undefined, 'Taking back the last action…'));
   $('finish').addEventListener('click', () => state && act('POST', `${sessionPath()}/finish`, undefined, 'Finding the plan…'));
-  $('again').addEventListener('click', async () => {
-    if (!state || document.body.dataset.state === 'busy') return;
-    setBusy(true, 'Choosing the first question…');
-    try {
-      // The finished session is closed, so that it holds no room on the server.
-      await api('DELETE', sessionPath()).catch(() => null);
-      state = await api('POST', '/api/sessions');
-      sessionStorage.setItem(`evoi-session-${token}`, state.session);
-      showError(null);
-      render();
-    } catch (e) {
-      showError(e.message);
-    } finally {
-      setBusy(false);
-    }
-  });
+  $('again').addEventListener('click', () => state && busyWith('Choosing the first question…', async () => {
+    // The finished session is closed, so that it holds no room on the server.
+    await api('DELETE', sessionPath()).catch(() => null);
+    const fresh = await api('POST', '/api/sessions');
+    sessionStorage.setItem(`evoi-session-${token}`, fresh.session);
+    return fresh;
+  }));
   for (const input of document.querySelectorAll('input[name=shade], input[name=layout]')) input.addEventListener('change', redraw);
   $('shade-candidate').addEventListener('change', () => {
     document.querySelector('input[name=shade][value=rewards]').checked = true;

@@ -216,4 +216,13 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
     assert_eq!(transcript["schema"], "evoi-transcript/1");
     assert_eq!(transcript["rounds"].as_array().map(Vec::len), Some(1));
     assert_eq!(transcript["final_belief"], serde_json::json!(library.belief().probabilities()));
+
+    // A new session starts from the prior, at its first question.
+    browser.click("#again").expect("the new-session button");
+    ready(&mut browser, "1");
+    assert_belief(&mut browser, domain.model.prior().probabilities(), "in a new session");
+    assert_eq!(
+        browser.eval("document.querySelectorAll('#history li').length").expect("history"),
+        Value::from(0)
+    );
 }
