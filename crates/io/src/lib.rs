@@ -1,5 +1,12 @@
 //! Output files written whole or not at all: the bytes go to a temporary file next to the
 //! target, which is then renamed over it, so an interrupted run never leaves a torn file.
+//!
+//! ```
+//! let path = std::env::temp_dir().join(format!("evoi-io-doc-{}.txt", std::process::id()));
+//! evoi_io::write_atomic(&path, b"all or nothing").unwrap();
+//! assert_eq!(std::fs::read(&path).unwrap(), b"all or nothing");
+//! std::fs::remove_file(&path).unwrap();
+//! ```
 
 use std::path::{Path, PathBuf};
 

@@ -27,19 +27,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         mdp.states().map(|x| solution.policy.action(x).index()).collect::<Vec<_>>()
     );
     println!("its value from the start: {:.6}", solution.start_value(&mdp));
-    assert_eq!(solution.policy.action(s(1)), go, "9 in expectation beats 0.5 a step forever (5)");
+    // By hand: going on from 1 is worth V(1) = 9 + 0.9 x 0.1 V(1) = 9 / 0.91, more than waiting
+    // there (0.5 / (1 - 0.9) = 5); from 0, V(0) = 0.9 (0.9 V(1) + 0.1 V(0)) = 7.29 / 0.8281.
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+    assert_eq!(solution.policy.action(s(1)), go);
+    assert!(close(solution.start_value(&mdp), 7.29 / 0.8281), "{}", solution.start_value(&mdp));
 
     // The occupancy LP (Eq. 3) reaches the same value.
     let lp = solve_lp(&mdp, &reward, &SolverOptions::default())?;
     let objective = lp.objective.ok_or("the LP was not solved")?;
-    let scale = solution.start_value(&mdp).abs().max(1.0);
-    assert!((objective - solution.start_value(&mdp)).abs() <= 1e-9 * scale, "LP {objective}");
+    assert!(
+        (objective - solution.start_value(&mdp)).abs() <= 1e-9 * solution.start_value(&mdp),
+        "LP {objective}"
+    );
 
-    // Waiting at 1 forever is worth less: from 0 it is 0.9 * 0.5 / (1 - 0.9) discounted by the
-    // trip to 1.
+    // Going to 1 and waiting there: 5 at 1, so 0.9 x 0.9 x 5 / 0.91 = 4.05 / 0.91 from 0.
     let lazy = Policy::new(&mdp, vec![go, wait, go])?;
     let value = evaluate(&mdp, &lazy, &reward)?;
     println!("value of going to 1 and waiting there: {value:.6}");
-    assert!(value < solution.start_value(&mdp));
+    assert!(close(value, 4.05 / 0.91), "{value}");
     Ok(())
 }

@@ -1,17 +1,25 @@
 //! Greedy, optimal and best-known policy queries on a model of your own: four candidate rewards
 //! over five one-step plans, with each query's EUS, EPU, EVOI, bound or gap, and the candidates
-//! each plan serves. Run: `cargo run -p evoi-policy-query --example own_model`.
+//! who would pick each plan. Run: `cargo run -p evoi-policy-query --example own_model`.
 
 use evoi_mdp::{ActionId, MdpBuilder, Reward, StateId};
 use evoi_policy_query::{GreedyOptions, PolicyQuery, best_known, greedy, greedy_bound, optimal};
-use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
+use evoi_query::{Belief, OperatorModel, QuerySize, RewardUncertainMdp, score_policy_query};
 
-fn show(name: &str, q: &PolicyQuery) {
-    let subsets: Vec<Vec<usize>> = q.subsets.iter().map(|z| z.to_vec()).collect();
+/// A query's scores, and who would pick each plan (the noiseless operator's answers).
+fn show(name: &str, model: &RewardUncertainMdp, q: &PolicyQuery) -> Result<(), Box<dyn std::error::Error>> {
+    let answers =
+        score_policy_query(model, model.prior(), &q.policies, OperatorModel::noiseless())?.responses;
+    let pickers: Vec<Vec<usize>> = (0..q.policies.len())
+        .map(|j| (0..model.num_candidates()).filter(|&r| answers.likelihood(r, j) == 1.0).collect())
+        .collect();
+    let optimal_for: Vec<Vec<usize>> = q.subsets.iter().map(|z| z.to_vec()).collect();
     println!(
-        "{name}: EUS {:.4}, EPU {:.4}, EVOI {:.4}; plans serve candidates {subsets:?}",
+        "{name}: EUS {:.4}, EPU {:.4}, EVOI {:.4}; plan j is picked by candidates {pickers:?} \
+         (and optimal for the mean reward of {optimal_for:?})",
         q.eus, q.epu, q.evoi
     );
+    Ok(())
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -39,11 +47,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let belief = model.prior();
 
     let g = greedy(&model, belief, k, &GreedyOptions::default())?;
-    show("greedy", &g.query);
+    show("greedy", &model, &g.query)?;
     let o = optimal(&model, belief, k)?;
-    show("optimal", &o.query);
+    show("optimal", &model, &o.query)?;
     let best = best_known(&model, belief, k, &GreedyOptions::default())?;
-    show("best-known", &best.query);
+    show("best-known", &model, &best.query)?;
     println!(
         "best-known: no 2-plan query has EPU above {:.4} (relative gap {:.2e})",
         best.upper_bound(),

@@ -16,7 +16,9 @@
 //! // A simulated operator holding candidate 2's reward answers; the belief is Bayes' rule's.
 //! let reply = question.simulated_reply(2, 0).unwrap();
 //! let after = session.answer(reply).unwrap().after.clone();
-//! assert!(after.probabilities()[2] > rock.model.prior().probabilities()[2]);
+//! let index = match reply { Reply::Option(j) => j, Reply::NoPreference => question.options() };
+//! let bayes = evoi_query::posterior(&question.belief, &question.result.responses, index).unwrap();
+//! assert_eq!(Some(after), bayes);
 //! session.undo();
 //! assert_eq!(session.belief(), rock.model.prior());
 //! ```

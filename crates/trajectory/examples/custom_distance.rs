@@ -3,7 +3,7 @@
 //! cells are. Run: `cargo run -p evoi-trajectory --example custom_distance`.
 
 use evoi_mdp::{ActionId, Criterion, MdpBuilder, Reward, StateDistance, StateId};
-use evoi_query::{Belief, QuerySize, RewardUncertainMdp, epu};
+use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
 use evoi_trajectory::{TrajectoryContext, TrajectoryOptions, query_projection};
 
 /// Cells 0-6 of the corridor, |a - b| apart.
@@ -50,11 +50,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     println!("EPU {:.4}, EVOI {:.4}", result.epu, result.evoi);
 
-    // The scores are the query math's: the EPU recomputed from the answers' model is the same,
-    // and no query beats knowing the reward.
+    // Asking helps, though no query beats knowing the reward; each candidate answers
+    // something.
     let scale = model.candidate_optima()?.value_scale();
-    assert!((epu(&model, model.prior(), &result.responses)? - result.epu).abs() <= 1e-12 * scale);
     let perfect: f64 = model.candidate_optima()?.max_values().iter().map(|v| v / 3.0).sum();
-    assert!(result.evoi >= -1e-12 * scale && result.epu <= perfect + 1e-12 * scale);
+    assert!(result.evoi > 0.0 && result.epu <= perfect + 1e-12 * scale);
+    for r in 0..3 {
+        let total: f64 = result.responses.row(r).iter().sum();
+        assert!((total - 1.0).abs() < 1e-12, "candidate {r}'s answers sum to {total}");
+    }
     Ok(())
 }

@@ -21,7 +21,8 @@
 //! use evoi_mdp::Reward;
 //! use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
 //! use evoi_trajectory::{TrajectoryContext, TrajectoryOptions, query_projection};
-//! // A 3 x 4 northward grid; one candidate rewards the west column's top, one the east's.
+//! // A 3 x 4 northward grid (its top row ends the episode); one candidate rewards row 2 of the
+//! // west column, the other row 2 of the east column.
 //! let world = GridSpec::northward(3, 4, Cell::new(1, 0), 0.0).build().unwrap();
 //! let (mdp, geometry) = (world.mdp(), world.geometry());
 //! let reward = |x: usize| {

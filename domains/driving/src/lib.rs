@@ -1,6 +1,13 @@
 //! The discrete driving domain of the paper (Figure 7), as `docs/PROTOCOL.md`
 //! specifies it: a 5-lane, 30-row road with deterministic northward moves, 5 other cars, and five
 //! drivers (nice, nasty, dangerous, nice in the left lane, nice in the right lane).
+//!
+//! ```
+//! use evoi_driving::DrivingConfig;
+//! let road = DrivingConfig::default().generate(7).unwrap();
+//! assert_eq!(road.model.num_candidates(), 5);
+//! assert_eq!(road.cars.len(), 5);
+//! ```
 
 use evoi_grid::{Cell, Geometry, GridError, GridSpec, render_panels};
 use evoi_mdp::Reward;

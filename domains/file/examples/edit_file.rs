@@ -31,7 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{}: {:?}", out.display(), edited.candidate_names);
     assert_eq!(edited.candidate_names, ["fountain", "garden", "puddle lover"]);
     assert_eq!(edited.model.prior().probabilities(), [1.0 / 3.0; 3]);
-    // More slip makes every plan worth less to the fountain's candidate.
+    // More slip lowers the fountain candidate's best value.
     let v = |d: &evoi_domain_file::LoadedDomain| -> Result<f64, Box<dyn std::error::Error>> {
         Ok(d.model.candidate_optima()?.max_values()[0])
     };

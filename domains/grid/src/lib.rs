@@ -1,6 +1,16 @@
 //! Grid worlds: a width-by-height grid, named moves as offsets, a boundary rule, action noise and
 //! terminal rows or cells, built into an [`evoi_mdp::Mdp`] with coordinates, Manhattan distance
 //! and text rendering. The rock collection and driving domains are grid worlds.
+//!
+//! ```
+//! use evoi_grid::{Cell, GridSpec};
+//! // A 3 x 4 grid entered at the bottom middle: moves north, north-east, north-west, no noise.
+//! let world = GridSpec::northward(3, 4, Cell::new(1, 0), 0.0).build().unwrap();
+//! let (mdp, geometry) = (world.mdp(), world.geometry());
+//! assert_eq!((mdp.num_states(), mdp.num_actions()), (12, 3));
+//! assert_eq!(geometry.cell(geometry.state(Cell::new(2, 3))), Cell::new(2, 3));
+//! assert!(mdp.is_terminal(geometry.state(Cell::new(0, 3))), "the top row ends the episode");
+//! ```
 
 mod render;
 

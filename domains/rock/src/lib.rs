@@ -1,6 +1,15 @@
 //! The rock collection domain of the paper (Figures 3, 5, 6), as `docs/PROTOCOL.md`
 //! specifies it: a 5 x 30 northward grid with noise 0.05, m = 4n rocks in rows 0..28 partitioned
 //! into n groups, and candidate i rewarding its own group and penalising every other rock.
+//!
+//! ```
+//! use evoi_rock::{RewardSetting, RockConfig};
+//! // The paper's instance with n = 4 candidates: m = 4n rocks on the 5 x 30 grid.
+//! let rock = RockConfig::paper(4, RewardSetting::One).generate(2017).unwrap();
+//! assert_eq!(rock.model.num_candidates(), 4);
+//! assert_eq!(rock.rocks.len(), 16);
+//! assert_eq!(rock.model.mdp().num_states(), 5 * 30);
+//! ```
 
 mod kinds;
 

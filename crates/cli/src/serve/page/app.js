@@ -399,7 +399,11 @@
     // The finished session is closed, so that it holds no room on the server.
     await api('DELETE', sessionPath()).catch(() => null);
     const fresh = await api('POST', '/api/sessions');
-    sessionStorage.setItem(`evoi-session-${token}`, fresh.session);
+    try {
+      sessionStorage.setItem(`evoi-session-${token}`, fresh.session);
+    } catch (e) {
+      // Without storage a reload starts yet another session; this one is shown all the same.
+    }
     return fresh;
   }));
   for (const input of document.querySelectorAll('input[name=shade], input[name=layout]')) input.addEventListener('change', redraw);

@@ -217,9 +217,20 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
     assert_eq!(transcript["rounds"].as_array().map(Vec::len), Some(1));
     assert_eq!(transcript["final_belief"], serde_json::json!(library.belief().probabilities()));
 
-    // A new session starts from the prior, at its first question.
+    // A new session starts from the prior, at its first question; the finished one is closed.
+    let stored = "Object.keys(sessionStorage).map(k => sessionStorage.getItem(k)).join()";
+    let old = browser.eval(stored).expect("the stored session");
     browser.click("#again").expect("the new-session button");
     ready(&mut browser, "1");
+    let new = browser.eval(stored).expect("the stored session");
+    assert!(old.as_str().is_some_and(|o| o.len() == 16) && new != old, "{old} then {new}");
+    let gone = browser
+        .eval(&format!(
+            "fetch('/api/sessions/{}', {{ headers: {{ 'X-Evoi-Token': new URLSearchParams(location.search).get('token') }} }}).then(r => r.status)",
+            old.as_str().unwrap_or_default()
+        ))
+        .expect("the old session's status");
+    assert_eq!(gone, Value::from(404), "the finished session was closed");
     assert_belief(&mut browser, domain.model.prior().probabilities(), "in a new session");
     assert_eq!(
         browser.eval("document.querySelectorAll('#history li').length").expect("history"),
