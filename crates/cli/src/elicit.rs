@@ -175,8 +175,7 @@ pub fn elicit<R: BufRead, W: Write>(
         seed: options.seed,
         methods: options.methods.clone(),
     };
-    let mut session =
-        Session::new(&domain.model, Some(crate::distance(domain)), session_options, start.clone())?;
+    let mut session = Session::new(&domain.model, Some(domain.distance()), session_options, start.clone())?;
     let mut records: Vec<RoundRecord> = Vec::new();
     if let Some(s) = saved {
         let restored = s.checked_rounds(&ResumeCheck {

@@ -46,16 +46,6 @@ pub struct Chosen {
     pub seconds: f64,
 }
 
-/// The distance between states that trajectory queries use on a loaded domain: its grid's
-/// Manhattan distance, or on a tabular model 0 for the same state and 1 for any other (so a
-/// trajectory's distance from another counts the steps at which they differ).
-pub fn distance(domain: &LoadedDomain) -> &(dyn evoi_mdp::StateDistance + Sync) {
-    match &domain.geometry {
-        Some(g) => g,
-        None => &evoi_mdp::DiscreteDistance,
-    }
-}
-
 /// The operator models of `--beta` (none: noiseless) and `--about-equal F` (none: off), for policy queries and for
 /// trajectory queries of `length` steps. "About equal" is in each kind's own units: within F of
 /// the largest range of a candidate's values (max over r of V*_r - min_r, unchanged when a
@@ -82,9 +72,9 @@ pub fn operator_models(
     Ok((policies, Some(paths)))
 }
 
-/// The method runner of a loaded domain, with its [`distance`].
+/// The method runner of a loaded domain, with its [`LoadedDomain::distance`].
 pub fn runner(domain: &LoadedDomain, options: MethodOptions) -> Runner<'_> {
-    Runner::new(&domain.model, Some(distance(domain)), options)
+    Runner::new(&domain.model, Some(domain.distance()), options)
 }
 
 /// Refuses a method that cannot serve `n` candidates (`optimal` past

@@ -100,8 +100,7 @@ fn one_session(
     let model = &domain.model;
     let session_options =
         SessionOptions { k: options.k, method, seed, methods: options.methods_options.clone() };
-    let mut session =
-        Session::new(model, Some(crate::distance(domain)), session_options, model.prior().clone())?;
+    let mut session = Session::new(model, Some(domain.distance()), session_options, model.prior().clone())?;
     let row = |round: usize, belief: &evoi_query::Belief| -> anyhow::Result<SimulatedRound> {
         Ok(SimulatedRound {
             method,

@@ -130,6 +130,16 @@ pub struct CellFeature {
 }
 
 impl LoadedDomain {
+    /// The distance between states that trajectory queries use: the grid's Manhattan distance,
+    /// or on a tabular model 0 for the same state and 1 for any other (so a trajectory's
+    /// distance from another counts the steps at which they differ).
+    pub fn distance(&self) -> &(dyn evoi_mdp::StateDistance + Sync) {
+        match &self.geometry {
+            Some(g) => g,
+            None => &evoi_mdp::DiscreteDistance,
+        }
+    }
+
     /// Per cell of a grid world: `+` where some candidate's value is positive, `-` where some
     /// is negative and none positive, `.` elsewhere. Costs O(cells + n nnz) time and O(cells)
     /// memory for candidates of either form.

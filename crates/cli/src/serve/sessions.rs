@@ -48,13 +48,9 @@ impl<'a> Entry<'a> {
     /// A session from the file's prior, with its first question chosen.
     pub(crate) fn new(domain: &'a LoadedDomain, options: &ServeOptions) -> Result<Self, ApiError> {
         let prior = domain.model.prior().clone();
-        let session = Session::new(
-            &domain.model,
-            Some(crate::distance(domain)),
-            options.session.clone(),
-            prior.clone(),
-        )
-        .map_err(session_error)?;
+        let session =
+            Session::new(&domain.model, Some(domain.distance()), options.session.clone(), prior.clone())
+                .map_err(session_error)?;
         let head = TranscriptHead::new(domain, session.options(), &prior, None);
         let mut entry = Self {
             domain,

@@ -96,7 +96,7 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
     let domain = load(&file).expect("the example loads");
     let mut library = Session::new(
         &domain.model,
-        Some(evoi_cli::distance(&domain)),
+        Some(domain.distance()),
         options_of(&domain, 2, Some(1.0)),
         domain.model.prior().clone(),
     )

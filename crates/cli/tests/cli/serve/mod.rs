@@ -102,7 +102,7 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
     let domain = server.domain;
     let mut library = Session::new(
         &domain.model,
-        Some(evoi_cli::distance(domain)),
+        Some(domain.distance()),
         options_of(domain, 2, Some(2.0)),
         domain.model.prior().clone(),
     )

@@ -1,0 +1,47 @@
+"""Query selection for planning under reward uncertainty.
+
+A robot unsure which of n candidate reward functions its operator holds may ask one
+multiple-choice question; `evoi` chooses the question whose answer most improves its plan.
+
+    >>> import evoi
+    >>> model = evoi.rock(candidates=4, seed=7)
+    >>> q = model.query("greedy", k=2)
+    >>> q.evoi >= 0
+    True
+"""
+
+from ._evoi import (
+    METHODS,
+    EvoiError,
+    InvalidInputError,
+    LimitError,
+    Model,
+    QueryResult,
+    Score,
+    Session,
+    SolverError,
+    __version__,
+    driving,
+    load_domain,
+    parse_domain,
+    posterior,
+    rock,
+)
+
+__all__ = [
+    "METHODS",
+    "EvoiError",
+    "InvalidInputError",
+    "LimitError",
+    "Model",
+    "QueryResult",
+    "Score",
+    "Session",
+    "SolverError",
+    "__version__",
+    "driving",
+    "load_domain",
+    "parse_domain",
+    "posterior",
+    "rock",
+]

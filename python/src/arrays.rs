@@ -1,0 +1,80 @@
+//! numpy arrays in and out: any array-like becomes a float64 or int64 array of a checked shape,
+//! and results become numpy arrays.
+
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+
+use crate::error::invalid;
+
+/// A C-order copy of an array and its shape.
+#[derive(Debug, Clone)]
+pub(crate) struct Array<T> {
+    pub(crate) shape: Vec<usize>,
+    pub(crate) data: Vec<T>,
+}
+
+impl<T: Copy> Array<T> {
+    /// The array, or an error naming `what` and the shapes allowed, unless it has `dims` axes.
+    pub(crate) fn dims(self, dims: usize, what: &str, expected: &str) -> PyResult<Self> {
+        if self.shape.len() == dims {
+            Ok(self)
+        } else {
+            Err(invalid(format!("{what}: an array of shape {:?}, expected {expected}", self.shape)))
+        }
+    }
+}
+
+/// `numpy.asarray(obj, dtype=float64)`.
+pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Array<f64>> {
+    let np = obj.py().import("numpy")?;
+    let array = np
+        .call_method1("asarray", (obj, "float64"))
+        .map_err(|e| invalid(format!("{what}: expected an array of numbers ({e})")))?;
+    let array: PyReadonlyArrayDyn<'_, f64> =
+        array.extract().map_err(|e| invalid(format!("{what}: expected an array of numbers ({e})")))?;
+    let view = array.as_array();
+    Ok(Array { shape: view.shape().to_vec(), data: view.iter().copied().collect() })
+}
+
+/// An array of integers (any integer dtype; an empty list too). Floats are refused rather than
+/// truncated.
+pub(crate) fn ints(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Array<i64>> {
+    let np = obj.py().import("numpy")?;
+    let array = np
+        .call_method1("asarray", (obj,))
+        .map_err(|e| invalid(format!("{what}: expected an array of integers ({e})")))?;
+    let size: usize = array.getattr("size")?.extract()?;
+    let kind: String = array.getattr("dtype")?.getattr("kind")?.extract()?;
+    if size > 0 && kind != "i" && kind != "u" {
+        let dtype = array.getattr("dtype")?.str()?.to_string();
+        return Err(invalid(format!("{what}: expected integers, got an array of dtype {dtype}")));
+    }
+    let array = array.call_method1("astype", ("int64",))?;
+    let array: PyReadonlyArrayDyn<'_, i64> = array.extract()?;
+    let view = array.as_array();
+    Ok(Array { shape: view.shape().to_vec(), data: view.iter().copied().collect() })
+}
+
+/// An integer as an index below `bound`.
+pub(crate) fn index(value: i64, bound: usize, what: &str) -> PyResult<usize> {
+    match usize::try_from(value) {
+        Ok(i) if i < bound => Ok(i),
+        _ => Err(invalid(format!("{what}: {value} is out of range (expected 0 to {})", bound as i64 - 1))),
+    }
+}
+
+/// A 1-D float64 array.
+pub(crate) fn vector<'py>(py: Python<'py>, values: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_vec(py, values)
+}
+
+/// A 2-D array of `rows` rows from row-major values.
+pub(crate) fn matrix<'py, T: numpy::Element>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    values: Vec<T>,
+) -> PyResult<Bound<'py, PyAny>> {
+    debug_assert_eq!(values.len(), rows * cols);
+    Ok(PyArray1::from_vec(py, values).reshape([rows, cols])?.into_any())
+}

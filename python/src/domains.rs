@@ -1,0 +1,93 @@
+//! Models from domain files and from the two generators (rock collection, driving).
+
+use std::path::PathBuf;
+
+use evoi_domain_file::LoadedDomain;
+use evoi_driving::DrivingConfig;
+use evoi_grid::{Cell, Move};
+use evoi_rock::{RewardSetting, RockConfig, RockProtocol};
+use pyo3::prelude::*;
+
+use crate::error::{invalid, py_err};
+use crate::model::{Layout, Model};
+
+/// Loads a domain file (TOML: a grid world or a tabular model; docs/DOMAIN-FORMAT.md).
+#[pyfunction]
+pub(crate) fn load_domain(py: Python<'_>, path: PathBuf) -> PyResult<Model> {
+    let domain = py.detach(|| evoi_domain_file::load(&path)).map_err(py_err)?;
+    Ok(Model::from_domain(domain, Layout::None))
+}
+
+/// Parses a domain file's text; `file` names it in messages.
+#[pyfunction]
+#[pyo3(signature = (text, file = "<string>"))]
+pub(crate) fn parse_domain(py: Python<'_>, text: &str, file: &str) -> PyResult<Model> {
+    let domain = py.detach(|| evoi_domain_file::load_str(text, file)).map_err(py_err)?;
+    Ok(Model::from_domain(domain, Layout::None))
+}
+
+fn cells(cells: &[Cell]) -> Vec<(usize, usize)> {
+    cells.iter().map(|c| (c.x, c.y)).collect()
+}
+
+fn names(moves: &[Move]) -> Vec<String> {
+    moves.iter().map(|m| m.name.clone()).collect()
+}
+
+/// The rock-collection domain of the paper (`protocol="paper"`) or of its authors' code
+/// (`"authors"`): n candidates, reward setting 1, 2 or 3, drawn with ChaCha8 from `seed`.
+#[pyfunction]
+#[pyo3(signature = (candidates = 5, setting = 1, seed = 0, protocol = "paper"))]
+pub(crate) fn rock(
+    py: Python<'_>,
+    candidates: usize,
+    setting: u8,
+    seed: u64,
+    protocol: &str,
+) -> PyResult<Model> {
+    let setting = RewardSetting::from_number(setting)
+        .ok_or_else(|| invalid(format!("setting: {setting}, expected 1, 2 or 3")))?;
+    let protocol = match protocol {
+        "paper" => RockProtocol::Paper,
+        "authors" => RockProtocol::Authors,
+        other => return Err(invalid(format!("protocol: {other:?}, expected \"paper\" or \"authors\""))),
+    };
+    let config = RockConfig::with_protocol(protocol, candidates, setting);
+    let inst = py.detach(|| config.generate(seed)).map_err(py_err)?;
+    let moves = names(config.grid_spec().moves.as_slice());
+    let layout = Layout::Rock {
+        rocks: cells(&inst.rocks),
+        bonus: inst.bonus.clone(),
+        positive: inst.positive.clone(),
+        negative: inst.negative,
+    };
+    let domain = LoadedDomain {
+        name: Some(format!("rock collection: n = {candidates}, setting #{}, seed {seed}", setting.number())),
+        candidate_names: (0..candidates).map(|i| format!("candidate {i}")).collect(),
+        model: inst.model,
+        geometry: Some(inst.geometry),
+        moves,
+        cell_values: Vec::new(),
+        features: Vec::new(),
+    };
+    Ok(Model::from_domain(domain, layout))
+}
+
+/// The driving domain (the paper's values by default), drawn with ChaCha8 from `seed`.
+#[pyfunction]
+#[pyo3(signature = (seed = 0, lanes = 5, rows = 30, cars = 5))]
+pub(crate) fn driving(py: Python<'_>, seed: u64, lanes: usize, rows: usize, cars: usize) -> PyResult<Model> {
+    let config = DrivingConfig { lanes, rows, cars, ..DrivingConfig::default() };
+    let inst = py.detach(|| config.generate(seed)).map_err(py_err)?;
+    let n = inst.model.num_candidates();
+    let domain = LoadedDomain {
+        name: Some(format!("driving: {lanes} lanes, {rows} rows, {cars} cars, seed {seed}")),
+        candidate_names: (0..n).map(|i| format!("candidate {i}")).collect(),
+        model: inst.model,
+        geometry: Some(inst.geometry),
+        moves: names(config.grid_spec().moves.as_slice()),
+        cell_values: Vec::new(),
+        features: Vec::new(),
+    };
+    Ok(Model::from_domain(domain, Layout::Driving { cars: cells(&inst.cars) }))
+}

@@ -1,0 +1,36 @@
+//! The `evoi` Python module (`evoi._evoi`): models from numpy arrays, domain files and the
+//! generators; every method of the registry; the query math; and elicitation sessions.
+//!
+//! Every long computation releases the GIL. Errors are `EvoiError` subclasses (see `error`).
+
+mod arrays;
+mod domains;
+mod error;
+mod model;
+mod query;
+mod session;
+
+use evoi_methods::Method;
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _evoi(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("EvoiError", py.get_type::<error::EvoiError>())?;
+    m.add("InvalidInputError", py.get_type::<error::InvalidInputError>())?;
+    m.add("SolverError", py.get_type::<error::SolverError>())?;
+    m.add("LimitError", py.get_type::<error::LimitError>())?;
+    let names: Vec<String> = Method::EXAMPLES.iter().map(Method::name).collect();
+    m.add("METHODS", names)?;
+    m.add_class::<model::Model>()?;
+    m.add_class::<query::QueryResult>()?;
+    m.add_class::<query::Score>()?;
+    m.add_class::<session::Session>()?;
+    m.add_function(wrap_pyfunction!(domains::load_domain, m)?)?;
+    m.add_function(wrap_pyfunction!(domains::parse_domain, m)?)?;
+    m.add_function(wrap_pyfunction!(domains::rock, m)?)?;
+    m.add_function(wrap_pyfunction!(domains::driving, m)?)?;
+    m.add_function(wrap_pyfunction!(query::posterior, m)?)?;
+    Ok(())
+}

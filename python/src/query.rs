@@ -1,0 +1,417 @@
+//! Choosing a query with any method of the registry (`Model.query`), and the query math on a
+//! query you give: its responses, EUS, EPU and EVOI, and the posterior of an answer.
+
+use std::num::NonZeroUsize;
+
+use evoi_mdp::{ActionId, Policy, StateId, Trajectory};
+use evoi_methods::{Asked, Method, MethodOptions, MethodResult, Runner};
+use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, score_policy_query};
+use evoi_trajectory::{TrajectoryContext, TrajectoryQuery};
+use pyo3::prelude::*;
+
+use crate::arrays::{Array, floats, index, ints, matrix, vector};
+use crate::error::{invalid, py_err};
+use crate::model::{Model, belief_from, policy_array, policy_from};
+
+/// The operator model of `beta` (None: noiseless) and a no-preference threshold (None: off).
+pub(crate) fn operator(beta: Option<f64>, no_preference: Option<f64>) -> PyResult<OperatorModel> {
+    let base = match beta {
+        None => OperatorModel::noiseless(),
+        Some(b) => OperatorModel::boltzmann(b).map_err(py_err)?,
+    };
+    match no_preference {
+        None => Ok(base),
+        Some(t) => base.with_no_preference(t).map_err(py_err),
+    }
+}
+
+/// The methods' options from the keyword arguments every method call shares.
+pub(crate) fn method_options(
+    beta: Option<f64>,
+    no_preference: Option<f64>,
+    length: usize,
+    samples: usize,
+) -> PyResult<MethodOptions> {
+    let nonzero = |v: usize, what: &str| {
+        NonZeroUsize::new(v).ok_or_else(|| invalid(format!("{what} must be at least 1")))
+    };
+    Ok(MethodOptions {
+        operator: operator(beta, no_preference)?,
+        length: nonzero(length, "length")?,
+        samples: nonzero(samples, "samples")?,
+        ..MethodOptions::default()
+    })
+}
+
+pub(crate) fn parse_method(method: &str) -> PyResult<Method> {
+    method.parse().map_err(py_err)
+}
+
+/// A chosen query and its exact scores.
+#[pyclass(module = "evoi", frozen, get_all)]
+#[derive(Debug)]
+pub(crate) struct QueryResult {
+    /// The method's registry name.
+    method: String,
+    /// `"policy"` or `"trajectory"`.
+    kind: &'static str,
+    /// Policy queries: the k policies, (k, S) actions.
+    policies: Option<Py<PyAny>>,
+    /// Policy queries: the candidates whose mean reward each policy is optimal for.
+    subsets: Option<Vec<Vec<usize>>>,
+    /// Policy queries: each option's value under each candidate, (n, k).
+    values: Option<Py<PyAny>>,
+    /// Trajectory queries: the shared start state.
+    start: Option<usize>,
+    /// Trajectory queries: the states after the start, (k, l), -1 after an early end.
+    trajectories: Option<Py<PyAny>>,
+    /// Trajectory queries: the actions taken, (k, l), -1 after an early end.
+    actions: Option<Py<PyAny>>,
+    /// P(answer j | candidate r), (n, k), or (n, k + 1) with "about equal" last.
+    responses: Py<PyAny>,
+    /// Expected utility of selection (policy queries).
+    eus: Option<f64>,
+    /// Expected posterior utility.
+    epu: f64,
+    /// EPU minus the value without asking.
+    evoi: f64,
+    /// V*(belief): what the robot gets without asking.
+    value_without_asking: f64,
+    /// optimal, greedy, greedy-milp and best-known: an upper bound on the EPU of every policy
+    /// query of at most k options.
+    epu_upper_bound: Option<f64>,
+    /// (epu_upper_bound - epu) / |epu_upper_bound|.
+    relative_gap: Option<f64>,
+    /// Greedy with every step exact: EUS >= greedy_bound * optimal EUS.
+    greedy_bound: Option<f64>,
+    /// Trajectory methods: the heuristic's value at the chosen start state.
+    heuristic: Option<f64>,
+    /// MILP statuses met on the way.
+    statuses: Vec<String>,
+    /// Query projection: the greedy policy query it projected, (k, S).
+    projected: Option<Py<PyAny>>,
+    /// Session questions: the 1-based round (None for `Model.query`).
+    round: Option<usize>,
+}
+
+fn policies_array(py: Python<'_>, policies: &[Policy], states: usize) -> PyResult<Py<PyAny>> {
+    let flat: Vec<i64> = policies.iter().flat_map(|p| p.actions().iter().map(|a| a.index() as i64)).collect();
+    Ok(matrix(py, policies.len(), states, flat)?.unbind())
+}
+
+fn responses_array(py: Python<'_>, r: &ResponseModel) -> PyResult<Py<PyAny>> {
+    let (n, m) = (r.num_candidates(), r.num_responses());
+    let flat: Vec<f64> = (0..n).flat_map(|i| r.row(i).to_vec()).collect();
+    Ok(matrix(py, n, m, flat)?.unbind())
+}
+
+impl QueryResult {
+    pub(crate) fn new(
+        py: Python<'_>,
+        model: &Model,
+        r: &MethodResult,
+        round: Option<usize>,
+    ) -> PyResult<Self> {
+        let m = model.model();
+        let states = m.mdp().num_states();
+        let mut out = Self {
+            method: r.method.name(),
+            kind: "policy",
+            policies: None,
+            subsets: None,
+            values: None,
+            start: None,
+            trajectories: None,
+            actions: None,
+            responses: responses_array(py, &r.responses)?,
+            eus: r.eus,
+            epu: r.epu,
+            evoi: r.evoi,
+            value_without_asking: r.value_without_asking,
+            epu_upper_bound: r.epu_upper_bound,
+            relative_gap: r.relative_gap(),
+            greedy_bound: r.greedy_bound,
+            heuristic: None,
+            statuses: r.statuses.iter().map(|s| format!("{s:?}")).collect(),
+            projected: r.projected.as_ref().map(|q| policies_array(py, &q.policies, states)).transpose()?,
+            round,
+        };
+        match &r.asked {
+            Asked::Policies { policies, subsets, .. } => {
+                let values = py.detach(|| m.value_matrix(policies)).map_err(py_err)?;
+                let (n, k) = (values.num_candidates(), values.num_options());
+                let flat: Vec<f64> = (0..n).flat_map(|i| values.row(i).to_vec()).collect();
+                out.values = Some(matrix(py, n, k, flat)?.unbind());
+                out.policies = Some(policies_array(py, policies, states)?);
+                out.subsets = Some(subsets.iter().map(|s| s.to_vec()).collect());
+            }
+            Asked::Trajectories { query, heuristic } => {
+                out.kind = "trajectory";
+                out.heuristic = *heuristic;
+                out.start = Some(query.start.index());
+                let l = query.trajectories.iter().map(Trajectory::len).max().unwrap_or(0);
+                let k = query.trajectories.len();
+                let (mut states, mut actions) = (vec![-1_i64; k * l], vec![-1_i64; k * l]);
+                for (j, t) in query.trajectories.iter().enumerate() {
+                    for (i, &(a, s)) in t.steps().iter().enumerate() {
+                        states[j * l + i] = s.index() as i64;
+                        actions[j * l + i] = a.index() as i64;
+                    }
+                }
+                out.trajectories = Some(matrix(py, k, l, states)?.unbind());
+                out.actions = Some(matrix(py, k, l, actions)?.unbind());
+            }
+        }
+        Ok(out)
+    }
+}
+
+#[pymethods]
+impl QueryResult {
+    /// Options asked.
+    #[getter]
+    fn num_options(&self, py: Python<'_>) -> PyResult<usize> {
+        let shape: (usize, usize) = self.responses.bind(py).getattr("shape")?.extract()?;
+        Ok(if self.kind == "policy" {
+            self.subsets.as_ref().map_or(0, Vec::len)
+        } else {
+            self.trajectories.as_ref().map_or(Ok(shape.1), |t| t.bind(py).len())?
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let eus = self.eus.map_or_else(|| "None".to_string(), |e| format!("{e}"));
+        format!(
+            "QueryResult(method={:?}, kind={:?}, eus={eus}, epu={}, evoi={})",
+            self.method, self.kind, self.epu, self.evoi
+        )
+    }
+}
+
+/// The exact scores of a query you give.
+#[pyclass(module = "evoi", frozen, get_all)]
+#[derive(Debug)]
+pub(crate) struct Score {
+    /// P(answer j | candidate r), (n, k) or (n, k + 1).
+    responses: Py<PyAny>,
+    /// Policy queries: each option's value under each candidate, (n, k).
+    values: Option<Py<PyAny>>,
+    /// Policy queries: the expected utility of selection.
+    eus: Option<f64>,
+    /// Expected posterior utility.
+    epu: f64,
+    /// EPU minus the value without asking.
+    evoi: f64,
+    /// V*(belief).
+    value_without_asking: f64,
+}
+
+#[pymethods]
+impl Score {
+    fn __repr__(&self) -> String {
+        let eus = self.eus.map_or_else(|| "None".to_string(), |e| format!("{e}"));
+        format!("Score(eus={eus}, epu={}, evoi={})", self.epu, self.evoi)
+    }
+}
+
+fn responses_from(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<ResponseModel> {
+    let r = floats(obj, "responses")?.dims(2, "responses", "(n, m): P(answer j | candidate r)")?;
+    if r.shape[0] != n {
+        return Err(invalid(format!("responses: {} rows for {n} candidates", r.shape[0])));
+    }
+    ResponseModel::from_likelihoods(r.shape[0], r.shape[1], r.data).map_err(py_err)
+}
+
+fn policies_from(model: &Model, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Policy>> {
+    let p: Array<i64> =
+        ints(obj, "policies")?.dims(2, "policies", "(k, S): one action per state per option")?;
+    let s = p.shape[1].max(1);
+    p.data
+        .chunks(s)
+        .enumerate()
+        .map(|(j, row)| policy_from(model.model().mdp(), row, &format!("policies[{j}]")))
+        .collect()
+}
+
+/// The posterior after answer `answer` (0-based; the "about equal" answer is the last column),
+/// or None when no candidate gives that answer.
+#[pyfunction]
+pub(crate) fn posterior<'py>(
+    py: Python<'py>,
+    belief: &Bound<'py, PyAny>,
+    responses: &Bound<'py, PyAny>,
+    answer: usize,
+) -> PyResult<Option<Bound<'py, numpy::PyArray1<f64>>>> {
+    let belief = belief_from(belief, "belief")?;
+    let responses = responses_from(responses, belief.len())?;
+    let after = evoi_query::posterior(&belief, &responses, answer).map_err(py_err)?;
+    Ok(after.map(|b| vector(py, b.probabilities().to_vec())))
+}
+
+#[pymethods]
+impl Model {
+    /// Chooses a query of at most k options with a method of the registry.
+    #[pyo3(signature = (method, k, belief=None, *, beta=None, no_preference=None, seed=0, length=4, samples=20))]
+    fn query(
+        &self,
+        py: Python<'_>,
+        method: &str,
+        k: usize,
+        belief: Option<&Bound<'_, PyAny>>,
+        beta: Option<f64>,
+        no_preference: Option<f64>,
+        seed: u64,
+        length: usize,
+        samples: usize,
+    ) -> PyResult<QueryResult> {
+        let method = parse_method(method)?;
+        let belief = self.belief(belief)?;
+        let options = method_options(beta, no_preference, length, samples)?;
+        let m = self.model();
+        let size = QuerySize::new(k, m.num_candidates()).map_err(py_err)?;
+        let runner = Runner::new(m, Some(self.domain.distance()), options);
+        let result = py.detach(|| runner.run(method, &belief, size, seed)).map_err(py_err)?;
+        QueryResult::new(py, self, &result, None)
+    }
+
+    /// Scores a policy query you give, (k, S) actions, under the operator model.
+    #[pyo3(signature = (policies, belief=None, *, beta=None, no_preference=None))]
+    fn score_policies(
+        &self,
+        py: Python<'_>,
+        policies: &Bound<'_, PyAny>,
+        belief: Option<&Bound<'_, PyAny>>,
+        beta: Option<f64>,
+        no_preference: Option<f64>,
+    ) -> PyResult<Score> {
+        let policies = policies_from(self, policies)?;
+        let belief = self.belief(belief)?;
+        let op = operator(beta, no_preference)?;
+        let m = self.model();
+        let (s, best) = py
+            .detach(|| {
+                Ok::<_, evoi_query::QueryError>((
+                    score_policy_query(m, &belief, &policies, op)?,
+                    m.best_value(&belief)?,
+                ))
+            })
+            .map_err(py_err)?;
+        let (n, k) = (s.values.num_candidates(), s.values.num_options());
+        let flat: Vec<f64> = (0..n).flat_map(|i| s.values.row(i).to_vec()).collect();
+        Ok(Score {
+            responses: responses_array(py, &s.responses)?,
+            values: Some(matrix(py, n, k, flat)?.unbind()),
+            eus: Some(s.eus),
+            epu: s.epu,
+            evoi: s.evoi,
+            value_without_asking: best,
+        })
+    }
+
+    /// Scores a trajectory query you give: the start state and the states after it, (k, l).
+    #[pyo3(signature = (start, trajectories, belief=None, *, beta=None, no_preference=None))]
+    fn score_trajectories(
+        &self,
+        py: Python<'_>,
+        start: i64,
+        trajectories: &Bound<'_, PyAny>,
+        belief: Option<&Bound<'_, PyAny>>,
+        beta: Option<f64>,
+        no_preference: Option<f64>,
+    ) -> PyResult<Score> {
+        let s = self.model().mdp().num_states();
+        let start = StateId::new(index(start, s, "start")? as u32);
+        let t = ints(trajectories, "trajectories")?.dims(
+            2,
+            "trajectories",
+            "(k, l): the states after the start",
+        )?;
+        let l = t.shape[1];
+        let mut options = Vec::with_capacity(t.shape[0]);
+        for (j, row) in t.data.chunks(l.max(1)).enumerate() {
+            let mut steps = Vec::with_capacity(l);
+            for &state in row.iter().take_while(|&&x| x != -1) {
+                // The score compares states only; the action is not read.
+                steps.push((
+                    ActionId::new(0),
+                    StateId::new(index(state, s, &format!("trajectories[{j}]"))? as u32),
+                ));
+            }
+            options.push(Trajectory::new(start, steps));
+        }
+        let belief = self.belief(belief)?;
+        let op = operator(beta, no_preference)?;
+        let m = self.model();
+        let query = TrajectoryQuery { start, trajectories: options };
+        let (responses, epu, evoi) = py
+            .detach(|| {
+                TrajectoryContext::new(m, self.domain.distance(), l)?.with_operator(op).score(&belief, &query)
+            })
+            .map_err(py_err)?;
+        Ok(Score {
+            responses: responses_array(py, &responses)?,
+            values: None,
+            eus: None,
+            epu,
+            evoi,
+            value_without_asking: epu - evoi,
+        })
+    }
+
+    /// EUS (Eq. 2) of policies (k, S) answered by a response model (n, k) or (n, k + 1).
+    #[pyo3(signature = (policies, responses, belief=None))]
+    fn eus(
+        &self,
+        py: Python<'_>,
+        policies: &Bound<'_, PyAny>,
+        responses: &Bound<'_, PyAny>,
+        belief: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<f64> {
+        let policies = policies_from(self, policies)?;
+        let responses = responses_from(responses, self.model().num_candidates())?;
+        let belief = self.belief(belief)?;
+        let m = self.model();
+        py.detach(|| evoi_query::eus(&belief, &responses, &m.value_matrix(&policies)?)).map_err(py_err)
+    }
+
+    /// EPU (Eq. 1) of any query, given as its response model (n, m).
+    #[pyo3(signature = (responses, belief=None))]
+    fn epu(
+        &self,
+        py: Python<'_>,
+        responses: &Bound<'_, PyAny>,
+        belief: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<f64> {
+        let responses = responses_from(responses, self.model().num_candidates())?;
+        let belief = self.belief(belief)?;
+        let m = self.model();
+        py.detach(|| evoi_query::epu(m, &belief, &responses)).map_err(py_err)
+    }
+
+    /// EVOI of any query, given as its response model (n, m).
+    #[pyo3(signature = (responses, belief=None))]
+    fn evoi(
+        &self,
+        py: Python<'_>,
+        responses: &Bound<'_, PyAny>,
+        belief: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<f64> {
+        let responses = responses_from(responses, self.model().num_candidates())?;
+        let belief = self.belief(belief)?;
+        let m = self.model();
+        py.detach(|| evoi_query::evoi(m, &belief, &responses)).map_err(py_err)
+    }
+
+    /// The optimal policy of candidate r.
+    fn candidate_policy<'py>(&self, py: Python<'py>, r: i64) -> PyResult<Bound<'py, numpy::PyArray1<i64>>> {
+        let m = self.model();
+        let r = index(r, m.num_candidates(), "candidate")?;
+        let optima = py.detach(|| m.candidate_optima()).map_err(py_err)?;
+        Ok(policy_array(py, optima.policy(r)))
+    }
+}
+
+/// Belief-free helper for sessions: the belief as an array.
+pub(crate) fn belief_array<'py>(py: Python<'py>, b: &Belief) -> Bound<'py, numpy::PyArray1<f64>> {
+    vector(py, b.probabilities().to_vec())
+}
