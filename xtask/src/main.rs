@@ -1,8 +1,9 @@
 //! Project task runner: makes sure the build tools are there, then runs the real work.
 //!
 //! - `cargo xtask reproduce-figures [ARGS]`: the paper's figures (`evoi-reproduce ARGS`);
-//! - `cargo xtask test`: the test suite and the figures' regression check (with Chromium for
-//!   the browser test, installed if missing);
+//! - `cargo xtask test`: the test suite (with Chromium for the browser test, installed if
+//!   missing), the Python package's tests (pytest, in `target/python-venv`) and the figures'
+//!   regression check;
 //! - `cargo xtask clippy`: the lints, with the same tools;
 //! - `cargo xtask bench [ARGS]`: `cargo bench ARGS` (criterion), with the same tools.
 //!
@@ -10,6 +11,7 @@
 //! libclang, and runs everything in the one `dev` profile, so HiGHS compiles once.
 
 mod browser;
+mod python;
 mod tools;
 
 use std::path::{Path, PathBuf};
@@ -21,8 +23,9 @@ usage: cargo xtask [--no-install] <task> [ARGS]
 tasks:
   reproduce-figures [ARGS]  Figures 3, 5, 6 and 7 as CSVs, SVGs and a claims table
                             (ARGS: see `cargo xtask reproduce-figures --help`)
-  test                      cargo test --workspace, then reproduce-figures --check
-                            (installs Chromium for the browser test when root and missing)
+  test                      cargo test --workspace, the Python package's pytest (in a venv,
+                            target/python-venv), then reproduce-figures --check (installs
+                            Chromium for the browser test when root and missing)
   clippy                    cargo clippy --workspace --all-targets -- -D warnings
   bench [ARGS]              cargo bench ARGS (for example: bench -p evoi-policy-query)
 
@@ -87,6 +90,7 @@ fn run(args: &[String]) -> Result<(), String> {
                 _ => {}
             }
             cargo(&root, &env, &["test", "--workspace"])?;
+            python::test(&root, &env)?;
             reproduce(&["--check"], &env)
         }
         "clippy" => {

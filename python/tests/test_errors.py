@@ -1,0 +1,88 @@
+"""Each exception class is raised for its kind of bad input, with the library's message."""
+
+import numpy as np
+import pytest
+
+import evoi
+from conftest import EXAMPLES
+
+
+def corridor(**kwargs):
+    """State 0 moves to the terminal state 1 with either action; two candidates."""
+    p = np.zeros((2, 2, 2))
+    p[0, :, 1] = 1.0
+    return evoi.Model(p, np.array([[1.0, 0.0], [0.0, 0.0]]), terminal=[1], **kwargs)
+
+
+def test_hierarchy():
+    for cls in (evoi.InvalidInputError, evoi.SolverError, evoi.LimitError):
+        assert issubclass(cls, evoi.EvoiError)
+    assert issubclass(evoi.EvoiError, Exception)
+
+
+@pytest.mark.parametrize(
+    "build,message",
+    [
+        (lambda: evoi.Model(np.zeros((2, 2, 3)), np.zeros((1, 2))), "expected (S, A, S)"),
+        (lambda: evoi.Model(np.full((2, 1, 2), 0.7), np.zeros((1, 2)), terminal=[1]), "sum to 1.4"),
+        (lambda: evoi.Model(np.zeros((2, 1, 2)), np.zeros((1, 2)), terminal=[1]), "no transition given"),
+        (lambda: corridor(prior=[0.5]), "belief"),
+        (lambda: corridor(prior=[1.5]), "probabilit"),
+        (lambda: corridor(start=5), "start: 5 is out of range"),
+        (lambda: evoi.Model(np.zeros((2, 1, 2)), np.zeros((1, 2)), terminal=[0.5]), "expected integers"),
+        (lambda: corridor(gamma=0.9, horizon=3), "not both"),
+        (lambda: corridor(gamma=1.5), "discount factor 1.5"),
+        (lambda: corridor(names=["a"]), "1 names for 2 candidates"),
+        (lambda: corridor().query("greedy", 3), "k = 3"),
+        (lambda: corridor().query("sampling-0", 1), "at least one sample"),
+        (lambda: corridor().query("fastest", 1), 'unknown method "fastest"'),
+        (lambda: corridor().values([0, 2]), "action: 2 is out of range"),
+        (lambda: corridor().solve([0.25, 0.5]), "sum to 0.75"),
+        (lambda: evoi.rock(candidates=3, setting=7), "setting: 7"),
+        (lambda: evoi.rock(candidates=0), "at least one reward candidate"),
+        (lambda: evoi.load_domain(EXAMPLES / "no-such-file.toml"), "cannot read"),
+        (lambda: evoi.parse_domain("[grid]\nwidth = 0\n", "bad.toml"), "bad.toml"),
+        (lambda: evoi.posterior([0.5, 0.5], [[0.5, 0.6], [1.0, 0.0]], 0), "sum to 1.1"),
+        (
+            lambda: evoi.load_domain(EXAMPLES / "tabular.toml").query("query-projection", 2, length=4),
+            "no start state has 4 steps to go",
+        ),
+    ],
+)
+def test_invalid_input(build, message):
+    with pytest.raises(evoi.InvalidInputError) as e:
+        build()
+    assert message in str(e.value)
+
+
+def test_limit_optimal_past_18_candidates():
+    model = evoi.rock(candidates=20, seed=1)
+    with pytest.raises(evoi.LimitError, match="18"):
+        model.query("optimal", 2)
+    # The methods that serve any n answer, with their bound.
+    q = model.query("best-known", 2)
+    assert q.epu <= q.epu_upper_bound
+
+
+def test_solver_status_singular_evaluation():
+    # Leaving state 0 has probability 1e-300: proper, but its evaluation is singular to working
+    # precision.
+    p = np.zeros((2, 1, 2))
+    p[0, 0] = [1.0, 1e-300]
+    model = evoi.Model(p, np.array([[1.0, 0.0]]), terminal=[1])
+    with pytest.raises(evoi.SolverError, match="singular"):
+        model.values([0, 0])
+
+
+def test_session_errors():
+    session = evoi.Session(evoi.load_domain(EXAMPLES / "tabular.toml"), k=2)
+    with pytest.raises(evoi.InvalidInputError, match="no question is open"):
+        session.answer(0)
+    q = session.question()
+    with pytest.raises(evoi.InvalidInputError, match="options 1 to 2"):
+        session.answer(5)
+    with pytest.raises(evoi.InvalidInputError, match="about equal"):
+        session.about_equal()
+    assert q.num_options == 2
+    with pytest.raises(evoi.InvalidInputError, match="k = 0"):
+        evoi.Session(session.model, k=0)

@@ -1,0 +1,70 @@
+"""A three-round session: Bayes' rule after each answer, undo, "about equal", and the plan."""
+
+import numpy as np
+
+import evoi
+from conftest import EXAMPLES
+
+
+def test_three_rounds_with_undo():
+    model = evoi.load_domain(EXAMPLES / "rock-collection.toml")
+    session = evoi.Session(model, k=2, method="greedy", seed=1, beta=3.0)
+    np.testing.assert_array_equal(session.belief, model.prior)
+    answers = [0, 1, 0]
+    asked = []
+    for round_number, answer in enumerate(answers, start=1):
+        q = session.question()
+        assert q.round == round_number and q.num_options == 2
+        before = session.belief
+        after = session.answer(answer)
+        # Bayes' rule on the question's own response model, to the last bit.
+        np.testing.assert_array_equal(after, evoi.posterior(before, q.responses, answer))
+        np.testing.assert_array_equal(session.belief, after)
+        asked.append(q)
+    assert [r[0] for r in session.rounds] == answers
+    np.testing.assert_array_equal(session.rounds[0][1], model.prior)
+
+    # Undo restores the belief before round 3 exactly, and asks round 3's question again.
+    assert session.undo()
+    np.testing.assert_array_equal(session.belief, session.rounds[-1][2])
+    again = session.question()
+    assert again.round == 3
+    np.testing.assert_array_equal(again.policies, asked[2].policies)
+    np.testing.assert_array_equal(again.responses, asked[2].responses)
+
+    policy, value = session.plan()
+    solved = model.solve(session.belief)
+    np.testing.assert_array_equal(policy, solved[0])
+    assert value == solved[1]
+    # The plan's value under the belief is the belief-weighted mean of its values.
+    assert abs(np.dot(session.belief, model.values(policy)) - value) <= 1e-12 * max(abs(value), 1.0)
+
+
+def test_about_equal_and_certainty():
+    model = evoi.load_domain(EXAMPLES / "tabular.toml")
+    # Values (risky, safe): speed (0.9, 0.2), safety (-1.4, 1.0). Within 1.0 of each other,
+    # speed's two are "about equal" and safety's are not: that answer means speed.
+    session = evoi.Session(model, k=2, method="optimal", no_preference=1.0)
+    q = session.question()
+    assert q.responses.shape == (2, 3)
+    np.testing.assert_array_equal(q.responses[:, 2], [1.0, 0.0])
+    after = session.about_equal()
+    np.testing.assert_array_equal(after, [1.0, 0.0])
+    np.testing.assert_array_equal(after, evoi.posterior(model.prior, q.responses, 2))
+    assert session.rounds[-1][0] == q.num_options
+    # A noiseless answer separates the two candidates: nothing is left to ask.
+    certain = evoi.Session(model, k=2, method="optimal")
+    q = certain.question()
+    certain.answer(certain.simulated_answer(1))
+    np.testing.assert_array_equal(certain.belief, [0.0, 1.0])
+    assert certain.question() is None
+    assert not evoi.Session(model).undo()
+
+
+def test_trajectory_session_on_a_grid():
+    model = evoi.load_domain(EXAMPLES / "custom-world.toml")
+    session = evoi.Session(model, k=2, method="query-projection", seed=2)
+    q = session.question()
+    assert q.kind == "trajectory" and q.trajectories.shape[0] == 2
+    after = session.answer(session.simulated_answer(0))
+    np.testing.assert_array_equal(after, evoi.posterior(model.prior, q.responses, session.rounds[0][0]))
