@@ -14,6 +14,9 @@ use crate::query::{QueryResult, belief_array, method_options, parse_method};
 
 type Inner<'a> = evoi_session::Session<'a>;
 
+/// A round as Python sees it: the answer, the belief before and the belief after.
+type RoundTuple<'py> = (Option<usize>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 self_cell::self_cell!(
     /// A session and the domain it borrows.
     struct Owned {
@@ -142,10 +145,7 @@ impl Session {
     /// The answered rounds: `(answer, belief before, belief after)` each, the answer as in
     /// `answer()`.
     #[getter]
-    fn rounds<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> Vec<(Option<usize>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn rounds<'py>(&self, py: Python<'py>) -> Vec<RoundTuple<'py>> {
         self.inner.with_dependent(|_, s| {
             s.rounds()
                 .iter()
