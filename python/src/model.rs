@@ -194,10 +194,36 @@ fn criterion_from(gamma: Option<f64>, horizon: Option<usize>) -> PyResult<Criter
     }
 }
 
+/// Where episodes start: a state, or a distribution over states.
+#[derive(Debug, Clone)]
+enum Start {
+    State(usize),
+    Distribution(Vec<(StateId, f64)>),
+}
+
+fn start_from(obj: Option<&Bound<'_, PyAny>>, s: usize) -> PyResult<Start> {
+    let Some(obj) = obj else { return Ok(Start::State(0)) };
+    if let Ok(state) = obj.extract::<i64>() {
+        return Ok(Start::State(index(state, s, "start")?));
+    }
+    let d = floats(obj, "start")?.dims(1, "start", "a state, or (S,) probabilities")?;
+    if d.data.len() != s {
+        return Err(invalid(format!("start: {} probabilities for {s} states", d.data.len())));
+    }
+    Ok(Start::Distribution(
+        d.data
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| **p != 0.0)
+            .map(|(i, &p)| (StateId::new(i as u32), p))
+            .collect(),
+    ))
+}
+
 fn mdp_from(
     (s, a, entries): (usize, usize, Entries),
-    start: Option<&Bound<'_, PyAny>>,
-    terminal: Option<&Bound<'_, PyAny>>,
+    start: Start,
+    terminal: &[bool],
     criterion: Criterion,
 ) -> PyResult<Mdp> {
     let nnz: usize = entries.iter().map(Vec::len).sum();
@@ -206,7 +232,6 @@ fn mdp_from(
         _ => 1,
     };
     check_size(s, a, nnz, layers).map_err(py_err)?;
-    let terminal = terminal_from(terminal, s)?;
     let mut rows: Vec<Vec<(StateId, f64)>> = vec![Vec::new(); s * a];
     for (action, list) in entries.iter().enumerate() {
         for &(from, to, p) in list {
@@ -226,28 +251,9 @@ fn mdp_from(
         b.terminal(StateId::new(state as u32));
     }
     match start {
-        None => {
-            b.start(StateId::new(0));
-        }
-        Some(obj) => {
-            if let Ok(state) = obj.extract::<i64>() {
-                b.start(StateId::new(index(state, s, "start")? as u32));
-            } else {
-                let d = floats(obj, "start")?.dims(1, "start", "a state, or (S,) probabilities")?;
-                if d.data.len() != s {
-                    return Err(invalid(format!("start: {} probabilities for {s} states", d.data.len())));
-                }
-                let dist: Vec<(StateId, f64)> = d
-                    .data
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, p)| **p != 0.0)
-                    .map(|(i, &p)| (StateId::new(i as u32), p))
-                    .collect();
-                b.start_distribution(&dist);
-            }
-        }
-    }
+        Start::State(state) => b.start(StateId::new(state as u32)),
+        Start::Distribution(dist) => b.start_distribution(&dist),
+    };
     b.criterion(criterion);
     b.build().map_err(py_err)
 }
@@ -337,12 +343,18 @@ impl Model {
             .and_then(|r| r.shape.get(1).copied())
             .or_else(|| features.as_ref().and_then(|f| f.shape.first().copied()));
         let parts = transitions_from(transitions, states)?;
-        let mdp = mdp_from(parts, start, terminal, criterion_from(gamma, horizon)?)?;
-        let set = match (rewards, features, weights) {
-            (Some(r), None, None) => py.detach(|| rewards_from(&mdp, r)),
-            (None, Some(f), Some(w)) => linear_from(&mdp, f, w),
-            _ => Err(invalid("give rewards, or features with weights (not both)")),
-        }?;
+        let s = parts.0;
+        let (start, terminal) = (start_from(start, s)?, terminal_from(terminal, s)?);
+        let criterion = criterion_from(gamma, horizon)?;
+        let (mdp, set) = py.detach(|| {
+            let mdp = mdp_from(parts, start, &terminal, criterion)?;
+            let set = match (rewards, features, weights) {
+                (Some(r), None, None) => rewards_from(&mdp, r),
+                (None, Some(f), Some(w)) => linear_from(&mdp, f, w),
+                _ => Err(invalid("give rewards, or features with weights (not both)")),
+            }?;
+            Ok::<_, PyErr>((mdp, set))
+        })?;
         let n = set.len();
         let prior = match prior {
             Some(p) => belief_from(p, "prior")?,
