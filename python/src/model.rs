@@ -25,6 +25,17 @@ pub(crate) enum Layout {
 }
 
 /// A reward-uncertain MDP: states, actions, transitions, n candidate rewards and a prior.
+///
+/// Model(transitions, rewards=None, *, features=None, weights=None, start=None, terminal=None,
+///       gamma=None, horizon=None, prior=None, names=None, grid=None, name=None)
+///
+/// transitions: a dense array (S, A, S), or per action a tuple (rows, cols, probs) or a
+/// scipy.sparse matrix (S, S); rows of terminal states are not read. rewards: (n, S) state
+/// rewards or (n, S, A) state-action rewards; or features (S, A, d) or (S, d) with weights
+/// (n, d). start: a state (default 0) or a distribution (S,). terminal: states or a mask (S,).
+/// gamma: discounted; horizon: H decisions, states unrolled to t * S + s; neither: episodic.
+/// prior: (n,) summing to 1 (default uniform). grid: (width, height), for distances between
+/// states on a grid (state s is the cell (s % width, s // width)).
 #[pyclass(module = "evoi", frozen)]
 #[derive(Debug, Clone)]
 pub(crate) struct Model {
@@ -316,7 +327,6 @@ fn linear_from(mdp: &Mdp, features: Array<f64>, weights: Array<f64>) -> PyResult
 
 #[pymethods]
 impl Model {
-    /// A model from arrays. See the stub (`evoi/_evoi.pyi`) for every argument.
     #[new]
     #[pyo3(signature = (transitions, rewards=None, *, features=None, weights=None, start=None, terminal=None,
         gamma=None, horizon=None, prior=None, names=None, grid=None, name=None))]
