@@ -1,10 +1,28 @@
 """Type stubs of the compiled module `evoi._evoi` (re-exported by `evoi`)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "__version__",
+    "EvoiError",
+    "InvalidInputError",
+    "SolverError",
+    "LimitError",
+    "METHODS",
+    "Model",
+    "QueryResult",
+    "Score",
+    "Session",
+    "load_domain",
+    "parse_domain",
+    "rock",
+    "driving",
+    "posterior",
+]
 
 __version__: str
 
@@ -12,9 +30,9 @@ METHODS: List[str]
 """Every method's name with a fixed spelling, and sampling-N / sampling-pool-N for N = 10 and 50.
 Any N >= 1 is accepted."""
 
-ArrayLike = npt.ArrayLike
-FloatArray = npt.NDArray[np.float64]
-IntArray = npt.NDArray[np.int64]
+_ArrayLike = npt.ArrayLike
+_FloatArray = npt.NDArray[np.float64]
+_IntArray = npt.NDArray[np.int64]
 
 class EvoiError(Exception):
     """Every error the evoi library raises."""
@@ -29,6 +47,7 @@ class SolverError(EvoiError):
 class LimitError(EvoiError):
     """A size past a documented limit (states, candidates, transitions, trajectories)."""
 
+@final
 class Model:
     """A reward-uncertain MDP: states, actions, transitions, n candidate rewards and a prior.
 
@@ -54,22 +73,22 @@ class Model:
         name: the model's name.
     """
 
-    def __init__(
-        self,
-        transitions: Union[ArrayLike, Sequence[Any]],
-        rewards: Optional[ArrayLike] = None,
+    def __new__(
+        cls,
+        transitions: Union[_ArrayLike, Sequence[Any]],
+        rewards: Optional[_ArrayLike] = None,
         *,
-        features: Optional[ArrayLike] = None,
-        weights: Optional[ArrayLike] = None,
-        start: Union[int, ArrayLike, None] = None,
-        terminal: Optional[ArrayLike] = None,
+        features: Optional[_ArrayLike] = None,
+        weights: Optional[_ArrayLike] = None,
+        start: Union[int, _ArrayLike, None] = None,
+        terminal: Optional[_ArrayLike] = None,
         gamma: Optional[float] = None,
         horizon: Optional[int] = None,
-        prior: Optional[ArrayLike] = None,
+        prior: Optional[_ArrayLike] = None,
         names: Optional[Sequence[str]] = None,
         grid: Optional[Tuple[int, int]] = None,
         name: Optional[str] = None,
-    ) -> None: ...
+    ) -> Model: ...
     @property
     def num_states(self) -> int: ...
     @property
@@ -77,7 +96,7 @@ class Model:
     @property
     def num_candidates(self) -> int: ...
     @property
-    def prior(self) -> FloatArray:
+    def prior(self) -> _FloatArray:
         """The prior belief, (n,)."""
     @property
     def candidate_names(self) -> List[str]: ...
@@ -97,18 +116,18 @@ class Model:
     def layout(self) -> Optional[Dict[str, Any]]:
         """Generated models: {"rocks", "bonus", "positive", "negative"} for rock collection (rock
         cells (x, y), each candidate's bonus rocks, values) or {"cars"} for driving."""
-    def solve(self, belief: Optional[ArrayLike] = None) -> Tuple[IntArray, float]:
+    def solve(self, belief: Optional[_ArrayLike] = None) -> Tuple[_IntArray, float]:
         """The optimal policy (S,) for the belief's mean reward (default: the prior), and its
         expected value."""
-    def values(self, policy: ArrayLike) -> FloatArray:
+    def values(self, policy: _ArrayLike) -> _FloatArray:
         """The value of a policy (S,) under every candidate, (n,)."""
-    def candidate_policy(self, r: int) -> IntArray:
+    def candidate_policy(self, r: int) -> _IntArray:
         """Candidate r's optimal policy, (S,)."""
     def query(
         self,
         method: str,
         k: int,
-        belief: Optional[ArrayLike] = None,
+        belief: Optional[_ArrayLike] = None,
         *,
         beta: Optional[float] = None,
         no_preference: Optional[float] = None,
@@ -123,8 +142,8 @@ class Model:
         trajectory methods' steps per trajectory and sampled queries per start state."""
     def score_policies(
         self,
-        policies: ArrayLike,
-        belief: Optional[ArrayLike] = None,
+        policies: _ArrayLike,
+        belief: Optional[_ArrayLike] = None,
         *,
         beta: Optional[float] = None,
         no_preference: Optional[float] = None,
@@ -133,38 +152,39 @@ class Model:
     def score_trajectories(
         self,
         start: int,
-        trajectories: ArrayLike,
-        belief: Optional[ArrayLike] = None,
+        trajectories: _ArrayLike,
+        belief: Optional[_ArrayLike] = None,
         *,
         beta: Optional[float] = None,
         no_preference: Optional[float] = None,
     ) -> Score:
         """The responses, EPU and EVOI of a trajectory query: the start state and the states
         after it, (k, l), -1 after a trajectory's end."""
-    def eus(self, policies: ArrayLike, responses: ArrayLike, belief: Optional[ArrayLike] = None) -> float:
+    def eus(self, policies: _ArrayLike, responses: _ArrayLike, belief: Optional[_ArrayLike] = None) -> float:
         """EUS (Eq. 2) of policies (k, S) answered according to responses (n, k) or (n, k + 1)."""
-    def epu(self, responses: ArrayLike, belief: Optional[ArrayLike] = None) -> float:
+    def epu(self, responses: _ArrayLike, belief: Optional[_ArrayLike] = None) -> float:
         """EPU (Eq. 1) of any query, given as its response model (n, m)."""
-    def evoi(self, responses: ArrayLike, belief: Optional[ArrayLike] = None) -> float:
+    def evoi(self, responses: _ArrayLike, belief: Optional[_ArrayLike] = None) -> float:
         """EVOI = EPU - V*(belief) of any query, given as its response model (n, m)."""
 
+@final
 class QueryResult:
     """A chosen query and its exact scores."""
 
     method: str
     kind: str
     """"policy" or "trajectory"."""
-    policies: Optional[IntArray]
+    policies: Optional[_IntArray]
     """Policy queries: (k, S) actions."""
     subsets: Optional[List[List[int]]]
     """Policy queries: the candidates whose mean reward each policy is optimal for."""
-    values: Optional[FloatArray]
+    values: Optional[_FloatArray]
     """Policy queries: each option's value under each candidate, (n, k)."""
     start: Optional[int]
-    trajectories: Optional[IntArray]
+    trajectories: Optional[_IntArray]
     """Trajectory queries: the states after the start, (k, l), -1 after an early end."""
-    actions: Optional[IntArray]
-    responses: FloatArray
+    actions: Optional[_IntArray]
+    responses: _FloatArray
     """P(answer j | candidate r), (n, k), or (n, k + 1) with "about equal" last."""
     eus: Optional[float]
     epu: float
@@ -177,23 +197,25 @@ class QueryResult:
     greedy_bound: Optional[float]
     heuristic: Optional[float]
     statuses: List[str]
-    projected: Optional[IntArray]
+    projected: Optional[_IntArray]
     """Query projection: the greedy policy query (k, S) it projected."""
     round: Optional[int]
     """Session questions: the 1-based round."""
     @property
     def num_options(self) -> int: ...
 
+@final
 class Score:
     """The exact scores of a query you give."""
 
-    responses: FloatArray
-    values: Optional[FloatArray]
+    responses: _FloatArray
+    values: Optional[_FloatArray]
     eus: Optional[float]
     epu: float
     evoi: float
     value_without_asking: float
 
+@final
 class Session:
     """An elicitation session: questions chosen for the current belief, answers, undo.
 
@@ -201,39 +223,39 @@ class Session:
     belief, the options and r, so an undone round asks its question again.
     """
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         model: Model,
         k: int = 2,
         method: str = "greedy",
-        belief: Optional[ArrayLike] = None,
+        belief: Optional[_ArrayLike] = None,
         *,
         beta: Optional[float] = None,
         no_preference: Optional[float] = None,
         seed: int = 0,
         length: int = 4,
         samples: int = 20,
-    ) -> None: ...
+    ) -> Session: ...
     def question(self) -> Optional[QueryResult]:
         """The open question (chosen now if none is open); None when at most one candidate has
         weight."""
-    def answer(self, answer: int) -> FloatArray:
+    def answer(self, answer: int) -> _FloatArray:
         """Answers the open question with option `answer` (0-based), or "about equal" when it
         equals the number of options; returns the belief after it."""
-    def about_equal(self) -> FloatArray: ...
+    def about_equal(self) -> _FloatArray: ...
     def undo(self) -> bool:
         """Takes back the last answer; False when there was none."""
     def simulated_answer(self, truth: int) -> Optional[int]:
         """The answer of a simulated operator holding candidate `truth`'s reward to the open
         question (drawn with the round's seed, as `evoi simulate` does)."""
     @property
-    def belief(self) -> FloatArray: ...
+    def belief(self) -> _FloatArray: ...
     @property
-    def rounds(self) -> List[Tuple[Optional[int], FloatArray, FloatArray]]:
+    def rounds(self) -> List[Tuple[Optional[int], _FloatArray, _FloatArray]]:
         """(answer, belief before, belief after) of every answered round."""
     @property
     def model(self) -> Model: ...
-    def plan(self) -> Tuple[IntArray, float]:
+    def plan(self) -> Tuple[_IntArray, float]:
         """The optimal policy for the current belief and its expected value."""
 
 def load_domain(path: Union[str, PathLike[str]]) -> Model:
@@ -248,6 +270,6 @@ def rock(candidates: int = 5, setting: int = 1, seed: int = 0, protocol: str = "
 def driving(seed: int = 0, lanes: int = 5, rows: int = 30, cars: int = 5) -> Model:
     """The driving domain."""
 
-def posterior(belief: ArrayLike, responses: ArrayLike, answer: int) -> Optional[FloatArray]:
+def posterior(belief: _ArrayLike, responses: _ArrayLike, answer: int) -> Optional[_FloatArray]:
     """Bayes' rule (Eq. 4): the belief after answer `answer` (a column of responses (n, m)), or
     None when no candidate with weight gives it."""

@@ -121,6 +121,8 @@ def main():
         if question is None:
             break
         answer = session.simulated_answer(truth)
+        if answer is None:  # no answer of this question is one the operator could give
+            break
         beliefs.append(session.answer(answer))
         plan, _ = session.plan()
         regret = best - model.values(plan)[truth]
