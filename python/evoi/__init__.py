@@ -6,7 +6,9 @@ multiple-choice question; `evoi` chooses the question whose answer most improves
     >>> import evoi
     >>> model = evoi.rock(candidates=4, seed=7)
     >>> q = model.query("greedy", k=2)
-    >>> q.evoi >= 0
+    >>> q.subsets
+    [[0, 1, 2, 3], [0]]
+    >>> q.epu <= q.epu_upper_bound
     True
 """
 

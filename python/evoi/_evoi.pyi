@@ -41,8 +41,8 @@ class InvalidInputError(EvoiError):
     """An argument, array, belief, model or file that is malformed or inconsistent."""
 
 class SolverError(EvoiError):
-    """A solver ended without the answer asked of it (HiGHS's status, or an evaluation that is
-    singular to working precision, or an iteration that did not converge)."""
+    """A solver ended without the answer asked of it (HiGHS's status, an evaluation singular to
+    working precision, or an iteration that did not converge)."""
 
 class LimitError(EvoiError):
     """A size past a documented limit (states, candidates, transitions, trajectories)."""
@@ -52,10 +52,12 @@ class Model:
     """A reward-uncertain MDP: states, actions, transitions, n candidate rewards and a prior.
 
     Args:
-        transitions: a dense array (S, A, S) of P(s' | s, a), or a list of A sparse matrices,
-            one per action: a tuple (rows, cols, probs) of 1-D arrays (row = state, col =
-            successor), or a scipy.sparse matrix (S, S). Rows of terminal states are not read;
-            every other state needs a distribution for every action.
+        transitions: a numpy array (S, A, S) of P(s' | s, a), or a list (or tuple) of A
+            matrices, one per action: each a numpy array (S, S), a scipy.sparse matrix (S, S),
+            or a tuple (rows, cols, probs) of 1-D arrays (row = state, col = successor; S is
+            then read from rewards or features). A nested Python list is read as one matrix
+            per action, never as (S, A, S). Rows of terminal states are not read; every other
+            state needs a distribution for every action.
         rewards: (n, S) rewards of occupying a state, or (n, S, A) rewards of state-action pairs.
         features: instead of rewards, features (S, A, d) or (S, d), with
         weights: (n, d), one weight vector per candidate (r_j = features @ w_j).
@@ -220,7 +222,9 @@ class Session:
     """An elicitation session: questions chosen for the current belief, answers, undo.
 
     The same session as `evoi elicit` and `evoi serve`: round r's question depends only on the
-    belief, the options and r, so an undone round asks its question again.
+    belief, the options and r, so an undone round asks its question again. A question has at
+    most k options, fewer when fewer candidates have weight. A session is used from one thread
+    at a time (another thread's call raises RuntimeError while one runs).
     """
 
     def __new__(
@@ -264,11 +268,38 @@ def load_domain(path: Union[str, PathLike[str]]) -> Model:
 def parse_domain(text: str, file: str = "<string>") -> Model:
     """Parses a domain file's text."""
 
-def rock(candidates: int = 5, setting: int = 1, seed: int = 0, protocol: str = "paper") -> Model:
-    """The rock-collection domain (protocol "paper" or "authors"), reward setting 1, 2 or 3."""
+def rock(
+    candidates: int = 5,
+    setting: int = 1,
+    seed: int = 0,
+    protocol: str = "paper",
+    *,
+    width: Optional[int] = None,
+    height: Optional[int] = None,
+    noise: Optional[float] = None,
+    rocks: Optional[int] = None,
+    positive: Optional[Sequence[float]] = None,
+    negative: Optional[float] = None,
+) -> Model:
+    """The rock-collection domain (protocol "paper" or "authors"), reward setting 1, 2 or 3,
+    drawn from `seed`. The keywords override the protocol's grid (5 x 30), noise (0.05), number
+    of rocks (4n), the candidates' values of their own rocks (the setting's) and of the others'
+    (-1)."""
 
-def driving(seed: int = 0, lanes: int = 5, rows: int = 30, cars: int = 5) -> Model:
-    """The driving domain."""
+def driving(
+    seed: int = 0,
+    lanes: int = 5,
+    rows: int = 30,
+    cars: int = 5,
+    *,
+    crash: Optional[float] = None,
+    hit: Optional[float] = None,
+    tailgate: Optional[float] = None,
+    lane_bonus: Optional[float] = None,
+) -> Model:
+    """The driving domain, drawn from `seed`; the keywords override the paper's values (a crash
+    -10, the nasty driver's hit +1, the dangerous driver's tailgating +1, the lane keepers'
+    bonus +0.01)."""
 
 def posterior(belief: _ArrayLike, responses: _ArrayLike, answer: int) -> Optional[_FloatArray]:
     """Bayes' rule (Eq. 4): the belief after answer `answer` (a column of responses (n, m)), or

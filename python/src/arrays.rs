@@ -36,6 +36,14 @@ pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Array<f64>>
     Ok(Array { shape: view.shape().to_vec(), data: view.iter().copied().collect() })
 }
 
+/// `numpy.shape(obj)`: an array's shape without copying it.
+pub(crate) fn shape(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<usize>> {
+    let np = obj.py().import("numpy")?;
+    np.call_method1("shape", (obj,))
+        .and_then(|s| s.extract())
+        .map_err(|e| invalid(format!("{what}: expected an array of numbers ({e})")))
+}
+
 /// An array of integers (any integer dtype; an empty list too). Floats are refused rather than
 /// truncated.
 pub(crate) fn ints(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Array<i64>> {
@@ -48,6 +56,9 @@ pub(crate) fn ints(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Array<i64>> {
     if size > 0 && kind != "i" && kind != "u" {
         let dtype = array.getattr("dtype")?.str()?.to_string();
         return Err(invalid(format!("{what}: expected integers, got an array of dtype {dtype}")));
+    }
+    if size > 0 && kind == "u" && array.call_method0("max")?.extract::<u64>()? > i64::MAX as u64 {
+        return Err(invalid(format!("{what}: a value above {} (2^63 - 1)", i64::MAX)));
     }
     let array = array.call_method1("astype", ("int64",))?;
     let array: PyReadonlyArrayDyn<'_, i64> = array.extract()?;

@@ -27,7 +27,7 @@ create_exception!(
     evoi,
     SolverError,
     EvoiError,
-    "A solver ended without the answer asked of it (HiGHS's status, or an iteration that did not converge)."
+    "A solver ended without the answer asked of it (HiGHS's status, an evaluation singular to working precision, or an iteration that did not converge)."
 );
 create_exception!(
     evoi,

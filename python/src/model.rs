@@ -6,14 +6,14 @@ use std::sync::Arc;
 use evoi_domain_file::LoadedDomain;
 use evoi_grid::Geometry;
 use evoi_mdp::{
-    ActionId, Criterion, Features, Mdp, MdpBuilder, Policy, Reward, RewardSet, StateId, check_size,
+    ActionId, Criterion, Features, Mdp, MdpBuilder, MdpError, Policy, Reward, RewardSet, StateId, check_size,
 };
 use evoi_query::{Belief, RewardUncertainMdp};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 
-use crate::arrays::{Array, floats, index, ints, vector};
+use crate::arrays::{Array, floats, index, ints, shape, vector};
 use crate::error::{invalid, py_err};
 
 /// What a generator placed, for `Model.layout`.
@@ -29,8 +29,9 @@ pub(crate) enum Layout {
 /// Model(transitions, rewards=None, *, features=None, weights=None, start=None, terminal=None,
 ///       gamma=None, horizon=None, prior=None, names=None, grid=None, name=None)
 ///
-/// transitions: a dense array (S, A, S), or per action a tuple (rows, cols, probs) or a
-/// scipy.sparse matrix (S, S); rows of terminal states are not read. rewards: (n, S) state
+/// transitions: a numpy array (S, A, S), or a list with one matrix per action: an array
+/// (S, S), a scipy.sparse matrix, or a tuple (rows, cols, probs); rows of terminal states are
+/// not read. rewards: (n, S) state
 /// rewards or (n, S, A) state-action rewards; or features (S, A, d) or (S, d) with weights
 /// (n, d). start: a state (default 0) or a distribution (S,). terminal: states or a mask (S,).
 /// gamma: discounted; horizon: H decisions, states unrolled to t * S + s; neither: episodic.
@@ -90,55 +91,69 @@ pub(crate) fn policy_array<'py>(py: Python<'py>, policy: &Policy) -> Bound<'py, 
 /// The transitions of action `a`: `(state, successor, probability)` entries.
 type Entries = Vec<Vec<(usize, usize, f64)>>;
 
-fn transitions_from(obj: &Bound<'_, PyAny>, states: Option<usize>) -> PyResult<(usize, usize, Entries)> {
-    let sparse = obj
-        .cast::<PyList>()
-        .map(|l| l.as_any().clone())
-        .or_else(|_| obj.cast::<PyTuple>().map(|t| t.as_any().clone()));
-    if let Ok(seq) = sparse {
-        let first = seq.get_item(0).ok();
-        if first.as_ref().is_some_and(|f| f.cast::<PyTuple>().is_ok() || f.hasattr("tocoo").unwrap_or(false))
-        {
-            return sparse_transitions(&seq, states);
+fn transitions_from(
+    py: Python<'_>,
+    obj: &Bound<'_, PyAny>,
+    states: Option<usize>,
+) -> PyResult<(usize, usize, Entries)> {
+    if obj.cast::<PyList>().is_ok() || obj.cast::<PyTuple>().is_ok() {
+        return per_action(py, obj, states);
+    }
+    // The shape is checked before the array is copied.
+    let (s, a) = match shape(obj, "transitions")?[..] {
+        [s, a, to] if to == s => (s, a),
+        ref other => {
+            return Err(invalid(format!(
+                "transitions: an array of shape {other:?}, expected a numpy array (S, A, S), or a list of one \
+                 matrix per action"
+            )));
         }
+    };
+    if s == 0 || a == 0 {
+        return Err(py_err(MdpError::Empty { states: s, actions: a }));
     }
-    let t = floats(obj, "transitions")?.dims(
-        3,
-        "transitions",
-        "(S, A, S), or one (rows, cols, probs) per action",
-    )?;
-    let (s, a) = (t.shape[0], t.shape[1]);
-    if t.shape[2] != s {
-        return Err(invalid(format!("transitions: shape {:?}, expected (S, A, S)", t.shape)));
-    }
-    let mut entries: Entries = vec![Vec::new(); a];
-    for from in 0..s {
-        for (action, list) in entries.iter_mut().enumerate() {
-            let row = &t.data[(from * a + action) * s..][..s];
-            list.extend(row.iter().enumerate().filter(|(_, p)| **p != 0.0).map(|(to, &p)| (from, to, p)));
+    check_size(s, a, 0, 1).map_err(py_err)?;
+    let t = floats(obj, "transitions")?;
+    let entries = py.detach(|| {
+        let mut entries: Entries = vec![Vec::new(); a];
+        for from in 0..s {
+            for (action, list) in entries.iter_mut().enumerate() {
+                let row = &t.data[(from * a + action) * s..][..s];
+                list.extend(row.iter().enumerate().filter(|(_, p)| **p != 0.0).map(|(to, &p)| (from, to, p)));
+            }
         }
-    }
+        entries
+    });
     Ok((s, a, entries))
 }
 
-fn sparse_transitions(seq: &Bound<'_, PyAny>, states: Option<usize>) -> PyResult<(usize, usize, Entries)> {
+/// The number of states a matrix (S, S) says, checked against the number known so far.
+fn set_size(size: &mut Option<usize>, got: usize, what: &str) -> PyResult<usize> {
+    match *size {
+        Some(s) if s != got => Err(invalid(format!("{what}: {got} states, but the model has {s}"))),
+        _ => {
+            check_size(got, 1, 0, 1).map_err(py_err)?;
+            *size = Some(got);
+            Ok(got)
+        }
+    }
+}
+
+/// One matrix per action: a `(rows, cols, probs)` tuple, a scipy.sparse matrix, or a dense
+/// `(S, S)` array.
+fn per_action(
+    py: Python<'_>,
+    seq: &Bound<'_, PyAny>,
+    states: Option<usize>,
+) -> PyResult<(usize, usize, Entries)> {
     let mut entries: Entries = Vec::new();
     let mut size = states;
     for (action, item) in seq.try_iter()?.enumerate() {
         let item = item?;
         let what = format!("transitions[{action}]");
-        let (rows, cols, probs) = if item.hasattr("tocoo")? {
-            let coo = item.call_method0("tocoo")?;
-            let shape: (usize, usize) = coo.getattr("shape")?.extract()?;
-            if shape.0 != shape.1 || size.is_some_and(|s| s != shape.0) {
-                return Err(invalid(format!("{what}: a sparse matrix of shape {shape:?}, expected (S, S)")));
-            }
-            size = Some(shape.0);
-            (coo.getattr("row")?, coo.getattr("col")?, coo.getattr("data")?)
-        } else {
-            let t = item
-                .cast::<PyTuple>()
-                .map_err(|_| invalid(format!("{what}: expected (rows, cols, probs)")))?;
+        // Entries so far, so that a long list stops at the limit rather than past it.
+        let nnz: usize = entries.iter().map(Vec::len).sum();
+        let (rows, cols, probs) = if let Ok(t) = item.cast::<PyTuple>() {
             if t.len() != 3 {
                 return Err(invalid(format!(
                     "{what}: a tuple of {} arrays, expected (rows, cols, probs)",
@@ -146,7 +161,38 @@ fn sparse_transitions(seq: &Bound<'_, PyAny>, states: Option<usize>) -> PyResult
                 )));
             }
             (t.get_item(0)?, t.get_item(1)?, t.get_item(2)?)
+        } else if item.hasattr("tocoo")? {
+            let coo = item.call_method0("tocoo")?;
+            let shape: (usize, usize) = coo.getattr("shape")?.extract()?;
+            if shape.0 != shape.1 {
+                return Err(invalid(format!("{what}: a sparse matrix of shape {shape:?}, expected (S, S)")));
+            }
+            set_size(&mut size, shape.0, &what)?;
+            (coo.getattr("row")?, coo.getattr("col")?, coo.getattr("data")?)
+        } else {
+            let s = match shape(&item, &what)?[..] {
+                [s, to] if s == to => set_size(&mut size, s, &what)?,
+                ref other => {
+                    return Err(invalid(format!(
+                        "{what}: shape {other:?}, expected (S, S), a scipy.sparse matrix, or (rows, cols, probs)"
+                    )));
+                }
+            };
+            check_size(s, action + 1, nnz, 1).map_err(py_err)?;
+            let m = floats(&item, &what)?;
+            entries.push(py.detach(|| {
+                m.data
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, p)| **p != 0.0)
+                    .map(|(i, &p)| (i / s, i % s, p))
+                    .collect()
+            }));
+            continue;
         };
+        if let Some(s) = size {
+            check_size(s, action + 1, nnz, 1).map_err(py_err)?;
+        }
         let rows = ints(&rows, &format!("{what} rows"))?.dims(1, &what, "1-D rows")?;
         let cols = ints(&cols, &format!("{what} cols"))?.dims(1, &what, "1-D cols")?;
         let probs = floats(&probs, &format!("{what} probs"))?.dims(1, &what, "1-D probs")?;
@@ -159,7 +205,10 @@ fn sparse_transitions(seq: &Bound<'_, PyAny>, states: Option<usize>) -> PyResult
             )));
         }
         let s = size.ok_or_else(|| {
-            invalid("transitions: with (rows, cols, probs) per action, give rewards or features so that S is known")
+            invalid(
+                "transitions: (rows, cols, probs) do not say how many states there are: give rewards \
+                 (n, S) or (n, S, A), or features (S, ...)",
+            )
         })?;
         let mut list = Vec::with_capacity(rows.data.len());
         for ((&r, &c), &p) in rows.data.iter().zip(&cols.data).zip(&probs.data) {
@@ -168,6 +217,7 @@ fn sparse_transitions(seq: &Bound<'_, PyAny>, states: Option<usize>) -> PyResult
         entries.push(list);
     }
     let s = size.ok_or_else(|| invalid("transitions: an empty list of actions"))?;
+    check_size(s, entries.len(), 0, 1).map_err(py_err)?;
     Ok((s, entries.len(), entries))
 }
 
@@ -205,6 +255,14 @@ fn criterion_from(gamma: Option<f64>, horizon: Option<usize>) -> PyResult<Criter
     }
 }
 
+/// Copies of the states a criterion unrolls to: H + 1 layers under a finite horizon.
+fn layers(criterion: Criterion) -> usize {
+    match criterion {
+        Criterion::FiniteHorizon(h) => h.saturating_add(1),
+        _ => 1,
+    }
+}
+
 /// Where episodes start: a state, or a distribution over states.
 #[derive(Debug, Clone)]
 enum Start {
@@ -238,11 +296,7 @@ fn mdp_from(
     criterion: Criterion,
 ) -> PyResult<Mdp> {
     let nnz: usize = entries.iter().map(Vec::len).sum();
-    let layers = match criterion {
-        Criterion::FiniteHorizon(h) => h.saturating_add(1),
-        _ => 1,
-    };
-    check_size(s, a, nnz, layers).map_err(py_err)?;
+    check_size(s, a, nnz, layers(criterion)).map_err(py_err)?;
     let mut rows: Vec<Vec<(StateId, f64)>> = vec![Vec::new(); s * a];
     for (action, list) in entries.iter().enumerate() {
         for &(from, to, p) in list {
@@ -269,50 +323,62 @@ fn mdp_from(
     b.build().map_err(py_err)
 }
 
-/// The candidates' rewards: `(n, S)` state rewards or `(n, S, A)` pair rewards.
+/// The candidates' rewards: `(n, S)` state rewards or `(n, S, A)` pair rewards, over the
+/// model's states or (finite horizon) those of one layer.
 fn rewards_from(mdp: &Mdp, r: Array<f64>) -> PyResult<RewardSet> {
-    let what = "rewards";
-    let expected = "(n, S) state rewards or (n, S, A) state-action rewards";
-    let rewards: Result<Vec<Reward>, _> = match r.shape.len() {
-        2 => r.data.chunks(r.shape[1].max(1)).map(|row| Reward::from_state_values(mdp, row)).collect(),
-        3 => r
-            .data
-            .chunks((r.shape[1] * r.shape[2]).max(1))
-            .map(|row| Reward::new(mdp, row.to_vec()))
-            .collect(),
-        _ => return Err(invalid(format!("{what}: an array of shape {:?}, expected {expected}", r.shape))),
+    let expected = "(n, S) state rewards or (n, S, A) state-action rewards, n >= 1";
+    let (states, a) = (mdp.num_states(), mdp.num_actions());
+    let base = mdp.horizon().map_or(states, |h| h.base_states);
+    let fits = match r.shape[..] {
+        [n, s] => n >= 1 && (s == states || s == base),
+        [n, s, actions] => n >= 1 && (s == states || s == base) && actions == a,
+        _ => false,
     };
-    let rewards = rewards.map_err(py_err)?;
-    if rewards.len() != r.shape[0] || rewards.is_empty() {
+    if !fits {
         return Err(invalid(format!(
-            "{what}: an array of shape {:?}, expected {expected} with n >= 1",
+            "rewards: an array of shape {:?} for {states} states and {a} actions, expected {expected}",
             r.shape
         )));
     }
-    RewardSet::new(mdp, &rewards).map_err(py_err)
+    let row = r.shape[1..].iter().product::<usize>();
+    let rewards: Result<Vec<Reward>, _> = if r.shape.len() == 2 {
+        r.data.chunks(row).map(|values| Reward::from_state_values(mdp, values)).collect()
+    } else {
+        r.data.chunks(row).map(|values| Reward::new(mdp, values.to_vec())).collect()
+    };
+    RewardSet::new(mdp, &rewards.map_err(py_err)?).map_err(py_err)
 }
 
-/// Linear rewards: features `(S, A, d)` or `(S, d)` and weights `(n, d)`.
+/// Linear rewards: features `(S, A, d)` or `(S, d)` (over the model's states, or those of one
+/// layer under a finite horizon) and weights `(n, d)`.
 fn linear_from(mdp: &Mdp, features: Array<f64>, weights: Array<f64>) -> PyResult<RewardSet> {
     let weights = weights.dims(2, "weights", "(n, d)")?;
-    let d = *features.shape.last().unwrap_or(&0);
-    let per_layer = mdp.horizon().is_some_and(|h| features.shape.first() == Some(&h.base_states));
+    let (states, a) = (mdp.num_states(), mdp.num_actions());
+    let base = mdp.horizon().map_or(states, |h| h.base_states);
+    let fits = match features.shape[..] {
+        [s, d] => (s == states || s == base) && d >= 1,
+        [s, actions, d] => (s == states || s == base) && actions == a && d >= 1,
+        _ => false,
+    };
+    if !fits {
+        return Err(invalid(format!(
+            "features: an array of shape {:?} for {states} states and {a} actions, expected (S, A, d) or (S, d)",
+            features.shape
+        )));
+    }
+    let d = features.shape[features.shape.len() - 1];
+    let per_layer = features.shape[0] == base && base != states;
     let entries: Vec<(usize, usize, f64)> = features
         .data
         .iter()
         .enumerate()
         .filter(|(_, v)| **v != 0.0)
-        .map(|(i, &v)| (i / d.max(1), i % d.max(1), v))
+        .map(|(i, &v)| (i / d, i % d, v))
         .collect();
-    let phi = match features.shape.len() {
-        3 => Features::new(mdp, d, per_layer, &entries),
-        2 => Features::from_states(mdp, d, per_layer, &entries),
-        _ => {
-            return Err(invalid(format!(
-                "features: an array of shape {:?}, expected (S, A, d) or (S, d)",
-                features.shape
-            )));
-        }
+    let phi = if features.shape.len() == 3 {
+        Features::new(mdp, d, per_layer, &entries)
+    } else {
+        Features::from_states(mdp, d, per_layer, &entries)
     }
     .map_err(py_err)?;
     if weights.shape[1] != d {
@@ -321,7 +387,7 @@ fn linear_from(mdp: &Mdp, features: Array<f64>, weights: Array<f64>) -> PyResult
             weights.shape
         )));
     }
-    let w: Vec<Vec<f64>> = weights.data.chunks(d.max(1)).map(<[f64]>::to_vec).collect();
+    let w: Vec<Vec<f64>> = weights.data.chunks(d).map(<[f64]>::to_vec).collect();
     RewardSet::linear(mdp, phi, &w).map_err(py_err)
 }
 
@@ -352,10 +418,12 @@ impl Model {
             .as_ref()
             .and_then(|r| r.shape.get(1).copied())
             .or_else(|| features.as_ref().and_then(|f| f.shape.first().copied()));
-        let parts = transitions_from(transitions, states)?;
-        let s = parts.0;
-        let (start, terminal) = (start_from(start, s)?, terminal_from(terminal, s)?);
+        let parts = transitions_from(py, transitions, states)?;
+        let (s, a) = (parts.0, parts.1);
         let criterion = criterion_from(gamma, horizon)?;
+        // Before anything the size of S or A is allocated.
+        check_size(s, a, 0, layers(criterion)).map_err(py_err)?;
+        let (start, terminal) = (start_from(start, s)?, terminal_from(terminal, s)?);
         let (mdp, set) = py.detach(|| {
             let mdp = mdp_from(parts, start, &terminal, criterion)?;
             let set = match (rewards, features, weights) {

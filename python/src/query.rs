@@ -329,8 +329,14 @@ impl Model {
         let l = t.shape[1];
         let mut options = Vec::with_capacity(t.shape[0]);
         for (j, row) in t.data.chunks(l.max(1)).enumerate() {
+            let ended = row.iter().position(|&x| x == -1).unwrap_or(row.len());
+            if row[ended..].iter().any(|&x| x != -1) {
+                return Err(invalid(format!(
+                    "trajectories[{j}]: a state after -1 (the end of the trajectory)"
+                )));
+            }
             let mut steps = Vec::with_capacity(l);
-            for &state in row.iter().take_while(|&&x| x != -1) {
+            for &state in &row[..ended] {
                 // The score compares states only; the action is not read.
                 steps.push((
                     ActionId::new(0),

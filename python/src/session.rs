@@ -45,7 +45,15 @@ impl Session {
             .inner
             .with_dependent(|_, s| s.question().map(|q| q.options()))
             .ok_or_else(|| invalid("no question is open: call question() before answering"))?;
-        Ok(if answer == options { Reply::NoPreference } else { Reply::Option(answer) })
+        match answer {
+            j if j < options => Ok(Reply::Option(j)),
+            j if j == options => Ok(Reply::NoPreference),
+            j => Err(invalid(format!(
+                "answer {j}: the question has options 0 to {}, and {options} for \"about equal\" where the \
+                 session allows it",
+                options - 1
+            ))),
+        }
     }
 
     fn give<'py>(&mut self, py: Python<'py>, reply: Reply) -> PyResult<Bound<'py, PyArray1<f64>>> {

@@ -20,19 +20,35 @@ def test_hierarchy():
     assert issubclass(evoi.EvoiError, Exception)
 
 
+def uniform(s, a, **kwargs):
+    """S states, A actions, every move to a uniformly random state; discounted."""
+    if "features" in kwargs:
+        kwargs["weights"] = np.ones((1, kwargs["features"].shape[-1]))
+    return evoi.Model(np.full((s, a, s), 1 / s), gamma=0.9, **kwargs)
+
+
 @pytest.mark.parametrize(
     "build,message",
     [
-        (lambda: evoi.Model(np.zeros((2, 2, 3)), np.zeros((1, 2))), "expected (S, A, S)"),
+        (lambda: evoi.Model(np.zeros((2, 2, 3)), np.zeros((1, 2))), "shape [2, 2, 3], expected a numpy array (S, A, S)"),
         (lambda: evoi.Model(np.full((2, 1, 2), 0.7), np.zeros((1, 2)), terminal=[1]), "sum to 1.4"),
         (lambda: evoi.Model(np.zeros((2, 1, 2)), np.zeros((1, 2)), terminal=[1]), "no transition given"),
-        (lambda: corridor(prior=[0.5]), "belief"),
+        (lambda: corridor(prior=[0.5, 0.25, 0.25]), "3"),
         (lambda: corridor(prior=[1.5]), "probabilit"),
         (lambda: corridor(start=5), "start: 5 is out of range"),
         (lambda: evoi.Model(np.zeros((2, 1, 2)), np.zeros((1, 2)), terminal=[0.5]), "expected integers"),
         (lambda: corridor(gamma=0.9, horizon=3), "not both"),
         (lambda: corridor(gamma=1.5), "discount factor 1.5"),
         (lambda: corridor(names=["a"]), "1 names for 2 candidates"),
+        # Shapes are checked against the model, not only by their number of entries.
+        (lambda: uniform(2, 3, rewards=np.zeros((1, 3, 2))), "shape [1, 3, 2] for 2 states and 3"),
+        (lambda: uniform(2, 3, rewards=np.zeros((1, 3))), "shape [1, 3] for 2 states"),
+        (lambda: uniform(3, 2, features=np.ones((2, 1))), "features: an array of shape [2, 1] for 3 states"),
+        (lambda: uniform(3, 2, features=np.ones((2, 3, 1))), "features: an array of shape [2, 3, 1]"),
+        (lambda: evoi.Model([np.eye(2), np.eye(3)], np.zeros((1, 2))), "transitions[1]: 3 states, but the model has 2"),
+        (lambda: evoi.Model([([0], [1], [1.0])], np.zeros((1,))), "do not say how many states"),
+        (lambda: corridor().values(np.array([0, 2**63], dtype=np.uint64)), "above 9223372036854775807"),
+        (lambda: corridor().score_trajectories(0, [[1, -1, 1]]), "a state after -1"),
         (lambda: corridor().query("greedy", 3), "k = 3"),
         (lambda: corridor().query("sampling-0", 1), "at least one sample"),
         (lambda: corridor().query("fastest", 1), 'unknown method "fastest"'),
@@ -64,6 +80,34 @@ def test_limit_optimal_past_18_candidates():
     assert q.epu <= q.epu_upper_bound
 
 
+class Huge:
+    """A sparse matrix as scipy's look, of a trillion states: refused before any allocation."""
+
+    shape = (10**12, 10**12)
+
+    def tocoo(self):
+        return self
+
+    row = col = np.array([0])
+    data = np.array([1.0])
+
+
+@pytest.mark.parametrize(
+    "transitions",
+    # np.empty reserves its memory without touching it; the model refuses before copying it.
+    [[Huge()], np.empty((1, 2**26, 1))],
+    ids=["sparse-1e12", "dense-2^26-actions"],
+)
+def test_limit_before_allocating(transitions):
+    with pytest.raises(evoi.LimitError, match="state-action pairs"):
+        evoi.Model(transitions, None if isinstance(transitions, list) else np.zeros((1, 1)))
+
+
+def test_empty_model():
+    with pytest.raises(evoi.InvalidInputError, match="at least one state"):
+        evoi.Model(np.empty((0, 2**40, 0)), np.zeros((1, 0)))
+
+
 def test_solver_status_singular_evaluation():
     # Leaving state 0 has probability 1e-300: proper, but its evaluation is singular to working
     # precision.
@@ -79,7 +123,7 @@ def test_session_errors():
     with pytest.raises(evoi.InvalidInputError, match="no question is open"):
         session.answer(0)
     q = session.question()
-    with pytest.raises(evoi.InvalidInputError, match="options 1 to 2"):
+    with pytest.raises(evoi.InvalidInputError, match="answer 5: the question has options 0 to 1"):
         session.answer(5)
     with pytest.raises(evoi.InvalidInputError, match="about equal"):
         session.about_equal()

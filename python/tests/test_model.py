@@ -127,3 +127,51 @@ def test_query_math_matches_the_methods():
     assert (st.epu, st.evoi) == (t.epu, t.evoi)
     assert q.value_without_asking == model.solve()[1]
     assert q.epu <= q.epu_upper_bound and q.relative_gap >= 0
+
+
+def test_generator_parameters():
+    small = evoi.rock(candidates=2, seed=3, width=3, height=6, rocks=4, positive=[2.0, 1.0], negative=-0.5)
+    assert small.num_states == 18 and small.grid == (3, 6)
+    layout = small.layout
+    assert len(layout["rocks"]) == 4 and layout["positive"] == [2.0, 1.0] and layout["negative"] == -0.5
+    assert sorted(r for own in layout["bonus"] for r in own) == [0, 1, 2, 3]
+    # The paper's values by default; an explicit default changes nothing, another value does.
+    paper, same = evoi.driving(seed=2), evoi.driving(seed=2, crash=-10.0)
+    assert paper.query("greedy", 2).evoi == same.query("greedy", 2).evoi
+    np.testing.assert_array_equal(paper.values(paper.solve()[0]), same.values(same.solve()[0]))
+    milder = evoi.driving(seed=2, crash=-1.0)
+    rng = np.random.default_rng(0)
+    policies = rng.integers(0, paper.num_actions, size=(20, paper.num_states))
+    assert any(not np.array_equal(paper.values(p), milder.values(p)) for p in policies)
+    assert len(evoi.driving(seed=2, lanes=3, rows=8, cars=2).layout["cars"]) == 2
+
+
+def test_list_of_dense_matrices_is_one_per_action():
+    # S = A = 3, where reading the list as (S, A, S) would swap states and actions unnoticed.
+    p, rewards, terminal = random_model(5, s=3, a=3)
+    per_action = evoi.Model([p[:, j, :] for j in range(3)], rewards, terminal=terminal)
+    dense = evoi.Model(p, rewards, terminal=terminal)
+    for policy in ([0, 1, 2], [2, 0, 1], [1, 1, 0]):
+        np.testing.assert_array_equal(per_action.values(policy), dense.values(policy))
+
+
+def test_finite_horizon_layout_by_hand():
+    # Two states: action 0 stays, action 1 moves to the other state. State 1 pays 1 per step for
+    # candidate 0; state 0 pays 1 for candidate 1. Three decisions from state 0.
+    p = np.zeros((2, 2, 2))
+    p[0, 0, 0] = p[1, 0, 1] = p[0, 1, 1] = p[1, 1, 0] = 1.0
+    base = np.array([[0.0, 1.0], [1.0, 0.0]])
+    model = evoi.Model(p, base, horizon=3)
+    assert model.num_states == 8  # states t * 2 + s for t = 0..3
+    # Move at once, then stay: states 0, 1, 1 are occupied at t = 0, 1, 2.
+    move_then_stay = np.array([1, 0, 0, 0, 0, 0, 0, 0])
+    np.testing.assert_array_equal(model.values(move_then_stay), [2.0, 1.0])
+    # Per-layer rewards, unrolled rewards, pair rewards and features all give the same model.
+    unrolled = evoi.Model(p, np.tile(base, (1, 4)), horizon=3)
+    pairs = evoi.Model(p, np.repeat(base[:, :, None], 2, axis=2), horizon=3)
+    features = evoi.Model(p, features=np.eye(2)[:, [1, 0]], weights=np.eye(2), horizon=3)
+    for other in (unrolled, pairs, features):
+        for policy in (move_then_stay, np.zeros(8, dtype=int), np.ones(8, dtype=int)):
+            np.testing.assert_array_equal(other.values(policy), model.values(policy))
+    policy, value = model.solve([0.5, 0.5])
+    assert value == 1.5  # any plan collects 3 steps of which half pay, on average

@@ -1,8 +1,11 @@
-"""The README's Python example runs as written and prints what its comments say."""
+"""The README's Python example and the package's doctest run as written."""
 
 import contextlib
+import doctest
 import io
 import re
+
+import evoi
 
 from conftest import ROOT
 
@@ -20,3 +23,8 @@ def test_readme_python_example():
     assert printed[0] == expected[0]
     assert printed[1] == expected[1]
     assert printed[2] == printed[3]
+
+
+def test_package_doctest():
+    result = doctest.testmod(evoi)
+    assert result.attempted > 0 and result.failed == 0

@@ -17,8 +17,11 @@ def test_three_rounds_with_undo():
         assert q.round == round_number and q.num_options == 2
         before = session.belief
         after = session.answer(answer)
-        # Bayes' rule on the question's own response model, to the last bit.
+        # The library's posterior of the question's own response model, to the last bit, and
+        # Bayes' rule computed here.
         np.testing.assert_array_equal(after, evoi.posterior(before, q.responses, answer))
+        bayes = before * q.responses[:, answer]
+        np.testing.assert_allclose(after, bayes / bayes.sum(), rtol=1e-14, atol=0)
         np.testing.assert_array_equal(session.belief, after)
         asked.append(q)
     assert [r[0] for r in session.rounds] == answers

@@ -67,10 +67,23 @@ fn run(args: &[String]) -> Result<(), String> {
         return Err(format!("no task given\n\n{USAGE}"));
     };
     let root = project_root();
+    // The figures' binary is built with the whole workspace's features (`cargo run -p` would
+    // resolve them for that package alone, and numpy's bindings switch on a feature of a
+    // dependency of faer, so everything under faer would compile twice).
     let reproduce = |extra: &[&str], env: &tools::Env| {
-        let mut a = vec!["run", "--quiet", "-p", "evoi-reproduce", "--bin", "evoi-reproduce", "--"];
-        a.extend_from_slice(extra);
-        cargo(&root, env, &a)
+        cargo(&root, env, &["build", "--quiet", "--workspace", "--bins"])?;
+        let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
+        let binary = target.join("debug").join("evoi-reproduce");
+        let status = Command::new(&binary)
+            .current_dir(&root)
+            .args(extra)
+            .status()
+            .map_err(|e| format!("running {}: {e}", binary.display()))?;
+        if status.success() {
+            Ok(())
+        } else {
+            Err(format!("evoi-reproduce {} failed ({status})", extra.join(" ")))
+        }
     };
     match task.as_str() {
         "reproduce-figures" => {

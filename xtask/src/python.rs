@@ -30,7 +30,8 @@ pub(crate) fn test(root: &Path, env: &Env) -> Result<(), String> {
         }
         c
     };
-    run(&mut pip(&["numpy", "pytest"]), "pip install numpy pytest")?;
+    // scipy, for the test of scipy.sparse transitions.
+    run(&mut pip(&["numpy", "pytest", "scipy"]), "pip install numpy pytest scipy")?;
     // The version does not change between builds: reinstall what was just built.
     run(&mut pip(&["--force-reinstall", "--no-deps", "./python"]), "pip install ./python")?;
     let mut pytest = Command::new(&python);
