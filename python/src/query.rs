@@ -233,6 +233,17 @@ fn policies_from(model: &Model, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Policy>>
         .collect()
 }
 
+impl Model {
+    /// A response model of this model's candidates, and the belief given or the prior.
+    fn response_args(
+        &self,
+        responses: &Bound<'_, PyAny>,
+        belief: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<(ResponseModel, Belief)> {
+        Ok((responses_from(responses, self.model().num_candidates())?, self.belief(belief)?))
+    }
+}
+
 /// The posterior after answer `answer` (0-based; the "about equal" answer is the last column),
 /// or None when no candidate gives that answer.
 #[pyfunction]
@@ -349,9 +360,12 @@ impl Model {
         let op = operator(beta, no_preference)?;
         let m = self.model();
         let query = TrajectoryQuery { start, trajectories: options };
-        let (responses, epu, evoi) = py
+        let ((responses, epu, evoi), best) = py
             .detach(|| {
-                TrajectoryContext::new(m, self.domain.distance(), l)?.with_operator(op).score(&belief, &query)
+                let scored = TrajectoryContext::new(m, self.domain.distance(), l)?
+                    .with_operator(op)
+                    .score(&belief, &query)?;
+                Ok::<_, evoi_trajectory::TrajectoryError>((scored, m.best_value(&belief)?))
             })
             .map_err(py_err)?;
         Ok(Score {
@@ -360,7 +374,7 @@ impl Model {
             eus: None,
             epu,
             evoi,
-            value_without_asking: epu - evoi,
+            value_without_asking: best,
         })
     }
 
@@ -374,8 +388,7 @@ impl Model {
         belief: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<f64> {
         let policies = policies_from(self, policies)?;
-        let responses = responses_from(responses, self.model().num_candidates())?;
-        let belief = self.belief(belief)?;
+        let (responses, belief) = self.response_args(responses, belief)?;
         let m = self.model();
         py.detach(|| evoi_query::eus(&belief, &responses, &m.value_matrix(&policies)?)).map_err(py_err)
     }
@@ -388,10 +401,8 @@ impl Model {
         responses: &Bound<'_, PyAny>,
         belief: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<f64> {
-        let responses = responses_from(responses, self.model().num_candidates())?;
-        let belief = self.belief(belief)?;
-        let m = self.model();
-        py.detach(|| evoi_query::epu(m, &belief, &responses)).map_err(py_err)
+        let (responses, belief) = self.response_args(responses, belief)?;
+        py.detach(|| evoi_query::epu(self.model(), &belief, &responses)).map_err(py_err)
     }
 
     /// EVOI of any query, given as its response model (n, m).
@@ -402,10 +413,8 @@ impl Model {
         responses: &Bound<'_, PyAny>,
         belief: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<f64> {
-        let responses = responses_from(responses, self.model().num_candidates())?;
-        let belief = self.belief(belief)?;
-        let m = self.model();
-        py.detach(|| evoi_query::evoi(m, &belief, &responses)).map_err(py_err)
+        let (responses, belief) = self.response_args(responses, belief)?;
+        py.detach(|| evoi_query::evoi(self.model(), &belief, &responses)).map_err(py_err)
     }
 
     /// The optimal policy of candidate r.

@@ -124,7 +124,7 @@ def test_query_math_matches_the_methods():
     t = model.query("disagreement", 2, beta=2.0, seed=4)
     st = model.score_trajectories(t.start, t.trajectories, beta=2.0)
     np.testing.assert_array_equal(st.responses, t.responses)
-    assert (st.epu, st.evoi) == (t.epu, t.evoi)
+    assert (st.epu, st.evoi, st.value_without_asking) == (t.epu, t.evoi, t.value_without_asking)
     assert q.value_without_asking == model.solve()[1]
     assert q.epu <= q.epu_upper_bound and q.relative_gap >= 0
 
