@@ -203,8 +203,8 @@ class QueryResult:
     """Query projection: the greedy policy query (k, S) it projected."""
     round: Optional[int]
     """Session questions: the 1-based round."""
-    @property
-    def num_options(self) -> int: ...
+    num_options: int
+    """Options asked (distinct; possibly fewer than k)."""
 
 @final
 class Score:

@@ -4,6 +4,7 @@
 //! Every long computation releases the GIL. Errors are `EvoiError` subclasses (see `error`).
 
 mod arrays;
+mod build;
 mod domains;
 mod error;
 mod model;

@@ -92,6 +92,8 @@ pub(crate) struct QueryResult {
     projected: Option<Py<PyAny>>,
     /// Session questions: the 1-based round (None for `Model.query`).
     round: Option<usize>,
+    /// Options asked (distinct; possibly fewer than k).
+    num_options: usize,
 }
 
 fn policies_array(py: Python<'_>, policies: &[Policy], states: usize) -> PyResult<Py<PyAny>> {
@@ -135,6 +137,7 @@ impl QueryResult {
             statuses: r.statuses.iter().map(|s| format!("{s:?}")).collect(),
             projected: r.projected.as_ref().map(|q| policies_array(py, &q.policies, states)).transpose()?,
             round,
+            num_options: r.num_options(),
         };
         match &r.asked {
             Asked::Policies { policies, subsets, .. } => {
@@ -168,17 +171,6 @@ impl QueryResult {
 
 #[pymethods]
 impl QueryResult {
-    /// Options asked.
-    #[getter]
-    fn num_options(&self, py: Python<'_>) -> PyResult<usize> {
-        let shape: (usize, usize) = self.responses.bind(py).getattr("shape")?.extract()?;
-        Ok(if self.kind == "policy" {
-            self.subsets.as_ref().map_or(0, Vec::len)
-        } else {
-            self.trajectories.as_ref().map_or(Ok(shape.1), |t| t.bind(py).len())?
-        })
-    }
-
     fn __repr__(&self) -> String {
         let eus = self.eus.map_or_else(|| "None".to_string(), |e| format!("{e}"));
         format!(
