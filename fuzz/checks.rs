@@ -1,15 +1,13 @@
 //! The checks of the fuzz targets, shared with the workspace test that replays the corpora
 //! (`crates/cli/tests/cli/fuzz_corpus.rs`), so that CI runs them on stable Rust.
 
-use evoi_cli::{OptionJson, QueryJson};
-
 /// The domain-file loader on any text: a model or a typed error, never a panic, an abort or a
 /// hang (the size budget bounds what an accepted file may cost).
 pub(crate) fn domain_file(data: &[u8]) {
     if let Ok(text) = std::str::from_utf8(data)
         && let Ok(domain) = evoi_domain_file::load_str(text, "fuzz.toml")
     {
-        assert_eq!(domain.candidate_names.len(), domain.model.num_candidates());
+        assert_eq!(domain.candidate_names().len(), domain.model().num_candidates());
     }
 }
 
@@ -36,31 +34,32 @@ pub(crate) fn answer(data: &[u8]) {
     assert!(lines <= rest.len());
 }
 
-fn number(v: &serde_json::Value, x: f64) {
-    if x.is_finite() {
-        assert_eq!(v.as_f64(), Some(x), "{v} vs {x}");
-    } else {
-        assert!(v.is_null(), "{v} vs {x}");
-    }
-}
-
-/// The JSON writer's round trip: a query record with arbitrary names and numbers serialises,
-/// and parses back to the same strings and the same finite numbers (non-finite ones, which the
-/// library never produces, are written as null).
+/// The query record's round trip: a record with arbitrary names and numbers serialises, and
+/// reads back into the same record when its numbers are finite (the library's always are); a
+/// non-finite number is written as null and refused on reading, never read as another number.
 pub(crate) fn json_round_trip(data: &[u8]) {
+    use evoi_session::{OperatorRecord, OptionRecord, QueryRecord};
     let (floats, text) = data.split_at(data.len().min(64));
     let f: Vec<f64> = floats.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
     let get = |i: usize| f.get(i).copied().unwrap_or(0.0);
     let name = String::from_utf8_lossy(text).into_owned();
-    let q = QueryJson {
-        schema: "evoi-query/1",
-        method: name.clone(),
-        kind: "policy",
+    let q = QueryRecord {
+        schema: evoi_session::QUERY_SCHEMA.to_string(),
+        method: evoi_methods::Method::Greedy,
+        kind: evoi_methods::QueryKind::Policy,
         k: 1,
+        asked_for: 2,
+        fewer_note: Some(name.clone()),
+        seed: 7,
+        operator: OperatorRecord {
+            beta: None,
+            about_equal_threshold: Some(get(0)),
+            description: name.clone(),
+        },
         candidates: vec![name.clone(), name.chars().rev().collect()],
         belief: vec![get(0), get(1)],
         start: None,
-        options: vec![OptionJson {
+        options: vec![OptionRecord {
             number: 1,
             subset: Some(vec![0]),
             states: vec![0, 1],
@@ -79,13 +78,10 @@ pub(crate) fn json_round_trip(data: &[u8]) {
         steps: None,
     };
     let text = serde_json::to_string(&q).expect("serialises");
-    let v: serde_json::Value = serde_json::from_str(&text).expect("parses back");
-    assert_eq!(v["method"].as_str(), Some(name.as_str()));
-    assert_eq!(v["options"][0]["moves"][0].as_str(), Some(name.as_str()));
-    number(&v["belief"][0], get(0));
-    number(&v["belief"][1], get(1));
-    number(&v["responses"][1][0], get(3));
-    number(&v["eus"], get(5));
-    number(&v["epu"], get(6));
-    number(&v["evoi"], get(7));
+    let back = serde_json::from_str::<QueryRecord>(&text);
+    if f.iter().all(|x| x.is_finite()) {
+        assert_eq!(back.expect("reads back"), q);
+    } else {
+        assert!(back.is_err(), "a non-finite number is refused on reading");
+    }
 }

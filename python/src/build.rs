@@ -270,6 +270,20 @@ pub(crate) fn rewards_from(mdp: &Mdp, r: Array<f64>) -> PyResult<RewardSet> {
         )));
     }
     let row = r.shape[1..].iter().product::<usize>();
+    if r.shape.len() == 3 {
+        // A terminal state has no actions: its reward is a state reward, collected on arrival.
+        let per = r.shape[2];
+        for (i, values) in r.data.chunks(row).enumerate() {
+            for s in (0..r.shape[1]).filter(|&s| mdp.is_terminal(evoi_mdp::StateId::new(s as u32))) {
+                if values[s * per..(s + 1) * per].iter().any(|&v| v != 0.0) {
+                    return Err(invalid(format!(
+                        "rewards[{i}, {s}, :]: state {s} is terminal and has no actions; give its reward as a \
+                         state reward (an (n, S) array), collected on arriving there"
+                    )));
+                }
+            }
+        }
+    }
     let rewards: Result<Vec<Reward>, _> = if r.shape.len() == 2 {
         r.data.chunks(row).map(|values| Reward::from_state_values(mdp, values)).collect()
     } else {
@@ -297,6 +311,18 @@ pub(crate) fn linear_from(mdp: &Mdp, features: Array<f64>, weights: Array<f64>) 
     }
     let d = features.shape[features.shape.len() - 1];
     let per_layer = features.shape[0] == base && base != states;
+    if features.shape.len() == 3 {
+        // As for pair rewards: a terminal state has no actions.
+        let per = a * d;
+        for s in (0..features.shape[0]).filter(|&s| mdp.is_terminal(evoi_mdp::StateId::new(s as u32))) {
+            if features.data[s * per..(s + 1) * per].iter().any(|&v| v != 0.0) {
+                return Err(invalid(format!(
+                    "features[{s}, :, :]: state {s} is terminal and has no actions; give its features per \
+                     state (an (S, d) array), collected on arriving there"
+                )));
+            }
+        }
+    }
     let entries: Vec<(usize, usize, f64)> = features
         .data
         .iter()

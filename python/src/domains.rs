@@ -2,9 +2,8 @@
 
 use std::path::PathBuf;
 
-use evoi_domain_file::LoadedDomain;
 use evoi_driving::DrivingConfig;
-use evoi_grid::{Cell, Move};
+use evoi_grid::Cell;
 use evoi_rock::{RewardSetting, RockConfig, RockProtocol};
 use pyo3::prelude::*;
 
@@ -28,10 +27,6 @@ pub(crate) fn parse_domain(py: Python<'_>, text: &str, file: &str) -> PyResult<M
 
 fn cells(cells: &[Cell]) -> Vec<(usize, usize)> {
     cells.iter().map(|c| (c.x, c.y)).collect()
-}
-
-fn names(moves: &[Move]) -> Vec<String> {
-    moves.iter().map(|m| m.name.clone()).collect()
 }
 
 /// The rock-collection domain of the paper (`protocol="paper"`) or of its authors' code
@@ -68,22 +63,12 @@ pub(crate) fn rock(
     config.rocks = rocks.or(config.rocks);
     config.positive = positive.or(config.positive);
     config.negative = negative.unwrap_or(config.negative);
-    let inst = py.detach(|| config.generate(seed)).map_err(py_err)?;
-    let moves = names(config.grid_spec().moves.as_slice());
+    let (domain, placed) = py.detach(|| config.domain(seed)).map_err(py_err)?;
     let layout = Layout::Rock {
-        rocks: cells(&inst.rocks),
-        bonus: inst.bonus.clone(),
-        positive: inst.positive.clone(),
-        negative: inst.negative,
-    };
-    let domain = LoadedDomain {
-        name: Some(format!("rock collection: n = {candidates}, setting #{}, seed {seed}", setting.number())),
-        candidate_names: (0..candidates).map(|i| format!("candidate {i}")).collect(),
-        model: inst.model,
-        geometry: Some(inst.geometry),
-        moves,
-        cell_values: Vec::new(),
-        features: Vec::new(),
+        rocks: cells(&placed.rocks),
+        bonus: placed.bonus,
+        positive: placed.positive,
+        negative: placed.negative,
     };
     Ok(Model::from_domain(domain, layout))
 }
@@ -116,16 +101,6 @@ pub(crate) fn driving(
         lane_bonus: lane_bonus.unwrap_or(paper.lane_bonus),
         ..paper
     };
-    let inst = py.detach(|| config.generate(seed)).map_err(py_err)?;
-    let n = inst.model.num_candidates();
-    let domain = LoadedDomain {
-        name: Some(format!("driving: {lanes} lanes, {rows} rows, {cars} cars, seed {seed}")),
-        candidate_names: (0..n).map(|i| format!("candidate {i}")).collect(),
-        model: inst.model,
-        geometry: Some(inst.geometry),
-        moves: names(config.grid_spec().moves.as_slice()),
-        cell_values: Vec::new(),
-        features: Vec::new(),
-    };
-    Ok(Model::from_domain(domain, Layout::Driving { cars: cells(&inst.cars) }))
+    let (domain, cars) = py.detach(|| config.domain(seed)).map_err(py_err)?;
+    Ok(Model::from_domain(domain, Layout::Driving { cars: cells(&cars) }))
 }

@@ -1,6 +1,7 @@
 //! Rust errors as Python exceptions: `EvoiError`, and under it `InvalidInputError`,
 //! `SolverError` and `LimitError`, each with the Rust message.
 
+use evoi_domain::DomainError;
 use evoi_domain_file::DomainFileError;
 use evoi_driving::DrivingError;
 use evoi_grid::GridError;
@@ -139,6 +140,7 @@ impl Classify for RockError {
     fn kind(&self) -> Kind {
         match self {
             RockError::Grid(e) => e.kind(),
+            RockError::Domain(e) => e.kind(),
             RockError::Query(e) => e.kind(),
             _ => Kind::Input,
         }
@@ -149,9 +151,16 @@ impl Classify for DrivingError {
     fn kind(&self) -> Kind {
         match self {
             DrivingError::Grid(e) => e.kind(),
+            DrivingError::Domain(e) => e.kind(),
             DrivingError::Query(e) => e.kind(),
             _ => Kind::Input,
         }
+    }
+}
+
+impl Classify for DomainError {
+    fn kind(&self) -> Kind {
+        Kind::Input
     }
 }
 

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use evoi_domain_file::LoadedDomain;
+use evoi_domain::Domain;
 use evoi_grid::Geometry;
 use evoi_mdp::{ActionId, Criterion, Mdp, Policy};
 use evoi_query::{Belief, RewardUncertainMdp};
@@ -29,36 +29,41 @@ pub(crate) enum Layout {
 /// A reward-uncertain MDP: states, actions, transitions, n candidate rewards and a prior.
 ///
 /// Model(transitions, rewards=None, *, features=None, weights=None, start=None, terminal=None,
-///       gamma=None, horizon=None, prior=None, names=None, grid=None, name=None)
+///       gamma=None, horizon=None, prior=None, names=None, actions=None, grid=None, name=None)
 ///
 /// transitions: a numpy array (S, A, S), or a list with one matrix per action: an array
 /// (S, S), a scipy.sparse matrix, or a tuple (rows, cols, probs); rows of terminal states are
-/// not read. rewards: (n, S) state
-/// rewards or (n, S, A) state-action rewards; or features (S, A, d) or (S, d) with weights
-/// (n, d). start: a state (default 0) or a distribution (S,). terminal: states or a mask (S,).
-/// gamma: discounted; horizon: H decisions, states unrolled to t * S + s; neither: episodic.
-/// prior: (n,) summing to 1 (default uniform). grid: (width, height), for distances between
-/// states on a grid (state s is the cell (s % width, s // width)).
+/// not read. rewards: (n, S) state rewards, collected on occupying a non-terminal state and on
+/// arriving at a terminal one (which has no actions), as in domain files; or (n, S, A)
+/// state-action rewards (zero on terminal states); or features (S, A, d) or (S, d) (collected
+/// as state rewards are) with weights (n, d). start: a state (default 0) or a distribution
+/// (S,). terminal: states or a mask (S,). gamma: discounted; horizon: H decisions, states
+/// unrolled to t * S + s; neither: episodic. prior: (n,) summing to 1 (default uniform).
+/// names: the candidates' names (unique); actions: the actions' names. grid: (width,
+/// height), for distances between states on a grid (state s is the cell (s % width, s //
+/// width)).
 #[pyclass(module = "evoi", frozen)]
 #[derive(Debug, Clone)]
 pub(crate) struct Model {
-    pub(crate) domain: Arc<LoadedDomain>,
+    pub(crate) domain: Arc<Domain>,
     layout: Layout,
 }
 
 impl Model {
-    pub(crate) fn from_domain(domain: LoadedDomain, layout: Layout) -> Self {
+    pub(crate) fn from_domain(domain: Domain, layout: Layout) -> Self {
         Self { domain: Arc::new(domain), layout }
     }
 
     pub(crate) fn model(&self) -> &RewardUncertainMdp {
-        &self.domain.model
+        self.domain.model()
     }
 
-    /// The belief given, or the prior.
+    /// The belief given (weights, normalised to sum to 1 as the command line's `--belief`
+    /// is), or the prior.
     pub(crate) fn belief(&self, belief: Option<&Bound<'_, PyAny>>) -> PyResult<Belief> {
         let Some(belief) = belief else { return Ok(self.model().prior().clone()) };
-        let b = belief_from(belief, "belief")?;
+        let b = floats(belief, "belief")?.dims(1, "belief", "(n,): one weight per candidate")?;
+        let b = Belief::from_weights(b.data).map_err(py_err)?;
         self.model().check_belief(&b).map_err(py_err)?;
         Ok(b)
     }
@@ -94,7 +99,7 @@ pub(crate) fn policy_array<'py>(py: Python<'py>, policy: &Policy) -> Bound<'py, 
 impl Model {
     #[new]
     #[pyo3(signature = (transitions, rewards=None, *, features=None, weights=None, start=None, terminal=None,
-        gamma=None, horizon=None, prior=None, names=None, grid=None, name=None))]
+        gamma=None, horizon=None, prior=None, names=None, actions=None, grid=None, name=None))]
     fn new(
         py: Python<'_>,
         transitions: &Bound<'_, PyAny>,
@@ -107,6 +112,7 @@ impl Model {
         horizon: Option<usize>,
         prior: Option<&Bound<'_, PyAny>>,
         names: Option<Vec<String>>,
+        actions: Option<Vec<String>>,
         grid: Option<(usize, usize)>,
         name: Option<String>,
     ) -> PyResult<Self> {
@@ -137,31 +143,20 @@ impl Model {
             Some(p) => belief_from(p, "prior")?,
             None => Belief::uniform(n).map_err(py_err)?,
         };
-        let candidate_names = match names {
-            Some(names) if names.len() == n => names,
-            Some(names) => return Err(invalid(format!("names: {} names for {n} candidates", names.len()))),
-            None => (0..n).map(|i| format!("candidate {i}")).collect(),
-        };
-        let base = mdp.horizon().map_or(mdp.num_states(), |h| h.base_states);
-        let geometry = match grid {
-            Some((width, height)) if width.checked_mul(height) == Some(base) => {
-                Some(Geometry { width, height })
-            }
-            Some((width, height)) => {
-                return Err(invalid(format!("grid: {width} x {height} cells for {base} states")));
-            }
-            None => None,
-        };
         let model = RewardUncertainMdp::from_set(mdp, set, prior).map_err(py_err)?;
-        let domain = LoadedDomain {
-            name,
-            model,
-            candidate_names,
-            geometry,
-            moves: Vec::new(),
-            cell_values: Vec::new(),
-            features: Vec::new(),
-        };
+        let mut domain = Domain::new(model).with_name(name);
+        if let Some(names) = names {
+            domain = domain.with_candidate_names(names).map_err(|e| invalid(format!("names: {e}")))?;
+        }
+        if let Some(actions) = actions {
+            domain = domain.with_action_names(actions).map_err(|e| invalid(format!("actions: {e}")))?;
+        }
+        if let Some((width, height)) = grid {
+            let moves = domain.action_names().to_vec();
+            domain = domain
+                .with_grid(Geometry { width, height }, moves)
+                .map_err(|e| invalid(format!("grid: {e}")))?;
+        }
         Ok(Self::from_domain(domain, Layout::None))
     }
 
@@ -192,19 +187,19 @@ impl Model {
     /// The candidates' names.
     #[getter]
     fn candidate_names(&self) -> Vec<String> {
-        self.domain.candidate_names.clone()
+        self.domain.candidate_names().to_vec()
     }
 
     /// The model's name, if it has one.
     #[getter]
     fn name(&self) -> Option<String> {
-        self.domain.name.clone()
+        self.domain.name().map(str::to_string)
     }
 
     /// `(width, height)` of a grid world (state s is cell (s % width, s // width)), else None.
     #[getter]
     fn grid(&self) -> Option<(usize, usize)> {
-        self.domain.geometry.map(|g| (g.width, g.height))
+        self.domain.geometry().map(|g| (g.width, g.height))
     }
 
     /// `"episodic"`, `"discounted"` or `"finite-horizon"`.
@@ -280,7 +275,7 @@ impl Model {
         let m = self.model();
         format!(
             "Model({}states={}, actions={}, candidates={}, criterion={:?})",
-            self.domain.name.as_ref().map_or(String::new(), |n| format!("{n:?}, ")),
+            self.domain.name().map_or(String::new(), |n| format!("{n:?}, ")),
             m.mdp().num_states(),
             m.mdp().num_actions(),
             m.num_candidates(),

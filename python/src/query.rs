@@ -1,11 +1,9 @@
 //! Choosing a query with any method of the registry (`Model.query`), and the query math on a
 //! query you give: its responses, EUS, EPU and EVOI, and the posterior of an answer.
 
-use std::num::NonZeroUsize;
-
 use evoi_mdp::{ActionId, Policy, StateId, Trajectory};
-use evoi_methods::{Asked, Method, MethodOptions, MethodResult, Runner};
-use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, score_policy_query};
+use evoi_methods::{Asked, Method, MethodResult, QueryKind, Runner, Settings, describe_operator};
+use evoi_query::{Belief, OperatorModel, ResponseModel, score_policy_query};
 use evoi_trajectory::{TrajectoryContext, TrajectoryQuery};
 use pyo3::prelude::*;
 
@@ -13,34 +11,54 @@ use crate::arrays::{Array, floats, index, ints, matrix, vector};
 use crate::error::{invalid, py_err};
 use crate::model::{Model, belief_from, policy_array, policy_from};
 
-/// The operator model of `beta` (None: noiseless) and a no-preference threshold (None: off).
-pub(crate) fn operator(beta: Option<f64>, no_preference: Option<f64>) -> PyResult<OperatorModel> {
-    let base = match beta {
-        None => OperatorModel::noiseless(),
-        Some(b) => OperatorModel::boltzmann(b).map_err(py_err)?,
-    };
-    match no_preference {
-        None => Ok(base),
-        Some(t) => base.with_no_preference(t).map_err(py_err),
-    }
+/// An "about equal" fraction as Python gives it: a number, or `"off"`.
+#[derive(Debug, Clone, PartialEq, FromPyObject)]
+pub(crate) enum AboutEqual {
+    /// A fraction of the largest difference options can have.
+    Fraction(f64),
+    /// `"off"`, or any other word (refused).
+    Word(String),
 }
 
-/// The methods' options from the keyword arguments every method call shares.
-pub(crate) fn method_options(
-    beta: Option<f64>,
-    no_preference: Option<f64>,
-    length: usize,
-    samples: usize,
-) -> PyResult<MethodOptions> {
-    let nonzero = |v: usize, what: &str| {
-        NonZeroUsize::new(v).ok_or_else(|| invalid(format!("{what} must be at least 1")))
-    };
-    Ok(MethodOptions {
-        operator: operator(beta, no_preference)?,
-        length: nonzero(length, "length")?,
-        samples: nonzero(samples, "samples")?,
-        ..MethodOptions::default()
-    })
+/// The settings of `base` with the keyword arguments given (None: `base`'s).
+pub(crate) struct SettingsArgs {
+    pub(crate) beta: Option<f64>,
+    pub(crate) about_equal: Option<AboutEqual>,
+    pub(crate) length: Option<usize>,
+    pub(crate) samples: Option<usize>,
+    pub(crate) starts: Option<String>,
+    pub(crate) backend: Option<String>,
+    pub(crate) time_limit: Option<f64>,
+}
+
+impl SettingsArgs {
+    /// `base` with the arguments given.
+    pub(crate) fn apply(self, mut base: Settings) -> PyResult<Settings> {
+        if let Some(b) = self.beta {
+            base.beta = Some(b);
+        }
+        match self.about_equal {
+            None => {}
+            Some(AboutEqual::Fraction(f)) => base.about_equal = Some(f),
+            Some(AboutEqual::Word(w)) if w == "off" => base.about_equal = None,
+            Some(AboutEqual::Word(w)) => {
+                return Err(invalid(format!("about_equal: {w:?}, expected a fraction in [0, 1] or \"off\"")));
+            }
+        }
+        base.length = self.length.unwrap_or(base.length);
+        base.samples = self.samples.unwrap_or(base.samples);
+        if let Some(s) = self.starts {
+            base.starts =
+                s.parse().map_err(|e: evoi_trajectory::TrajectoryError| invalid(format!("starts: {e}")))?;
+        }
+        if let Some(b) = self.backend {
+            base.backend = b
+                .parse()
+                .map_err(|e: evoi_policy_query::PolicyQueryError| invalid(format!("backend: {e}")))?;
+        }
+        base.time_limit = self.time_limit.or(base.time_limit);
+        Ok(base)
+    }
 }
 
 pub(crate) fn parse_method(method: &str) -> PyResult<Method> {
@@ -55,6 +73,18 @@ pub(crate) struct QueryResult {
     method: String,
     /// `"policy"` or `"trajectory"`.
     kind: &'static str,
+    /// The seed of the method's draws.
+    seed: u64,
+    /// Options asked for (the query may have fewer: see `fewer_note`).
+    asked_for: usize,
+    /// Why the query asks fewer options than asked for, in words.
+    fewer_note: Option<String>,
+    /// The operator model the numbers are for, in words.
+    operator: String,
+    /// Boltzmann rationality of that model (None: noiseless).
+    beta: Option<f64>,
+    /// Its "about equal" threshold in the options' units (None: no such answer).
+    about_equal_threshold: Option<f64>,
     /// Policy queries: the k policies, (k, S) actions.
     policies: Option<Py<PyAny>>,
     /// Policy queries: the candidates whose mean reward each policy is optimal for.
@@ -119,6 +149,15 @@ impl QueryResult {
         let mut out = Self {
             method: r.method.name(),
             kind: "policy",
+            seed: r.seed,
+            asked_for: r.asked_for,
+            fewer_note: r.fewer_note(),
+            operator: describe_operator(&r.operator, r.method.kind()),
+            beta: match r.operator.rationality() {
+                evoi_query::Rationality::Noiseless => None,
+                evoi_query::Rationality::Boltzmann { beta } => Some(beta),
+            },
+            about_equal_threshold: r.operator.no_preference(),
             policies: None,
             subsets: None,
             values: None,
@@ -134,7 +173,7 @@ impl QueryResult {
             relative_gap: r.relative_gap(),
             greedy_bound: r.greedy_bound,
             heuristic: None,
-            statuses: r.statuses.iter().map(|s| format!("{s:?}")).collect(),
+            statuses: r.statuses.iter().map(|s| s.name().to_string()).collect(),
             projected: r.projected.as_ref().map(|q| policies_array(py, &q.policies, states)).transpose()?,
             round,
             num_options: r.num_options(),
@@ -226,6 +265,28 @@ fn policies_from(model: &Model, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Policy>>
 }
 
 impl Model {
+    /// The operator model of `beta` and `about_equal` for queries of `kind` on this model.
+    fn operator_model(
+        &self,
+        py: Python<'_>,
+        kind: QueryKind,
+        beta: Option<f64>,
+        about_equal: Option<AboutEqual>,
+        length: usize,
+    ) -> PyResult<OperatorModel> {
+        let args = SettingsArgs {
+            beta,
+            about_equal,
+            length: Some(length),
+            samples: None,
+            starts: None,
+            backend: None,
+            time_limit: None,
+        };
+        let options = args.apply(Settings::default())?.validate().map_err(py_err)?;
+        let runner = Runner::new(self.model(), Some(self.domain.distance()), options);
+        py.detach(|| runner.operator_model(kind)).map_err(py_err)
+    }
     /// A response model of this model's candidates, and the belief given or the prior.
     fn response_args(
         &self,
@@ -253,8 +314,10 @@ pub(crate) fn posterior<'py>(
 
 #[pymethods]
 impl Model {
-    /// Chooses a query of at most k options with a method of the registry.
-    #[pyo3(signature = (method, k, belief=None, *, beta=None, no_preference=None, seed=0, length=4, samples=20))]
+    /// Chooses a query asking for k options with a method of the registry (at most one per
+    /// candidate with weight: `fewer_note` says why when the query has fewer).
+    #[pyo3(signature = (method, k, belief=None, *, beta=None, about_equal=None, seed=0, length=None, samples=None,
+        starts=None, backend=None, time_limit=None))]
     fn query(
         &self,
         py: Python<'_>,
@@ -262,34 +325,37 @@ impl Model {
         k: usize,
         belief: Option<&Bound<'_, PyAny>>,
         beta: Option<f64>,
-        no_preference: Option<f64>,
+        about_equal: Option<AboutEqual>,
         seed: u64,
-        length: usize,
-        samples: usize,
+        length: Option<usize>,
+        samples: Option<usize>,
+        starts: Option<String>,
+        backend: Option<String>,
+        time_limit: Option<f64>,
     ) -> PyResult<QueryResult> {
         let method = parse_method(method)?;
         let belief = self.belief(belief)?;
-        let options = method_options(beta, no_preference, length, samples)?;
-        let m = self.model();
-        let size = QuerySize::new(k, m.num_candidates()).map_err(py_err)?;
-        let runner = Runner::new(m, Some(self.domain.distance()), options);
-        let result = py.detach(|| runner.run(method, &belief, size, seed)).map_err(py_err)?;
+        let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit };
+        let options = args.apply(Settings::default())?.validate().map_err(py_err)?;
+        let runner = Runner::new(self.model(), Some(self.domain.distance()), options);
+        let result = py.detach(|| runner.run(method, &belief, k, seed)).map_err(py_err)?;
         QueryResult::new(py, self, &result, None)
     }
 
-    /// Scores a policy query you give, (k, S) actions, under the operator model.
-    #[pyo3(signature = (policies, belief=None, *, beta=None, no_preference=None))]
+    /// Scores a policy query you give, (k, S) actions, under the operator model (`about_equal`
+    /// as for `query`).
+    #[pyo3(signature = (policies, belief=None, *, beta=None, about_equal=None))]
     fn score_policies(
         &self,
         py: Python<'_>,
         policies: &Bound<'_, PyAny>,
         belief: Option<&Bound<'_, PyAny>>,
         beta: Option<f64>,
-        no_preference: Option<f64>,
+        about_equal: Option<AboutEqual>,
     ) -> PyResult<Score> {
         let policies = policies_from(self, policies)?;
         let belief = self.belief(belief)?;
-        let op = operator(beta, no_preference)?;
+        let op = self.operator_model(py, QueryKind::Policy, beta, about_equal, Settings::default().length)?;
         let m = self.model();
         let (s, best) = py
             .detach(|| {
@@ -311,8 +377,9 @@ impl Model {
         })
     }
 
-    /// Scores a trajectory query you give: the start state and the states after it, (k, l).
-    #[pyo3(signature = (start, trajectories, belief=None, *, beta=None, no_preference=None))]
+    /// Scores a trajectory query you give: the start state and the states after it, (k, l)
+    /// (`about_equal` as for `query`, in units of paths of l steps).
+    #[pyo3(signature = (start, trajectories, belief=None, *, beta=None, about_equal=None))]
     fn score_trajectories(
         &self,
         py: Python<'_>,
@@ -320,7 +387,7 @@ impl Model {
         trajectories: &Bound<'_, PyAny>,
         belief: Option<&Bound<'_, PyAny>>,
         beta: Option<f64>,
-        no_preference: Option<f64>,
+        about_equal: Option<AboutEqual>,
     ) -> PyResult<Score> {
         let s = self.model().mdp().num_states();
         let start = StateId::new(index(start, s, "start")? as u32);
@@ -349,7 +416,7 @@ impl Model {
             options.push(Trajectory::new(start, steps));
         }
         let belief = self.belief(belief)?;
-        let op = operator(beta, no_preference)?;
+        let op = self.operator_model(py, QueryKind::Trajectory, beta, about_equal, l.max(1))?;
         let m = self.model();
         let query = TrajectoryQuery { start, trajectories: options };
         let ((responses, epu, evoi), best) = py

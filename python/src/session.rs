@@ -1,26 +1,28 @@
 //! `evoi.Session`: the elicitation session of the command line and the browser
-//! (`evoi_session::Session`), owning the model it borrows.
+//! (`evoi_session::Session`), owning the domain it borrows. Its rules (when it stops, which
+//! answers count, undo) and its transcripts are the library's.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
-use evoi_domain_file::LoadedDomain;
-use evoi_session::{Reply, SessionOptions, Status};
+use evoi_domain::Domain;
+use evoi_session::{Answered, Reply, SessionSettings, Status, Transcript, TranscriptFile};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use crate::error::{invalid, py_err};
 use crate::model::Model;
-use crate::query::{QueryResult, belief_array, method_options, parse_method};
+use crate::query::{AboutEqual, QueryResult, SettingsArgs, belief_array, parse_method};
 
 type Inner<'a> = evoi_session::Session<'a>;
 
 /// A round as Python sees it: the answer, the belief before and the belief after.
-type RoundTuple<'py> = (Option<usize>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+type RoundTuple<'py> = (usize, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 self_cell::self_cell!(
     /// A session and the domain it borrows.
     struct Owned {
-        owner: Arc<LoadedDomain>,
+        owner: Arc<Domain>,
         #[not_covariant]
         dependent: Inner,
     }
@@ -36,6 +38,14 @@ pub(crate) struct Session {
 impl std::fmt::Debug for Session {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Session").field("model", &self.model).finish_non_exhaustive()
+    }
+}
+
+/// A reply as Python numbers it: 0-based, the number of options for "about equal".
+fn answer_index(reply: Reply, options: usize) -> usize {
+    match reply {
+        Reply::Option(j) => j,
+        Reply::NoPreference => options,
     }
 }
 
@@ -56,51 +66,106 @@ impl Session {
         }
     }
 
-    fn give<'py>(&mut self, py: Python<'py>, reply: Reply) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let after =
-            self.inner.with_dependent_mut(|_, s| s.answer(reply).map(|r| r.after.clone())).map_err(py_err)?;
-        Ok(belief_array(py, &after))
+    fn give<'py>(&mut self, py: Python<'py>, reply: Reply) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let answered = self.inner.with_dependent_mut(|_, s| s.answer(reply)).map_err(py_err)?;
+        Ok(match answered {
+            Answered::Counted => Some(self.belief(py)),
+            Answered::NotCounted => None,
+        })
+    }
+
+    fn from_transcript(
+        model: &Model,
+        transcript: Transcript,
+        rounds: Option<usize>,
+        min_evoi: Option<f64>,
+    ) -> PyResult<Self> {
+        let inner = Owned::try_new(Arc::clone(&model.domain), |d| {
+            let mut s = evoi_session::Session::resume(d, &transcript)?;
+            let settings = s.settings().clone();
+            s.set_limits(rounds.unwrap_or(settings.rounds), min_evoi.or(settings.min_evoi))?;
+            Ok::<_, evoi_session::SessionError>(s)
+        })
+        .map_err(py_err)?;
+        Ok(Self { model: model.clone(), inner })
     }
 }
 
 #[pymethods]
 impl Session {
-    /// A session on `model` from `belief` (default: the prior), asking k-option questions
-    /// chosen by `method`.
+    /// A session on `model` from `belief` (default: the prior), asking questions of k options
+    /// chosen by `method`. Options left out take the library's defaults for a session a person
+    /// answers (as `evoi elicit` does): k 2, the method query-projection on grid worlds and
+    /// greedy otherwise, 5 rounds, stopping below an EVOI of 1e-9, "about equal" within 2%
+    /// (`about_equal="off"` removes it). With `truth`, a simulated operator holding that
+    /// candidate's reward answers `answer_simulated()`.
     #[new]
-    #[pyo3(signature = (model, k=2, method="greedy", belief=None, *, beta=None, no_preference=None, seed=0,
-        length=4, samples=20))]
+    #[pyo3(signature = (model, k=None, method=None, belief=None, *, beta=None, about_equal=None, seed=None,
+        length=None, samples=None, starts=None, backend=None, time_limit=None, rounds=None, min_evoi=None, truth=None))]
     fn new(
         model: &Model,
-        k: usize,
-        method: &str,
+        k: Option<usize>,
+        method: Option<&str>,
         belief: Option<&Bound<'_, PyAny>>,
         beta: Option<f64>,
-        no_preference: Option<f64>,
-        seed: u64,
-        length: usize,
-        samples: usize,
+        about_equal: Option<AboutEqual>,
+        seed: Option<u64>,
+        length: Option<usize>,
+        samples: Option<usize>,
+        starts: Option<String>,
+        backend: Option<String>,
+        time_limit: Option<f64>,
+        rounds: Option<usize>,
+        min_evoi: Option<f64>,
+        truth: Option<usize>,
     ) -> PyResult<Self> {
-        let options = SessionOptions {
-            k,
-            method: parse_method(method)?,
-            seed,
-            methods: method_options(beta, no_preference, length, samples)?,
+        let base = SessionSettings::new(&model.domain);
+        let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit };
+        let settings = SessionSettings {
+            method: method.map(parse_method).transpose()?.unwrap_or(base.method),
+            k: k.unwrap_or(base.k),
+            seed: seed.unwrap_or(base.seed),
+            rounds: rounds.unwrap_or(base.rounds),
+            min_evoi: min_evoi.or(base.min_evoi),
+            options: args.apply(base.options)?,
         };
         let belief = model.belief(belief)?;
         let inner = Owned::try_new(Arc::clone(&model.domain), |d| {
-            evoi_session::Session::new(&d.model, Some(d.distance()), options, belief)
+            let s = evoi_session::Session::new(d, settings, belief)?;
+            match truth {
+                Some(t) => s.with_simulated_operator(t),
+                None => Ok(s),
+            }
         })
         .map_err(py_err)?;
         Ok(Self { model: model.clone(), inner })
     }
 
-    /// The open question, chosen now if none is open; None when at most one candidate has
-    /// weight (nothing is left to ask).
+    /// The session a transcript saved (a file written by `save`, `evoi elicit --transcript`
+    /// or the browser page), continuing after its last round with its settings; `rounds` and
+    /// `min_evoi` may change.
+    #[staticmethod]
+    #[pyo3(signature = (model, path, *, rounds=None, min_evoi=None))]
+    fn resume(model: &Model, path: PathBuf, rounds: Option<usize>, min_evoi: Option<f64>) -> PyResult<Self> {
+        let transcript = TranscriptFile::read(&path).map_err(py_err)?;
+        Self::from_transcript(model, transcript, rounds, min_evoi)
+    }
+
+    /// As `resume`, from a transcript's JSON text.
+    #[staticmethod]
+    #[pyo3(signature = (model, text, *, rounds=None, min_evoi=None))]
+    fn from_json(model: &Model, text: &str, rounds: Option<usize>, min_evoi: Option<f64>) -> PyResult<Self> {
+        let transcript = Transcript::from_json(text, "<string>").map_err(py_err)?;
+        Self::from_transcript(model, transcript, rounds, min_evoi)
+    }
+
+    /// The open question, chosen now if none is open; None when the session has stopped
+    /// (`stopped` says why: its rounds, a certain belief, a question worth less than
+    /// `min_evoi`, or `finish()`).
     fn question(&mut self, py: Python<'_>) -> PyResult<Option<QueryResult>> {
         let inner = &mut self.inner;
-        let status = py.detach(|| inner.with_dependent_mut(|_, s| s.prepare())).map_err(py_err)?;
-        if status == Status::Certain {
+        let status = py.detach(|| inner.with_dependent_mut(|_, s| s.advance())).map_err(py_err)?;
+        if status == Status::Stopped {
             return Ok(None);
         }
         let model = &self.model;
@@ -111,37 +176,71 @@ impl Session {
             .transpose()
     }
 
+    /// Why the session stopped, in words; None while it goes on.
+    #[getter]
+    fn stopped(&self) -> Option<String> {
+        self.inner.with_dependent(|_, s| s.stopped().map(ToString::to_string))
+    }
+
     /// Answers the open question with option `answer` (0-based), or with "about equal" when
-    /// `answer` equals the number of options; returns the belief after it.
-    fn answer<'py>(&mut self, py: Python<'py>, answer: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    /// `answer` equals the number of options; returns the belief after it, or None when no
+    /// candidate with weight gives that answer (then it is not counted, and the question stays
+    /// open).
+    fn answer<'py>(&mut self, py: Python<'py>, answer: usize) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
         let reply = self.reply(answer)?;
         self.give(py, reply)
     }
 
-    /// Answers the open question with "about equal" (a session with `no_preference` only).
-    fn about_equal<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    /// Answers the open question with "about equal" (a session with `about_equal` only).
+    fn about_equal<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
         self.give(py, Reply::NoPreference)
     }
 
-    /// Takes back the last answer (its question is open again); False when none was given.
+    /// The simulated operator (`truth`) answers the open question, as `evoi simulate` draws it;
+    /// returns her answer, numbered as in `answer()`. It always counts.
+    fn answer_simulated(&mut self) -> PyResult<usize> {
+        self.inner.with_dependent_mut(|_, s| {
+            let options = s.question().map_or(0, |q| q.options());
+            s.answer_simulated().map(|r| answer_index(r, options)).map_err(py_err)
+        })
+    }
+
+    /// Takes back the last answer (its question is open again), or a stop that undo may take
+    /// back (after `finish()`); False when there is nothing to take back.
     fn undo(&mut self) -> bool {
         self.inner.with_dependent_mut(|_, s| s.undo().is_some())
     }
 
-    /// The answer a simulated operator holding candidate `truth`'s reward gives to the open
-    /// question, drawn from its response model with the round's seed (as `evoi simulate` does):
-    /// an option, or the number of options for "about equal"; None when it can give none.
+    /// Stops asking (undo takes it back).
+    fn finish(&mut self) {
+        self.inner.with_dependent_mut(|_, s| s.finish());
+    }
+
+    /// The answer a simulated operator holding candidate `truth`'s reward would give to the
+    /// open question, drawn from its response model with the round's seed (as `evoi simulate`
+    /// does), without answering: an option, or the number of options for "about equal"; None
+    /// when it can give none.
     fn simulated_answer(&self, truth: i64) -> PyResult<Option<usize>> {
         let n = self.model.model().num_candidates();
         let truth = crate::arrays::index(truth, n, "truth")?;
         self.inner.with_dependent(|_, s| {
             let q = s.question().ok_or_else(|| invalid("no question is open: call question() first"))?;
-            let seed = s.options().seed;
-            Ok(q.simulated_reply(truth, seed).map(|r| match r {
-                Reply::Option(j) => j,
-                Reply::NoPreference => q.options(),
-            }))
+            let seed = s.settings().seed;
+            Ok(q.simulated_reply(truth, seed).map(|r| answer_index(r, q.options())))
         })
+    }
+
+    /// The transcript so far as JSON (schema `evoi-transcript/2`), which `Session.from_json`,
+    /// `evoi elicit --resume` and `evoi serve --resume` read.
+    fn transcript(&self) -> String {
+        self.inner.with_dependent(|_, s| s.transcript().to_json())
+    }
+
+    /// Writes the transcript to `path`, whole (replacing only an earlier transcript, never
+    /// another file).
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        let file = TranscriptFile::new(&path).map_err(py_err)?;
+        self.inner.with_dependent(|_, s| file.write(&s.transcript())).map_err(py_err)
     }
 
     /// The current belief, (n,).
@@ -158,11 +257,8 @@ impl Session {
             s.rounds()
                 .iter()
                 .map(|r| {
-                    let answer = match r.reply {
-                        Reply::Option(j) => Some(j),
-                        Reply::NoPreference => r.question.as_ref().map(|q| q.options()),
-                    };
-                    (answer, belief_array(py, &r.before), belief_array(py, &r.after))
+                    let options = r.record.query.options.len();
+                    (answer_index(r.reply, options), belief_array(py, &r.before), belief_array(py, &r.after))
                 })
                 .collect()
         })

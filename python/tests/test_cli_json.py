@@ -58,7 +58,7 @@ def test_session_equals_cli_elicit_transcript(cli, tmp_path):
     )
     rounds = json.loads(transcript.read_text())["rounds"]
     assert len(rounds) == 3
-    session = evoi.Session(evoi.load_domain(path), k=2, method="greedy", seed=5, beta=4.0)
+    session = evoi.Session(evoi.load_domain(path), k=2, method="greedy", seed=5, beta=4.0, about_equal="off")
     for r in rounds:
         q = session.question()
         assert q.round == r["round"]

@@ -39,7 +39,9 @@ def uniform(s, a, **kwargs):
         (lambda: evoi.Model(np.zeros((2, 1, 2)), np.zeros((1, 2)), terminal=[0.5]), "expected integers"),
         (lambda: corridor(gamma=0.9, horizon=3), "not both"),
         (lambda: corridor(gamma=1.5), "discount factor 1.5"),
-        (lambda: corridor(names=["a"]), "1 names for 2 candidates"),
+        (lambda: corridor(names=["a"]), "candidate names: 1 given for 2"),
+        (lambda: corridor(names=["a", "a"]), "candidate 1's name \"a\" repeats candidate 0's"),
+        (lambda: corridor(names=["a", " "]), "candidate 1's name is empty"),
         # Shapes are checked against the model, not only by their number of entries.
         (lambda: uniform(2, 3, rewards=np.zeros((1, 3, 2))), "shape [1, 3, 2] for 2 states and 3"),
         (lambda: uniform(2, 3, rewards=np.zeros((1, 3))), "shape [1, 3] for 2 states"),
@@ -49,11 +51,15 @@ def uniform(s, a, **kwargs):
         (lambda: evoi.Model([([0], [1], [1.0])], np.zeros((1,))), "do not say how many states"),
         (lambda: corridor().values(np.array([0, 2**63], dtype=np.uint64)), "above 9223372036854775807"),
         (lambda: corridor().score_trajectories(0, [[1, -1, 1]]), "a state after -1"),
-        (lambda: corridor().query("greedy", 3), "k = 3"),
+        (lambda: corridor().query("greedy", 0), "k = 0"),
+        (lambda: corridor().query("greedy", 2, about_equal="sometimes"), "about_equal"),
+        (lambda: corridor().query("greedy", 2, about_equal=1.5), "about_equal = 1.5"),
+        (lambda: corridor().query("greedy", 2, starts="some"), "starts"),
+        (lambda: corridor().query("greedy", 2, backend="fast"), "backend"),
         (lambda: corridor().query("sampling-0", 1), "at least one sample"),
         (lambda: corridor().query("fastest", 1), 'unknown method "fastest"'),
         (lambda: corridor().values([0, 2]), "action: 2 is out of range"),
-        (lambda: corridor().solve([0.25, 0.5]), "sum to 0.75"),
+        (lambda: corridor().solve([-0.25, 0.5]), "-0.25"),
         (lambda: evoi.rock(candidates=3, setting=7), "setting: 7"),
         (lambda: evoi.rock(candidates=0), "at least one reward candidate"),
         (lambda: evoi.load_domain(EXAMPLES / "no-such-file.toml"), "cannot read"),
@@ -125,8 +131,10 @@ def test_session_errors():
     q = session.question()
     with pytest.raises(evoi.InvalidInputError, match="answer 5: the question has options 0 to 1"):
         session.answer(5)
+    off = evoi.Session(session.model, k=2, about_equal="off")
+    off.question()
     with pytest.raises(evoi.InvalidInputError, match="about equal"):
-        session.about_equal()
+        off.about_equal()
     assert q.num_options == 2
     with pytest.raises(evoi.InvalidInputError, match="k = 0"):
         evoi.Session(session.model, k=0)

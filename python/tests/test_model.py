@@ -51,7 +51,9 @@ def random_model(seed, s=7, a=3, n=4):
             w = rng.random(s - i - 1) * (rng.random(s - i - 1) < 0.6)
             w[rng.integers(s - i - 1)] += 0.1
             p[i, j, i + 1 :] = w / w.sum()
-    return p, rng.normal(size=(n, s, a)), np.arange(s - 1, s)
+    rewards = rng.normal(size=(n, s, a))
+    rewards[:, s - 1, :] = 0.0  # the terminal state has no actions
+    return p, rewards, np.arange(s - 1, s)
 
 
 @pytest.mark.parametrize("seed", range(8))
@@ -80,6 +82,7 @@ def test_features_agree_with_their_rewards(seed):
     p, _, terminal = random_model(seed)
     rng = np.random.default_rng(100 + seed)
     phi = rng.normal(size=(p.shape[0], p.shape[1], 3)) * (rng.random((p.shape[0], p.shape[1], 3)) < 0.5)
+    phi[terminal] = 0.0
     w = rng.normal(size=(5, 3))
     linear = evoi.Model(p, features=phi, weights=w, terminal=terminal)
     dense = evoi.Model(p, np.einsum("sad,nd->nsa", phi, w), terminal=terminal)

@@ -47,7 +47,8 @@ def test_about_equal_and_certainty():
     model = evoi.load_domain(EXAMPLES / "tabular.toml")
     # Values (risky, safe): speed (0.9, 0.2), safety (-1.4, 1.0). Within 1.0 of each other,
     # speed's two are "about equal" and safety's are not: that answer means speed.
-    session = evoi.Session(model, k=2, method="optimal", no_preference=1.0)
+    # The largest range of a candidate's values is safety's 2.4: half of it is 1.2.
+    session = evoi.Session(model, k=2, method="optimal", about_equal=0.5)
     q = session.question()
     assert q.responses.shape == (2, 3)
     np.testing.assert_array_equal(q.responses[:, 2], [1.0, 0.0])
@@ -56,7 +57,7 @@ def test_about_equal_and_certainty():
     np.testing.assert_array_equal(after, evoi.posterior(model.prior, q.responses, 2))
     assert session.rounds[-1][0] == q.num_options
     # A noiseless answer separates the two candidates: nothing is left to ask.
-    certain = evoi.Session(model, k=2, method="optimal")
+    certain = evoi.Session(model, k=2, method="optimal", about_equal="off")
     q = certain.question()
     certain.answer(certain.simulated_answer(1))
     np.testing.assert_array_equal(certain.belief, [0.0, 1.0])

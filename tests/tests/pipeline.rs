@@ -23,14 +23,14 @@ fn readme_example() -> Result<(), Box<dyn std::error::Error>> {
 fn a_domain_file_through_every_method() {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/domains/driving.toml");
     let domain = load(&path).unwrap();
-    let (model, geometry) = (&domain.model, domain.geometry.unwrap());
+    let (model, geometry) = (domain.model(), domain.geometry().unwrap());
     let k = QuerySize::new(2, 5).unwrap();
     let best = optimal(model, model.prior(), k).unwrap().query.evoi;
     let g = greedy(model, model.prior(), k, &GreedyOptions::default()).unwrap().query.evoi;
     assert!(best + 1e-9 >= g && g >= 0.0);
     let runner = Runner::new(model, Some(&geometry), MethodOptions::default());
     for method in Method::EXAMPLES {
-        let r = runner.run(method, model.prior(), k, 5).unwrap();
+        let r = runner.run(method, model.prior(), k.get(), 5).unwrap();
         let tol = 1e-9 * best.abs().max(r.value_without_asking.abs());
         assert!(
             r.evoi >= -tol && r.evoi <= best + tol,

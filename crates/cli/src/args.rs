@@ -1,14 +1,17 @@
-//! The command line's shared arguments and their parsing: output formats, greedy backends and
-//! trajectory options, `--about-equal`, `--belief`, `--starts`, and loading a domain from a
-//! path or standard input.
+//! The command line's shared arguments and their parsing. Every setting is optional here: a
+//! flag left out takes the library's default (`evoi_methods::Settings::default`, or
+//! `evoi_session::SessionSettings::new` for sessions), or the transcript's value on `--resume`,
+//! where a flag that contradicts the transcript is an error naming both values.
 
-use std::io;
+use std::io::{self, Read as _};
+use std::path::Path;
 
-use anyhow::Context as _;
+use anyhow::{Context as _, bail};
 use clap::ValueEnum;
-use evoi_domain_file::{LoadedDomain, load, load_str};
-use evoi_methods::StartStates;
-use evoi_policy_query::{GreedyBackend, GreedyOptions};
+use evoi_domain::Domain;
+use evoi_domain_file::{load, load_str};
+use evoi_methods::{GreedyBackend, Method, Settings, StartStates};
+use evoi_session::{SessionSettings, Transcript};
 
 #[derive(Clone, Copy, ValueEnum)]
 pub(crate) enum Format {
@@ -16,108 +19,176 @@ pub(crate) enum Format {
     Json,
 }
 
-/// How greedy steps are found.
-#[derive(Clone, Copy, ValueEnum)]
-pub(crate) enum Backend {
-    /// Enumeration while it is cheap (about 16 candidates on the paper's grid), ascent above.
-    Auto,
-    /// Exact subset enumeration (at most 24 candidates).
-    Enumeration,
-    /// Local ascent with certified bounds (any number of candidates).
-    Ascent,
-    /// The paper's MILP, started from the ascent's policy: certifies or improves each step
-    /// within --time-limit.
-    Milp,
-}
-
-/// Options of greedy steps shared by `query` and `elicit`.
+/// The operator model the robot assumes, and the trajectory and greedy settings: shared by
+/// `query`, `elicit`, `serve` and `simulate`.
 #[derive(clap::Args)]
-pub(crate) struct GreedyArgs {
-    /// How each greedy step is found (greedy, best-known, and query-projection).
-    #[arg(long, value_enum, default_value = "auto")]
-    pub(crate) backend: Backend,
-    /// Seconds the MILP may spend on one step (`--backend milp`); it then keeps the best policy
-    /// found, never worse than the ascent's.
+pub(crate) struct MethodArgs {
+    /// Boltzmann rationality of the operator (the robot's model and simulated answers): the
+    /// inverse temperature on the plan's value (policy queries) or on minus the expected
+    /// distance from her own path (trajectory queries); `none` is the noiseless operator.
+    #[arg(long, value_parser = parse_beta)]
+    pub(crate) beta: Option<Optional>,
+    /// The operator may answer "about equal" (`=`) when her two best options are within this
+    /// fraction of the largest difference options can have: of a candidate's range of plan
+    /// values for plans, of the largest distance between two paths for paths. The robot
+    /// models that answer, so the posterior stays right. `off` removes the answer.
+    #[arg(long, value_parser = parse_about_equal)]
+    pub(crate) about_equal: Option<Optional>,
+    /// How each greedy step is found (greedy, best-known, and query-projection): auto
+    /// (enumeration while it is cheap, about 16 candidates on the paper's grid; the ascent
+    /// above), enumeration (exact, at most 24 candidates), ascent (local ascent with certified
+    /// bounds, any number of candidates) or milp (the paper's MILP started from the ascent's
+    /// policy: it certifies or improves each step within --time-limit).
+    #[arg(long, value_parser = parse_backend)]
+    pub(crate) backend: Option<GreedyBackend>,
+    /// Seconds the MILP may spend on one step (`--backend milp`, greedy-milp); it then keeps
+    /// the best policy found, never worse than the ascent's.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) time_limit: Option<f64>,
     /// Trajectory methods: the start states scored: `auto` (every state up to 10,000 of them,
     /// else a sample of 1,000), `all`, `reachable:H` (within H steps of the start) or
     /// `sample:N[:SEED]`.
-    #[arg(long, default_value = "auto", value_parser = parse_starts)]
-    pub(crate) starts: StartStates,
-    /// Trajectory methods: steps per trajectory (the paper's l = 4). On a tabular model two
-    /// trajectories are compared by the number of steps at which their states differ.
-    #[arg(long, default_value_t = std::num::NonZeroUsize::new(4).unwrap_or(std::num::NonZeroUsize::MIN))]
-    pub(crate) length: std::num::NonZeroUsize,
+    #[arg(long, value_parser = parse_starts)]
+    pub(crate) starts: Option<StartStates>,
+    /// Trajectory methods: steps per trajectory. On a tabular model two trajectories are
+    /// compared by the number of steps at which their states differ.
+    #[arg(long)]
+    pub(crate) length: Option<usize>,
+    /// Trajectory methods: sampled queries per start state.
+    #[arg(long)]
+    pub(crate) samples: Option<usize>,
 }
 
-/// What shapes a session's questions, shared by `elicit` and `serve`.
+/// A value that may be `none` / `off`: `--beta none`, `--about-equal off`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Optional(pub(crate) Option<f64>);
+
+fn parse_beta(text: &str) -> Result<Optional, String> {
+    if text == "none" {
+        return Ok(Optional(None));
+    }
+    text.parse::<f64>().map(|b| Optional(Some(b))).map_err(|_| "expected a rationality >= 0, or none".into())
+}
+
+pub(crate) fn parse_about_equal(text: &str) -> Result<Optional, String> {
+    if text == "off" {
+        return Ok(Optional(None));
+    }
+    text.parse::<f64>().map(|f| Optional(Some(f))).map_err(|_| {
+        "expected a fraction in [0, 1] of the largest difference options can have, or off".into()
+    })
+}
+
+fn parse_backend(text: &str) -> Result<GreedyBackend, String> {
+    text.parse::<GreedyBackend>().map_err(|e| e.to_string())
+}
+
+fn parse_starts(text: &str) -> Result<StartStates, String> {
+    text.parse::<StartStates>().map_err(|e| e.to_string())
+}
+
+/// A setting as the command line writes it.
+fn shown(value: Option<f64>, none: &str) -> String {
+    value.map_or_else(|| none.to_string(), |v| v.to_string())
+}
+
+/// Refuses `--flag given` when a transcript holds `saved`.
+fn same<T: PartialEq>(
+    flag: &str,
+    given: Option<T>,
+    saved: &T,
+    show: impl Fn(&T) -> String,
+) -> anyhow::Result<()> {
+    match given {
+        Some(g) if g != *saved => bail!(
+            "--resume: {flag} {} contradicts the transcript, which was made with {flag} {}; leave {flag} out to \
+             continue the session as it was made",
+            show(&g),
+            show(saved)
+        ),
+        _ => Ok(()),
+    }
+}
+
+impl MethodArgs {
+    /// `settings` with the flags given.
+    pub(crate) fn apply(&self, mut settings: Settings) -> Settings {
+        if let Some(Optional(b)) = self.beta {
+            settings.beta = b;
+        }
+        if let Some(Optional(f)) = self.about_equal {
+            settings.about_equal = f;
+        }
+        settings.backend = self.backend.unwrap_or(settings.backend);
+        settings.time_limit = self.time_limit.or(settings.time_limit);
+        settings.starts = self.starts.unwrap_or(settings.starts);
+        settings.length = self.length.unwrap_or(settings.length);
+        settings.samples = self.samples.unwrap_or(settings.samples);
+        settings
+    }
+
+    /// Refuses a flag that contradicts the settings a transcript was made with.
+    pub(crate) fn check_resume(&self, saved: &Settings) -> anyhow::Result<()> {
+        same("--beta", self.beta.map(|b| b.0), &saved.beta, |b| shown(*b, "none"))?;
+        same("--about-equal", self.about_equal.map(|f| f.0), &saved.about_equal, |f| shown(*f, "off"))?;
+        same("--backend", self.backend, &saved.backend, GreedyBackend::to_string)?;
+        same("--time-limit", self.time_limit.map(Some), &saved.time_limit, |t| shown(*t, "none"))?;
+        same("--starts", self.starts, &saved.starts, StartStates::to_string)?;
+        same("--length", self.length, &saved.length, usize::to_string)?;
+        same("--samples", self.samples, &saved.samples, usize::to_string)
+    }
+}
+
+/// What shapes a session's questions and when it stops, shared by `elicit` and `serve`.
 #[derive(clap::Args)]
 pub(crate) struct SessionArgs {
+    /// Options per question.
+    #[arg(long, short)]
+    pub(crate) k: Option<usize>,
+    /// How to choose each question, as for `query`.
+    #[arg(long)]
+    pub(crate) method: Option<Method>,
     /// At most this many rounds.
-    #[arg(long, default_value_t = 5)]
-    pub(crate) rounds: usize,
+    #[arg(long)]
+    pub(crate) rounds: Option<usize>,
     /// Stop when the next query's EVOI falls below this.
-    #[arg(long, default_value_t = 1e-9, allow_negative_numbers = true)]
-    pub(crate) min_evoi: f64,
-    /// Boltzmann rationality of the operator (the robot's model and simulated answers): the
-    /// inverse temperature on the plan's value (policy queries) or on minus the expected
-    /// distance from her own path (trajectory queries); none is the noiseless operator.
     #[arg(long, allow_negative_numbers = true)]
-    pub(crate) beta: Option<f64>,
-    /// The operator may answer "about equal" (`=`) when her two best options are within this
-    /// fraction of the largest difference options can have: of a candidate's range of plan
-    /// values for plans, of the largest distance between two paths for paths. The robot
-    /// models that answer, so the posterior stays right. `off` removes the answer.
-    #[arg(long, default_value = "0.02", value_parser = parse_about_equal)]
-    pub(crate) about_equal: AboutEqualArg,
+    pub(crate) min_evoi: Option<f64>,
     /// Seed of the methods' draws (and of a simulated operator's).
-    #[arg(long, default_value_t = 0)]
-    pub(crate) seed: u64,
+    #[arg(long)]
+    pub(crate) seed: Option<u64>,
     #[command(flatten)]
-    pub(crate) greedy: GreedyArgs,
+    pub(crate) method_args: MethodArgs,
 }
 
 impl SessionArgs {
-    /// The session's options: `method` (by default query-projection on grid worlds, greedy
-    /// otherwise), k, the seed, and the methods' options with the operator models.
-    pub(crate) fn options(
-        &self,
-        domain: &LoadedDomain,
-        k: usize,
-        method: Option<evoi_methods::Method>,
-    ) -> anyhow::Result<evoi_session::SessionOptions> {
-        use evoi_methods::Method;
-        let method = method.unwrap_or(if domain.geometry.is_some() {
-            Method::QueryProjection
-        } else {
-            Method::Greedy
-        });
-        let (operator, trajectory_operator) =
-            evoi_cli::operator_models(self.beta, self.about_equal.0, domain, self.greedy.length)?;
-        let methods = evoi_methods::MethodOptions {
-            greedy: self.greedy.options()?,
-            operator,
-            trajectory_operator,
-            starts: self.greedy.starts,
-            length: self.greedy.length,
-            ..evoi_methods::MethodOptions::default()
-        };
-        Ok(evoi_session::SessionOptions { k, method, seed: self.seed, methods })
+    /// The session's settings: the library's defaults for a session a person answers, with the
+    /// flags given ("about equal" within 2% unless `--about-equal` says otherwise).
+    pub(crate) fn settings(&self, domain: &Domain) -> SessionSettings {
+        let base = SessionSettings::new(domain);
+        SessionSettings {
+            method: self.method.unwrap_or(base.method),
+            k: self.k.unwrap_or(base.k),
+            seed: self.seed.unwrap_or(base.seed),
+            rounds: self.rounds.unwrap_or(base.rounds),
+            min_evoi: self.min_evoi.or(base.min_evoi),
+            options: self.method_args.apply(base.options),
+        }
     }
-}
 
-/// `--about-equal`: a fraction of the value scale, or off.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct AboutEqualArg(pub(crate) Option<f64>);
-
-pub(crate) fn parse_about_equal(text: &str) -> Result<AboutEqualArg, String> {
-    if text == "off" {
-        return Ok(AboutEqualArg(None));
-    }
-    match text.parse::<f64>() {
-        Ok(f) if f.is_finite() && (0.0..=1.0).contains(&f) => Ok(AboutEqualArg(Some(f))),
-        _ => Err("expected a fraction in [0, 1] of the value scale, or off".into()),
+    /// The transcript's settings, after checking that no flag contradicts them; `--rounds`
+    /// and `--min-evoi` may change (a resumed session may go on for longer).
+    pub(crate) fn resumed(&self, transcript: &Transcript) -> anyhow::Result<SessionSettings> {
+        let saved = &transcript.settings;
+        same("--method", self.method, &saved.method, Method::name)?;
+        same("--k", self.k, &saved.k, usize::to_string)?;
+        same("--seed", self.seed, &saved.seed, u64::to_string)?;
+        self.method_args.check_resume(&saved.options)?;
+        Ok(SessionSettings {
+            rounds: self.rounds.unwrap_or(saved.rounds),
+            min_evoi: self.min_evoi.or(saved.min_evoi),
+            ..saved.clone()
+        })
     }
 }
 
@@ -128,67 +199,51 @@ pub(crate) fn parse_candidate(text: &str, other: &str) -> anyhow::Result<usize> 
         .with_context(|| format!("--operator {text:?}: expected `{other}` or `candidate:I`"))
 }
 
-/// `--belief`: a JSON list of weights, or a file holding one.
+/// `--belief`: a JSON list of weights (normalised, as Python's beliefs are), or a file holding
+/// one.
 pub(crate) fn parse_belief(text: &str, n: usize) -> anyhow::Result<evoi_query::Belief> {
     let trimmed = text.trim_start();
     let json = if trimmed.starts_with('[') {
         text.to_string()
     } else {
-        std::fs::read_to_string(text)
+        read_bounded(Path::new(text), "--belief")
             .with_context(|| format!("--belief {text}: not a JSON list, and not a readable file"))?
     };
     let weights: Vec<f64> = serde_json::from_str(&json)
         .with_context(|| format!("--belief: expected a JSON list of {n} weights, for example [1, 1, 0]"))?;
     if weights.len() != n {
-        anyhow::bail!("--belief: {} weights given for {n} candidates", weights.len());
+        bail!("--belief: {} weights given for {n} candidates", weights.len());
     }
     evoi_query::Belief::from_weights(weights).context("--belief")
 }
 
-pub(crate) fn parse_starts(text: &str) -> Result<StartStates, String> {
-    let number = |v: &str| v.parse::<u64>().map_err(|_| format!("{v:?} is not a whole number"));
-    let parts: Vec<&str> = text.split(':').collect();
-    match parts.as_slice() {
-        ["auto"] => Ok(StartStates::Auto),
-        ["all"] => Ok(StartStates::All),
-        ["reachable", h] => Ok(StartStates::Reachable { steps: number(h)? as usize }),
-        ["sample", n] | ["sample", n, _] => {
-            let count = std::num::NonZeroUsize::new(number(n)? as usize).ok_or("sample:N needs N >= 1")?;
-            let seed = if let ["sample", _, seed] = parts.as_slice() { number(seed)? } else { 0 };
-            Ok(StartStates::Sample { count, seed })
-        }
-        _ => Err("expected auto, all, reachable:H or sample:N[:SEED]".into()),
-    }
-}
+/// Largest domain file, belief file or standard input read, in bytes.
+pub(crate) const MAX_INPUT_BYTES: u64 = 1 << 30;
 
-impl GreedyArgs {
-    pub(crate) fn options(&self) -> anyhow::Result<GreedyOptions> {
-        let mut options = GreedyOptions {
-            backend: match self.backend {
-                Backend::Auto => GreedyBackend::Auto,
-                Backend::Enumeration => GreedyBackend::Enumeration,
-                Backend::Ascent => GreedyBackend::Ascent,
-                Backend::Milp => GreedyBackend::Milp,
-            },
-            warm_start: true,
-            ..GreedyOptions::default()
-        };
-        if let Some(seconds) = self.time_limit {
-            if !(seconds.is_finite() && seconds > 0.0 && seconds <= 1e9) {
-                anyhow::bail!("--time-limit {seconds}: expected a number of seconds in (0, 1e9]");
-            }
-            options.solver = options.solver.with_time_limit(std::time::Duration::from_secs_f64(seconds))?;
-        }
-        Ok(options)
+/// A file's text, at most [`MAX_INPUT_BYTES`] of it.
+fn read_bounded(path: &Path, what: &str) -> anyhow::Result<String> {
+    let file = std::fs::File::open(path).with_context(|| format!("{what} {}", path.display()))?;
+    let mut text = String::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_string(&mut text)
+        .with_context(|| format!("{what} {}", path.display()))?;
+    if text.len() as u64 > MAX_INPUT_BYTES {
+        bail!("{what} {}: longer than {MAX_INPUT_BYTES} bytes", path.display());
     }
+    Ok(text)
 }
 
 /// Loads a domain file, or standard input for `-`.
-pub(crate) fn load_domain(file: &std::path::Path) -> anyhow::Result<LoadedDomain> {
+pub(crate) fn load_domain(file: &Path) -> anyhow::Result<Domain> {
     if file.as_os_str() == "-" {
         let mut text = String::new();
-        io::Read::read_to_string(&mut io::stdin(), &mut text)
+        io::stdin()
+            .take(MAX_INPUT_BYTES + 1)
+            .read_to_string(&mut text)
             .context("reading the domain from standard input")?;
+        if text.len() as u64 > MAX_INPUT_BYTES {
+            bail!("standard input: longer than {MAX_INPUT_BYTES} bytes");
+        }
         return Ok(load_str(&text, "<stdin>")?);
     }
     Ok(load(file)?)

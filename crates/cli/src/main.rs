@@ -7,17 +7,14 @@ use std::path::PathBuf;
 mod args;
 
 use anyhow::Context as _;
-use args::{
-    AboutEqualArg, Format, GreedyArgs, SessionArgs, load_domain, parse_about_equal, parse_belief,
-    parse_candidate,
-};
-use clap::{Parser, Subcommand};
+use args::{Format, MethodArgs, SessionArgs, load_domain, parse_belief, parse_candidate};
+use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 use evoi_cli::{
-    ElicitOptions, Operator, SimulateOptions, Style, check_study_dir, choose, elicit, likely_path,
-    operator_models, regret_curves, render, reward_panels, runner, simulate, state_path, to_csv, to_json,
-    to_svg, write_study,
+    Operator, SimulateOptions, Style, check_study_dir, choose, elicit, flag_error, likely_path,
+    regret_curves, render, reward_panels, runner, simulate, state_path, to_csv, to_svg, write_study,
 };
-use evoi_methods::{Method, MethodOptions};
+use evoi_methods::{Method, QueryKind, Settings, describe_operator};
+use evoi_session::{QueryRecord, Session, SessionSettings, TranscriptFile};
 
 #[derive(Parser)]
 #[command(
@@ -49,8 +46,8 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "greedy,random")]
         methods: Vec<Method>,
         /// Rounds per session.
-        #[arg(long, default_value_t = 5)]
-        rounds: usize,
+        #[arg(long)]
+        rounds: Option<usize>,
         /// Sessions per method and true candidate, with seeds --seed, --seed + 1, ...
         #[arg(long, default_value_t = 10)]
         seeds: usize,
@@ -60,14 +57,6 @@ enum Command {
         /// `all` (every candidate in turn is the truth) or `candidate:I`.
         #[arg(long, default_value = "all")]
         operator: String,
-        /// Boltzmann rationality of the simulated operators and of the robot's model of them,
-        /// as for `elicit`; none is the noiseless operator.
-        #[arg(long, allow_negative_numbers = true)]
-        beta: Option<f64>,
-        /// The "about equal" answer, as for `elicit` (a fraction, or off; off by default here, so
-        /// that simulated operators always pick an option).
-        #[arg(long, default_value = "off", value_parser = parse_about_equal)]
-        about_equal: AboutEqualArg,
         /// Worker threads (default: all cores); the results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
@@ -75,7 +64,7 @@ enum Command {
         #[arg(long, default_value = "evoi-simulate")]
         out: PathBuf,
         #[command(flatten)]
-        greedy: GreedyArgs,
+        method_args: MethodArgs,
     },
     /// Elicitation in a browser: serves a page that draws each question and takes the answer as
     /// a click, over the same sessions as `elicit`.
@@ -85,12 +74,10 @@ enum Command {
     Serve {
         /// A domain file.
         file: PathBuf,
-        /// Options per question.
-        #[arg(long, short, default_value_t = 2)]
-        k: usize,
-        /// How to choose each question, as for `elicit`.
+        /// Every new session continues the session this transcript saved (written by `elicit`,
+        /// the page or Python), with its settings.
         #[arg(long)]
-        method: Option<Method>,
+        resume: Option<PathBuf>,
         /// The address to listen on. Only this machine can reach the default; any other address
         /// is warned about.
         #[arg(long, default_value = "127.0.0.1")]
@@ -143,16 +130,16 @@ enum Command {
         k: usize,
         /// How to choose it: optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N,
         /// sampling-pool-N, query-projection, belief-change, disagreement or random.
-        #[arg(long, default_value = "greedy")]
+        #[arg(long, default_value_t = Method::Greedy)]
         method: Method,
         /// Seed of the method's random draws.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Output format.
+        /// Output format (JSON schema `evoi-query/2`, docs/CLI-JSON.md).
         #[arg(long, value_enum, default_value = "text")]
         format: Format,
         #[command(flatten)]
-        greedy: GreedyArgs,
+        method_args: MethodArgs,
     },
     /// Ask a sequence of queries, update the belief after each answer, and show the final plan.
     #[command(
@@ -167,24 +154,18 @@ enum Command {
         /// A domain file, or `-` to read it from standard input (then only a simulated operator
         /// can answer).
         file: PathBuf,
-        /// Options per query.
-        #[arg(long, short)]
-        k: usize,
-        /// How to choose each query, as for `query` (default: query-projection on grid worlds,
-        /// greedy otherwise).
-        #[arg(long)]
-        method: Option<Method>,
         /// `human` (answers from standard input) or `candidate:I` (a simulated operator with
-        /// candidate I's reward, 0-based).
-        #[arg(long, default_value = "human")]
-        operator: String,
+        /// candidate I's reward, 0-based). Default: human, or the transcript's on --resume.
+        #[arg(long)]
+        operator: Option<String>,
         /// Start from this belief instead of the file's prior: a JSON list of weights, one per
         /// candidate (for example `[1, 1, 0]`), or a file holding one.
         #[arg(long)]
         belief: Option<String>,
-        /// Continue the session saved in this transcript: its rounds are kept and the next
-        /// question is chosen for its last belief (pass the same --method, --k and --seed).
-        /// The transcript is rewritten in place unless --transcript names another file.
+        /// Continue the session saved in this transcript: its settings and rounds are kept and
+        /// the next question is chosen for its last belief (a flag that contradicts the
+        /// transcript is an error; --rounds and --min-evoi may change). The transcript is
+        /// rewritten in place unless --transcript names another file.
         #[arg(long)]
         resume: Option<PathBuf>,
         /// Draw what the rewards mark before the first question: each named feature's cells
@@ -215,8 +196,49 @@ fn main() -> std::process::ExitCode {
     }
 }
 
+/// The library's defaults of the options a command leaves out, for its help text: `session`
+/// for commands a person answers (`elicit`, `serve`).
+fn defaults_help(session: bool) -> String {
+    let (base, about_equal) = if session {
+        let s = SessionSettings::with_method(Method::Greedy);
+        let line = format!(
+            "--k {}, --method query-projection on grid worlds and greedy otherwise, --rounds {}, --min-evoi {}, --seed {}, ",
+            s.k,
+            s.rounds,
+            s.min_evoi.map_or_else(|| "none".into(), |m| m.to_string()),
+            s.seed
+        );
+        (line, s.options.about_equal)
+    } else {
+        (String::new(), Settings::default().about_equal)
+    };
+    let d = Settings::default();
+    format!(
+        "Defaults (the library's): {base}--beta {}, --about-equal {}, --backend {}, --starts {}, --length {}, --samples {}, --time-limit none.",
+        d.beta.map_or_else(|| "none (the noiseless operator)".into(), |b| b.to_string()),
+        about_equal.map_or_else(|| "off".into(), |f| f.to_string()),
+        d.backend,
+        d.starts,
+        d.length,
+        d.samples,
+    )
+}
+
+/// The command line, with each command's defaults added to its help.
+fn parse() -> Cli {
+    let mut command = Cli::command();
+    for (name, session) in [("query", false), ("simulate", false), ("elicit", true), ("serve", true)] {
+        command = command.mut_subcommand(name, |c| {
+            let examples = c.get_after_help().map(|h| h.to_string()).unwrap_or_default();
+            c.after_help(format!("{}\n\n{examples}", defaults_help(session)))
+        });
+    }
+    let matches = command.get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 fn run() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+    let cli = parse();
     let stdout = io::stdout();
     let mut out = stdout.lock();
     match cli.command {
@@ -228,30 +250,27 @@ fn run() -> anyhow::Result<()> {
             seeds,
             seed,
             operator,
-            beta,
-            about_equal,
             threads,
             out: dir,
-            greedy,
+            method_args,
         } => {
             let domain = load_domain(&file)?;
-            let n = domain.model.num_candidates();
+            let n = domain.model().num_candidates();
             let truths = match operator.as_str() {
                 "all" => (0..n).collect(),
                 other => vec![parse_candidate(other, "all")?],
             };
-            let (operator, trajectory_operator) =
-                operator_models(beta, about_equal.0, &domain, greedy.length)?;
-            let methods_options = MethodOptions {
-                greedy: greedy.options()?,
-                operator,
-                trajectory_operator,
-                starts: greedy.starts,
-                length: greedy.length,
-                ..MethodOptions::default()
+            let base = SessionSettings::with_method(Method::Greedy);
+            // Simulated operators always pick an option unless --about-equal says otherwise.
+            let session = SessionSettings {
+                k,
+                rounds: rounds.unwrap_or(base.rounds),
+                options: method_args.apply(Settings::default()),
+                ..base
             };
-            let options =
-                SimulateOptions { k, methods: methods.clone(), rounds, seeds, seed, truths, methods_options };
+            let options = SimulateOptions { session, methods: methods.clone(), seeds, seed, truths };
+            let operator = evoi_cli::runner(&domain, options.session.options.validate().map_err(flag_error)?)
+                .operator_model(QueryKind::Policy)?;
             let jobs = (methods.len() * options.truths.len() * seeds) as u64;
             let bar = indicatif::ProgressBar::new(jobs);
             bar.set_style(indicatif::ProgressStyle::with_template(
@@ -263,14 +282,14 @@ fn run() -> anyhow::Result<()> {
             check_study_dir(&dir)?;
             let rows = pool.install(|| simulate(&domain, &options, &|| bar.inc(1)))?;
             bar.finish_and_clear();
-            let title = format!(
-                "{}: regret against answers (k = {k})",
-                domain.name.as_deref().unwrap_or("simulated users")
-            );
+            let title =
+                format!("{}: regret against answers (k = {k})", domain.name().unwrap_or("simulated users"));
             write_study(&dir, &to_csv(&rows), &to_svg(&rows, &methods, &title)?)?;
+            writeln!(out, "Simulated operators: {}.", describe_operator(&operator, QueryKind::Policy))?;
             // Regret is >= 0; a mean below zero by rounding (relative to the value scale) shows as 0.
-            let scale = domain.model.candidate_optima()?.value_scale();
+            let scale = domain.model().candidate_optima()?.value_scale();
             let shown = |x: f64| if x.abs() <= 1e-12 * scale { 0.0 } else { x };
+            let rounds = options.session.rounds;
             writeln!(out, "{:<18} {:>12} {:>18}", "method", "regret at 0", format!("regret after {rounds}"))?;
             for (m, curve) in regret_curves(&rows, &methods) {
                 let (first, last) = (curve[0], curve[curve.len() - 1]);
@@ -290,12 +309,18 @@ fn run() -> anyhow::Result<()> {
                 dir.join("simulate.svg").display()
             )?;
         }
-        Command::Serve { file, k, method, host, port, session, max_sessions, idle_minutes } => {
+        Command::Serve { file, resume, host, port, session, max_sessions, idle_minutes } => {
             let domain = load_domain(&file)?;
+            let (settings, resume) = match resume {
+                Some(path) => {
+                    let transcript = TranscriptFile::read(&path)?;
+                    (session.resumed(&transcript)?, Some(transcript))
+                }
+                None => (session.settings(&domain), None),
+            };
             let options = evoi_cli::serve::ServeOptions {
-                session: session.options(&domain, k, method)?,
-                rounds: session.rounds,
-                min_evoi: session.min_evoi,
+                settings,
+                resume,
                 max_sessions,
                 idle: std::time::Duration::from_secs(idle_minutes.saturating_mul(60)),
             };
@@ -303,12 +328,11 @@ fn run() -> anyhow::Result<()> {
             evoi_cli::serve::serve(&app, &host, port, &mut out)?;
         }
         Command::Completions { shell } => {
-            use clap::CommandFactory as _;
             clap_complete::generate(shell, &mut Cli::command(), "evoi", &mut out);
         }
         Command::Solve { file, format, show_rewards } => {
             let domain = load_domain(&file)?;
-            let model = &domain.model;
+            let model = domain.model();
             let plan = model.optimal_for(model.prior())?.policy;
             let values = model.values(&plan)?;
             if let Format::Json = format {
@@ -316,7 +340,7 @@ fn run() -> anyhow::Result<()> {
                 writeln!(out)?;
                 return Ok(());
             }
-            if let Some(name) = &domain.name {
+            if let Some(name) = &domain.name() {
                 writeln!(out, "{name}")?;
             }
             writeln!(
@@ -325,7 +349,7 @@ fn run() -> anyhow::Result<()> {
                 model.prior_value()?
             )?;
             for ((name, v), p) in
-                domain.candidate_names.iter().zip(&values).zip(model.prior().probabilities())
+                domain.candidate_names().iter().zip(&values).zip(model.prior().probabilities())
             {
                 writeln!(out, "  {name:<24} prior {p:.3}  value {v:.4}")?;
             }
@@ -342,34 +366,25 @@ fn run() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Query { file, k, method, seed, format, greedy } => {
-            let options = MethodOptions {
-                greedy: greedy.options()?,
-                starts: greedy.starts,
-                length: greedy.length,
-                ..MethodOptions::default()
-            };
+        Command::Query { file, k, method, seed, format, method_args } => {
+            let options = method_args.apply(Settings::default()).validate().map_err(flag_error)?;
             let domain = load_domain(&file)?;
-            let belief = domain.model.prior().clone();
-            // As `elicit` does: at most one option per candidate with weight, and a note when
-            // fewer options are asked than --k.
-            let support = belief.support().count().max(1);
-            let chosen = choose(&runner(&domain, options), &belief, k.min(support), method, seed)
+            let belief = domain.model().prior().clone();
+            let chosen = choose(&runner(&domain, options), &belief, k, method, seed)
                 .with_context(|| file.display().to_string())?;
             let r = &chosen.result;
-            let shown = r.num_options();
-            let fewer = evoi_session::fewer_options_note(r.method.kind(), shown, k, support);
             match format {
                 Format::Json => {
-                    serde_json::to_writer_pretty(&mut out, &to_json(&domain, &belief, &chosen)?)?;
+                    let record = QueryRecord::new(&domain, &belief, r, chosen.seconds)?;
+                    serde_json::to_writer_pretty(&mut out, &record)?;
                     writeln!(out)?;
-                    if let Some(note) = fewer {
+                    if let Some(note) = r.fewer_note() {
                         eprintln!("evoi: {note}");
                     }
                 }
                 Format::Text => {
-                    write!(out, "{}", render(&domain, &chosen, &Style::detect()))?;
-                    if let Some(note) = fewer {
+                    write!(out, "{}", render(&domain, r, &Style::detect()))?;
+                    if let Some(note) = r.fewer_note() {
                         writeln!(out, "{note}")?;
                     }
                     let eus = r.eus.map_or_else(|| "-".to_string(), |e| format!("{e:.6}"));
@@ -378,45 +393,80 @@ fn run() -> anyhow::Result<()> {
                         "EUS {eus}, EPU {:.6}, EVOI {:.6} (value without asking {:.6}), chosen in {:.4} s",
                         r.epu, r.evoi, r.value_without_asking, chosen.seconds
                     )?;
+                    writeln!(
+                        out,
+                        "These numbers are for {}.",
+                        describe_operator(&r.operator, r.method.kind())
+                    )?;
                     if let (Some(bound), Some(gap)) = (r.epu_upper_bound, r.relative_gap()) {
                         writeln!(
                             out,
-                            "No {k}-option policy query has EPU above {bound:.6} (relative gap {gap:.2e})"
+                            "No {}-option policy query has EPU above {bound:.6} (relative gap {gap:.2e})",
+                            r.num_options()
                         )?;
                     }
                 }
             }
         }
-        Command::Elicit { file, k, method, operator, belief, resume, show_rewards, transcript, session } => {
-            if file.as_os_str() == "-" && operator == "human" {
+        Command::Elicit { file, operator, belief, resume, show_rewards, transcript, session } => {
+            if file.as_os_str() == "-" && operator.as_deref().is_none_or(|o| o == "human") && resume.is_none()
+            {
                 anyhow::bail!(
                     "elicit -: the domain comes from standard input, so a person cannot answer there; \
                      give the file's path, or a simulated --operator candidate:I"
                 );
             }
             let domain = load_domain(&file)?;
-            let options = session.options(&domain, k, method)?;
-            let belief = belief.map(|b| parse_belief(&b, domain.model.num_candidates())).transpose()?;
-            let seed = options.seed;
-            let options = ElicitOptions {
-                k,
-                method: options.method,
-                rounds: session.rounds,
-                min_evoi: session.min_evoi,
-                seed,
-                methods: options.methods,
-                transcript,
-                belief,
-                resume,
-                style: Style::detect(),
-                show_rewards,
+            let simulated = operator
+                .as_deref()
+                .filter(|o| *o != "human")
+                .map(|o| parse_candidate(o, "human"))
+                .transpose()?;
+            let (mut session, path) = match &resume {
+                Some(path) => {
+                    if belief.is_some() {
+                        anyhow::bail!(
+                            "--belief and --resume: a resumed session starts from its transcript's belief; give one of them"
+                        );
+                    }
+                    let saved = TranscriptFile::read(path)?;
+                    let settings = session.resumed(&saved)?;
+                    if let Some(op) = &operator {
+                        let made = saved
+                            .simulated_operator
+                            .map_or_else(|| "human".to_string(), |t| format!("candidate:{t}"));
+                        if *op != made {
+                            anyhow::bail!(
+                                "--resume: --operator {op} contradicts the transcript, which was made with --operator {made}; \
+                                 leave --operator out to continue the session as it was made"
+                            );
+                        }
+                    }
+                    let mut resumed = Session::resume(&domain, &saved).context("--resume")?;
+                    resumed.set_limits(settings.rounds, settings.min_evoi).map_err(flag_error)?;
+                    (resumed, transcript.clone().or_else(|| resume.clone()))
+                }
+                None => {
+                    let settings = session.settings(&domain);
+                    let start = match &belief {
+                        Some(b) => parse_belief(b, domain.model().num_candidates())?,
+                        None => domain.model().prior().clone(),
+                    };
+                    let mut new = Session::new(&domain, settings, start).map_err(flag_error)?;
+                    if let Some(truth) = simulated {
+                        new = new.with_simulated_operator(truth).context("--operator")?;
+                    }
+                    (new, transcript.clone())
+                }
             };
+            let file_out = path.as_deref().map(TranscriptFile::new).transpose()?;
             let stdin = io::stdin();
-            let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match operator.as_str() {
-                "human" => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },
-                other => Operator::Simulated { candidate: parse_candidate(other, "human")?, seed },
+            let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match session.simulated_operator() {
+                None => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },
+                Some(_) => Operator::Simulated,
             };
-            elicit(&domain, &options, &mut op, &mut out).with_context(|| file.display().to_string())?;
+            elicit(&mut session, file_out.as_ref(), &mut op, &Style::detect(), show_rewards, &mut out)
+                .with_context(|| file.display().to_string())?;
         }
     }
     Ok(())

@@ -2,49 +2,21 @@
 //! drawn cell by cell on the grid with their steps in order and a legend, wrapped to the
 //! terminal's width and optionally coloured, and beliefs as names with probabilities.
 
-use evoi_domain_file::LoadedDomain;
+use evoi_domain::Domain;
 use evoi_grid::{Cell, DrawOptions, render_panels_with};
 use evoi_mdp::{Mdp, Policy, StateId};
 use evoi_methods::Asked;
 use evoi_query::Belief;
 
-use crate::Chosen;
+use evoi_methods::MethodResult;
 
-/// The most likely path of a policy from the start: the most probable successor at each step,
-/// until a terminal state, or until it enters a state it visited before (from there it repeats
-/// itself, the policy being deterministic).
-pub fn likely_path(mdp: &Mdp, policy: &Policy) -> Vec<StateId> {
-    let mut s = start_state(mdp);
-    let mut path = vec![s];
-    let mut seen = std::collections::HashSet::from([s]);
-    for _ in 0..mdp.num_states() {
-        if mdp.is_terminal(s) || (path.len() > 1 && !seen.insert(s)) {
-            break;
-        }
-        let (succ, probs) = mdp.successors(s, policy.action(s));
-        let best =
-            probs.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0))).map_or(0, |x| x.0);
-        s = StateId::new(succ[best]);
-        path.push(s);
-    }
-    path
-}
-
-/// The most likely start state (of equally likely ones, the last listed).
-pub(crate) fn start_state(mdp: &Mdp) -> StateId {
-    mdp.start_distribution().max_by(|a, b| a.1.total_cmp(&b.1)).map_or(StateId::new(0), |x| x.0)
-}
+pub(crate) use evoi_domain::start_state;
+pub use evoi_domain::{likely_path, state_number};
 
 /// A state's cell on the grid as `[x, y]` (x east, y north from the south-west corner).
 pub(crate) fn cell_xy(g: evoi_grid::Geometry, s: StateId) -> [usize; 2] {
     let c = g.cell(s);
     [c.x, c.y]
-}
-
-/// A state as the user numbered it: the original state of an unrolled finite-horizon model (the
-/// time step is its position along a path).
-pub fn state_number(mdp: &Mdp, s: StateId) -> usize {
-    mdp.layer_of(s).map_or(s.index(), |(_, base)| base.index())
 }
 
 /// Paths longer than this many states are written as their first states and their last.
@@ -185,7 +157,7 @@ pub fn colourise(text: &str) -> String {
 /// A drawing of panels for a person: wrapped, marked by step, with the legend under it and
 /// colours if the style has them.
 pub fn draw(
-    domain: &LoadedDomain,
+    domain: &Domain,
     geometry: evoi_grid::Geometry,
     start: Option<StateId>,
     panels: &[(String, Vec<Cell>, char)],
@@ -197,9 +169,9 @@ pub fn draw(
 }
 
 /// A plan drawn along its most likely path from the start, under `title`; `None` without a grid.
-pub fn draw_plan(domain: &LoadedDomain, plan: &Policy, title: &str, style: &Style) -> Option<String> {
-    let g = domain.geometry?;
-    let mdp = domain.model.mdp();
+pub fn draw_plan(domain: &Domain, plan: &Policy, title: &str, style: &Style) -> Option<String> {
+    let g = domain.geometry()?;
+    let mdp = domain.model().mdp();
     let path: Vec<Cell> = likely_path(mdp, plan).iter().skip(1).map(|&s| g.cell(s)).collect();
     let start = mdp.start_distribution().next().map(|x| x.0);
     Some(draw(domain, g, start, &[(title.to_string(), path, '*')], style))
@@ -208,13 +180,13 @@ pub fn draw_plan(domain: &LoadedDomain, plan: &Policy, title: &str, style: &Styl
 /// The background of a grid drawing: `S` at the start, `#` on terminal cells, `+` where some
 /// candidate has a positive reward, `-` where all rewards are negative, `.` elsewhere.
 pub(crate) fn background(
-    domain: &LoadedDomain,
+    domain: &Domain,
     geometry: evoi_grid::Geometry,
     start: Option<StateId>,
 ) -> impl Fn(Cell) -> char + '_ {
     let cells = geometry.width * geometry.height;
     let marks = domain.cell_marks();
-    let mdp = domain.model.mdp();
+    let mdp = domain.model().mdp();
     move |c: Cell| {
         let s = geometry.state(c);
         if Some(s) == start {
@@ -228,15 +200,15 @@ pub(crate) fn background(
 }
 
 /// The query as text for a person.
-pub fn render(domain: &LoadedDomain, chosen: &Chosen, style: &Style) -> String {
-    let mdp = domain.model.mdp();
+pub fn render(domain: &Domain, result: &MethodResult, style: &Style) -> String {
+    let mdp = domain.model().mdp();
     let describe = |states: &[StateId]| -> Vec<Cell> {
-        domain.geometry.map(|g| states.iter().map(|&s| g.cell(s)).collect()).unwrap_or_default()
+        domain.geometry().map(|g| states.iter().map(|&s| g.cell(s)).collect()).unwrap_or_default()
     };
-    match &chosen.result.asked {
+    match &result.asked {
         Asked::Policies { policies, .. } => {
             let paths: Vec<Vec<StateId>> = policies.iter().map(|p| likely_path(mdp, p)).collect();
-            match domain.geometry {
+            match domain.geometry() {
                 Some(g) => {
                     let start = paths.first().and_then(|p| p.first().copied());
                     let panels: Vec<(String, Vec<Cell>, char)> = paths
@@ -261,7 +233,7 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen, style: &Style) -> String {
             }
         }
         Asked::Trajectories { query: q, .. } => {
-            let Some(g) = domain.geometry else {
+            let Some(g) = domain.geometry() else {
                 // A tabular model: each option as its states after the start.
                 let mut text =
                     format!("Each option starts at state {} and visits:\n", state_number(mdp, q.start));
@@ -282,7 +254,7 @@ pub fn render(domain: &LoadedDomain, chosen: &Chosen, style: &Style) -> String {
             text.push_str(&format!("Each option starts at S = ({}, {}) and moves:\n", c.x, c.y));
             for (j, t) in q.trajectories.iter().enumerate() {
                 let moves: Vec<&str> =
-                    t.steps().iter().map(|(a, _)| domain.moves[a.index()].as_str()).collect();
+                    t.steps().iter().map(|(a, _)| domain.action_names()[a.index()].as_str()).collect();
                 text.push_str(&format!("  {}: {}\n", j + 1, moves.join(", ")));
             }
             text
@@ -296,23 +268,25 @@ pub const REWARD_PANELS: usize = 12;
 /// What the rewards mark, for `--show-rewards`: each named feature's cells (`x`), or, for a
 /// domain without features, each candidate's rewarded (`+`) and penalised (`-`) cells; at most
 /// [`REWARD_PANELS`] panels.
-pub fn reward_panels(domain: &LoadedDomain, style: &Style) -> String {
-    let Some(g) = domain.geometry else {
+pub fn reward_panels(domain: &Domain, style: &Style) -> String {
+    let Some(g) = domain.geometry() else {
         return "This model has no grid, so its rewards cannot be drawn.\n".into();
     };
     let cells = g.width * g.height;
     let blank = |_: Cell| '.';
-    let (panels, of): (Vec<(String, Vec<Cell>, char)>, usize) = if !domain.features.is_empty() {
+    let (panels, of): (Vec<(String, Vec<Cell>, char)>, usize) = if !domain.features().is_empty() {
         let panels = domain
-            .features
+            .features()
             .iter()
             .take(REWARD_PANELS)
             .map(|f| (f.name.clone(), f.cells.iter().map(|&c| g.cell(StateId::new(c as u32))).collect(), 'x'))
             .collect();
-        (panels, domain.features.len())
+        (panels, domain.features().len())
     } else {
         let mut panels = Vec::new();
-        for (name, values) in domain.candidate_names.iter().zip(&domain.cell_values).take(REWARD_PANELS / 2) {
+        for (name, values) in
+            domain.candidate_names().iter().zip(domain.cell_values()).take(REWARD_PANELS / 2)
+        {
             let pick = |positive: bool| -> Vec<Cell> {
                 (0..cells.min(values.len()))
                     .filter(|&c| if positive { values[c] > 0.0 } else { values[c] < 0.0 })
@@ -322,7 +296,7 @@ pub fn reward_panels(domain: &LoadedDomain, style: &Style) -> String {
             panels.push((format!("{name} +"), pick(true), '+'));
             panels.push((format!("{name} -"), pick(false), '-'));
         }
-        (panels, 2 * domain.cell_values.len())
+        (panels, 2 * domain.cell_values().len())
     };
     if panels.is_empty() {
         return "This domain's rewards are not given cell by cell, so they cannot be drawn.\n".into();
@@ -336,9 +310,9 @@ pub fn reward_panels(domain: &LoadedDomain, style: &Style) -> String {
 }
 
 /// `name: p` for every candidate with positive probability.
-pub fn format_belief(domain: &LoadedDomain, belief: &Belief) -> String {
+pub fn format_belief(domain: &Domain, belief: &Belief) -> String {
     domain
-        .candidate_names
+        .candidate_names()
         .iter()
         .zip(belief.probabilities())
         .filter(|(_, p)| **p > 0.0)

@@ -6,31 +6,27 @@
 use std::path::Path;
 
 use anyhow::{Context as _, bail};
-use evoi_domain_file::LoadedDomain;
-use evoi_methods::{Method, MethodOptions};
-use evoi_session::{Session, SessionOptions, Status};
+use evoi_domain::Domain;
+use evoi_methods::Method;
+use evoi_session::{Session, SessionSettings, Status};
 use plotters::prelude::*;
 use rayon::prelude::*;
-
-use crate::regret;
 
 /// What a study runs.
 #[derive(Debug, Clone)]
 pub struct SimulateOptions {
-    /// Options per question.
-    pub k: usize,
+    /// Every session's settings but its method and seed: k, the rounds, the method settings
+    /// with the operator model (the simulated operators answer by it). A study never stops a
+    /// session for a low EVOI.
+    pub session: SessionSettings,
     /// The methods compared.
     pub methods: Vec<Method>,
-    /// Rounds per session.
-    pub rounds: usize,
     /// Seeds per (method, true candidate): seed, seed + 1, ...
     pub seeds: usize,
     /// The first seed.
     pub seed: u64,
     /// The true candidates (default: every candidate in turn).
     pub truths: Vec<usize>,
-    /// The methods' options, with the operator model (the simulated operators answer by it).
-    pub methods_options: MethodOptions,
 }
 
 /// One row of the study's CSV: after `round` answers (0: before any question).
@@ -54,20 +50,21 @@ pub struct SimulatedRound {
 pub const SIMULATE_HEADER: &str = "method,truth,seed,round,regret,belief_on_truth";
 
 /// Runs the study: one session per (method, truth, seed), in parallel; rows in that order, then
-/// by round. A session whose belief becomes certain keeps its last regret for the rounds left.
+/// by round. A session that stops early (a certain belief) keeps its last regret for the rounds
+/// left.
 pub fn simulate(
-    domain: &LoadedDomain,
+    domain: &Domain,
     options: &SimulateOptions,
     progress: &(dyn Fn() + Sync),
 ) -> anyhow::Result<Vec<SimulatedRound>> {
-    let n = domain.model.num_candidates();
+    let n = domain.model().num_candidates();
     if let Some(&t) = options.truths.iter().find(|&&t| t >= n) {
         bail!("--operator candidate:{t}: the domain has {n} candidates (0-based)");
     }
-    if options.methods.is_empty() || options.seeds == 0 || options.rounds == 0 {
+    if options.methods.is_empty() || options.seeds == 0 || options.session.rounds == 0 {
         bail!("simulate needs at least one method, one seed and one round");
     }
-    domain.model.candidate_optima()?;
+    domain.model().candidate_optima()?;
     let jobs: Vec<(Method, usize, u64)> = options
         .methods
         .iter()
@@ -91,45 +88,37 @@ pub fn simulate(
 }
 
 fn one_session(
-    domain: &LoadedDomain,
+    domain: &Domain,
     options: &SimulateOptions,
     method: Method,
     truth: usize,
     seed: u64,
 ) -> anyhow::Result<Vec<SimulatedRound>> {
-    let model = &domain.model;
-    let session_options =
-        SessionOptions { k: options.k, method, seed, methods: options.methods_options.clone() };
-    let mut session = Session::new(model, Some(domain.distance()), session_options, model.prior().clone())?;
-    let row = |round: usize, belief: &evoi_query::Belief| -> anyhow::Result<SimulatedRound> {
-        Ok(SimulatedRound {
-            method,
-            truth,
-            seed,
-            round,
-            regret: regret(model, belief, truth)?,
-            belief_on_truth: belief.probabilities()[truth],
-        })
+    let settings = SessionSettings { method, seed, min_evoi: None, ..options.session.clone() };
+    let mut session =
+        Session::new(domain, settings, domain.model().prior().clone())?.with_simulated_operator(truth)?;
+    let row = |round: usize, belief: &evoi_query::Belief, regret: f64| SimulatedRound {
+        method,
+        truth,
+        seed,
+        round,
+        regret,
+        belief_on_truth: belief.probabilities()[truth],
     };
-    let mut rows = vec![row(0, session.belief())?];
-    for round in 1..=options.rounds {
-        let asking = session.prepare()? == Status::Asking;
+    let initial = session.transcript().initial_regret.context("a simulated session's regret")?;
+    let mut rows = vec![row(0, session.belief(), initial)];
+    for round in 1..=options.session.rounds {
         // The operator's answer depends on (seed, round, truth) only: every method meets the
         // same draws, and `evoi elicit --operator candidate:I --seed S` answers alike.
-        let reply = match session.question() {
-            Some(q) if asking => q.simulated_reply(truth, seed),
-            _ => None,
-        };
-        match reply {
-            Some(reply) => {
-                session.answer(reply)?;
-                rows.push(row(round, session.belief())?);
-            }
-            None => {
-                // Certain (or an answer no model gives): the plan no longer changes.
-                let last = rows[rows.len() - 1].clone();
-                rows.push(SimulatedRound { round, ..last });
-            }
+        if session.advance()? == Status::Asking {
+            session.answer_simulated()?;
+            let last = session.rounds().last().context("the answered round")?;
+            let regret = last.record.regret.context("a simulated round's regret")?;
+            rows.push(row(round, &last.after, regret));
+        } else {
+            // Certain: the plan no longer changes.
+            let last = rows[rows.len() - 1].clone();
+            rows.push(SimulatedRound { round, ..last });
         }
     }
     Ok(rows)

@@ -388,8 +388,10 @@ impl SolverOptions {
     }
 }
 
-/// How a solve ended. Not an error: every outcome carries what HiGHS found.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// How a solve ended. Not an error: every outcome carries what HiGHS found. With the `serde`
+/// feature it is written by its variant's name (`"Optimal"`, `"TimeLimit"`, ...).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum SolveStatus {
     /// Proven optimal (within the MIP gap for MILPs).
@@ -410,6 +412,29 @@ pub enum SolveStatus {
     /// HiGHS could not solve the model (a load, model, presolve, solve or postsolve error, or
     /// a status it does not name).
     SolverError,
+}
+
+impl SolveStatus {
+    /// The status's name, as formats write it: `Optimal`, `Infeasible`, `Unbounded`,
+    /// `UnboundedOrInfeasible`, `TimeLimit`, `IterationLimit`, `OtherLimit`, `SolverError`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            SolveStatus::Optimal => "Optimal",
+            SolveStatus::Infeasible => "Infeasible",
+            SolveStatus::Unbounded => "Unbounded",
+            SolveStatus::UnboundedOrInfeasible => "UnboundedOrInfeasible",
+            SolveStatus::TimeLimit => "TimeLimit",
+            SolveStatus::IterationLimit => "IterationLimit",
+            SolveStatus::OtherLimit => "OtherLimit",
+            SolveStatus::SolverError => "SolverError",
+        }
+    }
+}
+
+impl std::fmt::Display for SolveStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// The result of a solve.

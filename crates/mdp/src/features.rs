@@ -88,25 +88,50 @@ impl Features {
         Ok(out)
     }
 
-    /// Phi from per-state entries `(state, feature, value)`, collected on occupying the state
-    /// whatever the action (every action of the state gets the row).
+    /// Phi from per-state entries `(state, feature, value)`, collected as state rewards are
+    /// ([`crate::Reward::from_state_values`]): on occupying a non-terminal state, whatever the
+    /// action, and on arriving at a terminal one. Entries of one (state, feature) add up. Costs
+    /// one pass over the transitions per feature that has entries.
     pub fn from_states(
         mdp: &Mdp,
         d: usize,
         per_layer: bool,
         entries: &[(usize, usize, f64)],
     ) -> Result<Self, MdpError> {
-        let a = mdp.num_actions();
         let states = match mdp.horizon() {
             Some(h) if per_layer => h.base_states,
             _ => mdp.num_states(),
         };
-        let mut pairs = Vec::with_capacity(entries.len() * a);
-        for &(s, f, v) in entries {
+        let mut by_feature: Vec<Vec<(usize, f64)>> = Vec::new();
+        for (i, &(s, f, v)) in entries.iter().enumerate() {
             if s >= states {
                 return Err(MdpError::Length { what: "feature entry state", got: s, expected: states });
             }
-            pairs.extend((0..a).map(|b| (s * a + b, f, v)));
+            if f >= d {
+                return Err(MdpError::Length { what: "feature entry column", got: f, expected: d });
+            }
+            if !v.is_finite() {
+                return Err(MdpError::NotFinite { context: format!("feature entry {i}"), value: v });
+            }
+            if by_feature.len() <= f {
+                by_feature.resize_with(f + 1, Vec::new);
+            }
+            by_feature[f].push((s, v));
+        }
+        let mut pairs = Vec::new();
+        let mut values = vec![0.0; states];
+        for (f, cells) in by_feature.iter().enumerate().filter(|(_, c)| !c.is_empty()) {
+            for &(s, v) in cells {
+                values[s] += v;
+            }
+            for (p, v) in crate::reward::arrival_values(mdp, &values)?.into_iter().enumerate() {
+                if v != 0.0 {
+                    pairs.push((p, f, v));
+                }
+            }
+            for &(s, _) in cells {
+                values[s] = 0.0;
+            }
         }
         Self::new(mdp, d, per_layer, &pairs)
     }

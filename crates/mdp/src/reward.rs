@@ -3,7 +3,7 @@
 use faer::Mat;
 
 use crate::features::{Features, Weights};
-use crate::{Mdp, MdpError, Occupancy};
+use crate::{ActionId, Mdp, MdpError, Occupancy, StateId};
 
 /// A reward r(s, a), one finite number per state-action pair (index [`Mdp::pair`]).
 ///
@@ -45,16 +45,13 @@ impl Reward {
         Ok(Self { scale: scale_of(&values), values })
     }
 
-    /// A reward collected on occupying a state, whatever the action: r(s, a) = values[s].
-    /// For a finite-horizon model, values of the original states are also accepted.
+    /// A reward of states: `values[s]` is collected on occupying a non-terminal state s,
+    /// whatever the action, and on arriving at a terminal state s (which has no actions): a
+    /// goal's reward is collected by the move that reaches it ([`arrival_values`]). For a
+    /// finite-horizon model, values of the original states are also accepted.
     pub fn from_state_values(mdp: &Mdp, values: &[f64]) -> Result<Self, MdpError> {
-        let values = expand(mdp, values.to_vec(), 1, "state reward")?;
-        check_finite(&values, "reward of state")?;
-        let a = mdp.num_actions();
-        Ok(Self {
-            scale: scale_of(&values),
-            values: values.iter().flat_map(|&v| std::iter::repeat_n(v, a)).collect(),
-        })
+        check_finite(values, "reward of state")?;
+        Self::new(mdp, arrival_values(mdp, values)?)
     }
 
     /// An empty buffer for [`RewardSet::weighted_sum_into`], which sizes it.
@@ -101,6 +98,41 @@ fn check_finite(values: &[f64], context: &str) -> Result<(), MdpError> {
 }
 
 /// Repeats per-layer values over the layers of a finite-horizon model.
+/// State values as pair values: per pair (s, a) of a non-terminal state, `values[s]` plus the
+/// value of every terminal state t the move may reach, times its probability P(t | s, a). A
+/// terminal state has no actions, so this is how its value is collected: on arrival. `values`
+/// has one entry per state, or under a finite horizon one per original state (then the result
+/// has one entry per original pair, repeated in every layer by [`Reward::new`]); under a finite
+/// horizon the terminal states are those the user named, not the end of the horizon. Costs one
+/// pass over the transitions.
+pub fn arrival_values(mdp: &Mdp, values: &[f64]) -> Result<Vec<f64>, MdpError> {
+    let actions = mdp.num_actions();
+    let base = mdp.horizon().map_or(mdp.num_states(), |h| h.base_states);
+    let per_layer = values.len() == base && base != mdp.num_states();
+    if values.len() != mdp.num_states() && !per_layer {
+        return Err(MdpError::Length { what: "state reward", got: values.len(), expected: mdp.num_states() });
+    }
+    // The states of layer 0 are the original ones, in order; a state is one the user named
+    // terminal when its original state is terminal in layer 0.
+    let original = |t: usize| if base == 0 { t } else { t % base };
+    let named_terminal = |t: usize| mdp.is_terminal(StateId::from_usize(original(t)));
+    let index = |t: usize| if per_layer { original(t) } else { t };
+    let mut out = vec![0.0; values.len() * actions];
+    for s in (0..values.len()).filter(|&s| !mdp.is_terminal(StateId::from_usize(s))) {
+        for a in 0..actions {
+            let (succ, probs) = mdp.successors(StateId::from_usize(s), ActionId::new(a as u32));
+            let arrival: f64 = succ
+                .iter()
+                .zip(probs)
+                .filter(|&(&t, _)| named_terminal(t as usize))
+                .map(|(&t, &p)| p * values[index(t as usize)])
+                .sum();
+            out[s * actions + a] = values[s] + arrival;
+        }
+    }
+    Ok(out)
+}
+
 fn expand(mdp: &Mdp, values: Vec<f64>, per_state: usize, what: &'static str) -> Result<Vec<f64>, MdpError> {
     let full = mdp.num_states() * per_state;
     if values.len() == full {

@@ -158,6 +158,11 @@ pub trait StateDistance {
     /// d(a, b) >= 0.
     fn distance(&self, a: StateId, b: StateId) -> f64;
 
+    /// The largest distance between two states (an upper bound will do): the unit in which an
+    /// operator's "about equal" between two paths is a fraction (a path of l steps is at most
+    /// l times this from another).
+    fn diameter(&self) -> f64;
+
     /// d(u, v) = sum over steps t of d(u_t, v_t), over the states after the start. Trajectories
     /// of different lengths (one stopped at a terminal state) are compared over the longer one,
     /// the shorter standing still at its last state.
@@ -176,6 +181,10 @@ pub struct DiscreteDistance;
 impl StateDistance for DiscreteDistance {
     fn distance(&self, a: StateId, b: StateId) -> f64 {
         if a == b { 0.0 } else { 1.0 }
+    }
+
+    fn diameter(&self) -> f64 {
+        1.0
     }
 }
 

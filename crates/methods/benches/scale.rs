@@ -6,13 +6,13 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use evoi_mdp::{Solution, solve_into};
 use evoi_methods::{Method, MethodOptions, Runner};
-use evoi_query::{Planner, QuerySize};
+use evoi_query::Planner;
 use evoi_rock::RockKindsConfig;
 
 fn small(c: &mut Criterion) {
     let inst = RockKindsConfig::new(5, 30, 20, 1000).generate(1).expect("instance");
     inst.model.candidate_optima().expect("optima");
-    let k = QuerySize::new(8, 1000).expect("k");
+    let k = 8;
     let mut group = c.benchmark_group("scale_5x30_n1000_d20");
     group.sample_size(10);
     // A fresh runner per iteration: nothing is kept between runs but the candidates' optima.
@@ -42,7 +42,7 @@ fn large(c: &mut Criterion) {
     let policy = planner.solution().policy.clone();
     group.bench_function("values_under_all_candidates", |b| b.iter(|| model.values(black_box(&policy))));
     model.candidate_optima().expect("optima");
-    let k = QuerySize::new(4, 100).expect("k");
+    let k = 4;
     group.sample_size(10);
     group.bench_function("greedy_k4", |b| {
         b.iter(|| {

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use evoi_mdp::{Solution, occupancy, solve_into};
 use evoi_methods::{Method, MethodOptions, Runner};
-use evoi_query::{Planner, QuerySize};
+use evoi_query::Planner;
 use evoi_rock::RockKindsConfig;
 
 fn timed<T>(what: &str, f: impl FnOnce() -> T) -> T {
@@ -23,7 +23,7 @@ fn main() {
             RockKindsConfig::new(5, 30, 20, 1000).generate(1).expect("instance")
         });
         let runner = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
-        let k = QuerySize::new(8, 1000).expect("k");
+        let k = 8;
         let r = timed("5 x 30, n = 1000, d = 20: greedy k = 8 (with the candidate optima)", || {
             runner.run(Method::Greedy, inst.model.prior(), k, 0).expect("greedy")
         });
@@ -51,7 +51,7 @@ fn main() {
         timed("candidate optima", || model.candidate_optima().map(|_| ()).expect("optima"));
         println!("  distinct optima {}", model.candidate_optima().expect("optima").distinct_policies().len());
         let runner = Runner::new(model, Some(&inst.geometry), MethodOptions::default());
-        let k = QuerySize::new(4, 100).expect("k");
+        let k = 4;
         let r = timed("greedy k = 4", || runner.run(Method::Greedy, model.prior(), k, 0).expect("greedy"));
         println!("  EVOI {:.6}, relative gap {:?}", r.evoi, r.relative_gap());
         let r = timed("query projection k = 4", || {

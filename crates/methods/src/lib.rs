@@ -1,27 +1,36 @@
-//! One way to run a query method: a [`Method`] names it, [`MethodOptions`] hold the options of
-//! its family (validated when built), and [`Runner::run`] runs any method for a model, a belief,
-//! k, an operator model and a seed, returning one [`MethodResult`]. The command line and the
-//! reproduction of the figures both call it, so adding a method means adding it here.
+//! One way to run a query method: a [`Method`] names it, [`Settings`] are what a user sets for
+//! it (the operator model among them), checked once into [`MethodOptions`], and [`Runner::run`]
+//! runs any method for a model, a belief, k and a seed, returning one [`MethodResult`]: the
+//! query (k capped at the candidates with weight, a policy asked once), its exact scores under
+//! the operator model, and why it asks fewer options than asked for. Every front end (the
+//! command line, the browser server, Python, the reproduction of the figures) calls it, so
+//! adding a method means adding it here.
 //!
 //! ```
 //! use evoi_methods::{Method, MethodOptions, Runner};
-//! use evoi_query::QuerySize;
 //! use evoi_rock::{RewardSetting, RockConfig};
 //!
 //! let inst = RockConfig::paper(5, RewardSetting::One).generate(7).unwrap();
 //! let runner = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
-//! let k = QuerySize::new(2, 5).unwrap();
-//! let greedy = runner.run("greedy".parse().unwrap(), inst.model.prior(), k, 0).unwrap();
-//! let optimal = runner.run(Method::Optimal, inst.model.prior(), k, 0).unwrap();
+//! let greedy = runner.run("greedy".parse().unwrap(), inst.model.prior(), 2, 0).unwrap();
+//! let optimal = runner.run(Method::Optimal, inst.model.prior(), 2, 0).unwrap();
 //! assert!(greedy.evoi <= optimal.evoi + 1e-9 * optimal.epu.abs());
+//! // Seven options asked of five candidates: five at most, and the result says why.
+//! let capped = runner.run(Method::Greedy, inst.model.prior(), 7, 0).unwrap();
+//! assert!(capped.num_options() <= 5 && capped.fewer_note().is_some());
 //! ```
 
 mod method;
 mod run;
+mod settings;
 
+pub use evoi_policy_query::GreedyBackend;
 pub use evoi_trajectory::StartStates;
 pub use method::{Method, QueryKind};
-pub use run::{Asked, MethodOptions, MethodResult, Runner};
+pub use run::{Asked, Fewer, MethodOptions, MethodResult, Runner};
+pub use settings::{
+    MAX_LENGTH, MAX_SAMPLES, MAX_TIME_LIMIT, Operator, SESSION_ABOUT_EQUAL, Settings, describe_operator,
+};
 
 /// What can go wrong when naming or running a method.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -32,6 +41,19 @@ pub enum MethodError {
     Unknown {
         /// The name given.
         name: String,
+    },
+    /// A query of no options (k = 0).
+    #[error("a query needs at least one option (k = 0)")]
+    NoOptions,
+    /// A setting out of range.
+    #[error("{name} = {value}: expected {expected}")]
+    Setting {
+        /// The setting, as [`Settings`] names it.
+        name: &'static str,
+        /// The value given.
+        value: String,
+        /// What is expected.
+        expected: String,
     },
     /// `sampling-0` or `sampling-pool-0`.
     #[error("the Sampling baselines need at least one sample (sampling-N or sampling-pool-N with N >= 1)")]

@@ -4,6 +4,8 @@ use std::fmt;
 use std::num::NonZeroUsize;
 use std::str::FromStr;
 
+use evoi_policy_query::{MAX_OPTIMAL_CANDIDATES, PolicyQueryError};
+
 use crate::MethodError;
 
 /// A query method. Its name ([`Method::name`], [`FromStr`]) is the same in the figures' CSVs,
@@ -36,8 +38,9 @@ pub enum Method {
     Random,
 }
 
-/// Whether a method asks about policies or trajectories.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Whether a method asks about policies or trajectories (written `policy` or `trajectory`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum QueryKind {
     /// k policies, each drawn along its most likely path.
     Policy,
@@ -122,6 +125,20 @@ impl Method {
         }
     }
 
+    /// Refuses a method that cannot serve `n` candidates (`optimal` past
+    /// [`MAX_OPTIMAL_CANDIDATES`]), naming the methods that can.
+    pub fn check_candidates(&self, n: usize) -> Result<(), MethodError> {
+        if *self == Method::Optimal && n > MAX_OPTIMAL_CANDIDATES {
+            return Err(MethodError::PolicyQuery(PolicyQueryError::TooManyCandidates {
+                method: "optimal",
+                n,
+                max: MAX_OPTIMAL_CANDIDATES,
+                instead: "best-known (greedy, then query iteration, with an upper bound on the optimum and the gap) or greedy",
+            }));
+        }
+        Ok(())
+    }
+
     /// Whether its queries are certified: an upper bound on the EPU of every k-option policy
     /// query comes with them.
     pub fn has_bound(&self) -> bool {
@@ -154,5 +171,18 @@ impl FromStr for Method {
             .into_iter()
             .find(|m| !matches!(m, Method::Sampling(_) | Method::SamplingPool(_)) && m.fixed_name() == s)
             .ok_or_else(|| MethodError::Unknown { name: s.to_string() })
+    }
+}
+
+impl serde::Serialize for Method {
+    /// By its name, as the CSVs and the command line write it.
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&self.name())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Method {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        String::deserialize(deserializer)?.parse().map_err(serde::de::Error::custom)
     }
 }

@@ -18,10 +18,11 @@ use evoi_trajectory::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{Method, MethodError};
+use crate::{Method, MethodError, Operator, QueryKind};
 
-/// The options of every method family; the defaults are the paper's. Each field's type admits
-/// only valid values, so a run never fails on its options.
+/// The options of every method family, checked ([`crate::Settings::validate`] builds them from
+/// a user's settings); the defaults are the paper's. Each field's type admits only valid
+/// values, so a run never fails on its options.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodOptions {
     /// Greedy steps (greedy, greedy-qi, best-known, and the policy query that query projection
@@ -38,27 +39,37 @@ pub struct MethodOptions {
     pub starts: StartStates,
     /// How the operator answers. Trajectory methods choose and score their queries under it;
     /// policy methods choose for the noiseless operator (their definition) and are scored under
-    /// it.
-    pub operator: OperatorModel,
-    /// The operator model of trajectory queries when it differs from `operator`: a no-preference
-    /// threshold is in the units of the options' scores, values for policies and distances for
-    /// trajectories, so the two kinds may need different ones.
-    pub trajectory_operator: Option<OperatorModel>,
+    /// it. Its "about equal" fraction becomes a threshold in each query kind's own units
+    /// ([`Runner::operator_model`]).
+    pub operator: Operator,
 }
 
 impl Default for MethodOptions {
     fn default() -> Self {
         let trajectory = TrajectoryOptions::default();
         Self {
-            greedy: GreedyOptions::default(),
+            // As `Settings::validate` builds them: the MILP backend starts from the ascent.
+            greedy: GreedyOptions { warm_start: true, ..GreedyOptions::default() },
             length: NonZeroUsize::new(DEFAULT_LENGTH).unwrap_or(NonZeroUsize::MIN),
             samples: trajectory.samples,
             final_query: trajectory.final_query,
             starts: StartStates::default(),
-            operator: OperatorModel::noiseless(),
-            trajectory_operator: None,
+            operator: Operator::NOISELESS,
         }
     }
+}
+
+/// Why a query asks fewer options than were asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fewer {
+    /// Only this many candidates have weight, and a query asks at most one option per
+    /// candidate with weight.
+    Support {
+        /// Candidates with weight.
+        support: usize,
+    },
+    /// No further distinct option serves any candidate better.
+    Distinct,
 }
 
 /// What a query asks.
@@ -87,6 +98,14 @@ pub enum Asked {
 pub struct MethodResult {
     /// The method that chose it.
     pub method: Method,
+    /// The seed of its draws.
+    pub seed: u64,
+    /// Options asked for (the k given; the query may have fewer, see [`MethodResult::fewer`]).
+    pub asked_for: usize,
+    /// Why it asks fewer options than asked for, if it does.
+    pub fewer: Option<Fewer>,
+    /// The operator model its responses and scores are for.
+    pub operator: OperatorModel,
     /// The query.
     pub asked: Asked,
     /// P(answer j | candidate r).
@@ -111,12 +130,29 @@ pub struct MethodResult {
 }
 
 impl MethodResult {
-    /// Options asked (distinct: a method never repeats one, but it may ask fewer than k).
+    /// Options asked (a policy query never repeats one; any query may ask fewer than k).
     pub fn num_options(&self) -> usize {
         match &self.asked {
             Asked::Policies { policies, .. } => policies.len(),
             Asked::Trajectories { query, .. } => query.trajectories.len(),
         }
+    }
+
+    /// Why fewer options are asked than were asked for, in words; `None` when none are missing.
+    pub fn fewer_note(&self) -> Option<String> {
+        let (shown, asked_for) = (self.num_options(), self.asked_for);
+        let what = match self.method.kind() {
+            QueryKind::Policy => "plans",
+            QueryKind::Trajectory => "paths",
+        };
+        self.fewer.map(|fewer| match fewer {
+            Fewer::Support { support } => format!(
+                "Only {support} candidate rewards have weight, so {shown} {what} are asked about rather than {asked_for}."
+            ),
+            Fewer::Distinct => format!(
+                "Only {shown} distinct {what} are worth asking about: no further one serves any candidate better ({asked_for} asked for)."
+            ),
+        })
     }
 
     /// (upper bound - EPU) / |upper bound|, for methods with a bound.
@@ -126,8 +162,8 @@ impl MethodResult {
 }
 
 /// Runs methods on one model. What does not depend on the belief (each candidate's optimum,
-/// the trajectory context with its marginals) is built on first use and kept, so a sequence of
-/// runs under changing beliefs solves each candidate once.
+/// the operator models, the trajectory context with its marginals) is built on first use and
+/// kept, so a sequence of runs under changing beliefs solves each candidate once.
 pub struct Runner<'a> {
     model: &'a RewardUncertainMdp,
     distance: Option<&'a (dyn StateDistance + Sync)>,
@@ -164,6 +200,30 @@ impl<'a> Runner<'a> {
         &self.options
     }
 
+    /// The operator model of queries of `kind`: the options' rationality, and their "about
+    /// equal" fraction of the largest difference two options of that kind can have: for plans,
+    /// of the largest range of a candidate's values (max over r of V*_r - min_r, unchanged when
+    /// a reward is shifted); for paths, of the largest distance between two paths (the length
+    /// times the distance's diameter).
+    pub fn operator_model(&self, kind: QueryKind) -> Result<OperatorModel, MethodError> {
+        let scale = match (self.options.operator.about_equal(), kind) {
+            (None, _) => 0.0,
+            (Some(_), QueryKind::Policy) => {
+                let optima = self.model.candidate_optima()?;
+                optima
+                    .max_values()
+                    .iter()
+                    .zip(optima.min_values())
+                    .fold(0.0_f64, |m, (hi, lo)| m.max(hi - lo))
+            }
+            (Some(_), QueryKind::Trajectory) => {
+                let diameter = self.distance.map_or(1.0, |d| d.diameter());
+                diameter * self.options.length.get() as f64
+            }
+        };
+        self.options.operator.model(scale)
+    }
+
     /// The trajectory context, built on the first call.
     pub fn trajectory_context(&self, method: Method) -> Result<&TrajectoryContext<'a>, MethodError> {
         if let Some(c) = self.context.get() {
@@ -171,14 +231,41 @@ impl<'a> Runner<'a> {
         }
         let distance = self.distance.ok_or_else(|| MethodError::NoDistance { method: method.name() })?;
         let built = TrajectoryContext::new(self.model, distance, self.options.length.get())?
-            .with_operator(self.options.trajectory_operator.unwrap_or(self.options.operator))
+            .with_operator(self.operator_model(QueryKind::Trajectory)?)
             .with_start_states(self.options.starts);
         Ok(self.context.get_or_init(|| built))
     }
 
-    /// Runs `method` for `belief` with at most `k` options; every random draw comes from ChaCha8
-    /// streams of `seed`.
+    /// Runs `method` for `belief` asking for `k` options; every random draw comes from ChaCha8
+    /// streams of `seed`. The query asks at most one option per candidate with weight, so k
+    /// is capped at their number ([`MethodResult::fewer`] says so), and a policy query asks
+    /// each policy once (the one place every method passes through).
     pub fn run(
+        &self,
+        method: Method,
+        belief: &Belief,
+        k: usize,
+        seed: u64,
+    ) -> Result<MethodResult, MethodError> {
+        let model = self.model;
+        if k == 0 {
+            return Err(MethodError::NoOptions);
+        }
+        model.check_belief(belief)?;
+        method.check_candidates(model.num_candidates())?;
+        let support = belief.support().count();
+        let size = QuerySize::new(k.min(support).min(model.num_candidates()), model.num_candidates())?;
+        let mut result = self.choose(method, belief, size, seed)?;
+        result.asked_for = k;
+        result.fewer = match result.num_options() {
+            shown if shown >= k => None,
+            shown if shown == support => Some(Fewer::Support { support }),
+            _ => Some(Fewer::Distinct),
+        };
+        Ok(result)
+    }
+
+    fn choose(
         &self,
         method: Method,
         belief: &Belief,
@@ -186,7 +273,6 @@ impl<'a> Runner<'a> {
         seed: u64,
     ) -> Result<MethodResult, MethodError> {
         let (model, greedy_options) = (self.model, &self.options.greedy);
-        model.check_query(belief, k)?;
         let (query, steps) = match method {
             Method::Optimal => (optimal(model, belief, k)?.query, Vec::new()),
             Method::Greedy => {
@@ -223,7 +309,8 @@ impl<'a> Runner<'a> {
             Method::Disagreement => return self.trajectory(method, disagreement, belief, k, seed),
             Method::Random => return self.trajectory(method, random_query, belief, k, seed),
         };
-        let operator = self.options.operator;
+        let query = query.distinct(model, belief)?;
+        let operator = self.operator_model(QueryKind::Policy)?;
         let (responses, eus, epu, evoi) = if operator == OperatorModel::noiseless() {
             let values = model.value_matrix(&query.policies)?;
             (operator.responses(&values), query.eus, query.epu, query.evoi)
@@ -234,6 +321,10 @@ impl<'a> Runner<'a> {
         let bound = query.epu_upper_bound.filter(|_| method.has_bound() && !operator.has_no_preference());
         Ok(MethodResult {
             method,
+            seed,
+            asked_for: k.get(),
+            fewer: None,
+            operator,
             value_without_asking: model.best_value(belief)?,
             asked: Asked::Policies { policies: query.policies, subsets: query.subsets, steps },
             responses,
@@ -266,6 +357,10 @@ impl<'a> Runner<'a> {
             run(context, belief, k, &options)?;
         Ok(MethodResult {
             method,
+            seed,
+            asked_for: k.get(),
+            fewer: None,
+            operator: context.operator(),
             asked: Asked::Trajectories { query, heuristic },
             responses,
             eus: None,

@@ -2,8 +2,8 @@
 //! orderings the theory promises, trajectory runs share one context, and trajectory queries are
 //! chosen and scored under the same operator model.
 
-use evoi_methods::{Method, MethodError, MethodOptions, QueryKind, Runner};
-use evoi_query::{Belief, OperatorModel, QuerySize};
+use evoi_methods::{Fewer, Method, MethodError, MethodOptions, Operator, QueryKind, Runner, Settings};
+use evoi_query::{Belief, OperatorModel, score_policy_query};
 use evoi_rock::{RewardSetting, RockConfig};
 use evoi_trajectory::TrajectoryContext;
 
@@ -41,7 +41,7 @@ fn five_trajectory_queries_under_changing_beliefs_solve_each_candidate_once() {
     let model = &inst.model;
     assert_eq!(model.candidate_solves(), 0);
     let runner = Runner::new(model, Some(&inst.geometry), MethodOptions::default());
-    let k = QuerySize::new(2, 10).unwrap();
+    let k = 2;
     let methods = [
         Method::QueryProjection,
         Method::BeliefChange,
@@ -63,9 +63,10 @@ fn trajectory_queries_are_chosen_and_scored_under_the_same_boltzmann_operator() 
     let inst = RockConfig::paper(5, RewardSetting::HalfTwo).generate(11).unwrap();
     let model = &inst.model;
     let operator = OperatorModel::boltzmann(1.5).unwrap();
-    let options = MethodOptions { operator, ..MethodOptions::default() };
+    let options =
+        MethodOptions { operator: Operator::new(Some(1.5), None).unwrap(), ..MethodOptions::default() };
     let runner = Runner::new(model, Some(&inst.geometry), options);
-    let k = QuerySize::new(3, 5).unwrap();
+    let k = 3;
     let context = TrajectoryContext::new(model, &inst.geometry, 4).unwrap().with_operator(operator);
     for method in Method::EXAMPLES.into_iter().filter(|m| m.kind() == QueryKind::Trajectory) {
         let r = runner.run(method, model.prior(), k, 2).unwrap();
@@ -86,7 +87,7 @@ fn trajectory_queries_are_chosen_and_scored_under_the_same_boltzmann_operator() 
 fn policy_methods_on_a_tabular_model_and_trajectory_methods_need_a_distance() {
     let inst = RockConfig::paper(5, RewardSetting::One).generate(1).unwrap();
     let runner = Runner::new(&inst.model, None, MethodOptions::default());
-    let k = QuerySize::new(2, 5).unwrap();
+    let k = 2;
     let best = runner.run(Method::Optimal, inst.model.prior(), k, 0).unwrap();
     for method in Method::EXAMPLES {
         let r = runner.run(method, inst.model.prior(), k, 0);
@@ -108,7 +109,7 @@ fn a_query_under_a_belief_is_the_query_of_the_model_with_that_prior() {
     let inst = RockConfig::paper(5, RewardSetting::OneFive).generate(8).unwrap();
     let belief = Belief::from_weights(vec![0.0, 3.0, 1.0, 2.0, 0.5]).unwrap();
     let moved = inst.model.clone().with_prior(belief.clone()).unwrap();
-    let k = QuerySize::new(2, 5).unwrap();
+    let k = 2;
     let shared = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
     let fresh = Runner::new(&moved, Some(&inst.geometry), MethodOptions::default());
     for method in Method::EXAMPLES {
@@ -127,15 +128,108 @@ fn a_query_under_a_belief_is_the_query_of_the_model_with_that_prior() {
 }
 
 #[test]
-fn a_size_checked_for_another_n_is_refused_by_every_method() {
+fn k_is_capped_at_the_candidates_with_weight_and_the_result_says_why() {
     let inst = RockConfig::paper(5, RewardSetting::One).generate(2).unwrap();
     let runner = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
-    let k = QuerySize::new(8, 10).unwrap();
+    let two = Belief::from_weights(vec![1.0, 0.0, 3.0, 0.0, 0.0]).unwrap();
     for method in Method::EXAMPLES {
-        let err = runner.run(method, inst.model.prior(), k, 0).unwrap_err();
+        let r = runner.run(method, &two, 4, 0).unwrap();
+        assert_eq!(r.asked_for, 4, "{method}");
+        assert!(r.num_options() <= 2, "{method}");
+        let expected = if r.num_options() == 2 { Fewer::Support { support: 2 } } else { Fewer::Distinct };
+        assert_eq!(r.fewer, Some(expected), "{method}");
         assert!(
-            matches!(err, MethodError::Query(evoi_query::QueryError::QueryTooLarge { k: 8, n: 5 })),
-            "{method}: {err}"
+            r.fewer_note().unwrap().contains("4 asked for") || r.fewer_note().unwrap().contains("Only 2")
         );
+        // Eight options of five candidates: five at most, and never an error.
+        let r = runner.run(method, inst.model.prior(), 8, 0).unwrap();
+        assert!(r.num_options() <= 5 && r.fewer.is_some(), "{method}");
+        assert_eq!(runner.run(method, inst.model.prior(), 0, 0).unwrap_err(), MethodError::NoOptions);
     }
+}
+
+#[test]
+fn policy_queries_ask_each_policy_once_and_are_scored_as_asked() {
+    // Under a Boltzmann operator a repeated policy would split its answers. On these seeded
+    // models the optimal partition's blocks sometimes share a policy (seeds 4 and 102 at k = 4,
+    // for example): every policy method's query has distinct policies, and its scores are those
+    // of the query as asked.
+    use rand::SeedableRng;
+    let operator = OperatorModel::boltzmann(2.0).unwrap();
+    let options =
+        MethodOptions { operator: Operator::new(Some(2.0), None).unwrap(), ..MethodOptions::default() };
+    let mut merged = 0;
+    for seed in 0..120u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mdp = evoi_testkit::random_acyclic(&mut rng, 6, 2, 2, 1);
+        let rewards: Vec<_> = (0..5).map(|_| evoi_testkit::random_reward(&mut rng, &mdp)).collect();
+        let model = evoi_query::RewardUncertainMdp::new(mdp, &rewards, Belief::uniform(5).unwrap()).unwrap();
+        let runner = Runner::new(&model, None, options.clone());
+        for method in Method::EXAMPLES.into_iter().filter(|m| m.kind() == QueryKind::Policy) {
+            for k in [3, 4] {
+                let r = runner.run(method, model.prior(), k, seed).unwrap();
+                let evoi_methods::Asked::Policies { policies, subsets, .. } = &r.asked else {
+                    panic!("{method}")
+                };
+                for i in 0..policies.len() {
+                    for j in i + 1..policies.len() {
+                        assert_ne!(policies[i], policies[j], "{method} k = {k} seed {seed}");
+                    }
+                }
+                assert_eq!(subsets.len(), policies.len());
+                merged += usize::from(r.fewer == Some(Fewer::Distinct) && method == Method::Optimal);
+                let scored = score_policy_query(&model, model.prior(), policies, operator).unwrap();
+                assert_eq!(scored.responses, r.responses, "{method}");
+                assert_eq!((scored.epu, scored.evoi), (r.epu, r.evoi), "{method} k = {k} seed {seed}");
+            }
+        }
+    }
+    assert!(merged > 0, "some optimal query had a repeated policy to merge");
+}
+
+#[test]
+fn about_equal_is_a_fraction_of_each_query_kinds_own_scale() {
+    let inst = RockConfig::paper(5, RewardSetting::One).generate(3).unwrap();
+    let settings = Settings { beta: Some(2.0), about_equal: Some(0.1), length: 3, ..Settings::default() };
+    let runner = Runner::new(&inst.model, Some(&inst.geometry), settings.validate().unwrap());
+    let optima = inst.model.candidate_optima().unwrap();
+    let range =
+        optima.max_values().iter().zip(optima.min_values()).map(|(hi, lo)| hi - lo).fold(0.0, f64::max);
+    let plans = runner.operator_model(QueryKind::Policy).unwrap();
+    assert_eq!(plans, OperatorModel::boltzmann(2.0).unwrap().with_no_preference(0.1 * range).unwrap());
+    // Paths of 3 steps on the 5 x 30 grid are at most 3 x (5 + 30 - 2) apart.
+    let paths = runner.operator_model(QueryKind::Trajectory).unwrap();
+    assert_eq!(paths.no_preference(), Some(0.1 * 33.0 * 3.0));
+    // Without a distance, states are 1 apart at most.
+    let tabular = Runner::new(&inst.model, None, settings.validate().unwrap());
+    assert_eq!(tabular.operator_model(QueryKind::Trajectory).unwrap().no_preference(), Some(0.1 * 3.0));
+}
+
+#[test]
+fn settings_are_checked_once_and_read_back_as_written() {
+    assert_eq!(Settings::default().validate().unwrap(), MethodOptions::default());
+    let set = Settings {
+        beta: Some(0.5),
+        about_equal: Some(0.02),
+        length: 6,
+        samples: 7,
+        starts: "sample:30:4".parse().unwrap(),
+        backend: "milp".parse().unwrap(),
+        time_limit: Some(2.5),
+    };
+    let json = serde_json::to_string(&set).unwrap();
+    assert!(json.contains("\"backend\":\"milp\"") && json.contains("\"starts\":\"sample:30:4\""), "{json}");
+    assert_eq!(serde_json::from_str::<Settings>(&json).unwrap(), set);
+    for (bad, name) in [
+        (Settings { beta: Some(-1.0), ..Settings::default() }, "beta"),
+        (Settings { beta: Some(f64::NAN), ..Settings::default() }, "beta"),
+        (Settings { about_equal: Some(1.5), ..Settings::default() }, "about_equal"),
+        (Settings { length: 0, ..Settings::default() }, "length"),
+        (Settings { samples: 0, ..Settings::default() }, "samples"),
+        (Settings { time_limit: Some(0.0), ..Settings::default() }, "time_limit"),
+    ] {
+        let err = bad.validate().unwrap_err();
+        assert!(matches!(err, MethodError::Setting { name: n, .. } if n == name), "{name}: {err}");
+    }
+    assert!(serde_json::from_str::<Settings>(&json.replace("milp", "fast")).is_err());
 }

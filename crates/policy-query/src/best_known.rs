@@ -35,16 +35,8 @@ pub fn best_known(
     options: &GreedyOptions,
 ) -> Result<BestKnownQuery, PolicyQueryError> {
     let g = greedy(model, belief, k, options)?;
-    let iterated = query_iteration(model, belief, &g.query)?;
-    // Drop repeated policies (an answer never goes to a later copy of an earlier option).
-    let (mut policies, mut subsets) = (Vec::new(), Vec::new());
-    for (p, z) in iterated.policies.into_iter().zip(iterated.subsets) {
-        if !policies.contains(&p) {
-            policies.push(p);
-            subsets.push(z);
-        }
-    }
-    let mut query = PolicyQuery::score(model, belief, policies, subsets)?;
+    // Query iteration asks a policy that two options converge to once.
+    let mut query = query_iteration(model, belief, &g.query)?;
     let n = model.num_candidates();
     let columns = query.policies.iter().map(|p| model.values(p)).collect::<Result<Vec<_>, _>>()?;
     let optima = model.candidate_optima()?;

@@ -21,7 +21,7 @@ pub enum PolicyQueryError {
         instead: &'static str,
     },
     /// The MILP of a greedy step ended without an optimal solution.
-    #[error("greedy step {step}: the MILP ended with status {status:?}")]
+    #[error("greedy step {step}: the MILP ended with status {status}")]
     Milp {
         /// Step index (0-based).
         step: usize,
@@ -31,6 +31,12 @@ pub enum PolicyQueryError {
     /// A uniform big-M that is not a finite positive number.
     #[error("big-M = {0}: expected a finite number > 0")]
     BadBigM(f64),
+    /// A greedy backend's name that is none of them.
+    #[error("unknown greedy backend {name:?}: expected auto, enumeration, ascent or milp")]
+    UnknownBackend {
+        /// The name given.
+        name: String,
+    },
     /// A sample count of zero.
     #[error("sampling needs at least one sample")]
     NoSamples,

@@ -40,8 +40,11 @@ pub const GAIN_TOLERANCE: f64 = 1e-9;
 /// 5 x 30 grid, about half a second.
 pub const AUTO_ENUMERATION_BUDGET: f64 = 65_536.0 * 512.0;
 
-/// How each greedy step finds its policy.
+/// How each greedy step finds its policy. Named as formats and the command line write it
+/// ([`GreedyBackend::name`], [`std::str::FromStr`]); with the `serde` feature it is written by
+/// that name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "lowercase"))]
 pub enum GreedyBackend {
     /// The exact enumeration when its estimated cost is within [`AUTO_ENUMERATION_BUDGET`] or
     /// below the ascent's, the ascent otherwise. Never the MILP.
@@ -57,6 +60,20 @@ pub enum GreedyBackend {
 }
 
 impl GreedyBackend {
+    /// Every backend, in the order they are listed.
+    pub const ALL: [GreedyBackend; 4] =
+        [GreedyBackend::Auto, GreedyBackend::Enumeration, GreedyBackend::Ascent, GreedyBackend::Milp];
+
+    /// The backend's name: `auto`, `enumeration`, `ascent` or `milp`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            GreedyBackend::Auto => "auto",
+            GreedyBackend::Enumeration => "enumeration",
+            GreedyBackend::Ascent => "ascent",
+            GreedyBackend::Milp => "milp",
+        }
+    }
+
     /// The backend `Auto` picks for this model and query size.
     pub fn resolve(self, model: &RewardUncertainMdp, k: usize) -> Self {
         if self != Self::Auto {
@@ -102,6 +119,23 @@ impl BigM {
         } else {
             Err(PolicyQueryError::BadBigM(m))
         }
+    }
+}
+
+impl std::fmt::Display for GreedyBackend {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for GreedyBackend {
+    type Err = crate::PolicyQueryError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        GreedyBackend::ALL
+            .into_iter()
+            .find(|b| b.name() == s)
+            .ok_or_else(|| crate::PolicyQueryError::UnknownBackend { name: s.to_string() })
     }
 }
 
@@ -346,7 +380,7 @@ fn run(
     }
     let policies = s.steps.iter().map(|st| st.policy.clone()).collect();
     let subsets = s.steps.iter().map(|st| st.subset.clone()).collect();
-    let statuses = s.steps.iter().filter_map(|st| st.status.clone()).collect();
+    let statuses = s.steps.iter().filter_map(|st| st.status).collect();
     let mut query = PolicyQuery::score(model, belief, policies, subsets)?;
     query.statuses = statuses;
     let exact = s.steps.iter().all(|st| st.relative_gap().is_none_or(|g| g <= GAIN_TOLERANCE))

@@ -1,6 +1,6 @@
 //! Query iteration (Viappiani and Boutilier): replace each policy of a query by the policy
 //! optimal for the posterior of its own answer, until nothing changes. EUS never decreases, and
-//! at the fixed point EPU equals EUS.
+//! at the fixed point EPU equals EUS. Policies that converge to one are asked once.
 
 use evoi_mdp::Policy;
 use evoi_query::{Belief, CandidateSet, OperatorModel, RewardUncertainMdp, posterior};
@@ -42,5 +42,6 @@ pub fn query_iteration(
         subsets = next_subsets;
         eus = next_eus;
     }
-    PolicyQuery::score(model, belief, policies, subsets)
+    // Two policies may converge to one: it is asked once.
+    PolicyQuery::score(model, belief, policies, subsets)?.distinct(model, belief)
 }

@@ -112,6 +112,45 @@ impl PolicyQuery {
         })
     }
 
+    /// The query with each policy asked once: a repeated policy keeps its first position, with
+    /// the union of its copies' subsets, and the query is rescored (under the noiseless
+    /// operator, a repeat takes no answer, so EUS and EPU do not move; a noisy operator's
+    /// answers would split between the copies). Its bounds still hold. Unchanged when no policy
+    /// repeats; every method's query passes through here before it is asked.
+    pub fn distinct(self, model: &RewardUncertainMdp, belief: &Belief) -> Result<Self, PolicyQueryError> {
+        let mut keep: Vec<usize> = Vec::with_capacity(self.policies.len());
+        let mut first_of: Vec<usize> = Vec::with_capacity(self.policies.len());
+        for j in 0..self.policies.len() {
+            match keep.iter().position(|&i| self.policies[i] == self.policies[j]) {
+                Some(at) => first_of.push(at),
+                None => {
+                    first_of.push(keep.len());
+                    keep.push(j);
+                }
+            }
+        }
+        if keep.len() == self.policies.len() {
+            return Ok(self);
+        }
+        let policies: Vec<Policy> = keep.iter().map(|&j| self.policies[j].clone()).collect();
+        let subsets = if self.subsets.len() == self.policies.len() {
+            let mut merged: Vec<CandidateSet> = keep.iter().map(|&j| self.subsets[j].clone()).collect();
+            for (j, &at) in first_of.iter().enumerate() {
+                self.subsets[j].members().for_each(|r| merged[at].insert(r));
+            }
+            merged
+        } else {
+            self.subsets
+        };
+        let scored = Self::score(model, belief, policies, subsets)?;
+        Ok(Self {
+            statuses: self.statuses,
+            bound: self.bound,
+            epu_upper_bound: self.epu_upper_bound,
+            ..scored
+        })
+    }
+
     /// (upper bound - EPU) / upper bound, when the query has a bound: how far its EPU may lie
     /// below the optimal query's.
     pub fn relative_gap(&self) -> Option<f64> {

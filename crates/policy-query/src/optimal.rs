@@ -45,7 +45,8 @@ pub fn optimal_from_table(
     table.check_matches(model, belief)?;
     let (eus, blocks) = best_partition(table, k.get());
     let policies = blocks.iter().map(|b| table.policy(model, b)).collect::<Result<Vec<_>, _>>()?;
-    let mut query = PolicyQuery::score(model, belief, policies, blocks)?;
+    // Blocks whose mean rewards share an optimal policy ask it once.
+    let mut query = PolicyQuery::score(model, belief, policies, blocks)?.distinct(model, belief)?;
     query.epu_upper_bound = Some(query.epu);
     Ok(OptimalQuery { query, eus })
 }

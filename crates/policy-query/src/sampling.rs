@@ -72,19 +72,9 @@ pub fn sampling<R: rand::Rng>(
         }
     }
     let Some((_, chosen)) = best else { return Err(PolicyQueryError::NoSamples) };
-    let mut policies: Vec<Policy> = Vec::new();
-    let mut subsets: Vec<CandidateSet> = Vec::new();
-    for z in &partition_sets[chosen] {
-        let policy = &solved[distinct[z]].0;
-        match policies.iter().position(|p| p == policy) {
-            Some(j) => z.members().for_each(|r| subsets[j].insert(r)),
-            None => {
-                policies.push(policy.clone());
-                subsets.push(z.clone());
-            }
-        }
-    }
-    PolicyQuery::score(model, belief, policies, subsets)
+    let chosen_sets = &partition_sets[chosen];
+    let policies: Vec<Policy> = chosen_sets.iter().map(|z| solved[distinct[z]].0.clone()).collect();
+    PolicyQuery::score(model, belief, policies, chosen_sets.clone())?.distinct(model, belief)
 }
 
 /// Above this many k-sets of sampled policies, the best set is chosen greedily instead of

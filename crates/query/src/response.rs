@@ -124,6 +124,11 @@ impl OperatorModel {
         self.rationality
     }
 
+    /// The "no preference" threshold, if the model has that answer.
+    pub fn no_preference(&self) -> Option<f64> {
+        self.no_preference
+    }
+
     /// Whether the model has a "no preference" answer.
     pub fn has_no_preference(&self) -> bool {
         self.no_preference.is_some()

@@ -300,6 +300,19 @@ impl RewardUncertainMdp {
         Ok(self.rewards.values(&x)?)
     }
 
+    /// The regret under candidate `truth` of the policy optimal for `belief`: V*_truth minus
+    /// that policy's value under `truth` (>= 0 up to rounding).
+    pub fn regret(&self, belief: &Belief, truth: usize) -> Result<f64, QueryError> {
+        let n = self.num_candidates();
+        if truth >= n {
+            return Err(QueryError::Dimension { what: "candidate index", got: truth, expected: n });
+        }
+        self.check_belief(belief)?;
+        let policy = self.optimal_for(belief)?.policy;
+        let values = self.values(&policy)?;
+        Ok(self.candidate_optima()?.max_values()[truth] - values[truth])
+    }
+
     /// The n-by-k matrix of V_r^{pi_j} for the policies of a query.
     pub fn value_matrix(&self, policies: &[Policy]) -> Result<ValueMatrix, QueryError> {
         let columns = policies.iter().map(|p| self.values(p)).collect::<Result<Vec<_>, _>>()?;

@@ -4,9 +4,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use evoi_driving::DrivingConfig;
-use evoi_grid::Geometry;
 use evoi_methods::{MethodOptions, Runner};
-use evoi_query::{QuerySize, RewardUncertainMdp};
 use evoi_rock::RockConfig;
 
 use super::spec::{Cell, Domain, Method, method_seed};
@@ -23,18 +21,14 @@ pub struct Measurement {
     pub seconds: f64,
 }
 
-fn instance(cell: &Cell, seed: u64) -> anyhow::Result<(RewardUncertainMdp, Geometry)> {
+fn instance(cell: &Cell, seed: u64) -> anyhow::Result<evoi_domain::Domain> {
     Ok(match cell.domain {
         Domain::Rock | Domain::RockAuthors => {
             let setting = cell.setting.context("rock cells have a setting")?;
             let protocol = cell.domain.rock_protocol().context("a rock domain has a protocol")?;
-            let inst = RockConfig::with_protocol(protocol, cell.n, setting).generate(seed)?;
-            (inst.model, inst.geometry)
+            RockConfig::with_protocol(protocol, cell.n, setting).domain(seed)?.0
         }
-        Domain::Driving => {
-            let inst = DrivingConfig::default().generate(seed)?;
-            (inst.model, inst.geometry)
-        }
+        Domain::Driving => DrivingConfig::default().domain(seed)?.0,
     })
 }
 
@@ -42,16 +36,16 @@ fn instance(cell: &Cell, seed: u64) -> anyhow::Result<(RewardUncertainMdp, Geome
 /// no method's time includes work another did for it (the candidates' optima aside, which are
 /// solved before any clock starts).
 pub fn measure(cell: &Cell, seed: u64, methods: &[Method]) -> anyhow::Result<Vec<Measurement>> {
-    let (model, geometry) = instance(cell, seed)?;
+    let domain = instance(cell, seed)?;
+    let model = domain.model();
     model.candidate_optima()?;
     let prior = model.prior();
-    let k = QuerySize::new(cell.k, cell.n)?;
     methods
         .iter()
         .map(|&method| {
             let start = Instant::now();
-            let runner = Runner::new(&model, Some(&geometry), MethodOptions::default());
-            let r = runner.run(method, prior, k, method_seed(seed, method))?;
+            let runner = Runner::new(model, Some(domain.distance()), MethodOptions::default());
+            let r = runner.run(method, prior, cell.k, method_seed(seed, method))?;
             let seconds = start.elapsed().as_secs_f64();
             Ok(Measurement { method, evoi: r.evoi, epu: r.epu, eus: r.eus, seconds })
         })

@@ -9,9 +9,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
+use evoi_domain::Domain;
 use evoi_methods::{Method, MethodOptions, Runner};
 use evoi_policy_query::{GreedyBackend, GreedyOptions};
-use evoi_query::QuerySize;
 use evoi_rock::RockKindsConfig;
 
 use crate::manifest::Manifest;
@@ -68,12 +68,7 @@ impl ScaleMethod {
         }
     }
 
-    fn run(
-        self,
-        inst: &evoi_rock::RockKindsInstance,
-        k: QuerySize,
-        seed: u64,
-    ) -> anyhow::Result<(f64, f64, Option<f64>)> {
+    fn run(self, domain: &Domain, k: usize, seed: u64) -> anyhow::Result<(f64, f64, Option<f64>)> {
         let backend = |backend| GreedyOptions { backend, ..GreedyOptions::default() };
         let (method, greedy) = match self {
             ScaleMethod::GreedyEnumeration => (Method::Greedy, backend(GreedyBackend::Enumeration)),
@@ -82,12 +77,10 @@ impl ScaleMethod {
             ScaleMethod::BestKnown => (Method::BestKnown, GreedyOptions::default()),
             ScaleMethod::QueryProjection => (Method::QueryProjection, GreedyOptions::default()),
         };
-        let runner = Runner::new(
-            &inst.model,
-            Some(&inst.geometry),
-            MethodOptions { greedy, ..MethodOptions::default() },
-        );
-        let r = runner.run(method, inst.model.prior(), k, seed)?;
+        let model = domain.model();
+        let runner =
+            Runner::new(model, Some(domain.distance()), MethodOptions { greedy, ..MethodOptions::default() });
+        let r = runner.run(method, model.prior(), k, seed)?;
         Ok((r.evoi, r.epu, r.eus))
     }
 }
@@ -281,13 +274,13 @@ pub fn run(
                 continue;
             }
             let seed = p.seed(base, trial);
-            let inst = p.config().generate(seed)?;
-            inst.model.candidate_optima()?;
-            let k = QuerySize::new(p.k, p.n)?;
+            let (domain, _) = p.config().domain(seed)?;
+            domain.model().candidate_optima()?;
             for m in todo {
                 let start = Instant::now();
-                let (evoi, epu, eus) =
-                    m.run(&inst, k, mix(seed ^ m as u64)).with_context(|| format!("{p:?} {}", m.name()))?;
+                let (evoi, epu, eus) = m
+                    .run(&domain, p.k, mix(seed ^ m as u64))
+                    .with_context(|| format!("{p:?} {}", m.name()))?;
                 let seconds = start.elapsed().as_secs_f64();
                 let stored = |x: f64| format!("{x:.9}").parse().unwrap_or(x);
                 let row = ScaleRow {

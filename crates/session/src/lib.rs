@@ -1,45 +1,62 @@
-//! An elicitation session: rounds of queries, each chosen for the current belief, answered with an
-//! option or "about equal", with undo, and resumable from the beliefs a transcript saved. The
-//! command line (`evoi elicit`, `evoi simulate`) drives this one type, and a browser server or
-//! language bindings are meant to drive it too, so that rounds, answers, undo and posteriors
-//! have one implementation.
+//! An elicitation session and its rules: rounds of queries, each chosen for the current
+//! belief, answered with an option or "about equal" (by a person or a simulated operator), with
+//! undo; when to stop (the rounds, a certain belief, a question worth too little, the operator,
+//! a failed method); which answers count; and the records of every round, written as a
+//! transcript and read back to resume. The command line (`evoi elicit`, `evoi simulate`), the
+//! browser server and the Python bindings are thin layers over this one type.
 //!
 //! ```
-//! use evoi_methods::{Method, MethodOptions};
+//! use evoi_methods::Method;
 //! use evoi_rock::{RewardSetting, RockConfig};
-//! use evoi_session::{Reply, Session, SessionOptions, Status};
-//! let rock = RockConfig::paper(3, RewardSetting::One).generate(7).unwrap();
-//! let options = SessionOptions { k: 2, method: Method::Greedy, seed: 0, methods: MethodOptions::default() };
-//! let mut session = Session::new(&rock.model, None, options, rock.model.prior().clone()).unwrap();
-//! assert_eq!(session.prepare().unwrap(), Status::Asking);
+//! use evoi_session::{Reply, Session, SessionSettings, Status};
+//! let (domain, _) = RockConfig::paper(3, RewardSetting::One).domain(7).unwrap();
+//! let settings = SessionSettings { method: Method::Greedy, ..SessionSettings::new(&domain) };
+//! let mut session = Session::new(&domain, settings, domain.model().prior().clone()).unwrap();
+//! assert_eq!(session.advance().unwrap(), Status::Asking);
 //! let question = session.question().unwrap().clone();
 //! // A simulated operator holding candidate 2's reward answers; the belief is Bayes' rule's.
 //! let reply = question.simulated_reply(2, 0).unwrap();
-//! let after = session.answer(reply).unwrap().after.clone();
+//! session.answer(reply).unwrap();
+//! let after = session.belief().clone();
 //! let index = match reply { Reply::Option(j) => j, Reply::NoPreference => question.options() };
 //! let bayes = evoi_query::posterior(&question.belief, &question.result.responses, index).unwrap();
 //! assert_eq!(Some(after), bayes);
 //! session.undo();
-//! assert_eq!(session.belief(), rock.model.prior());
+//! assert_eq!(session.belief(), domain.model().prior());
+//! // The transcript reads back into the same session.
+//! session.answer(reply).unwrap();
+//! let text = session.transcript().to_json();
+//! let saved = evoi_session::Transcript::from_json(&text, "t.json").unwrap();
+//! let resumed = Session::resume(&domain, &saved).unwrap();
+//! assert_eq!(resumed.belief(), session.belief());
 //! ```
 
+mod file;
 mod question;
+mod record;
+mod rules;
+mod settings;
+mod transcript;
 
-pub use question::{Question, Reply, fewer_options_note};
+pub use file::TranscriptFile;
+pub use question::{Question, Reply};
+pub use record::{OperatorRecord, OptionRecord, QUERY_SCHEMA, QueryRecord, StepRecord};
+pub use rules::{Answered, Status, Stop, Undone};
+pub use settings::{DEFAULT_MIN_EVOI, DEFAULT_ROUNDS, MAX_K, MAX_ROUNDS, SessionSettings, default_method};
+pub use transcript::{
+    AboutEqual, AnswerRecord, MAX_TRANSCRIPT_BYTES, RoundRecord, TRANSCRIPT_SCHEMA, Transcript,
+};
 
-use evoi_mdp::StateDistance;
-use evoi_methods::{Method, MethodError, MethodOptions, Runner};
-use evoi_query::{Belief, QueryError, QuerySize, RewardUncertainMdp, posterior};
+use evoi_domain::Domain;
+use evoi_methods::{MethodError, Runner};
+use evoi_query::{Belief, QueryError};
 
 /// What can go wrong in a session.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SessionError {
-    /// `k` = 0.
-    #[error("a query needs at least one option (k = 0)")]
-    NoOptions,
     /// An answer while no question is open.
-    #[error("no question is open: prepare the next question before answering")]
+    #[error("no question is open: ask for the next question before answering")]
     NoQuestion,
     /// An option number out of range.
     #[error("answer {given}: the question has options 1 to {options}")]
@@ -50,31 +67,57 @@ pub enum SessionError {
         options: usize,
     },
     /// "About equal" under an operator model without that answer.
-    #[error(
-        "\"about equal\" is not an answer this session's operator model has; start it with a no-preference threshold"
-    )]
+    #[error("\"about equal\" is not an answer of this session: start it with an \"about equal\" fraction")]
     NoPreferenceUnavailable,
+    /// A simulated answer in a session without a simulated operator.
+    #[error("no simulated operator answers this session: give the candidate she holds when it starts")]
+    NotSimulated,
+    /// A setting out of range.
+    #[error("{name} = {value}: expected {expected}")]
+    Setting {
+        /// The setting.
+        name: &'static str,
+        /// The value given.
+        value: String,
+        /// What is expected.
+        expected: String,
+    },
+    /// A transcript that cannot be read.
+    #[error("{from}: {message}")]
+    Transcript {
+        /// Where it came from.
+        from: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A path that cannot take a transcript.
+    #[error("{path}: {message}")]
+    TranscriptFile {
+        /// The path given.
+        path: String,
+        /// Why.
+        message: String,
+    },
+    /// A transcript made on another domain.
+    #[error("this transcript was made on another domain: {message}")]
+    OtherDomain {
+        /// How the two differ.
+        message: String,
+    },
+    /// A round of a transcript that does not follow from the rounds before it.
+    #[error("round {round} of the transcript: {message}")]
+    Round {
+        /// The 1-based round (0: the starting belief).
+        round: usize,
+        /// What is wrong.
+        message: String,
+    },
     /// A method failed.
     #[error(transparent)]
     Method(#[from] MethodError),
     /// The query math refused something (a belief of the wrong length, for example).
     #[error(transparent)]
     Query(#[from] QueryError),
-}
-
-/// How the session chooses its questions.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SessionOptions {
-    /// Options asked for per question (fewer when fewer candidates have weight or fewer
-    /// distinct options exist; the question says why).
-    pub k: usize,
-    /// The method choosing each question.
-    pub method: Method,
-    /// Seed of the methods' draws: round r (1-based) uses [`round_seed`]`(seed, r)`.
-    pub seed: u64,
-    /// The methods' options, with the operator model the robot assumes (give it a
-    /// no-preference threshold to allow "about equal").
-    pub methods: MethodOptions,
 }
 
 /// The seed of round `round`'s draws (the method's, and a simulated operator's) in a session
@@ -89,91 +132,144 @@ pub fn round_seed(seed: u64, round: usize) -> u64 {
 pub struct Round {
     /// 1-based round number.
     pub round: usize,
-    /// The question, for rounds asked in this process (`None` for rounds restored from a
+    /// The question, for rounds asked in this process (`None` for rounds resumed from a
     /// transcript).
     pub question: Option<Question>,
     /// The answer.
     pub reply: Reply,
     /// The belief the question was asked under.
     pub before: Belief,
-    /// The belief after the answer (equal to `before` when no candidate could give it).
+    /// The belief after the answer (equal to `before` when no candidate with weight could give
+    /// it, which only a simulated operator's answer may be).
     pub after: Belief,
-    /// Whether some candidate could give this answer (false leaves the belief unchanged).
+    /// Whether some candidate with weight could give this answer.
     pub informative: bool,
+    /// The round as its transcript keeps it.
+    pub record: RoundRecord,
 }
 
-/// Whether there is a question to ask.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Status {
-    /// A question is open: [`Session::question`].
-    Asking,
-    /// At most one candidate has weight: nothing is left to ask.
-    Certain,
-}
-
-/// An elicitation session on one model.
+/// An elicitation session on one domain.
 pub struct Session<'a> {
+    domain: &'a Domain,
     runner: Runner<'a>,
-    options: SessionOptions,
+    settings: SessionSettings,
     start: Belief,
+    truth: Option<usize>,
+    initial_regret: Option<f64>,
     rounds: Vec<Round>,
     open: Option<Question>,
+    stopped: Option<Stop>,
 }
 
 impl std::fmt::Debug for Session<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Session")
-            .field("options", &self.options)
+            .field("settings", &self.settings)
             .field("rounds", &self.rounds.len())
             .field("open", &self.open.is_some())
+            .field("stopped", &self.stopped)
             .finish_non_exhaustive()
     }
 }
 
 impl<'a> Session<'a> {
-    /// A session on `model` (trajectory methods need `distance`) starting from `belief`.
-    pub fn new(
-        model: &'a RewardUncertainMdp,
-        distance: Option<&'a (dyn StateDistance + Sync)>,
-        options: SessionOptions,
-        belief: Belief,
-    ) -> Result<Self, SessionError> {
-        if options.k == 0 {
-            return Err(SessionError::NoOptions);
-        }
-        model.check_belief(&belief)?;
-        let runner = Runner::new(model, distance, options.methods.clone());
-        Ok(Self { runner, options, start: belief, rounds: Vec::new(), open: None })
+    /// A session on `domain` with these settings (checked here), starting from `belief`.
+    pub fn new(domain: &'a Domain, settings: SessionSettings, belief: Belief) -> Result<Self, SessionError> {
+        let options = settings.check(domain)?;
+        domain.model().check_belief(&belief)?;
+        let runner = Runner::new(domain.model(), Some(domain.distance()), options);
+        Ok(Self {
+            domain,
+            runner,
+            settings,
+            start: belief,
+            truth: None,
+            initial_regret: None,
+            rounds: Vec::new(),
+            open: None,
+            stopped: None,
+        })
     }
 
-    /// Restores answered rounds (from a transcript): each as its reply and the beliefs before
-    /// and after it, in order. The session continues from the last belief, with round numbers
-    /// (and so seeds) after the restored ones; undo steps back through them too.
-    pub fn restore(&mut self, rounds: Vec<(Reply, Belief, Belief)>) -> Result<(), SessionError> {
-        for (reply, before, after) in rounds {
-            self.runner.model().check_belief(&before)?;
-            self.runner.model().check_belief(&after)?;
-            let informative = before != after;
-            let round = self.rounds.len() + 1;
-            self.rounds.push(Round { round, question: None, reply, before, after, informative });
+    /// The same session answered by a simulated operator holding candidate `truth`'s reward:
+    /// [`Session::answer_simulated`] draws her answers, and every round records the regret of
+    /// the robot's plan under her reward.
+    pub fn with_simulated_operator(mut self, truth: usize) -> Result<Self, SessionError> {
+        let model = self.domain.model();
+        let n = model.num_candidates();
+        if truth >= n {
+            return Err(SessionError::Setting {
+                name: "simulated operator",
+                value: truth.to_string(),
+                expected: format!("a candidate from 0 to {}", n - 1),
+            });
         }
-        self.open = None;
+        self.initial_regret = Some(model.regret(&self.start, truth)?);
+        self.truth = Some(truth);
+        Ok(self)
+    }
+
+    /// The session a transcript saved, continuing after its last round: its settings, starting
+    /// belief, simulated operator and rounds (each checked against Bayes' rule); undo steps back
+    /// through them too.
+    pub fn resume(domain: &'a Domain, transcript: &Transcript) -> Result<Self, SessionError> {
+        if transcript.candidates.as_slice() != domain.candidate_names() {
+            let (given, here) = (transcript.candidates.len(), domain.candidate_names().len());
+            let message = if given == here {
+                "its candidates have other names".to_string()
+            } else {
+                format!("it has {given} candidates, this domain {here}")
+            };
+            return Err(SessionError::OtherDomain { message });
+        }
+        let checked = transcript.checked_rounds()?;
+        let start = Belief::new(transcript.start_belief.clone())?;
+        let mut session = Session::new(domain, transcript.settings.clone(), start)?;
+        if let Some(truth) = transcript.simulated_operator {
+            session = session.with_simulated_operator(truth)?;
+        }
+        for ((reply, before, after, informative), record) in checked.into_iter().zip(&transcript.rounds) {
+            let round = session.rounds.len() + 1;
+            session.rounds.push(Round {
+                round,
+                question: None,
+                reply,
+                before,
+                after,
+                informative,
+                record: record.clone(),
+            });
+        }
+        Ok(session)
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> &'a Domain {
+        self.domain
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SessionSettings {
+        &self.settings
+    }
+
+    /// Changes how many rounds the session asks at most and the EVOI below which it stops (a
+    /// resumed session may go on for longer); the questions do not change.
+    pub fn set_limits(&mut self, rounds: usize, min_evoi: Option<f64>) -> Result<(), SessionError> {
+        let settings = SessionSettings { rounds, min_evoi, ..self.settings.clone() };
+        settings.check(self.domain)?;
+        self.settings = settings;
         Ok(())
-    }
-
-    /// The model.
-    pub fn model(&self) -> &'a RewardUncertainMdp {
-        self.runner.model()
-    }
-
-    /// The options.
-    pub fn options(&self) -> &SessionOptions {
-        &self.options
     }
 
     /// The method runner (its trajectory context is shared by every round).
     pub fn runner(&self) -> &Runner<'a> {
         &self.runner
+    }
+
+    /// The simulated operator's candidate, if one answers.
+    pub fn simulated_operator(&self) -> Option<usize> {
+        self.truth
     }
 
     /// The current belief.
@@ -193,55 +289,36 @@ impl<'a> Session<'a> {
 
     /// The open question, if one is prepared.
     pub fn question(&self) -> Option<&Question> {
-        self.open.as_ref()
+        self.open.as_ref().filter(|_| self.stopped.is_none())
     }
 
-    /// Chooses the next question for the current belief (once; later calls keep it), unless at
-    /// most one candidate has weight. Round r's question depends only on the belief, the
-    /// options and r, so an undone round asks its question again.
-    pub fn prepare(&mut self) -> Result<Status, SessionError> {
-        if self.open.is_some() {
-            return Ok(Status::Asking);
-        }
-        let belief = self.belief().clone();
-        let support = belief.support().count();
-        if support < 2 {
-            return Ok(Status::Certain);
-        }
-        let n = self.model().num_candidates();
-        let k = self.options.k.min(support).min(n);
-        let round = self.rounds.len() + 1;
-        let seed = round_seed(self.options.seed, round);
-        let start = std::time::Instant::now();
-        let result = self.runner.run(self.options.method, &belief, QuerySize::new(k, n)?, seed)?;
-        let seconds = start.elapsed().as_secs_f64();
-        let question = Question::new(self, round, belief, result, seconds, support)?;
-        self.open = Some(question);
-        Ok(Status::Asking)
+    /// Why the session stopped, if it has.
+    pub fn stopped(&self) -> Option<&Stop> {
+        self.stopped.as_ref()
     }
 
-    /// Answers the open question and updates the belief by Bayes' rule under the question's
-    /// response model. An answer that no candidate with weight could give leaves the belief
-    /// unchanged (the round says so).
-    pub fn answer(&mut self, reply: Reply) -> Result<&Round, SessionError> {
-        let question = self.open.as_ref().ok_or(SessionError::NoQuestion)?;
-        let index = question.response_index(reply)?;
-        let before = question.belief.clone();
-        let (after, informative) = match posterior(&before, &question.result.responses, index)? {
-            Some(post) => (post, true),
-            None => (before.clone(), false),
+    /// The transcript so far.
+    pub fn transcript(&self) -> Transcript {
+        let status = match &self.stopped {
+            Some(stop) => stop.to_string(),
+            None => format!(
+                "in progress: {} of at most {} rounds answered",
+                self.rounds.len(),
+                self.settings.rounds
+            ),
         };
-        let question = self.open.take();
-        let round = self.rounds.len() + 1;
-        self.rounds.push(Round { round, question, reply, before, after, informative });
-        Ok(&self.rounds[self.rounds.len() - 1])
-    }
-
-    /// Takes back the last answer: the belief before it is restored exactly, and its question
-    /// is asked again. `None` when no round has been answered.
-    pub fn undo(&mut self) -> Option<Round> {
-        let last = self.rounds.pop()?;
-        self.open = last.question.clone();
-        Some(last)
+        Transcript {
+            schema: TRANSCRIPT_SCHEMA.to_string(),
+            settings: self.settings.clone(),
+            domain: self.domain.name().map(str::to_string),
+            candidates: self.domain.candidate_names().to_vec(),
+            start_belief: self.start.probabilities().to_vec(),
+            simulated_operator: self.truth,
+            initial_regret: self.initial_regret,
+            rounds: self.rounds.iter().map(|r| r.record.clone()).collect(),
+            final_belief: self.belief().probabilities().to_vec(),
+            stopped: self.stopped.clone(),
+            status,
+        }
     }
 }

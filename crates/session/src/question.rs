@@ -1,8 +1,8 @@
-//! One round's question: the chosen query with duplicates removed, why it may have fewer options
-//! than asked for, each option's score under each candidate, and the answers it accepts.
+//! One round's question: the chosen query, each option's score under each candidate, the
+//! question in plain words, and the answers it accepts.
 
 use evoi_methods::{Asked, MethodResult, QueryKind};
-use evoi_query::{Belief, score_policy_query, weighted_index};
+use evoi_query::{Belief, weighted_index};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -24,15 +24,11 @@ pub struct Question {
     pub round: usize,
     /// The belief it was chosen under.
     pub belief: Belief,
-    /// The query and its exact scores. Its options are distinct: a method's repeated policy
-    /// is asked once, and the scores are those of the query as shown.
+    /// The query and its exact scores, as the method registry returned them (a policy query
+    /// asks each policy once).
     pub result: MethodResult,
     /// Wall-clock seconds spent choosing it.
     pub seconds: f64,
-    /// Options the session asked for (its k).
-    pub asked_for: usize,
-    /// Candidates with weight when it was chosen.
-    pub support: usize,
     /// `scores[r][j]`: how candidate r rates option j, higher is better: the policy's value
     /// V_r, or minus the expected distance of the trajectory from r's own.
     pub scores: Vec<Vec<f64>>,
@@ -43,39 +39,12 @@ impl Question {
         session: &Session<'_>,
         round: usize,
         belief: Belief,
-        mut result: MethodResult,
+        result: MethodResult,
         seconds: f64,
-        support: usize,
     ) -> Result<Self, SessionError> {
-        let model = session.model();
-        let operator = session.options().methods.operator;
-        let scores = match &mut result.asked {
-            Asked::Policies { policies, subsets, .. } => {
-                let mut keep: Vec<usize> = Vec::new();
-                for j in 0..policies.len() {
-                    if !keep.iter().any(|&i| policies[i] == policies[j]) {
-                        keep.push(j);
-                    }
-                }
-                if keep.len() < policies.len() {
-                    if subsets.len() == policies.len() {
-                        // A policy optimal for several disjoint subsets is optimal for their union.
-                        let mut merged: Vec<evoi_query::CandidateSet> =
-                            keep.iter().map(|&j| subsets[j].clone()).collect();
-                        for j in 0..policies.len() {
-                            if let Some(at) = keep.iter().position(|&i| policies[i] == policies[j]) {
-                                subsets[j].members().for_each(|r| merged[at].insert(r));
-                            }
-                        }
-                        *subsets = merged;
-                    }
-                    *policies = keep.iter().map(|&j| policies[j].clone()).collect();
-                    let s = score_policy_query(model, &belief, policies, operator)?;
-                    result.responses = s.responses;
-                    result.eus = Some(s.eus);
-                    result.epu = s.epu;
-                    result.evoi = s.evoi;
-                }
+        let model = session.domain().model();
+        let scores = match &result.asked {
+            Asked::Policies { policies, .. } => {
                 let values = model.value_matrix(policies)?;
                 (0..model.num_candidates()).map(|r| values.row(r).to_vec()).collect()
             }
@@ -89,7 +58,7 @@ impl Question {
                     .collect()
             }
         };
-        Ok(Self { round, belief, result, seconds, asked_for: session.options().k, support, scores })
+        Ok(Self { round, belief, result, seconds, scores })
     }
 
     /// Whether it asks about plans or short trajectories.
@@ -146,7 +115,7 @@ impl Question {
 
     /// Why fewer options are shown than were asked for, if they are.
     pub fn fewer_note(&self) -> Option<String> {
-        fewer_options_note(self.kind(), self.options(), self.asked_for, self.support)
+        self.result.fewer_note()
     }
 
     /// The response index of a reply, checked.
@@ -154,30 +123,9 @@ impl Question {
         let options = self.options();
         match reply {
             Reply::Option(j) if j < options => Ok(j),
-            Reply::Option(j) => Err(SessionError::OutOfRange { given: j + 1, options }),
+            Reply::Option(j) => Err(SessionError::OutOfRange { given: j.saturating_add(1), options }),
             Reply::NoPreference if self.allows_no_preference() => Ok(options),
             Reply::NoPreference => Err(SessionError::NoPreferenceUnavailable),
         }
     }
-}
-
-/// Why a query of `kind` shows `shown` options where `asked_for` were asked, with `support`
-/// candidates having weight; `None` when nothing is missing.
-pub fn fewer_options_note(kind: QueryKind, shown: usize, asked_for: usize, support: usize) -> Option<String> {
-    if shown >= asked_for {
-        return None;
-    }
-    let what = match kind {
-        QueryKind::Policy => "plans",
-        QueryKind::Trajectory => "paths",
-    };
-    Some(if shown == support {
-        format!(
-            "Only {support} candidate rewards have weight, so {shown} {what} are asked about rather than {asked_for}."
-        )
-    } else {
-        format!(
-            "Only {shown} distinct {what} are worth asking about: no further one serves any candidate better ({asked_for} asked for)."
-        )
-    })
 }

@@ -1,44 +1,58 @@
-//! A session against the library's own numbers: each answer's posterior is `posterior` of the
-//! question's response model, "about equal" goes through the operator model's no-preference
-//! response, undo restores the earlier belief exactly and asks the same question again, and a
-//! session restored from its rounds continues to the same questions and final belief.
+//! A session against the library's own numbers and its rules: each answer's posterior is
+//! `posterior` of the question's response model, "about equal" goes through the operator
+//! model's no-preference response, undo restores the earlier belief exactly and asks the same
+//! question again, a session resumed from its transcript continues to the same questions and
+//! final belief, and it stops, counts answers and takes them back by one set of rules.
 
-use evoi_methods::{Method, MethodOptions};
-use evoi_query::{Belief, OperatorModel, posterior};
+use evoi_domain::Domain;
+use evoi_methods::{Method, Settings};
+use evoi_query::{Belief, posterior};
 use evoi_rock::{RewardSetting, RockConfig};
-use evoi_session::{Reply, Session, SessionError, SessionOptions, Status};
+use evoi_session::{
+    Answered, Reply, Session, SessionError, SessionSettings, Status, Stop, Transcript, Undone,
+};
 
-fn options(method: Method, operator: OperatorModel) -> SessionOptions {
-    SessionOptions { k: 2, method, seed: 3, methods: MethodOptions { operator, ..MethodOptions::default() } }
+fn rock(n: usize, setting: RewardSetting, seed: u64) -> Domain {
+    RockConfig::paper(n, setting).domain(seed).unwrap().0
+}
+
+fn settings(method: Method, beta: Option<f64>, about_equal: Option<f64>) -> SessionSettings {
+    SessionSettings {
+        k: 2,
+        seed: 3,
+        rounds: 50,
+        min_evoi: None,
+        options: Settings { beta, about_equal, ..Settings::default() },
+        ..SessionSettings::with_method(method)
+    }
 }
 
 #[test]
 fn answers_follow_bayes_rule_and_undo_restores_the_belief_exactly() {
-    let inst = RockConfig::paper(5, RewardSetting::HalfTwo).generate(11).unwrap();
+    let domain = rock(5, RewardSetting::HalfTwo, 11);
+    let prior = domain.model().prior().clone();
     for method in [Method::Greedy, Method::QueryProjection] {
-        let opts = options(method, OperatorModel::boltzmann(2.0).unwrap());
-        let mut s =
-            Session::new(&inst.model, Some(&inst.geometry), opts, inst.model.prior().clone()).unwrap();
+        let mut s = Session::new(&domain, settings(method, Some(2.0), None), prior.clone()).unwrap();
         assert_eq!(s.answer(Reply::Option(0)).unwrap_err(), SessionError::NoQuestion);
-        assert_eq!(s.prepare().unwrap(), Status::Asking);
+        assert_eq!(s.advance().unwrap(), Status::Asking);
         let q = s.question().unwrap().clone();
         assert_eq!(q.options(), 2);
         assert_eq!(q.scores.len(), 5);
         let expected = posterior(&q.belief, &q.result.responses, 1).unwrap().unwrap();
         assert!(matches!(s.answer(Reply::Option(2)), Err(SessionError::OutOfRange { given: 3, options: 2 })));
         assert!(matches!(s.answer(Reply::NoPreference), Err(SessionError::NoPreferenceUnavailable)));
-        let round = s.answer(Reply::Option(1)).unwrap();
-        assert_eq!(round.after, expected);
+        assert_eq!(s.answer(Reply::Option(1)).unwrap(), Answered::Counted);
+        assert_eq!(s.rounds()[0].after, expected);
         assert_eq!(s.belief(), &expected);
-        s.prepare().unwrap();
+        s.advance().unwrap();
         let second = s.question().unwrap().clone();
         s.answer(Reply::Option(0)).unwrap();
         // Undo twice: back to the prior bit for bit, with the first question open again.
-        let undone = s.undo().unwrap();
+        let Some(Undone::Answer(undone)) = s.undo() else { panic!("an answer to take back") };
         assert_eq!(undone.before, expected);
         assert_eq!(s.question().unwrap().result.epu.to_bits(), second.result.epu.to_bits());
         s.undo().unwrap();
-        assert_eq!(s.belief(), inst.model.prior());
+        assert_eq!(s.belief(), &prior);
         assert_eq!(s.question().unwrap().result.evoi.to_bits(), q.result.evoi.to_bits());
         assert!(s.undo().is_none());
     }
@@ -46,21 +60,20 @@ fn answers_follow_bayes_rule_and_undo_restores_the_belief_exactly() {
 
 #[test]
 fn about_equal_uses_the_no_preference_response() {
-    let inst = RockConfig::paper(5, RewardSetting::One).generate(2).unwrap();
-    let scale = inst.model.candidate_optima().unwrap().value_scale();
-    // A threshold large enough that some candidate rates the two options about equal.
-    let operator = OperatorModel::noiseless().with_no_preference(0.5 * scale).unwrap();
+    let domain = rock(5, RewardSetting::One, 2);
+    // A fraction large enough that some candidate rates the two options about equal.
     let mut s =
-        Session::new(&inst.model, None, options(Method::Greedy, operator), inst.model.prior().clone())
+        Session::new(&domain, settings(Method::Greedy, None, Some(0.5)), domain.model().prior().clone())
             .unwrap();
-    s.prepare().unwrap();
+    s.advance().unwrap();
     let q = s.question().unwrap().clone();
     assert!(q.allows_no_preference());
     let k = q.options();
     assert_eq!(q.result.responses.num_responses(), k + 1);
     let expected = posterior(&q.belief, &q.result.responses, k).unwrap();
-    let round = s.answer(Reply::NoPreference).unwrap().clone();
-    let post = expected.expect("some candidate rates the two options about equal at this threshold");
+    assert_eq!(s.answer(Reply::NoPreference).unwrap(), Answered::Counted);
+    let round = s.rounds()[0].clone();
+    let post = expected.expect("some candidate rates the two options about equal at this fraction");
     assert!(round.informative);
     assert_eq!(round.after, post);
     // The candidates left are exactly those that could answer "about equal".
@@ -71,28 +84,29 @@ fn about_equal_uses_the_no_preference_response() {
 }
 
 #[test]
-fn a_restored_session_continues_to_the_same_questions_and_final_belief() {
-    let inst = RockConfig::paper(5, RewardSetting::OneFive).generate(4).unwrap();
-    let opts = options(Method::Greedy, OperatorModel::boltzmann(1.0).unwrap());
+fn a_resumed_session_continues_to_the_same_questions_and_final_belief() {
+    let domain = rock(5, RewardSetting::OneFive, 4);
+    let prior = domain.model().prior().clone();
     let replies = [Reply::Option(1), Reply::Option(0), Reply::Option(1), Reply::Option(0)];
     let run = |s: &mut Session<'_>, replies: &[Reply]| {
         for &r in replies {
-            if s.prepare().unwrap() == Status::Certain {
+            if s.advance().unwrap() == Status::Stopped {
                 break;
             }
             s.answer(r).unwrap();
         }
     };
-    let mut whole = Session::new(&inst.model, None, opts.clone(), inst.model.prior().clone()).unwrap();
+    let opts = settings(Method::Greedy, Some(1.0), None);
+    let mut whole = Session::new(&domain, opts.clone(), prior.clone()).unwrap();
     run(&mut whole, &replies);
     assert_eq!(whole.rounds().len(), 4, "Boltzmann answers never make the belief certain");
-    // Interrupted after two rounds: restore them from their beliefs alone.
-    let mut first = Session::new(&inst.model, None, opts.clone(), inst.model.prior().clone()).unwrap();
+    // Interrupted after two rounds: its transcript, written and read back, resumes.
+    let mut first = Session::new(&domain, opts, prior).unwrap();
     run(&mut first, &replies[..2]);
-    let saved: Vec<(Reply, Belief, Belief)> =
-        first.rounds().iter().map(|r| (r.reply, r.before.clone(), r.after.clone())).collect();
-    let mut resumed = Session::new(&inst.model, None, opts, inst.model.prior().clone()).unwrap();
-    resumed.restore(saved).unwrap();
+    let text = first.transcript().to_json();
+    let saved = Transcript::from_json(&text, "t.json").unwrap();
+    assert_eq!(saved, first.transcript());
+    let mut resumed = Session::resume(&domain, &saved).unwrap();
     assert_eq!(resumed.rounds().len(), 2);
     run(&mut resumed, &replies[2..]);
     assert_eq!(resumed.belief(), whole.belief());
@@ -100,7 +114,18 @@ fn a_restored_session_continues_to_the_same_questions_and_final_belief() {
         let (qa, qb) = (a.question.as_ref().unwrap(), b.question.as_ref().unwrap());
         assert_eq!(qa.result.evoi.to_bits(), qb.result.evoi.to_bits(), "round {}", a.round);
     }
-    // Undo reaches back into the restored rounds.
+    // The transcripts agree but for the seconds spent choosing.
+    let strip = |t: Transcript| -> Vec<_> {
+        t.rounds
+            .into_iter()
+            .map(|mut r| {
+                r.query.seconds = 0.0;
+                r
+            })
+            .collect()
+    };
+    assert_eq!(strip(resumed.transcript()), strip(whole.transcript()));
+    // Undo reaches back into the resumed rounds.
     resumed.undo();
     resumed.undo();
     resumed.undo();
@@ -108,25 +133,155 @@ fn a_restored_session_continues_to_the_same_questions_and_final_belief() {
 }
 
 #[test]
-fn fewer_options_than_asked_are_explained() {
-    let inst = RockConfig::paper(5, RewardSetting::One).generate(9).unwrap();
-    let opts = SessionOptions { k: 8, ..options(Method::Optimal, OperatorModel::noiseless()) };
-    let mut belief = vec![0.0; 5];
-    belief[1] = 0.5;
-    belief[3] = 0.5;
-    let mut s = Session::new(&inst.model, None, opts, Belief::from_weights(belief).unwrap()).unwrap();
-    s.prepare().unwrap();
+fn a_transcript_is_checked_before_a_session_resumes_from_it() {
+    let domain = rock(5, RewardSetting::One, 6);
+    let mut s =
+        Session::new(&domain, settings(Method::Greedy, Some(3.0), None), domain.model().prior().clone())
+            .unwrap();
+    s.advance().unwrap();
+    s.answer(Reply::Option(0)).unwrap();
+    let good = s.transcript();
+    // A posterior one ulp off Bayes' rule.
+    let mut bad = good.clone();
+    bad.rounds[0].posterior[0] = f64::from_bits(bad.rounds[0].posterior[0].to_bits() + 1);
+    let e = Session::resume(&domain, &bad).unwrap_err();
+    assert!(matches!(e, SessionError::Round { round: 1, .. }), "{e}");
+    // Another domain's candidates.
+    let other = rock(6, RewardSetting::One, 6);
+    let e = Session::resume(&other, &good).unwrap_err();
+    assert!(e.to_string().contains("another domain") && e.to_string().contains("6"), "{e}");
+    // An earlier version is named.
+    let old = good.to_json().replace("evoi-transcript/2", "evoi-transcript/1");
+    let e = Transcript::from_json(&old, "old.json").unwrap_err().to_string();
+    assert!(
+        e.contains("old.json") && e.contains("evoi-transcript/1") && e.contains("evoi-transcript/2"),
+        "{e}"
+    );
+    let e = Transcript::from_json("{\"schema\": 3}", "x.json").unwrap_err().to_string();
+    assert!(e.contains("x.json"), "{e}");
+}
+
+#[test]
+fn a_session_stops_by_its_rules_and_undo_takes_back_what_it_may() {
+    let domain = rock(5, RewardSetting::One, 9);
+    let prior = domain.model().prior().clone();
+    // Its rounds.
+    let mut s = Session::new(
+        &domain,
+        SessionSettings { rounds: 1, ..settings(Method::Greedy, None, None) },
+        prior.clone(),
+    )
+    .unwrap();
+    s.advance().unwrap();
+    s.answer(Reply::Option(0)).unwrap();
+    assert_eq!(s.advance().unwrap(), Status::Stopped);
+    assert_eq!(s.stopped(), Some(&Stop::AllRounds { rounds: 1 }));
+    assert!(s.question().is_none());
+    // Undo takes back the answer, and the session asks again.
+    assert!(matches!(s.undo(), Some(Undone::Answer(_))));
+    assert_eq!(s.advance().unwrap(), Status::Asking);
+    // A question worth less than the minimum.
+    let mut s = Session::new(
+        &domain,
+        SessionSettings { min_evoi: Some(1e9), ..settings(Method::Greedy, None, None) },
+        prior.clone(),
+    )
+    .unwrap();
+    assert_eq!(s.advance().unwrap(), Status::Stopped);
+    assert!(matches!(s.stopped(), Some(Stop::LowEvoi { .. })), "{:?}", s.stopped());
+    // The operator finishes; undo resumes.
+    let mut s = Session::new(&domain, settings(Method::Greedy, None, None), prior.clone()).unwrap();
+    s.advance().unwrap();
+    s.finish();
+    assert_eq!(s.advance().unwrap(), Status::Stopped);
+    assert!(s.can_undo());
+    assert!(matches!(s.undo(), Some(Undone::Resumed)));
+    assert_eq!(s.advance().unwrap(), Status::Asking);
+    // A certain belief.
+    let one = Belief::from_weights(vec![0.0, 1.0, 0.0, 0.0, 0.0]).unwrap();
+    let mut s = Session::new(&domain, settings(Method::Greedy, None, None), one).unwrap();
+    assert_eq!(s.advance().unwrap(), Status::Stopped);
+    assert_eq!(s.stopped(), Some(&Stop::Certain));
+    assert!(!s.can_undo());
+    // A method that fails stops the session with its message, and returns the error.
+    let long = SessionSettings {
+        options: Settings { length: 500, ..Settings::default() },
+        ..settings(Method::QueryProjection, None, None)
+    };
+    let mut s = Session::new(&domain, long, prior).unwrap();
+    assert!(s.advance().is_err());
+    assert!(matches!(s.stopped(), Some(Stop::Failed { .. })));
+    assert!(s.stopped().unwrap().to_string().contains("no start state has 500 steps"));
+}
+
+#[test]
+fn an_answer_no_candidate_with_weight_gives_counts_only_when_simulated() {
+    // Candidates 0 and 1 have weight; "about equal" within 0 ties only, which neither gives.
+    let belief = Belief::from_weights(vec![1.0, 1.0, 0.0, 0.0, 0.0]).unwrap();
+    let domain = rock(5, RewardSetting::One, 9);
+    let mut s = Session::new(&domain, settings(Method::Greedy, None, Some(0.0)), belief.clone()).unwrap();
+    s.advance().unwrap();
+    let q = s.question().unwrap().clone();
+    assert_eq!(posterior(&q.belief, &q.result.responses, q.options()).unwrap(), None);
+    assert_eq!(s.answer(Reply::NoPreference).unwrap(), Answered::NotCounted);
+    assert!(s.rounds().is_empty() && s.question().is_some());
+    // A simulated operator's answer always counts, with the belief unchanged when it tells
+    // nothing, and the round records her regret: candidate t without weight, "about equal"
+    // within a fraction f that she rates the plans within and candidates 0 and 1 do not.
+    let mut found = 0;
+    for seed in 0..10 {
+        let domain = rock(5, RewardSetting::One, seed);
+        for f in [0.01, 0.03, 0.1, 0.3] {
+            let mut s =
+                Session::new(&domain, settings(Method::Greedy, None, Some(f)), belief.clone()).unwrap();
+            s.advance().unwrap();
+            let q = s.question().unwrap().clone();
+            for truth in 2..5 {
+                let Some(Reply::NoPreference) = q.simulated_reply(truth, 3) else { continue };
+                if posterior(&q.belief, &q.result.responses, q.options()).unwrap().is_some() {
+                    continue;
+                }
+                let mut s = Session::new(&domain, settings(Method::Greedy, None, Some(f)), belief.clone())
+                    .unwrap()
+                    .with_simulated_operator(truth)
+                    .unwrap();
+                s.advance().unwrap();
+                assert_eq!(s.answer_simulated().unwrap(), Reply::NoPreference);
+                let round = &s.rounds()[0];
+                assert!(!round.informative);
+                assert_eq!(round.after, belief);
+                assert_eq!(round.record.regret, Some(domain.model().regret(&belief, truth).unwrap()));
+                found += 1;
+            }
+        }
+    }
+    assert!(found > 0, "an instance where a simulated operator's answer tells nothing");
+}
+
+#[test]
+fn fewer_options_than_asked_are_explained_and_bad_settings_named() {
+    let domain = rock(5, RewardSetting::One, 9);
+    let belief = Belief::from_weights(vec![0.0, 0.5, 0.0, 0.5, 0.0]).unwrap();
+    let opts = SessionSettings { k: 8, ..settings(Method::Optimal, None, None) };
+    let mut s = Session::new(&domain, opts.clone(), belief).unwrap();
+    s.advance().unwrap();
     let q = s.question().unwrap();
     assert!(q.options() <= 2);
     let note = q.fewer_note().unwrap();
     assert!(note.contains("have weight") || note.contains("distinct"), "{note}");
-    assert!(matches!(
-        Session::new(
-            &inst.model,
-            None,
-            SessionOptions { k: 0, ..s.options().clone() },
-            inst.model.prior().clone()
-        ),
-        Err(SessionError::NoOptions)
-    ));
+    let prior = domain.model().prior().clone();
+    for (bad, name) in [
+        (SessionSettings { k: 0, ..opts.clone() }, "k"),
+        (SessionSettings { min_evoi: Some(f64::NAN), ..opts.clone() }, "min_evoi"),
+    ] {
+        let e = Session::new(&domain, bad, prior.clone()).unwrap_err();
+        assert!(matches!(e, SessionError::Setting { name: n, .. } if n == name), "{e}");
+    }
+    let e = Session::new(
+        &domain,
+        SessionSettings { options: Settings { beta: Some(-2.0), ..Settings::default() }, ..opts },
+        prior,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("beta"), "{e}");
 }

@@ -13,6 +13,10 @@ impl StateDistance for Corridor {
     fn distance(&self, a: StateId, b: StateId) -> f64 {
         (a.index() as f64 - b.index() as f64).abs()
     }
+
+    fn diameter(&self) -> f64 {
+        6.0
+    }
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

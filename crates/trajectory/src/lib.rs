@@ -53,7 +53,7 @@ use evoi_query::{QueryError, ResponseModel};
 
 pub use context::{TrajectoryContext, expected_distance};
 pub use methods::{belief_change, disagreement, query_projection, random_query};
-pub use starts::{AUTO_ALL, AUTO_SAMPLE, StartStates};
+pub use starts::{AUTO_ALL, AUTO_SAMPLE, MAX_START_COUNT, StartStates};
 
 /// For one policy and start, the distribution of the state at each step.
 pub type StepMarginals = Vec<Vec<(StateId, f64)>>;
@@ -67,11 +67,19 @@ pub const DEFAULT_LENGTH: usize = 4;
 pub enum TrajectoryError {
     /// No state of those chosen (`StartStates`) has `length` steps before every terminal state.
     #[error(
-        "no start state has {length} steps to go before a terminal state among those chosen (try shorter trajectories, --length on the command line; with --starts reachable:H, a larger H or all)"
+        "no start state has {length} steps to go before a terminal state among those chosen (try shorter trajectories, a smaller length; with start states reachable:H, a larger H or all)"
     )]
     NoStartState {
         /// Trajectory length.
         length: usize,
+    },
+    /// Start states that are none of the forms.
+    #[error(
+        "start states {given:?}: expected auto, all, reachable:H or sample:N[:SEED] (whole numbers up to 2^40)"
+    )]
+    Starts {
+        /// What was given (its first 60 characters).
+        given: String,
     },
     /// Zero trajectory length or zero samples.
     #[error("{what} must be at least 1")]

@@ -39,6 +39,67 @@ pub const AUTO_ALL: usize = 10_000;
 /// [`StartStates::Auto`] samples this many states on larger models.
 pub const AUTO_SAMPLE: usize = 1_000;
 
+/// The largest `reachable:H` and `sample:N` a user may give.
+pub const MAX_START_COUNT: usize = 1 << 40;
+
+impl std::fmt::Display for StartStates {
+    /// As the command line and the formats write it: `auto`, `all`, `reachable:H`,
+    /// `sample:N:SEED`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Auto => f.write_str("auto"),
+            Self::All => f.write_str("all"),
+            Self::Reachable { steps } => write!(f, "reachable:{steps}"),
+            Self::Sample { count, seed } => write!(f, "sample:{count}:{seed}"),
+        }
+    }
+}
+
+impl std::str::FromStr for StartStates {
+    type Err = crate::TrajectoryError;
+
+    /// `auto`, `all`, `reachable:H` or `sample:N[:SEED]` (seed 0 when not given).
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let bad = || crate::TrajectoryError::Starts { given: text.chars().take(60).collect() };
+        let number = |v: &str| {
+            v.parse::<u64>()
+                .ok()
+                .filter(|&n| n <= MAX_START_COUNT as u64 && n.to_string() == v)
+                .ok_or_else(bad)
+        };
+        let parts: Vec<&str> = text.split(':').collect();
+        match parts.as_slice() {
+            ["auto"] => Ok(Self::Auto),
+            ["all"] => Ok(Self::All),
+            ["reachable", h] => Ok(Self::Reachable { steps: number(h)? as usize }),
+            ["sample", n] | ["sample", n, _] => {
+                let count = NonZeroUsize::new(number(n)? as usize).ok_or_else(bad)?;
+                let seed = match parts.as_slice() {
+                    ["sample", _, seed] => seed.parse::<u64>().map_err(|_| bad())?,
+                    _ => 0,
+                };
+                Ok(Self::Sample { count, seed })
+            }
+            _ => Err(bad()),
+        }
+    }
+}
+
+#[cfg(feature = "serde")]
+impl serde::Serialize for StartStates {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for StartStates {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(deserializer)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 impl StartStates {
     /// The chosen states among `eligible` (in index order), returned in index order.
     pub(crate) fn select(self, mdp: &Mdp, eligible: Vec<StateId>) -> Vec<StateId> {

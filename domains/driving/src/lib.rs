@@ -9,6 +9,7 @@
 //! assert_eq!(road.cars.len(), 5);
 //! ```
 
+use evoi_domain::Domain;
 use evoi_grid::{Cell, Geometry, GridError, GridSpec, render_panels};
 use evoi_mdp::Reward;
 use evoi_query::{Belief, QueryError, RewardUncertainMdp};
@@ -41,6 +42,9 @@ pub enum DrivingError {
     /// An invalid reward-uncertain model.
     #[error(transparent)]
     Query(#[from] QueryError),
+    /// The instance as a domain (it cannot fail for a valid instance).
+    #[error(transparent)]
+    Domain(#[from] evoi_domain::DomainError),
 }
 
 /// The five drivers, in candidate order.
@@ -103,6 +107,20 @@ impl DrivingConfig {
     /// The instance of a seed (ChaCha8).
     pub fn generate(&self, seed: u64) -> Result<DrivingInstance, DrivingError> {
         self.generate_with(&mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// The instance of a seed as a [`Domain`] (named by its configuration and seed, with the
+    /// grid's moves and the drivers' names, [`DRIVERS`]), with the other cars' cells.
+    pub fn domain(&self, seed: u64) -> Result<(Domain, Vec<Cell>), DrivingError> {
+        let inst = self.generate(seed)?;
+        let moves = self.grid_spec().moves.iter().map(|m| m.name.clone()).collect();
+        let name =
+            format!("driving: {} lanes, {} rows, {} cars, seed {seed}", self.lanes, self.rows, self.cars);
+        let domain = Domain::new(inst.model)
+            .with_name(Some(name))
+            .with_candidate_names(DRIVERS.iter().map(|d| d.to_string()).collect())?
+            .with_grid(inst.geometry, moves)?;
+        Ok((domain, inst.cars))
     }
 
     /// The instance drawn from `rng`.

@@ -8,7 +8,7 @@ use evoi_domain_file::{CandidateSection, load, parse_str, to_toml};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains/custom-world.toml");
     let original = load(&path)?;
-    println!("{}: {} candidates", path.display(), original.candidate_names.len());
+    println!("{}: {} candidates", path.display(), original.candidate_names().len());
 
     // The file's fields, unchecked: change what you like.
     let mut file = parse_str(&std::fs::read_to_string(&path)?, "custom-world.toml")?;
@@ -28,12 +28,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::write(&out, &text)?;
     let edited = load(&out)?;
     std::fs::remove_file(&out)?;
-    println!("{}: {:?}", out.display(), edited.candidate_names);
-    assert_eq!(edited.candidate_names, ["fountain", "garden", "puddle lover"]);
-    assert_eq!(edited.model.prior().probabilities(), [1.0 / 3.0; 3]);
+    println!("{}: {:?}", out.display(), edited.candidate_names());
+    assert_eq!(edited.candidate_names(), ["fountain", "garden", "puddle lover"]);
+    assert_eq!(edited.model().prior().probabilities(), [1.0 / 3.0; 3]);
     // More slip lowers the fountain candidate's best value.
-    let v = |d: &evoi_domain_file::LoadedDomain| -> Result<f64, Box<dyn std::error::Error>> {
-        Ok(d.model.candidate_optima()?.max_values()[0])
+    let v = |d: &evoi_domain_file::Domain| -> Result<f64, Box<dyn std::error::Error>> {
+        Ok(d.model().candidate_optima()?.max_values()[0])
     };
     println!("the fountain's best value: {:.4} before, {:.4} after", v(&original)?, v(&edited)?);
     assert!(v(&edited)? < v(&original)?);

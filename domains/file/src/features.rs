@@ -4,8 +4,10 @@
 use evoi_grid::Geometry;
 use evoi_mdp::{Features, Mdp, RewardSet};
 
-use crate::validate::{Validator, arrival_rewards, printable};
-use crate::{CandidateSection, CellFeature, DomainFile, DomainFileError};
+use evoi_domain::{CellFeature, printable};
+
+use crate::validate::Validator;
+use crate::{CandidateSection, DomainFile, DomainFileError};
 
 /// The most features `[features]` may name.
 pub const MAX_FEATURES: usize = 1024;
@@ -99,24 +101,14 @@ impl Validator<'_> {
             }
         }
         let weights = self.candidate_weights(candidates, features, names)?;
-        let base = mdp.horizon().map_or(mdp.num_states(), |h| h.base_states);
-        let mut entries = Vec::new();
-        let mut indicator = vec![0.0; base];
-        for (f, feature) in features.iter().enumerate() {
-            // A cell listed twice counts twice, as in the dense form.
-            for &s in &feature.cells {
-                indicator[s] += 1.0;
-            }
-            for (p, v) in arrival_rewards(mdp, &indicator).into_iter().enumerate() {
-                if v != 0.0 {
-                    entries.push((p, f, v));
-                }
-            }
-            for &s in &feature.cells {
-                indicator[s] = 0.0;
-            }
-        }
-        let phi = Features::new(mdp, features.len(), mdp.horizon().is_some(), &entries)
+        // Feature f's column is its cells' indicator (a cell listed twice counts twice, as in
+        // the dense form), collected as state rewards are.
+        let entries: Vec<(usize, usize, f64)> = features
+            .iter()
+            .enumerate()
+            .flat_map(|(f, feature)| feature.cells.iter().map(move |&s| (s, f, 1.0)))
+            .collect();
+        let phi = Features::from_states(mdp, features.len(), mdp.horizon().is_some(), &entries)
             .map_err(|e| self.model(e))?;
         RewardSet::linear(mdp, phi, &weights).map_err(|e| self.model(e))
     }

@@ -31,8 +31,8 @@
 //!     "two.toml",
 //! )
 //! .unwrap();
-//! assert_eq!(domain.candidate_names, ["left", "right"]);
-//! assert_eq!(domain.model.prior().probabilities(), [0.5, 0.5]);
+//! assert_eq!(domain.candidate_names(), ["left", "right"]);
+//! assert_eq!(domain.model().prior().probabilities(), [0.5, 0.5]);
 //! ```
 
 mod features;
@@ -43,8 +43,7 @@ mod writer;
 
 use std::path::Path;
 
-use evoi_grid::Geometry;
-use evoi_query::RewardUncertainMdp;
+pub use evoi_domain::{CellFeature, Domain};
 
 pub use features::{MAX_FEATURE_CELLS, MAX_FEATURE_WORK, MAX_FEATURES};
 pub use sampled::{DirichletGroup, MAX_SAMPLED, MAX_SAMPLED_WEIGHTS, SampledSection, WeightDistribution};
@@ -96,96 +95,8 @@ pub enum DomainFileError {
     },
 }
 
-/// A loaded domain.
-#[derive(Debug, Clone)]
-pub struct LoadedDomain {
-    /// The file's `name`.
-    pub name: Option<String>,
-    /// The reward-uncertain MDP.
-    pub model: RewardUncertainMdp,
-    /// Candidate names (`candidate i` where none is given).
-    pub candidate_names: Vec<String>,
-    /// For grid worlds, cells and distances.
-    pub geometry: Option<Geometry>,
-    /// For grid worlds, the move names.
-    pub moves: Vec<String>,
-    /// For grid worlds, each candidate's value of each cell as the file gives it (row-major
-    /// from the south-west corner); empty for tabular models.
-    /// Empty when the candidates are given by feature weights alone (the linear form, see
-    /// [`LoadedDomain::features`]).
-    pub cell_values: Vec<Vec<f64>>,
-    /// For grid worlds, the named features of `[features]` in name order; candidates given by
-    /// weights alone have reward `sum_f w_f` on the cells of each feature f (the columns of the
-    /// model's linear reward set).
-    pub features: Vec<CellFeature>,
-}
-
-/// A named set of grid cells.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CellFeature {
-    /// The name, safe to print.
-    pub name: String,
-    /// The cells' state indices (row-major from the south-west corner).
-    pub cells: Vec<usize>,
-}
-
-impl LoadedDomain {
-    /// The distance between states that trajectory queries use: the grid's Manhattan distance,
-    /// or on a tabular model 0 for the same state and 1 for any other (so a trajectory's
-    /// distance from another counts the steps at which they differ).
-    pub fn distance(&self) -> &(dyn evoi_mdp::StateDistance + Sync) {
-        match &self.geometry {
-            Some(g) => g,
-            None => &evoi_mdp::DiscreteDistance,
-        }
-    }
-
-    /// Per cell of a grid world: `+` where some candidate's value is positive, `-` where some
-    /// is negative and none positive, `.` elsewhere. Costs O(cells + n nnz) time and O(cells)
-    /// memory for candidates of either form.
-    pub fn cell_marks(&self) -> Vec<char> {
-        let Some(g) = self.geometry else { return Vec::new() };
-        let cells = g.width * g.height;
-        let (mut positive, mut negative) = (vec![false; cells], vec![false; cells]);
-        let mut mark = |values: &mut dyn Iterator<Item = (usize, f64)>| {
-            for (c, v) in values {
-                positive[c] |= v > 0.0;
-                negative[c] |= v < 0.0;
-            }
-        };
-        if let Some((_, weights)) = self.model.rewards().linear_parts() {
-            let mut value = vec![0.0; cells];
-            let touched = || self.features.iter().flat_map(|f| f.cells.iter().copied());
-            for w in weights {
-                for (feature, &wf) in self.features.iter().zip(w) {
-                    for &c in &feature.cells {
-                        value[c] += wf;
-                    }
-                }
-                mark(&mut touched().map(|c| (c, value[c])));
-                touched().for_each(|c| value[c] = 0.0);
-            }
-        } else {
-            for values in &self.cell_values {
-                mark(&mut values.iter().copied().enumerate());
-            }
-        }
-        (0..cells)
-            .map(|c| {
-                if positive[c] {
-                    '+'
-                } else if negative[c] {
-                    '-'
-                } else {
-                    '.'
-                }
-            })
-            .collect()
-    }
-}
-
 /// Loads a domain file.
-pub fn load(path: &Path) -> Result<LoadedDomain, DomainFileError> {
+pub fn load(path: &Path) -> Result<Domain, DomainFileError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| DomainFileError::Io { file: file.clone(), message: e.to_string() })?;
@@ -195,7 +106,7 @@ pub fn load(path: &Path) -> Result<LoadedDomain, DomainFileError> {
 /// Parses and validates the text of a domain file; `file` names it in errors. A file whose
 /// name ends in `.json` is read as JSON with the same fields (no comments; it parses in a
 /// fraction of TOML's memory, for models of a million transitions); any other as TOML.
-pub fn load_str(text: &str, file: &str) -> Result<LoadedDomain, DomainFileError> {
+pub fn load_str(text: &str, file: &str) -> Result<Domain, DomainFileError> {
     parse_str(text, file)?.validate(file)
 }
 
@@ -213,7 +124,7 @@ pub fn parse_str(text: &str, file: &str) -> Result<DomainFile, DomainFileError> 
 
 impl DomainFile {
     /// Checks the fields and builds the model, as loading does; `file` names it in errors.
-    pub fn validate(&self, file: &str) -> Result<LoadedDomain, DomainFileError> {
+    pub fn validate(&self, file: &str) -> Result<Domain, DomainFileError> {
         validate::Validator { file }.domain(self)
     }
 }

@@ -5,9 +5,10 @@ use evoi_grid::{Cell, Geometry, GridSpec, Move, OffGrid};
 use evoi_mdp::{ActionId, Criterion, Mdp, MdpBuilder, Reward, RewardSet, StateId};
 use evoi_query::{Belief, RewardUncertainMdp};
 
+use evoi_domain::{CellFeature, Domain, DomainError};
+
 use crate::{
-    CandidateSection, CellFeature, CriterionFields, DomainFile, DomainFileError, GridSection, LoadedDomain,
-    Outcome, TabularSection,
+    CandidateSection, CriterionFields, DomainFile, DomainFileError, GridSection, Outcome, TabularSection,
 };
 
 pub(crate) struct Validator<'a> {
@@ -108,7 +109,7 @@ impl Validator<'_> {
         }
     }
 
-    pub(crate) fn domain(&self, d: &DomainFile) -> Result<LoadedDomain, DomainFileError> {
+    pub(crate) fn domain(&self, d: &DomainFile) -> Result<Domain, DomainFileError> {
         let drawn;
         let candidates: &[CandidateSection] = match &d.sampled {
             Some(s) => {
@@ -141,9 +142,7 @@ impl Validator<'_> {
                     cell_values = self.grid_cell_values(candidates, &features, &names, geometry)?;
                     let rewards = cell_values
                         .iter()
-                        .map(|values| {
-                            Reward::new(&mdp, arrival_rewards(&mdp, values)).map_err(|e| self.model(e))
-                        })
+                        .map(|values| Reward::from_state_values(&mdp, values).map_err(|e| self.model(e)))
                         .collect::<Result<Vec<_>, _>>()?;
                     RewardSet::new(&mdp, &rewards).map_err(|e| self.model(e))?
                 };
@@ -186,31 +185,36 @@ impl Validator<'_> {
             }
         };
         let model = RewardUncertainMdp::from_set(mdp, rewards, prior).map_err(|e| self.model(e))?;
-        let mut candidate_names: Vec<String> = Vec::with_capacity(n);
-        for (i, c) in candidates.iter().enumerate() {
-            let name = match &c.name {
-                Some(name) if name.trim().is_empty() => {
-                    return Err(self.field(
-                        format!("candidates[{i}].name"),
-                        name,
-                        "a name that is not empty",
-                    ));
+        let names: Vec<String> = candidates
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c.name.clone().unwrap_or_else(|| format!("candidate {i}")))
+            .collect();
+        let mut domain = Domain::new(model).with_name(d.name.clone()).with_candidate_names(names).map_err(
+            |e| match e {
+                DomainError::EmptyName { index, .. } => self.field(
+                    format!("candidates[{index}].name"),
+                    &candidates[index].name,
+                    "a name that is not empty",
+                ),
+                DomainError::RepeatedName { index, name, .. } => {
+                    self.field(format!("candidates[{index}].name"), &name, "a name no other candidate has")
                 }
-                Some(name) => printable(name),
-                None => format!("candidate {i}"),
-            };
-            if candidate_names.contains(&name) {
-                return Err(self.field(
-                    format!("candidates[{i}].name"),
-                    &name,
-                    "a name no other candidate has",
-                ));
-            }
-            candidate_names.push(name);
+                other => self.model(other),
+            },
+        )?;
+        domain = match geometry {
+            Some(g) => domain.with_grid(g, moves),
+            None => domain.with_action_names(moves),
         }
-        let moves = moves.iter().map(|m| printable(m)).collect();
-        let name = d.name.as_deref().map(printable);
-        Ok(LoadedDomain { name, model, candidate_names, geometry, moves, cell_values, features })
+        .map_err(|e| self.model(e))?;
+        if !cell_values.is_empty() {
+            domain = domain.with_cell_values(cell_values).map_err(|e| self.model(e))?;
+        }
+        if !features.is_empty() {
+            domain = domain.with_features(features).map_err(|e| self.model(e))?;
+        }
+        Ok(domain)
     }
 
     pub(crate) fn cell(
@@ -439,7 +443,7 @@ impl Validator<'_> {
                         .enumerate()
                         .map(|(s, &v)| self.reward(&format!("candidates[{i}].state_rewards[{s}]"), v))
                         .collect::<Result<Vec<_>, _>>()?;
-                    values = arrival_rewards(mdp, &state_values);
+                    values = evoi_mdp::arrival_values(mdp, &state_values).map_err(|e| self.model(e))?;
                 }
                 let mut given = std::collections::HashSet::new();
                 for (j, p) in c.pairs.iter().enumerate() {
@@ -468,31 +472,6 @@ impl Validator<'_> {
     }
 }
 
-/// Per pair of the original model, the reward of occupying a state (`values[s]`, collected by
-/// every action there) plus, for moves into terminal states, which have no actions, the
-/// terminal state's value times the probability of arriving there: a goal's reward is collected
-/// by the move that reaches it.
-pub(crate) fn arrival_rewards(mdp: &Mdp, values: &[f64]) -> Vec<f64> {
-    let actions = mdp.num_actions();
-    let base = |t: u32| mdp.layer_of(StateId::new(t)).map_or(t as usize, |(_, s)| s.index());
-    // Layer 0 of an unrolled model holds the original states, in order.
-    let terminal: Vec<bool> = (0..values.len()).map(|s| mdp.is_terminal(StateId::new(s as u32))).collect();
-    let mut out = vec![0.0; values.len() * actions];
-    for s in (0..values.len()).filter(|&s| !terminal[s]) {
-        for a in 0..actions {
-            let (succ, probs) = mdp.successors(StateId::new(s as u32), ActionId::new(a as u32));
-            let arrival: f64 = succ
-                .iter()
-                .zip(probs)
-                .filter(|&(&t, _)| terminal[base(t)])
-                .map(|(&t, &p)| p * values[base(t)])
-                .sum();
-            out[s * actions + a] = values[s] + arrival;
-        }
-    }
-    out
-}
-
 /// The largest reward magnitude a file may give: sums over any horizon the loader accepts stay
 /// far from overflow.
 pub(crate) const MAX_REWARD: f64 = 1e150;
@@ -508,10 +487,4 @@ fn written(value: impl std::fmt::Debug) -> String {
         Some(inner) => inner.to_string(),
         None => shown,
     }
-}
-
-/// A name safe to print on a terminal: control characters (newlines, escape codes) are shown
-/// escaped, as `\n` or `\u{1b}`.
-pub(crate) fn printable(name: &str) -> String {
-    name.chars().map(|c| if c.is_control() { c.escape_debug().to_string() } else { c.to_string() }).collect()
 }

@@ -381,6 +381,11 @@ impl StateDistance for Geometry {
         let (a, b) = (self.cell(a), self.cell(b));
         (a.x.abs_diff(b.x) + a.y.abs_diff(b.y)) as f64
     }
+
+    /// Between opposite corners, width + height - 2 (at least 1).
+    fn diameter(&self) -> f64 {
+        (self.width + self.height).saturating_sub(2).max(1) as f64
+    }
 }
 
 /// A grid world: its MDP, geometry and move names.

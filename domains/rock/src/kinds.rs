@@ -3,6 +3,7 @@
 //! linear form, so grids of 10^6 state-action pairs and n in the thousands fit in memory (the
 //! scaling runs).
 
+use evoi_domain::Domain;
 use evoi_grid::{Cell, Geometry, GridSpec};
 use evoi_mdp::{Features, RewardSet};
 use evoi_query::{Belief, QueryError, RewardUncertainMdp};
@@ -49,6 +50,19 @@ impl RockKindsConfig {
     /// The instance of a seed (ChaCha8).
     pub fn generate(&self, seed: u64) -> Result<RockKindsInstance, RockError> {
         self.generate_with(&mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// The instance of a seed as a [`Domain`] (named by its configuration and seed, with the
+    /// grid's moves), with its rock cells.
+    pub fn domain(&self, seed: u64) -> Result<(Domain, Vec<Cell>), RockError> {
+        let inst = self.generate(seed)?;
+        let moves = self.grid_spec().moves.iter().map(|m| m.name.clone()).collect();
+        let name = format!(
+            "rock collection, {} kinds on a {} x {} grid: n = {}, seed {seed}",
+            self.kinds, self.width, self.height, self.candidates
+        );
+        let domain = Domain::new(inst.model).with_name(Some(name)).with_grid(inst.geometry, moves)?;
+        Ok((domain, inst.rocks))
     }
 
     /// The instance drawn from `rng`: the rock cells (uniformly without replacement), each

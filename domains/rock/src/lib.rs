@@ -15,6 +15,7 @@ mod kinds;
 
 pub use kinds::{RockKindsConfig, RockKindsInstance};
 
+use evoi_domain::Domain;
 use evoi_grid::{Cell, Geometry, GridError, GridSpec, NoiseRule, render_panels};
 use evoi_mdp::Reward;
 use evoi_query::{Belief, QueryError, RewardUncertainMdp};
@@ -26,6 +27,9 @@ use rand_chacha::ChaCha8Rng;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum RockError {
+    /// The instance as a domain (it cannot fail for a valid instance).
+    #[error(transparent)]
+    Domain(#[from] evoi_domain::DomainError),
     /// No candidates.
     #[error("rock collection needs at least one reward candidate")]
     NoCandidates,
@@ -224,6 +228,21 @@ pub struct RockInstance {
     pub negative: f64,
 }
 
+/// What a rock instance placed besides its model: the rocks and who values them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RockLayout {
+    /// Rock cells.
+    pub rocks: Vec<Cell>,
+    /// `owner[i]`: as [`RockInstance::owner`].
+    pub owner: Vec<usize>,
+    /// `bonus[i]`: the rocks candidate i rewards, in increasing order.
+    pub bonus: Vec<Vec<usize>>,
+    /// Each candidate's positive value.
+    pub positive: Vec<f64>,
+    /// The value of other candidates' rocks.
+    pub negative: f64,
+}
+
 impl RockConfig {
     /// The paper's configuration for n candidates and a setting.
     pub fn paper(candidates: usize, setting: RewardSetting) -> Self {
@@ -279,6 +298,27 @@ impl RockConfig {
     /// The instance of a seed (ChaCha8).
     pub fn generate(&self, seed: u64) -> Result<RockInstance, RockError> {
         self.generate_with(&mut ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// The instance of a seed as a [`Domain`], named by its configuration and seed, with the
+    /// grid's moves and candidates `candidate 0`, `candidate 1`, ...; and what was placed.
+    pub fn domain(&self, seed: u64) -> Result<(Domain, RockLayout), RockError> {
+        let inst = self.generate(seed)?;
+        let moves = self.grid_spec().moves.iter().map(|m| m.name.clone()).collect();
+        let name = format!(
+            "rock collection: n = {}, setting #{}, seed {seed}",
+            self.candidates,
+            self.setting.number()
+        );
+        let domain = Domain::new(inst.model).with_name(Some(name)).with_grid(inst.geometry, moves)?;
+        let layout = RockLayout {
+            rocks: inst.rocks,
+            owner: inst.owner,
+            bonus: inst.bonus,
+            positive: inst.positive,
+            negative: inst.negative,
+        };
+        Ok((domain, layout))
     }
 
     /// The instance drawn from `rng`: rock cells uniformly without replacement from rows

@@ -6,8 +6,8 @@ use serde::Deserialize;
 use super::ServeOptions;
 use super::sessions::{Entry, Sessions};
 use super::view::DomainView;
-use crate::transcript::AnswerJson;
-use evoi_domain_file::LoadedDomain;
+use evoi_domain::Domain;
+use evoi_session::AnswerRecord;
 
 /// An error answered to a request.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -89,7 +89,7 @@ impl Response {
 
 /// The server's state: the domain, the settings, the token and the sessions.
 pub struct App<'a> {
-    domain: &'a LoadedDomain,
+    domain: &'a Domain,
     options: ServeOptions,
     token: String,
     page: String,
@@ -110,7 +110,7 @@ impl std::fmt::Debug for App<'_> {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct AnswerBody {
-    answer: AnswerJson,
+    answer: AnswerRecord,
 }
 
 /// Whether two strings are equal, in time independent of where they differ.
@@ -120,21 +120,21 @@ fn same(a: &str, b: &str) -> bool {
 
 impl<'a> App<'a> {
     /// The server of `domain` with these settings; requests must carry `token`.
-    pub fn new(domain: &'a LoadedDomain, options: ServeOptions, token: String) -> anyhow::Result<Self> {
-        if options.session.k == 0 {
-            anyhow::bail!("--k 0: a question needs at least one option");
-        }
+    pub fn new(domain: &'a Domain, options: ServeOptions, token: String) -> anyhow::Result<Self> {
         if options.max_sessions == 0 {
             anyhow::bail!("--max-sessions 0: the server needs room for one session");
         }
         if options.idle.is_zero() {
             anyhow::bail!("--idle-minutes 0: every session would expire between two requests");
         }
-        if !options.min_evoi.is_finite() {
-            anyhow::bail!("--min-evoi {}: expected a finite number", options.min_evoi);
+        // The settings are checked as a session checks them, before any request.
+        evoi_session::Session::new(domain, options.settings.clone(), domain.model().prior().clone())
+            .map_err(crate::flag_error)?;
+        if let Some(t) = &options.resume {
+            evoi_session::Session::resume(domain, t)?;
         }
-        crate::check_method(options.session.method, domain.model.num_candidates())?;
-        let view = DomainView::new(domain, options.session.method.name(), options.session.k, options.rounds);
+        let s = &options.settings;
+        let view = DomainView::new(domain, s.method.name(), s.k, s.rounds);
         let domain_view = serde_json::to_vec(&view)?;
         let page = super::page::html();
         let sessions = Sessions::new(options.max_sessions, options.idle);
@@ -143,11 +143,11 @@ impl<'a> App<'a> {
 
     /// What it serves, in a line: the domain, its candidates and the questions.
     pub fn describe(&self) -> String {
-        let name = self.domain.name.as_deref().map_or_else(String::new, |n| format!("{n:?}, "));
-        let s = &self.options.session;
+        let name = self.domain.name().map_or_else(String::new, |n| format!("{n:?}, "));
+        let s = &self.options.settings;
         format!(
             "{name}{} candidate rewards, {} questions of up to {} options",
-            self.domain.model.num_candidates(),
+            self.domain.model().num_candidates(),
             s.method,
             s.k
         )

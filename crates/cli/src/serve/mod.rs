@@ -13,7 +13,7 @@ mod view;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use evoi_session::SessionOptions;
+use evoi_session::{SessionSettings, Transcript};
 
 pub use api::{ApiError, App, Request, Response, Verb};
 pub use http::{HEAD_LIMIT, Listener, REQUEST_TIME};
@@ -25,12 +25,11 @@ pub const BODY_LIMIT: usize = 4096;
 /// How the server's sessions run.
 #[derive(Debug, Clone)]
 pub struct ServeOptions {
-    /// Each session's k, method, seed and operator models.
-    pub session: SessionOptions,
-    /// At most this many rounds per session.
-    pub rounds: usize,
-    /// A session stops when its next question's EVOI falls below this.
-    pub min_evoi: f64,
+    /// Each session's settings: k, method, seed, operator model, rounds and minimum EVOI.
+    pub settings: SessionSettings,
+    /// A transcript every new session resumes from (its settings are `settings`, but for the
+    /// rounds and the minimum EVOI, which may differ).
+    pub resume: Option<Transcript>,
     /// At most this many sessions at once.
     pub max_sessions: usize,
     /// A session unused for this long is dropped.

@@ -1,35 +1,27 @@
-//! The server's sessions: each an [`evoi_session::Session`] with its transcript records, at
-//! most a set number of them at once, each dropped after a set idle time. Answers, undo and
-//! stopping go through the session type and [`crate::elicit`]'s stopping rule, as at a terminal.
+//! The server's sessions: each an [`evoi_session::Session`], at most a set number of them at
+//! once, each dropped after a set idle time. Answers, undo, stopping and transcripts are the
+//! session's, as at a terminal; this file only turns them into what the page is told.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, PoisonError, TryLockError};
 use std::time::{Duration, Instant};
 
-use evoi_domain_file::LoadedDomain;
-use evoi_session::{Reply, Session, SessionError};
+use evoi_domain::Domain;
+use evoi_session::{Answered, Reply, Session, SessionError, Transcript, Undone};
 
 use super::ServeOptions;
 use super::api::ApiError;
 use super::view::{AnsweredView, PlanView, QuestionView, StateView, path_view};
-use crate::elicit::{CERTAIN, FINISHED, stop_reason};
 use crate::render::likely_path;
-use crate::transcript::{RoundRecord, Transcript, TranscriptHead};
 
 /// One browser session.
 pub(crate) struct Entry<'a> {
-    domain: &'a LoadedDomain,
     session: Session<'a>,
-    head: TranscriptHead,
-    records: Vec<RoundRecord>,
-    stopped: Option<String>,
-    rounds: usize,
-    min_evoi: f64,
 }
 
 impl std::fmt::Debug for Entry<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Entry").field("rounds", &self.records.len()).field("stopped", &self.stopped).finish()
+        f.debug_struct("Entry").field("session", &self.session).finish()
     }
 }
 
@@ -45,37 +37,32 @@ fn session_error(e: SessionError) -> ApiError {
 }
 
 impl<'a> Entry<'a> {
-    /// A session from the file's prior, with its first question chosen.
-    pub(crate) fn new(domain: &'a LoadedDomain, options: &ServeOptions) -> Result<Self, ApiError> {
-        let prior = domain.model.prior().clone();
-        let session =
-            Session::new(&domain.model, Some(domain.distance()), options.session.clone(), prior.clone())
-                .map_err(session_error)?;
-        let head = TranscriptHead::new(domain, session.options(), &prior, None);
-        let mut entry = Self {
-            domain,
-            session,
-            head,
-            records: Vec::new(),
-            stopped: None,
-            rounds: options.rounds,
-            min_evoi: options.min_evoi,
+    /// A session from the file's prior (or from the transcript the server resumes), with its
+    /// first question chosen.
+    pub(crate) fn new(domain: &'a Domain, options: &ServeOptions) -> Result<Self, ApiError> {
+        let session = match &options.resume {
+            Some(transcript) => {
+                let mut session = Session::resume(domain, transcript).map_err(session_error)?;
+                let s = &options.settings;
+                session.set_limits(s.rounds, s.min_evoi).map_err(session_error)?;
+                session
+            }
+            None => Session::new(domain, options.settings.clone(), domain.model().prior().clone())
+                .map_err(session_error)?,
         };
+        let mut entry = Self { session };
         entry.advance();
         Ok(entry)
     }
 
-    /// Prepares the next question, or records why there is none (a method that fails ends the
-    /// session with its message, which undo can take back).
+    /// Prepares the next question, or lets the session record why there is none (a method that
+    /// fails stops the session with its message, which undo can take back).
     fn advance(&mut self) {
-        self.stopped = match stop_reason(&mut self.session, self.rounds, self.min_evoi, |s| s.prepare()) {
-            Ok(reason) => reason,
-            Err(e) => Some(format!("choosing the next question failed: {e:#}")),
-        };
+        let _ = self.session.advance();
     }
 
     fn ended(&self) -> Result<(), ApiError> {
-        match &self.stopped {
+        match self.session.stopped() {
             Some(reason) => Err(ApiError::new(
                 409,
                 format!("the session has ended ({reason}); undo to change the last answer"),
@@ -88,108 +75,75 @@ impl<'a> Entry<'a> {
     /// and the notice says so.
     pub(crate) fn answer(&mut self, reply: Reply) -> Result<Option<String>, ApiError> {
         self.ended()?;
-        let question =
-            self.session.question().cloned().ok_or_else(|| session_error(SessionError::NoQuestion))?;
-        let round = self.session.answer(reply).map_err(session_error)?.clone();
-        if !round.informative {
-            self.session.undo();
+        if self.session.answer(reply).map_err(session_error)? == Answered::NotCounted {
             return Ok(Some(
                 "No candidate with weight would give that answer, so it tells the robot nothing; please answer again (this round is not counted).".into(),
             ));
-        }
-        match RoundRecord::new(self.domain, &question, &round, None) {
-            Ok(record) => self.records.push(record),
-            Err(e) => {
-                // The session and its records stay in step: the answer is not kept.
-                self.session.undo();
-                return Err(ApiError::internal(format!("{e:#}")));
-            }
         }
         self.advance();
         Ok(None)
     }
 
-    /// Whether undo resumes asking rather than takes back an answer: after Finish, or when a
-    /// session stopped before its first answer for a reason other than a certain belief.
-    fn resumes(&self) -> bool {
-        match self.stopped.as_deref() {
-            Some(FINISHED) => true,
-            Some(CERTAIN) | None => false,
-            Some(_) => self.session.rounds().is_empty(),
-        }
-    }
-
     /// Takes back the last action: Finish (asking again), or else the last answer, whose
     /// question is asked again.
     pub(crate) fn undo(&mut self) -> Result<Option<String>, ApiError> {
-        if self.resumes() {
-            self.advance();
-            return Ok(Some("Asking again.".into()));
-        }
-        let Some(undone) = self.session.undo() else {
-            return Err(ApiError::new(409, "there is no answer to take back yet"));
+        let notice = match self.session.undo() {
+            Some(Undone::Resumed) => "Asking again.".to_string(),
+            Some(Undone::Answer(round)) => {
+                format!("Took back the answer of round {}; its question again.", round.round)
+            }
+            None => return Err(ApiError::new(409, "there is no answer to take back yet")),
         };
-        self.records.pop();
         self.advance();
-        Ok(Some(format!("Took back the answer of round {}; its question again.", undone.round)))
-    }
-
-    /// Whether undo has something to do.
-    fn can_undo(&self) -> bool {
-        self.resumes() || !self.session.rounds().is_empty()
+        Ok(Some(notice))
     }
 
     /// Stops asking.
     pub(crate) fn finish(&mut self) {
-        if self.stopped.is_none() {
-            self.stopped = Some(FINISHED.into());
-        }
+        self.session.finish();
     }
 
-    /// The transcript so far (schema `evoi-transcript/1`, which `evoi elicit --resume` reads).
+    /// The transcript so far (schema `evoi-transcript/2`, which `evoi elicit --resume` reads).
     pub(crate) fn transcript(&self) -> Transcript {
-        let stopped = self.stopped.clone().unwrap_or_else(|| {
-            format!("in progress: {} of at most {} rounds answered", self.records.len(), self.rounds)
-        });
-        self.head.transcript(&self.records, self.session.belief(), stopped)
+        self.session.transcript()
     }
 
     /// The state the page shows.
     pub(crate) fn view(&self, id: &str, notice: Option<String>) -> Result<StateView, ApiError> {
         let internal = |e: evoi_query::QueryError| ApiError::internal(e.to_string());
+        let domain = self.session.domain();
         let belief = self.session.belief();
-        let question = match (&self.stopped, self.session.question()) {
-            (None, Some(q)) => Some(QuestionView::new(self.domain, q)),
-            _ => None,
-        };
-        let plan = match &self.stopped {
+        let stopped = self.session.stopped();
+        let question = self.session.question().map(|q| QuestionView::new(domain, q));
+        let plan = match stopped {
             Some(_) => {
-                let model = &self.domain.model;
+                let model = domain.model();
                 let policy = model.optimal_for(belief).map_err(internal)?.policy;
                 let values = model.values(&policy).map_err(internal)?;
                 let path = likely_path(model.mdp(), &policy);
-                Some(PlanView { path: path_view(self.domain, &path, Vec::new()), values })
+                Some(PlanView { path: path_view(domain, &path, Vec::new()), values })
             }
             None => None,
         };
         Ok(StateView {
             session: id.to_string(),
-            status: if self.stopped.is_some() { "done" } else { "asking" },
-            stopped: self.stopped.clone(),
+            status: if stopped.is_some() { "done" } else { "asking" },
+            stopped: stopped.map(ToString::to_string),
             notice,
-            answered: self.records.len(),
-            max_rounds: self.rounds,
+            answered: self.session.rounds().len(),
+            max_rounds: self.session.settings().rounds,
             belief: belief.probabilities().to_vec(),
-            can_undo: self.can_undo(),
+            can_undo: self.session.can_undo(),
             question,
             history: self
-                .records
+                .session
+                .rounds()
                 .iter()
                 .map(|r| AnsweredView {
                     round: r.round,
-                    kind: r.query["kind"].as_str().unwrap_or("policy").to_string(),
-                    answer: r.answer,
-                    posterior: r.posterior.clone(),
+                    kind: r.record.query.kind,
+                    answer: r.record.answer,
+                    posterior: r.record.posterior.clone(),
                 })
                 .collect(),
             plan,

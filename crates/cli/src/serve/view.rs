@@ -3,14 +3,15 @@
 //! question's options as cell paths or state sequences, the belief, the answers so far, and at
 //! the end the plan the robot will follow).
 
-use evoi_domain_file::LoadedDomain;
+use evoi_domain::Domain;
 use evoi_mdp::StateId;
 use evoi_methods::Asked;
 use evoi_session::Question;
 use serde::Serialize;
 
-use crate::render::{cell_xy, likely_path, same_path_notes, start_state, state_number};
-use crate::transcript::AnswerJson;
+use crate::render::{cell_xy, likely_path, same_path_notes, start_state};
+use evoi_methods::{QueryKind, describe_operator};
+use evoi_session::AnswerRecord;
 
 /// Largest grid the page draws (cells); larger models are shown as state sequences.
 pub const MAX_DRAWN_CELLS: usize = 10_000;
@@ -91,8 +92,16 @@ pub(crate) struct PathView {
 pub(crate) struct QuestionView {
     /// 1-based round.
     pub round: usize,
+    /// The method that chose it.
+    pub method: String,
+    /// The seed of its draws.
+    pub seed: u64,
     /// `policy` or `trajectory`.
     pub kind: &'static str,
+    /// The operator model its numbers are for, in words.
+    pub operator: String,
+    /// Options asked for.
+    pub asked_for: usize,
     /// The question in plain words.
     pub text: &'static str,
     /// What the answer does.
@@ -103,6 +112,8 @@ pub(crate) struct QuestionView {
     pub notes: Vec<String>,
     /// Expected value of the answer to the robot.
     pub evoi: f64,
+    /// Expected utility of selection (plans).
+    pub eus: Option<f64>,
     /// Expected value of its plan after the answer.
     pub epu: f64,
     /// Value of its plan without asking.
@@ -126,9 +137,9 @@ pub(crate) struct AnsweredView {
     /// 1-based round.
     pub round: usize,
     /// The question's kind, `policy` or `trajectory`.
-    pub kind: String,
+    pub kind: QueryKind,
     /// The answer.
-    pub answer: AnswerJson,
+    pub answer: AnswerRecord,
     /// The belief after it.
     pub posterior: Vec<f64>,
 }
@@ -170,14 +181,14 @@ pub(crate) struct StateView {
 }
 
 /// The grid the page draws, if the domain has one of at most [`MAX_DRAWN_CELLS`] cells.
-fn drawn_grid(domain: &LoadedDomain) -> Option<evoi_grid::Geometry> {
-    domain.geometry.filter(|g| g.width.saturating_mul(g.height) <= MAX_DRAWN_CELLS)
+fn drawn_grid(domain: &Domain) -> Option<evoi_grid::Geometry> {
+    domain.geometry().filter(|g| g.width.saturating_mul(g.height) <= MAX_DRAWN_CELLS)
 }
 
 impl DomainView {
     /// The domain's drawing.
-    pub(crate) fn new(domain: &LoadedDomain, method: String, k: usize, rounds: usize) -> Self {
-        let mdp = domain.model.mdp();
+    pub(crate) fn new(domain: &Domain, method: String, k: usize, rounds: usize) -> Self {
+        let mdp = domain.model().mdp();
         let grid = drawn_grid(domain).map(|g| {
             let cells = g.width * g.height;
             let terminal = (0..cells.min(mdp.num_states()))
@@ -186,7 +197,7 @@ impl DomainView {
                 .map(|s| cell_xy(g, s))
                 .collect();
             let features = domain
-                .features
+                .features()
                 .iter()
                 .map(|f| FeatureView {
                     name: f.name.clone(),
@@ -199,14 +210,14 @@ impl DomainView {
                 start: Some(cell_xy(g, start_state(mdp))),
                 terminal,
                 features,
-                rewards: if domain.model.num_candidates().saturating_mul(cells) <= MAX_REWARD_VALUES {
+                rewards: if domain.model().num_candidates().saturating_mul(cells) <= MAX_REWARD_VALUES {
                     cell_rewards(domain, cells)
                 } else {
                     Vec::new()
                 },
             }
         });
-        let grid_note = match (domain.geometry, &grid) {
+        let grid_note = match (domain.geometry(), &grid) {
             (Some(g), None) => Some(format!(
                 "The grid has {} cells, more than the {MAX_DRAWN_CELLS} this page draws, so paths are shown as state sequences.",
                 g.width.saturating_mul(g.height)
@@ -215,8 +226,8 @@ impl DomainView {
             _ => None,
         };
         Self {
-            name: domain.name.clone(),
-            candidates: domain.candidate_names.clone(),
+            name: domain.name().map(str::to_string),
+            candidates: domain.candidate_names().to_vec(),
             method,
             k,
             rounds,
@@ -228,16 +239,16 @@ impl DomainView {
 
 /// Each candidate's reward per cell as the file gives it: its `cells` values, or for candidates
 /// given by feature weights, the sum of the weights of the features holding the cell.
-fn cell_rewards(domain: &LoadedDomain, cells: usize) -> Vec<Vec<f64>> {
-    if !domain.cell_values.is_empty() {
-        return domain.cell_values.iter().map(|v| v.iter().copied().take(cells).collect()).collect();
+fn cell_rewards(domain: &Domain, cells: usize) -> Vec<Vec<f64>> {
+    if !domain.cell_values().is_empty() {
+        return domain.cell_values().iter().map(|v| v.iter().copied().take(cells).collect()).collect();
     }
-    let Some((_, weights)) = domain.model.rewards().linear_parts() else { return Vec::new() };
+    let Some((_, weights)) = domain.model().rewards().linear_parts() else { return Vec::new() };
     weights
         .iter()
         .map(|w| {
             let mut value = vec![0.0; cells];
-            for (feature, &wf) in domain.features.iter().zip(w.iter()) {
+            for (feature, &wf) in domain.features().iter().zip(w.iter()) {
                 for &c in feature.cells.iter().filter(|&&c| c < cells) {
                     value[c] += wf;
                 }
@@ -248,11 +259,10 @@ fn cell_rewards(domain: &LoadedDomain, cells: usize) -> Vec<Vec<f64>> {
 }
 
 /// A path of states (the start first) as the page draws it.
-pub(crate) fn path_view(domain: &LoadedDomain, states: &[StateId], moves: Vec<String>) -> PathView {
-    let mdp = domain.model.mdp();
+pub(crate) fn path_view(domain: &Domain, states: &[StateId], moves: Vec<String>) -> PathView {
     let kept = &states[..states.len().min(MAX_PATH_STATES)];
     PathView {
-        states: kept.iter().map(|&s| state_number(mdp, s)).collect(),
+        states: kept.iter().map(|&s| domain.state_number(s)).collect(),
         cells: drawn_grid(domain).map(|g| kept.iter().map(|&s| cell_xy(g, s)).collect()),
         moves: moves.into_iter().take(MAX_PATH_STATES).collect(),
         cut: states.len() - kept.len(),
@@ -261,8 +271,8 @@ pub(crate) fn path_view(domain: &LoadedDomain, states: &[StateId], moves: Vec<St
 
 impl QuestionView {
     /// The drawing of `question`.
-    pub(crate) fn new(domain: &LoadedDomain, question: &Question) -> Self {
-        let mdp = domain.model.mdp();
+    pub(crate) fn new(domain: &Domain, question: &Question) -> Self {
+        let mdp = domain.model().mdp();
         let r = &question.result;
         let (kind, options, notes) = match &r.asked {
             Asked::Policies { policies, .. } => {
@@ -280,7 +290,11 @@ impl QuestionView {
                             .steps()
                             .iter()
                             .map(|(a, _)| {
-                                domain.moves.get(a.index()).cloned().unwrap_or_else(|| a.index().to_string())
+                                domain
+                                    .action_names()
+                                    .get(a.index())
+                                    .cloned()
+                                    .unwrap_or_else(|| a.index().to_string())
                             })
                             .collect();
                         path_view(domain, &states, moves)
@@ -292,12 +306,17 @@ impl QuestionView {
         let responses = &r.responses;
         Self {
             round: question.round,
+            method: r.method.name(),
+            seed: r.seed,
             kind,
+            operator: describe_operator(&r.operator, question.kind()),
+            asked_for: r.asked_for,
             text: question.text(),
             effect: question.effect(),
             fewer_note: question.fewer_note(),
             notes,
             evoi: r.evoi,
+            eus: r.eus,
             epu: r.epu,
             value_without_asking: r.value_without_asking,
             seconds: question.seconds,

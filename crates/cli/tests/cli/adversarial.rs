@@ -215,7 +215,7 @@ fn an_interrupted_elicitation_keeps_every_answered_round() {
     let rounds = t["rounds"].as_array().unwrap();
     assert_eq!(rounds.len(), 2, "{t}");
     assert_eq!(rounds[1]["answer"], 1);
-    assert!(t["stopped"].as_str().unwrap().contains("in progress"));
+    assert!(t["status"].as_str().unwrap().contains("in progress"));
     // Resumed from what the interruption left, it ends where an uninterrupted session ends.
     let rock = example("rock-collection.toml");
     let args =

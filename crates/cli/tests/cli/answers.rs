@@ -8,9 +8,9 @@ use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
 use evoi_domain_file::load;
-use evoi_methods::{Method, MethodOptions};
-use evoi_query::{Belief, OperatorModel};
-use evoi_session::{Reply, Session, SessionOptions};
+use evoi_methods::{Method, MethodOptions, Settings};
+use evoi_query::Belief;
+use evoi_session::{Reply, Session, SessionSettings};
 
 use crate::common;
 
@@ -27,20 +27,15 @@ fn read_json(path: &PathBuf) -> serde_json::Value {
 const FRACTION: f64 = 0.3;
 
 /// The library's session with the CLI's settings for `--method greedy --k 2 --seed 0
-/// --about-equal 0.3`: the plans' threshold is 0.3 of the largest range of a candidate's values.
-fn library_session(domain: &evoi_domain_file::LoadedDomain, start: Belief) -> Session<'_> {
-    let optima = domain.model.candidate_optima().unwrap();
-    let range =
-        optima.max_values().iter().zip(optima.min_values()).fold(0.0_f64, |m, (hi, lo)| m.max(hi - lo));
-    let operator = OperatorModel::noiseless().with_no_preference(FRACTION * range).unwrap();
-    let options = SessionOptions {
+/// --about-equal 0.3`.
+fn library_session(domain: &evoi_domain::Domain, start: Belief) -> Session<'_> {
+    let settings = SessionSettings {
         k: 2,
-        method: Method::Greedy,
         seed: 0,
-        methods: MethodOptions { operator, ..MethodOptions::default() },
+        options: Settings { about_equal: Some(FRACTION), ..Settings::default() },
+        ..SessionSettings::with_method(Method::Greedy)
     };
-    let distance = domain.geometry.as_ref().map(|g| g as &(dyn evoi_mdp::StateDistance + Sync));
-    Session::new(&domain.model, distance, options, start).unwrap()
+    Session::new(domain, settings, start).unwrap()
 }
 
 const ARGS: [&str; 9] = ["--k", "2", "--method", "greedy", "--seed", "0", "--about-equal", "0.3", "--rounds"];
@@ -55,12 +50,12 @@ fn about_equal_and_values_answer_as_the_library_does() {
     args.extend(["3", "--transcript", transcript.to_str().unwrap()]);
     let (stdout, stderr, ok) = evoi(&args, "?\n=\nq\n");
     assert!(ok, "{stderr}");
-    let mut lib = library_session(&domain, domain.model.prior().clone());
-    lib.prepare().unwrap();
+    let mut lib = library_session(&domain, domain.model().prior().clone());
+    lib.advance().unwrap();
     let q1 = lib.question().unwrap().clone();
     // `?` prints each candidate's value of each option, as the library computes them.
     assert!(stdout.contains("How each candidate with weight rates each option"), "{stdout}");
-    for (r, name) in domain.candidate_names.iter().enumerate() {
+    for (r, name) in domain.candidate_names().iter().enumerate() {
         let row: String = q1.scores[r].iter().map(|v| format!("  {v:>10.4}")).collect();
         assert!(
             stdout.lines().any(|l| l.starts_with(&format!("  {name}")) && l.ends_with(&row)),
@@ -68,11 +63,12 @@ fn about_equal_and_values_answer_as_the_library_does() {
         );
     }
     // "About equal" through the no-preference response: here only one candidate would say it.
-    let round = lib.answer(Reply::NoPreference).unwrap().clone();
+    lib.answer(Reply::NoPreference).unwrap();
+    let round = lib.rounds()[0].clone();
     assert!(round.informative);
     let t = read_json(&transcript);
     std::fs::remove_file(&transcript).unwrap();
-    assert_eq!(t["schema"], "evoi-transcript/1");
+    assert_eq!(t["schema"], "evoi-transcript/2");
     let rounds = t["rounds"].as_array().unwrap();
     assert_eq!(rounds.len(), 1, "{t}");
     assert_eq!(rounds[0]["answer"], "=");
@@ -92,8 +88,8 @@ fn undo_restores_the_belief_and_asks_again() {
     let (stdout, stderr, ok) = evoi(&args, "1\nu\n2\n");
     assert!(ok, "{stderr}");
     assert!(stdout.contains("Took back the answer of round 1; its question again:"), "{stdout}");
-    let mut lib = library_session(&domain, domain.model.prior().clone());
-    lib.prepare().unwrap();
+    let mut lib = library_session(&domain, domain.model().prior().clone());
+    lib.advance().unwrap();
     lib.answer(Reply::Option(1)).unwrap();
     let t = read_json(&transcript);
     std::fs::remove_file(&transcript).unwrap();
@@ -101,7 +97,7 @@ fn undo_restores_the_belief_and_asks_again() {
     // The undone answer left no trace.
     assert_eq!(rounds.len(), 1, "{t}");
     assert_eq!(rounds[0]["answer"], 2);
-    assert_eq!(floats(&rounds[0]["before"]), domain.model.prior().probabilities());
+    assert_eq!(floats(&rounds[0]["before"]), domain.model().prior().probabilities());
     assert_eq!(floats(&rounds[0]["posterior"]), lib.belief().probabilities());
 }
 
@@ -131,11 +127,19 @@ fn a_resumed_session_ends_where_an_uninterrupted_one_does() {
         assert_eq!(x["query"]["evoi"], y["query"]["evoi"]);
         assert_eq!(x["posterior"], y["posterior"]);
     }
-    // Other settings than the transcript's are refused.
-    let mut args = vec!["elicit", file.to_str().unwrap(), "--k", "3", "--resume", part.to_str().unwrap()];
-    args.extend(["--method", "greedy"]);
+    // A flag that contradicts the transcript is refused, naming both values; --resume alone
+    // continues it with the transcript's settings.
+    let args = ["elicit", file.to_str().unwrap(), "--k", "3", "--resume", part.to_str().unwrap()];
     let (_, stderr, ok) = evoi(&args, "");
-    assert!(!ok && stderr.contains("pass the same to continue it"), "{stderr}");
+    assert!(
+        !ok && stderr.contains("--k 3 contradicts the transcript, which was made with --k 2"),
+        "{stderr}"
+    );
+    let (stdout, stderr, ok) =
+        evoi(&["elicit", file.to_str().unwrap(), "--resume", part.to_str().unwrap()], "");
+    let n = b["rounds"].as_array().unwrap().len();
+    assert!(ok && stdout.contains(&format!("Resumed after {n} answered rounds.")), "{stderr}{stdout}");
+    assert_eq!(read_json(&part)["settings"]["k"], 2);
     std::fs::remove_file(&whole).unwrap();
     std::fs::remove_file(&part).unwrap();
 }
@@ -144,7 +148,7 @@ fn a_resumed_session_ends_where_an_uninterrupted_one_does() {
 fn a_given_belief_is_the_start() {
     let file = example("rock-collection.toml");
     let domain = load(&file).unwrap();
-    let n = domain.model.num_candidates();
+    let n = domain.model().num_candidates();
     let transcript = scratch("belief.json");
     let weights: Vec<String> = (0..n).map(|r| if r < 2 { "1".into() } else { "0".into() }).collect();
     let belief = format!("[{}]", weights.join(", "));
@@ -159,7 +163,7 @@ fn a_given_belief_is_the_start() {
     assert_eq!(start[..2], [0.5, 0.5]);
     assert!(start[2..].iter().all(|&p| p == 0.0));
     let mut lib = library_session(&domain, Belief::new(start).unwrap());
-    lib.prepare().unwrap();
+    lib.advance().unwrap();
     lib.answer(Reply::Option(0)).unwrap();
     assert_eq!(floats(&t["final_belief"]), lib.belief().probabilities(), "{stdout}");
     let (_, stderr, ok) = evoi(&["elicit", file.to_str().unwrap(), "--k", "2", "--belief", "[1, 2]"], "");
@@ -174,14 +178,14 @@ fn solve_reads_standard_input_and_writes_json() {
     assert!(ok, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let domain = load(&file).unwrap();
-    let plan = domain.model.optimal_for(domain.model.prior()).unwrap().policy;
-    let values = domain.model.values(&plan).unwrap();
+    let plan = domain.model().optimal_for(domain.model().prior()).unwrap().policy;
+    let values = domain.model().values(&plan).unwrap();
     assert_eq!(v["schema"], "evoi-solve/1");
-    assert_eq!(v["value"].as_f64().unwrap(), domain.model.prior_value().unwrap());
+    assert_eq!(v["value"].as_f64().unwrap(), domain.model().prior_value().unwrap());
     let got: Vec<f64> =
         v["candidates"].as_array().unwrap().iter().map(|c| c["value"].as_f64().unwrap()).collect();
     assert_eq!(got, values);
-    assert_eq!(v["policy"].as_array().unwrap().len(), domain.model.mdp().num_states());
+    assert_eq!(v["policy"].as_array().unwrap().len(), domain.model().mdp().num_states());
     // The same through a file path, as text.
     let (text_out, _, ok) = evoi(&["solve", file.to_str().unwrap()], "");
     assert!(ok && text_out.contains("The policy optimal under the prior"), "{text_out}");
@@ -240,11 +244,11 @@ fn show_rewards_draws_each_named_feature() {
     let domain = load(&example("custom-world.toml")).unwrap();
     assert!(stdout.starts_with("What the rewards mark:\n"), "{stdout}");
     let titles = stdout.lines().nth(1).unwrap();
-    for f in &domain.features {
+    for f in domain.features() {
         assert!(titles.contains(&f.name), "{}: {titles}", f.name);
     }
     let marks: usize = stdout.lines().skip(2).take(5).map(|l| l.matches('x').count()).sum();
-    assert_eq!(marks, domain.features.iter().map(|f| f.cells.len()).sum::<usize>(), "{stdout}");
+    assert_eq!(marks, domain.features().iter().map(|f| f.cells.len()).sum::<usize>(), "{stdout}");
 }
 
 #[test]
@@ -257,10 +261,8 @@ fn trajectory_queries_on_a_tabular_model_count_differing_steps() {
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let options =
         MethodOptions { length: std::num::NonZeroUsize::new(1).unwrap(), ..MethodOptions::default() };
-    let runner = evoi_methods::Runner::new(&domain.model, Some(&evoi_mdp::DiscreteDistance), options);
-    let r = runner
-        .run(Method::QueryProjection, domain.model.prior(), evoi_query::QuerySize::new(2, 2).unwrap(), 0)
-        .unwrap();
+    let runner = evoi_methods::Runner::new(domain.model(), Some(&evoi_mdp::DiscreteDistance), options);
+    let r = runner.run(Method::QueryProjection, domain.model().prior(), 2, 0).unwrap();
     assert_eq!(v["kind"], "trajectory");
     assert_eq!(v["evoi"].as_f64().unwrap(), r.evoi);
     let (text, _, ok) = evoi(&args, "");
@@ -329,7 +331,7 @@ fn simulate_is_thread_independent_and_starts_at_the_prior_plans_regret() {
     for line in csv.lines().skip(1).filter(|l| l.split(',').nth(3) == Some("0")) {
         let f: Vec<&str> = line.split(',').collect();
         let truth: usize = f[1].parse().unwrap();
-        let expected = evoi_cli::regret(&domain.model, domain.model.prior(), truth).unwrap();
+        let expected = domain.model().regret(domain.model().prior(), truth).unwrap();
         assert_eq!(f[4], format!("{expected:.9}"), "{line}");
     }
     // Files that are not ours are never replaced.
@@ -388,10 +390,13 @@ fn resume_refuses_a_transcript_of_another_session_or_a_tampered_one() {
     // Another domain with as many candidates.
     let driving = example("driving.toml");
     let (_, stderr, ok) = resume(driving.to_str().unwrap(), &[]);
-    assert!(!ok && stderr.contains("are not this domain's"), "{stderr}");
+    assert!(!ok && stderr.contains("made on another domain"), "{stderr}");
     // Other settings.
     let (_, stderr, ok) = resume(file.to_str().unwrap(), &["--beta", "2"]);
-    assert!(!ok && stderr.contains("other settings"), "{stderr}");
+    assert!(
+        !ok && stderr.contains("--beta 2 contradicts the transcript, which was made with --beta none"),
+        "{stderr}"
+    );
     let (_, stderr, ok) = resume(file.to_str().unwrap(), &["--belief", "[1, 1, 1, 1, 1]"]);
     assert!(!ok && stderr.contains("give one of them"), "{stderr}");
     // A posterior edited by hand, and an answer out of range.
@@ -401,12 +406,15 @@ fn resume_refuses_a_transcript_of_another_session_or_a_tampered_one() {
     t["rounds"][1]["before"] = serde_json::json!([1.0, 0.0, 0.0, 0.0, 0.0]);
     std::fs::write(&saved, serde_json::to_string(&t).unwrap()).unwrap();
     let (_, stderr, ok) = resume(file.to_str().unwrap(), &[]);
-    assert!(!ok && stderr.contains("round 1: the posterior is not Bayes' rule"), "{stderr}");
+    assert!(
+        !ok && stderr.contains("round 1 of the transcript: the posterior is not Bayes' rule"),
+        "{stderr}"
+    );
     let mut t: serde_json::Value = serde_json::from_str(&original).unwrap();
     t["rounds"][1]["answer"] = serde_json::json!(9);
     std::fs::write(&saved, serde_json::to_string(&t).unwrap()).unwrap();
     let (_, stderr, ok) = resume(file.to_str().unwrap(), &[]);
-    assert!(!ok && stderr.contains("round 2: answer"), "{stderr}");
+    assert!(!ok && stderr.contains("round 2 of the transcript: answer"), "{stderr}");
     // Untouched, it resumes.
     std::fs::write(&saved, &original).unwrap();
     let (stdout, stderr, ok) = resume(file.to_str().unwrap(), &[]);

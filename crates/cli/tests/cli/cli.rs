@@ -3,11 +3,12 @@
 
 use std::path::PathBuf;
 
-use evoi_cli::{ElicitOptions, Operator, choose, elicit, regret, runner};
-use evoi_domain_file::{LoadedDomain, load};
-use evoi_methods::{Method, MethodOptions};
+use evoi_cli::{Operator, choose, elicit, runner};
+use evoi_domain_file::{Domain, load};
+use evoi_methods::{Method, MethodOptions, Settings};
 use evoi_policy_query::GreedyOptions;
 use evoi_query::posterior;
+use evoi_session::{Session, SessionSettings};
 
 use crate::common;
 
@@ -45,8 +46,8 @@ fn elicit_reads_scripted_answers_and_rejects_bad_ones() {
     // The expected posterior after answer 2, from the library.
     let domain = load(&file).unwrap();
     let runner = runner(&domain, MethodOptions::default());
-    let chosen = choose(&runner, domain.model.prior(), 2, Method::Greedy, 1).unwrap().result;
-    let expected = posterior(domain.model.prior(), &chosen.responses, 1).unwrap().unwrap();
+    let chosen = choose(&runner, domain.model().prior(), 2, Method::Greedy, 1).unwrap().result;
+    let expected = posterior(domain.model().prior(), &chosen.responses, 1).unwrap().unwrap();
     let rounds = t["rounds"].as_array().unwrap();
     assert_eq!(rounds.len(), 1, "one answer, then the belief is certain or input ended");
     assert_eq!(rounds[0]["answer"], 2);
@@ -54,8 +55,8 @@ fn elicit_reads_scripted_answers_and_rejects_bad_ones() {
         rounds[0]["posterior"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     assert_eq!(got, expected.probabilities());
     assert!(
-        t["stopped"].as_str().unwrap().contains("certain")
-            || t["stopped"].as_str().unwrap().contains("stopped")
+        t["status"].as_str().unwrap().contains("certain")
+            || t["status"].as_str().unwrap().contains("stopped")
     );
 }
 
@@ -92,8 +93,8 @@ fn query_json_matches_the_library() {
         let domain = load(&file).unwrap();
         let m: Method = method.parse().unwrap();
         let runner = runner(&domain, MethodOptions::default());
-        let chosen = choose(&runner, domain.model.prior(), 3, m, 4).unwrap().result;
-        assert_eq!(v["schema"], "evoi-query/1");
+        let chosen = choose(&runner, domain.model().prior(), 3, m, 4).unwrap().result;
+        assert_eq!(v["schema"], "evoi-query/2");
         assert_eq!(v["evoi"].as_f64().unwrap(), chosen.evoi);
         assert_eq!(v["epu"].as_f64().unwrap(), chosen.epu);
         assert_eq!(v["eus"].as_f64(), chosen.eus);
@@ -113,7 +114,7 @@ fn bad_arguments_are_clear_errors() {
     );
     // Tabular models take trajectory queries (with their 0/1 distance), but this one's paths are
     // shorter than the default 4 steps: the error says what to change.
-    assert!(!ok && stderr.contains("try shorter trajectories, --length"), "{stderr}");
+    assert!(!ok && stderr.contains("try shorter trajectories"), "{stderr}");
     // More options than candidates: asked as `elicit` asks them, one per candidate, and said so.
     let (stdout, stderr, ok) = evoi(&["query", example("tabular.toml").to_str().unwrap(), "--k", "5"], "");
     assert!(
@@ -130,19 +131,40 @@ fn bad_arguments_are_clear_errors() {
     assert!(!ok && stderr.contains("expected `human` or `candidate:I`"), "{stderr}");
 }
 
-fn rock_domain(seed: u64) -> LoadedDomain {
+fn rock_domain(seed: u64) -> Domain {
     let inst = evoi_rock::RockConfig::paper(5, evoi_rock::RewardSetting::ALL[seed as usize % 3])
         .generate(seed)
         .unwrap();
-    LoadedDomain {
-        name: None,
-        candidate_names: (0..5).map(|i| format!("c{i}")).collect(),
-        cell_values: evoi_domain_file::cell_values(&inst.model).unwrap(),
-        features: Vec::new(),
-        model: inst.model,
-        geometry: Some(inst.geometry),
-        moves: vec!["north".into(), "north-east".into(), "north-west".into()],
-    }
+    let cells = evoi_domain_file::cell_values(&inst.model).unwrap();
+    Domain::new(inst.model)
+        .with_candidate_names((0..5).map(|i| format!("c{i}")).collect())
+        .unwrap()
+        .with_grid(inst.geometry, vec!["north".into(), "north-east".into(), "north-west".into()])
+        .unwrap()
+        .with_cell_values(cells)
+        .unwrap()
+}
+
+/// A session of a simulated operator holding `truth`, asking `rounds` rounds of k = 2.
+fn simulated(
+    domain: &Domain,
+    method: Method,
+    rounds: usize,
+    seed: u64,
+    beta: Option<f64>,
+    truth: usize,
+) -> Session<'_> {
+    let settings = SessionSettings {
+        k: 2,
+        rounds,
+        seed,
+        options: Settings { beta, ..Settings::default() },
+        ..SessionSettings::with_method(method)
+    };
+    Session::new(domain, settings, domain.model().prior().clone())
+        .unwrap()
+        .with_simulated_operator(truth)
+        .unwrap()
 }
 
 #[test]
@@ -153,33 +175,22 @@ fn simulated_noiseless_operators_lower_regret() {
         let domain = rock_domain(seed);
         let truth = seed as usize % 5;
         let method = if seed % 2 == 0 { Method::Greedy } else { Method::QueryProjection };
-        let options = ElicitOptions {
-            k: 2,
-            method,
-            rounds: 3,
-            min_evoi: 1e-9,
-            seed,
-            methods: MethodOptions::default(),
-            transcript: None,
-            belief: None,
-            resume: None,
-            style: evoi_cli::Style::plain(),
-            show_rewards: false,
-        };
-        let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated { candidate: truth, seed };
-        let t = elicit(&domain, &options, &mut op, &mut std::io::sink()).unwrap();
+        let mut session = simulated(&domain, method, 3, seed, None, truth);
+        let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated;
+        let style = evoi_cli::Style::plain();
+        let t = elicit(&mut session, None, &mut op, &style, false, &mut std::io::sink()).unwrap();
         for r in &t.rounds {
             assert!(r.posterior[truth] > 0.0, "the true candidate keeps positive mass");
             if r.posterior[truth] == 1.0 {
                 assert!(r.regret.unwrap().abs() < 1e-9, "a certain belief plans optimally for the truth");
             }
         }
-        before += t.head.initial_regret.unwrap();
-        after += t.rounds.last().and_then(|r| r.regret).unwrap_or(t.head.initial_regret.unwrap());
+        before += t.initial_regret.unwrap();
+        after += t.rounds.last().and_then(|r| r.regret).unwrap_or(t.initial_regret.unwrap());
         let belief = evoi_query::Belief::new(t.final_belief.clone()).unwrap();
         assert!(
-            (regret(&domain.model, &belief, truth).unwrap()
-                - t.rounds.last().map_or(t.head.initial_regret.unwrap(), |r| r.regret.unwrap()))
+            (domain.model().regret(&belief, truth).unwrap()
+                - t.rounds.last().map_or(t.initial_regret.unwrap(), |r| r.regret.unwrap()))
             .abs()
                 < 1e-12
         );
@@ -195,24 +206,10 @@ fn simulated_noiseless_operators_lower_regret() {
 #[test]
 fn boltzmann_operators_are_modelled() {
     let domain = rock_domain(3);
-    let options = ElicitOptions {
-        k: 2,
-        method: Method::Greedy,
-        rounds: 2,
-        min_evoi: 1e-9,
-        seed: 3,
-        methods: MethodOptions {
-            operator: evoi_query::OperatorModel::boltzmann(2.0).unwrap(),
-            ..MethodOptions::default()
-        },
-        transcript: None,
-        belief: None,
-        resume: None,
-        style: evoi_cli::Style::plain(),
-        show_rewards: false,
-    };
-    let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated { candidate: 1, seed: 3 };
-    let t = elicit(&domain, &options, &mut op, &mut std::io::sink()).unwrap();
+    let mut session = simulated(&domain, Method::Greedy, 2, 3, Some(2.0), 1);
+    let mut op: Operator<std::io::Empty, std::io::Sink> = Operator::Simulated;
+    let t =
+        elicit(&mut session, None, &mut op, &evoi_cli::Style::plain(), false, &mut std::io::sink()).unwrap();
     // A noisy answer moves the belief but never rules a candidate out.
     for r in &t.rounds {
         assert!(r.posterior.iter().all(|&p| p > 0.0), "{:?}", r.posterior);
@@ -260,7 +257,7 @@ fn many_candidates_best_known_and_backends() {
     let f = file.to_str().unwrap();
     // optimal refuses above its limit and names the method to use instead.
     let (_, stderr, ok) = evoi(&["query", f, "--k", "3", "--method", "optimal"], "");
-    assert!(!ok && stderr.contains("--method best-known"), "{stderr}");
+    assert!(!ok && stderr.contains("use best-known"), "{stderr}");
     for (method, backend) in
         [("greedy", "ascent"), ("greedy", "auto"), ("best-known", "auto"), ("greedy", "milp")]
     {
@@ -309,7 +306,7 @@ fn many_candidates_best_known_and_backends() {
             ..GreedyOptions::default()
         };
         let runner = runner(&domain, MethodOptions { greedy: options, ..MethodOptions::default() });
-        let chosen = choose(&runner, domain.model.prior(), 3, m, 0).unwrap().result;
+        let chosen = choose(&runner, domain.model().prior(), 3, m, 0).unwrap().result;
         assert_eq!(v["evoi"].as_f64().unwrap(), chosen.evoi, "{method} {backend}");
     }
     let (_, stderr, ok) = evoi(&["query", f, "--k", "3", "--time-limit", "-1"], "");

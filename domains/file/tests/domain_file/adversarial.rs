@@ -61,7 +61,7 @@ fn row_4_cyclic_models_past_4096_states_are_refused_and_the_limit_loads() {
     assert!(e.contains("4225 states") && e.contains("4096"), "{e}");
     let domain = load_str(&cyclic(64), "t.toml").unwrap();
     // It answers: one exact solve of the 4096-state cyclic model.
-    assert!(domain.model.prior_value().unwrap().is_finite());
+    assert!(domain.model().prior_value().unwrap().is_finite());
 }
 
 #[test]
@@ -81,11 +81,11 @@ fn row_11_a_reward_on_a_terminal_cell_is_collected_on_arrival() {
     // The goal is the terminal cell (0, 2): two moves north reach it.
     let goal = "[[candidates]]\nname = \"goal\"\ncells = [{ at = [0, 2], value = 5.0 }]\n";
     let domain = load_str(&grid("", goal), "t.toml").unwrap();
-    assert_eq!(domain.model.prior_value().unwrap(), 5.0);
+    assert_eq!(domain.model().prior_value().unwrap(), 5.0);
     // With noise the arrival is expected: 0.5 of moves go north, else stay (off the grid: east
     // and west are not moves here), so the goal is reached with probability 1 all the same.
     let noisy = load_str(&grid("noise = 0.5", goal), "t.toml").unwrap();
-    assert_eq!(noisy.model.prior_value().unwrap(), 5.0);
+    assert_eq!(noisy.model().prior_value().unwrap(), 5.0);
     // A tabular terminal state's reward is collected on arrival; a pair on it is an error.
     let tabular = |candidate: &str| {
         format!(
@@ -95,7 +95,7 @@ fn row_11_a_reward_on_a_terminal_cell_is_collected_on_arrival() {
     };
     let d =
         load_str(&tabular("[[candidates]]\nname = \"a\"\nstate_rewards = [0.5, 2.0]\n"), "t.toml").unwrap();
-    assert_eq!(d.model.prior_value().unwrap(), 2.5);
+    assert_eq!(d.model().prior_value().unwrap(), 2.5);
     let e =
         error(&tabular("[[candidates]]\nname = \"a\"\npairs = [{ state = 1, action = 0, value = 1.0 }]\n"));
     assert!(e.contains("candidates[0].pairs[0].state") && e.contains("non-terminal"), "{e}");
@@ -123,7 +123,7 @@ fn row_13_a_nearly_endless_loop_names_what_to_fix() {
         transitions = [{ state = 0, action = 0, to = [{ state = 0, p = 1.0 }, { state = 1, p = 1e-300 }] }]\n\
         [[candidates]]\nname = \"a\"\nstate_rewards = [1.0, 0.0]\n";
     let domain = load_str(text, "t.toml").unwrap();
-    let e = domain.model.prior_value().unwrap_err().to_string();
+    let e = domain.model().prior_value().unwrap_err().to_string();
     assert!(e.contains("almost never ends") && e.contains("1e-300"), "{e}");
 }
 
@@ -145,7 +145,7 @@ fn row_16_names_are_escaped_and_empty_or_repeated_names_refused() {
         )
     };
     let d = load_str(&grid("", &two("line\\nbreak", "red\\u001b[31m")), "t.toml").unwrap();
-    assert_eq!(d.candidate_names, ["line\\nbreak", "red\\u{1b}[31m"]);
+    assert_eq!(d.candidate_names(), ["line\\nbreak", "red\\u{1b}[31m"]);
     let e = error(&grid("", &two("same", "same")));
     assert!(e.contains("candidates[1].name") && e.contains("no other candidate"), "{e}");
     let e = error(&grid("", &two("a", " ")));

@@ -35,8 +35,8 @@ fn generated_rock_and_driving_instances_round_trip() {
         );
         let text = to_toml(&file).unwrap();
         let loaded = load_str(&text, "rock.toml").unwrap();
-        assert!(same_model(&inst.model, &loaded.model), "rock seed {seed}");
-        assert_eq!(loaded.geometry, Some(inst.geometry));
+        assert!(same_model(&inst.model, loaded.model()), "rock seed {seed}");
+        assert_eq!(loaded.geometry(), Some(inst.geometry));
 
         let config = DrivingConfig::default();
         let inst = config.generate(seed).unwrap();
@@ -48,27 +48,27 @@ fn generated_rock_and_driving_instances_round_trip() {
             None,
         );
         let loaded = load_str(&to_toml(&file).unwrap(), "driving.toml").unwrap();
-        assert!(same_model(&inst.model, &loaded.model), "driving seed {seed}");
-        assert_eq!(loaded.candidate_names, DRIVERS);
+        assert!(same_model(&inst.model, loaded.model()), "driving seed {seed}");
+        assert_eq!(loaded.candidate_names(), DRIVERS);
     }
 }
 
 #[test]
 fn shipped_examples_load() {
     let rock = load(&examples().join("rock-collection.toml")).unwrap();
-    assert_eq!(rock.model.num_candidates(), 5);
-    assert_eq!(rock.model.mdp().num_states(), 150);
+    assert_eq!(rock.model().num_candidates(), 5);
+    assert_eq!(rock.model().mdp().num_states(), 150);
     // The shipped rock file is the generator's instance of seed 42, written by the same code.
     let inst = RockConfig::paper(5, RewardSetting::One).generate(42).unwrap();
-    assert!(same_model(&inst.model, &rock.model));
+    assert!(same_model(&inst.model, rock.model()));
     let driving = load(&examples().join("driving.toml")).unwrap();
-    assert_eq!(driving.candidate_names, DRIVERS);
+    assert_eq!(driving.candidate_names(), DRIVERS);
     let custom = load(&examples().join("custom-world.toml")).unwrap();
-    assert_eq!(custom.model.num_candidates(), 2);
-    assert!(custom.geometry.is_some());
+    assert_eq!(custom.model().num_candidates(), 2);
+    assert!(custom.geometry().is_some());
     let tabular = load(&examples().join("tabular.toml")).unwrap();
-    assert_eq!(tabular.model.mdp().num_states(), 4);
-    assert_eq!(tabular.model.prior().probabilities(), &[0.75, 0.25]);
+    assert_eq!(tabular.model().mdp().num_states(), 4);
+    assert_eq!(tabular.model().prior().probabilities(), &[0.75, 0.25]);
 }
 
 const SMALL_GRID: &str = r#"
@@ -110,11 +110,11 @@ fn expect_field(text: &str, field: &str) {
 #[test]
 fn small_grid_loads_with_features_and_cells() {
     let d = load_str(SMALL_GRID, "small.toml").unwrap();
-    let values = cell_values(&d.model).unwrap();
+    let values = cell_values(d.model()).unwrap();
     assert_eq!(values[0][6], 1.0);
     assert_eq!(values[0][8], 1.0);
     assert_eq!(values[1][7], 2.0);
-    assert_eq!(d.moves, vec!["north", "north-east", "north-west"]);
+    assert_eq!(d.action_names(), vec!["north", "north-east", "north-west"]);
 }
 
 #[test]
@@ -197,9 +197,9 @@ pairs = [{ state = 0, action = 1, value = 2.0 }]
 #[test]
 fn tabular_files() {
     let d = load_str(TABULAR, "t.toml").unwrap();
-    assert_eq!(d.model.rewards().reward(0).values(), &[0.0, 0.0, 1.0, 1.0, 0.0, 0.0]);
-    assert_eq!(d.model.rewards().reward(1).values(), &[0.0, 2.0, 0.0, 0.0, 0.0, 0.0]);
-    assert_eq!(d.candidate_names, vec!["candidate 0", "candidate 1"]);
+    assert_eq!(d.model().rewards().reward(0).values(), &[0.0, 0.0, 1.0, 1.0, 0.0, 0.0]);
+    assert_eq!(d.model().rewards().reward(1).values(), &[0.0, 2.0, 0.0, 0.0, 0.0, 0.0]);
+    assert_eq!(d.candidate_names(), vec!["candidate 0", "candidate 1"]);
     expect_field(&TABULAR.replace("start = 0", "start = 5"), "tabular.start");
     expect_field(
         &TABULAR.replace("{ state = 1, action = 1,", "{ state = 1, action = 2,"),
@@ -300,8 +300,8 @@ fn json_files_load_to_the_models_of_their_toml() {
         let file: DomainFile = toml::from_str(&text).unwrap();
         let json = serde_json::to_string(&file).unwrap();
         let (a, b) = (load_str(&text, name).unwrap(), load_str(&json, "same.json").unwrap());
-        assert!(same_model(&a.model, &b.model), "{name}");
-        assert_eq!(a.candidate_names, b.candidate_names);
+        assert!(same_model(a.model(), b.model()), "{name}");
+        assert_eq!(a.candidate_names(), b.candidate_names());
     }
     match load_str("{\"grid\": {\"width\": 3,\n \"height\": }", "bad.json") {
         Err(DomainFileError::Parse { file, message }) => {

@@ -29,13 +29,13 @@ fn drawn_candidates_written_out_load_to_the_same_model() {
     let written = to_toml(&file.with_drawn_candidates("sampled-world.toml").unwrap()).unwrap();
     assert!(!written.contains("[sampled]") && written.contains("[[candidates]]"));
     let (a, b) = (load(&example()).unwrap(), load_str(&written, "written.toml").unwrap());
-    assert_eq!(a.model.num_candidates(), 200);
-    assert_eq!(a.candidate_names, b.candidate_names);
-    assert_eq!(a.candidate_names[7], "operator 7");
-    assert_eq!(a.model.mdp(), b.model.mdp());
-    assert_eq!(a.model.prior(), b.model.prior());
-    let (fa, wa) = a.model.rewards().linear_parts().expect("weights alone load in the linear form");
-    let (fb, wb) = b.model.rewards().linear_parts().unwrap();
+    assert_eq!(a.model().num_candidates(), 200);
+    assert_eq!(a.candidate_names(), b.candidate_names());
+    assert_eq!(a.candidate_names()[7], "operator 7");
+    assert_eq!(a.model().mdp(), b.model().mdp());
+    assert_eq!(a.model().prior(), b.model().prior());
+    let (fa, wa) = a.model().rewards().linear_parts().expect("weights alone load in the linear form");
+    let (fb, wb) = b.model().rewards().linear_parts().unwrap();
     assert_eq!(fa, fb);
     assert_eq!(wa, wb);
     assert_eq!(fa.num_features(), 5);
@@ -45,7 +45,7 @@ fn drawn_candidates_written_out_load_to_the_same_model() {
 fn the_same_seed_draws_the_same_candidates_and_another_seed_others() {
     let weights = |text: &str| -> Vec<Vec<f64>> {
         let d = load_str(text, "t.toml").unwrap();
-        d.model.rewards().linear_parts().unwrap().1.into_iter().map(<[f64]>::to_vec).collect()
+        d.model().rewards().linear_parts().unwrap().1.into_iter().map(<[f64]>::to_vec).collect()
     };
     assert_eq!(weights(&grid(GOOD)), weights(&grid(GOOD)));
     assert_ne!(weights(&grid(GOOD)), weights(&grid(&GOOD.replace("seed = 3", "seed = 4"))));
@@ -56,7 +56,7 @@ fn draws_follow_their_distributions() {
     let count = 20_000;
     let text = grid(&GOOD.replace("count = 4", &format!("count = {count}")));
     let d = load_str(&text, "t.toml").unwrap();
-    let (_, w) = d.model.rewards().linear_parts().unwrap();
+    let (_, w) = d.model().rewards().linear_parts().unwrap();
     // Features in name order: a (normal 1, 0.5), b (uniform -1..2), c (fixed 0.25).
     let mean = |f: usize| w.iter().map(|x| x[f]).sum::<f64>() / count as f64;
     let sd_a = (w.iter().map(|x| (x[0] - mean(0)).powi(2)).sum::<f64>() / count as f64).sqrt();
@@ -72,7 +72,7 @@ fn draws_follow_their_distributions() {
     let dirichlet = "[sampled]\ncount = 20000\nseed = 9\n[[sampled.dirichlet]]\n\
         features = [\"a\", \"b\", \"c\"]\nconcentration = [2.0]\nscale = 3.0\n";
     let d = load_str(&grid(dirichlet), "t.toml").unwrap();
-    let (_, w) = d.model.rewards().linear_parts().unwrap();
+    let (_, w) = d.model().rewards().linear_parts().unwrap();
     assert!(
         w.iter().all(|x| ((x[0] + x[1] + x[2]) - 3.0).abs() <= 1e-12 * 3.0 && x.iter().all(|&v| v >= 0.0))
     );
@@ -98,9 +98,9 @@ fn linear_candidates_give_the_rewards_of_dense_ones() {
         c.cells.push(evoi_domain_file::CellValue { at: [0, 1], value: 0.0 });
     }
     let dense = load_str(&to_toml(&drawn).unwrap(), "dense.toml").unwrap();
-    assert!(dense.model.rewards().linear_parts().is_none());
-    for j in 0..linear.model.num_candidates() {
-        let (a, b) = (linear.model.rewards().reward(j), dense.model.rewards().reward(j));
+    assert!(dense.model().rewards().linear_parts().is_none());
+    for j in 0..linear.model().num_candidates() {
+        let (a, b) = (linear.model().rewards().reward(j), dense.model().rewards().reward(j));
         let scale = b.scale().max(1.0);
         assert!(a.values().iter().zip(b.values()).all(|(x, y)| (x - y).abs() <= 1e-13 * scale));
     }
@@ -243,9 +243,9 @@ fn a_cell_listed_twice_counts_twice_in_both_forms() {
     let linear = load_str(&text(""), "linear.toml").unwrap();
     let dense = load_str(&text("cells = [{ at = [2, 0], value = 0.0 }]\n"), "dense.toml").unwrap();
     assert!(
-        linear.model.rewards().linear_parts().is_some() && dense.model.rewards().linear_parts().is_none()
+        linear.model().rewards().linear_parts().is_some() && dense.model().rewards().linear_parts().is_none()
     );
-    assert_eq!(linear.model.rewards().reward(0), dense.model.rewards().reward(0));
+    assert_eq!(linear.model().rewards().reward(0), dense.model().rewards().reward(0));
     // Cell (0, 1) is state 3: 1.5 twice.
-    assert_eq!(linear.model.rewards().reward(0).values()[3], 3.0);
+    assert_eq!(linear.model().rewards().reward(0).values()[3], 3.0);
 }

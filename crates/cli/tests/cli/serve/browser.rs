@@ -94,20 +94,16 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
 
     // The library's session with the same settings, answered alike.
     let domain = load(&file).expect("the example loads");
-    let mut library = Session::new(
-        &domain.model,
-        Some(domain.distance()),
-        options_of(&domain, 2, Some(1.0)),
-        domain.model.prior().clone(),
-    )
-    .expect("a library session");
+    let mut library =
+        Session::new(&domain, options_of(&domain, 2, Some(1.0)), domain.model().prior().clone())
+            .expect("a library session");
 
     let tmp = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
     let profile = tmp.join(format!("chromium-profile-{}", std::process::id()));
     let mut browser = Browser::launch(&chromium, &profile, 1280, 900).unwrap_or_else(|e| panic!("{e}"));
     browser.navigate(&url).expect("the page opens");
     ready(&mut browser, "1");
-    assert_eq!(library.prepare().expect("a question"), Status::Asking);
+    assert_eq!(library.advance().expect("a question"), Status::Asking);
     assert_belief(&mut browser, library.belief().probabilities(), "at the start");
     let evoi = |b: &mut Browser| -> f64 {
         b.eval("Number(document.getElementById('evoi-line').dataset.evoi)")
@@ -123,7 +119,7 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
     let Asked::Trajectories { query, .. } = &library.question().expect("open").result.asked else {
         panic!("the courtyard's default method asks about paths")
     };
-    let geometry = domain.geometry.expect("a grid");
+    let geometry = domain.geometry().expect("a grid");
     for (j, t) in query.trajectories.iter().enumerate() {
         let mut labels: Vec<(evoi_grid::Cell, Vec<String>)> = Vec::new();
         for (i, s) in t.states().enumerate() {
@@ -179,10 +175,11 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
     // Round 1: option 1; round 2: option 2; each by a mouse click on its button.
     for (round, j) in [(1usize, 0usize), (2, 1)] {
         browser.click(&format!("#answer-{}", j + 1)).expect("an answer button");
-        let after = library.answer(Reply::Option(j)).expect("answered").after.clone();
-        let next = match library.prepare().expect("the next question") {
+        library.answer(Reply::Option(j)).expect("answered");
+        let after = library.belief().clone();
+        let next = match library.advance().expect("the next question") {
             Status::Asking => (round + 1).to_string(),
-            Status::Certain => "done".into(),
+            Status::Stopped => "done".into(),
         };
         ready(&mut browser, &next);
         assert_belief(&mut browser, after.probabilities(), &format!("after round {round}"));
@@ -213,7 +210,7 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
     let transcript = browser
         .eval("fetch(document.getElementById('download').href).then(r => r.json())")
         .expect("the transcript");
-    assert_eq!(transcript["schema"], "evoi-transcript/1");
+    assert_eq!(transcript["schema"], "evoi-transcript/2");
     assert_eq!(transcript["rounds"].as_array().map(Vec::len), Some(1));
     assert_eq!(transcript["final_belief"], serde_json::json!(library.belief().probabilities()));
 
@@ -231,7 +228,7 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
         ))
         .expect("the old session's status");
     assert_eq!(gone, Value::from(404), "the finished session was closed");
-    assert_belief(&mut browser, domain.model.prior().probabilities(), "in a new session");
+    assert_belief(&mut browser, domain.model().prior().probabilities(), "in a new session");
     assert_eq!(
         browser.eval("document.querySelectorAll('#history li').length").expect("history"),
         Value::from(0)

@@ -14,36 +14,25 @@ use std::time::Duration;
 
 use common::{evoi, example, floats};
 use evoi_cli::serve::{App, BODY_LIMIT, Listener, ServeOptions};
-use evoi_domain_file::{LoadedDomain, load};
-use evoi_methods::{Method, MethodOptions};
-use evoi_policy_query::{GreedyBackend, GreedyOptions};
+use evoi_domain_file::{Domain, load};
+use evoi_methods::Settings;
 use evoi_query::posterior;
-use evoi_session::{Reply, Session, SessionOptions, Status};
+use evoi_session::{Reply, Session, SessionSettings, Status};
 use http::{Reply as HttpReply, request};
 use serde_json::{Value, json};
 
-/// The session options `evoi serve FILE --k K --beta BETA` uses (about-equal 0.02, seed 0, the
-/// default method for the domain), built the way the command builds them.
-fn options_of(domain: &LoadedDomain, k: usize, beta: Option<f64>) -> SessionOptions {
-    let length = std::num::NonZeroUsize::new(4).expect("4 > 0");
-    let (operator, trajectory_operator) =
-        evoi_cli::operator_models(beta, Some(0.02), domain, length).expect("operator models");
-    let method = if domain.geometry.is_some() { Method::QueryProjection } else { Method::Greedy };
-    let methods = MethodOptions {
-        greedy: GreedyOptions { backend: GreedyBackend::Auto, warm_start: true, ..GreedyOptions::default() },
-        operator,
-        trajectory_operator,
-        length,
-        ..MethodOptions::default()
-    };
-    SessionOptions { k, method, seed: 0, methods }
+/// The session settings `evoi serve FILE --k K --beta BETA` uses: the library's defaults of a
+/// session a person answers (about-equal 0.02, seed 0, the default method for the domain).
+fn options_of(domain: &Domain, k: usize, beta: Option<f64>) -> SessionSettings {
+    let base = SessionSettings::new(domain);
+    SessionSettings { k, options: Settings { beta, ..base.options.clone() }, ..base }
 }
 
 /// A server running in this process on a free loopback port, stopped when dropped.
 struct TestServer {
     base: String,
     token: String,
-    domain: &'static LoadedDomain,
+    domain: &'static Domain,
     stop: Arc<AtomicBool>,
     thread: Option<std::thread::JoinHandle<()>>,
 }
@@ -51,14 +40,12 @@ struct TestServer {
 impl TestServer {
     fn start(
         file: &str,
-        session: impl FnOnce(&LoadedDomain) -> SessionOptions,
+        session: impl FnOnce(&Domain) -> SessionSettings,
         max_sessions: usize,
         idle: Duration,
     ) -> Self {
-        let domain: &'static LoadedDomain =
-            Box::leak(Box::new(load(&example(file)).expect("the example loads")));
-        let options =
-            ServeOptions { session: session(domain), rounds: 5, min_evoi: 1e-9, max_sessions, idle };
+        let domain: &'static Domain = Box::leak(Box::new(load(&example(file)).expect("the example loads")));
+        let options = ServeOptions { settings: session(domain), resume: None, max_sessions, idle };
         let token = evoi_cli::serve::new_token().expect("a token");
         let app: &'static App<'static> =
             Box::leak(Box::new(App::new(domain, options, token.clone()).expect("the server starts")));
@@ -100,26 +87,21 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
         Duration::from_secs(600),
     );
     let domain = server.domain;
-    let mut library = Session::new(
-        &domain.model,
-        Some(domain.distance()),
-        options_of(domain, 2, Some(2.0)),
-        domain.model.prior().clone(),
-    )
-    .expect("a library session");
+    let mut library = Session::new(domain, options_of(domain, 2, Some(2.0)), domain.model().prior().clone())
+        .expect("a library session");
     let created = server.call("POST", "/api/sessions", None);
     assert_eq!(created.status, 201, "{}", created.text);
     let id = created.json["session"].as_str().expect("an id").to_string();
     let mut state = created.json;
     let answers = [json!(1), json!("="), json!(2)];
     for (round, answer) in answers.iter().enumerate() {
-        assert_eq!(library.prepare().expect("a question"), Status::Asking);
+        assert_eq!(library.advance().expect("a question"), Status::Asking);
         let question = library.question().expect("open").clone();
         let shown = &state["question"];
         assert_eq!(shown["round"], round + 1);
         assert_eq!(state["belief"], json!(library.belief().probabilities()), "round {}", round + 1);
         let responses: Vec<Vec<f64>> =
-            (0..domain.model.num_candidates()).map(|r| question.result.responses.row(r).to_vec()).collect();
+            (0..domain.model().num_candidates()).map(|r| question.result.responses.row(r).to_vec()).collect();
         assert_eq!(rows(&shown["responses"]), responses, "round {}: the question's responses", round + 1);
         assert_eq!(rows(&shown["scores"]), question.scores);
         assert_eq!(shown["evoi"].as_f64(), Some(question.result.evoi));
@@ -134,8 +116,8 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
         let expected = posterior(&question.belief, &question.result.responses, index)
             .expect("a valid answer")
             .expect("an answer some candidate gives");
-        let after = library.answer(reply).expect("answered").after.clone();
-        assert_eq!(after, expected);
+        library.answer(reply).expect("answered");
+        assert_eq!(library.belief(), &expected);
         let answered =
             server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": answer })));
         assert_eq!(answered.status, 200, "{}", answered.text);
@@ -153,26 +135,17 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
     let again = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 2 })));
     assert_eq!(again.json["belief"], state["belief"], "the same answer again gives the same posterior");
 
-    // The transcript downloads as `evoi-transcript/1`, and the terminal continues it.
+    // The transcript downloads as `evoi-transcript/2`, and the terminal continues it alone.
     let got = server.call("GET", &format!("/api/sessions/{id}/transcript"), None);
     assert_eq!(got.status, 200);
     assert!(got.headers.to_ascii_lowercase().contains("content-disposition: attachment"), "{}", got.headers);
-    assert_eq!(got.json["schema"], "evoi-transcript/1");
+    assert_eq!(got.json["schema"], "evoi-transcript/2");
     assert_eq!(got.json["rounds"].as_array().map(Vec::len), Some(3));
     let path = std::env::temp_dir().join(format!("evoi-serve-{}-transcript.json", std::process::id()));
     std::fs::write(&path, &got.body).expect("a scratch file");
     let file = example("rock-collection.toml");
     let (stdout, stderr, ok) = evoi(
-        &[
-            "elicit",
-            file.to_str().expect("a UTF-8 path"),
-            "--k",
-            "2",
-            "--beta",
-            "2",
-            "--resume",
-            path.to_str().expect("UTF-8"),
-        ],
+        &["elicit", file.to_str().expect("a UTF-8 path"), "--resume", path.to_str().expect("UTF-8")],
         b"q\n",
     );
     let _ = std::fs::remove_file(&path);
@@ -183,8 +156,8 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
     let finished = server.call("POST", &format!("/api/sessions/{id}/finish"), None);
     assert_eq!(finished.json["status"], "done");
     let belief = evoi_query::Belief::new(floats(&finished.json["belief"])).expect("a belief");
-    let plan = domain.model.optimal_for(&belief).expect("a plan").policy;
-    assert_eq!(floats(&finished.json["plan"]["values"]), domain.model.values(&plan).expect("values"));
+    let plan = domain.model().optimal_for(&belief).expect("a plan").policy;
+    assert_eq!(floats(&finished.json["plan"]["values"]), domain.model().values(&plan).expect("values"));
     let late = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 1 })));
     assert_eq!(late.status, 409, "{}", late.text);
 }
@@ -314,11 +287,7 @@ fn about_equal_is_refused_when_it_is_off() {
         "custom-world.toml",
         |d| {
             let mut o = options_of(d, 2, None);
-            let length = o.methods.length;
-            let (operator, trajectory_operator) =
-                evoi_cli::operator_models(None, None, d, length).expect("models");
-            o.methods.operator = operator;
-            o.methods.trajectory_operator = trajectory_operator;
+            o.options.about_equal = None;
             o
         },
         2,

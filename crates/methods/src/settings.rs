@@ -1,0 +1,202 @@
+//! What a user sets for a method, as plain data, checked once: the operator model the robot
+//! assumes (Boltzmann rationality, and an "about equal" answer in each query kind's own units),
+//! the trajectory methods' length, samples and start states, and the greedy backend with the
+//! MILP's time limit. Every front end (the command line, the browser server, Python, the
+//! reproduction) fills a [`Settings`] from its own arguments, starting from the library's
+//! defaults, and calls [`Settings::validate`]; transcripts store it as it is.
+
+use std::num::NonZeroUsize;
+
+use evoi_policy_query::{GreedyBackend, GreedyOptions};
+use evoi_query::OperatorModel;
+use evoi_trajectory::{DEFAULT_LENGTH, StartStates, TrajectoryOptions};
+use serde::{Deserialize, Serialize};
+
+use crate::{MethodError, MethodOptions, QueryKind};
+
+/// Longest trajectory a trajectory method draws, in steps.
+pub const MAX_LENGTH: usize = 10_000;
+/// Most sampled queries per start state of a trajectory method.
+pub const MAX_SAMPLES: usize = 100_000;
+/// Longest time limit of one MILP step, in seconds.
+pub const MAX_TIME_LIMIT: f64 = 1e9;
+
+/// A method's settings as a user gives them; [`Settings::default`] holds the library's
+/// defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    /// The operator's Boltzmann rationality: P(answer j) proportional to exp(beta x score of
+    /// option j), the score being a plan's value or minus a path's expected distance from her
+    /// own. `None`: the noiseless operator (the paper's). Default `None`.
+    pub beta: Option<f64>,
+    /// The "about equal" answer: the operator gives it when her two best options are within
+    /// this fraction (in [0, 1]) of the largest difference options can have: of the largest
+    /// range of a candidate's plan values for plans, and of the largest distance between two
+    /// paths (the length times the largest distance between two states) for paths. `None`: no
+    /// such answer. Default `None` (sessions a person answers default to
+    /// [`SESSION_ABOUT_EQUAL`]).
+    pub about_equal: Option<f64>,
+    /// Trajectory methods: steps per trajectory, 1 to [`MAX_LENGTH`] (the paper's 4).
+    pub length: usize,
+    /// Trajectory methods: sampled queries per start state, 1 to [`MAX_SAMPLES`] (20).
+    pub samples: usize,
+    /// Trajectory methods: the start states scored (default: all up to 10,000 of them, else
+    /// a seeded sample of 1,000).
+    pub starts: StartStates,
+    /// How greedy steps are found (greedy, greedy-qi, best-known and the policy query that
+    /// query projection projects). `milp` runs the paper's MILP from the ascent's answer, so
+    /// that a step is never worse than the ascent's; the method `greedy-milp` is the paper's
+    /// cold MILP whatever this says. Default `auto`.
+    pub backend: GreedyBackend,
+    /// Seconds the MILP may spend on one step (`backend = milp` and `greedy-milp`), in (0,
+    /// [`MAX_TIME_LIMIT`]]; `None`: no limit.
+    pub time_limit: Option<f64>,
+}
+
+/// The "about equal" fraction of sessions a person answers (`evoi elicit`, `evoi serve`,
+/// Python's `Session`): 2% of the largest difference options can have.
+pub const SESSION_ABOUT_EQUAL: f64 = 0.02;
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            beta: None,
+            about_equal: None,
+            length: DEFAULT_LENGTH,
+            samples: TrajectoryOptions::default().samples.get(),
+            starts: StartStates::default(),
+            backend: GreedyBackend::Auto,
+            time_limit: None,
+        }
+    }
+}
+
+/// How the robot models the operator's answers, checked: a Boltzmann rationality (or none,
+/// noiseless) and an "about equal" fraction (or none). [`crate::Runner`] turns the fraction
+/// into each query kind's threshold.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Operator {
+    beta: Option<f64>,
+    about_equal: Option<f64>,
+}
+
+impl Operator {
+    /// The paper's noiseless operator, with no "about equal" answer.
+    pub const NOISELESS: Operator = Operator { beta: None, about_equal: None };
+
+    /// An operator of rationality `beta` (finite, >= 0; `None`: noiseless) who may answer
+    /// "about equal" within `about_equal` (a fraction in [0, 1]; `None`: never).
+    pub fn new(beta: Option<f64>, about_equal: Option<f64>) -> Result<Self, MethodError> {
+        if let Some(b) = beta
+            && !(b.is_finite() && b >= 0.0)
+        {
+            return Err(MethodError::Setting {
+                name: "beta",
+                value: b.to_string(),
+                expected: "a finite rationality >= 0 (none: the noiseless operator)".into(),
+            });
+        }
+        if let Some(f) = about_equal
+            && !(f.is_finite() && (0.0..=1.0).contains(&f))
+        {
+            return Err(MethodError::Setting {
+                name: "about_equal",
+                value: f.to_string(),
+                expected: "a fraction in [0, 1] of the largest difference options can have (none: off)"
+                    .into(),
+            });
+        }
+        Ok(Self { beta, about_equal })
+    }
+
+    /// The rationality, `None` for the noiseless operator.
+    pub fn beta(&self) -> Option<f64> {
+        self.beta
+    }
+
+    /// The "about equal" fraction, if the operator has that answer.
+    pub fn about_equal(&self) -> Option<f64> {
+        self.about_equal
+    }
+
+    /// The operator model with "about equal" within `scale` x the fraction, for a query kind
+    /// whose options differ by at most `scale` ([`crate::Runner::operator_model`]).
+    pub(crate) fn model(&self, scale: f64) -> Result<OperatorModel, MethodError> {
+        let base = match self.beta {
+            None => OperatorModel::noiseless(),
+            Some(b) => OperatorModel::boltzmann(b)?,
+        };
+        Ok(match self.about_equal {
+            None => base,
+            Some(f) => base.with_no_preference(f * scale)?,
+        })
+    }
+}
+
+/// The operator model in words, for a person: what the numbers are computed for.
+pub fn describe_operator(model: &OperatorModel, kind: QueryKind) -> String {
+    let who = match model.rationality() {
+        evoi_query::Rationality::Noiseless => {
+            "a noiseless operator (always picks her best option)".to_string()
+        }
+        evoi_query::Rationality::Boltzmann { beta } => {
+            format!("a Boltzmann-rational operator with beta {beta} (picks better options more often)")
+        }
+    };
+    match (model.no_preference(), kind) {
+        (None, _) => format!("{who}, with no \"about equal\" answer"),
+        (Some(t), QueryKind::Policy) => {
+            format!(
+                "{who}, who answers \"about equal\" when her two best plans differ in value by at most {t:.6}"
+            )
+        }
+        (Some(t), QueryKind::Trajectory) => format!(
+            "{who}, who answers \"about equal\" when her two best paths differ in expected distance by at most {t:.6}"
+        ),
+    }
+}
+
+fn check_count(name: &'static str, value: usize, max: usize) -> Result<NonZeroUsize, MethodError> {
+    NonZeroUsize::new(value).filter(|v| v.get() <= max).ok_or_else(|| MethodError::Setting {
+        name,
+        value: value.to_string(),
+        expected: format!("a whole number from 1 to {max}"),
+    })
+}
+
+impl Settings {
+    /// The settings checked, as the options a [`crate::Runner`] takes.
+    pub fn validate(&self) -> Result<MethodOptions, MethodError> {
+        let operator = Operator::new(self.beta, self.about_equal)?;
+        let length = check_count("length", self.length, MAX_LENGTH)?;
+        let samples = check_count("samples", self.samples, MAX_SAMPLES)?;
+        let mut greedy = GreedyOptions {
+            backend: self.backend,
+            // The MILP backend certifies or improves the ascent's step; `greedy-milp` is cold.
+            warm_start: true,
+            ..GreedyOptions::default()
+        };
+        if let Some(seconds) = self.time_limit {
+            if !(seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIME_LIMIT) {
+                return Err(MethodError::Setting {
+                    name: "time_limit",
+                    value: seconds.to_string(),
+                    expected: format!("a number of seconds in (0, {MAX_TIME_LIMIT:e}]"),
+                });
+            }
+            greedy.solver = greedy
+                .solver
+                .with_time_limit(std::time::Duration::from_secs_f64(seconds))
+                .map_err(evoi_policy_query::PolicyQueryError::from)?;
+        }
+        Ok(MethodOptions {
+            greedy,
+            length,
+            samples,
+            final_query: TrajectoryOptions::default().final_query,
+            starts: self.starts,
+            operator,
+        })
+    }
+}

@@ -1,0 +1,193 @@
+//! The transcript of a session (schema `evoi-transcript/2`, docs/CLI-JSON.md): its settings,
+//! candidates and starting belief, every answered round with its query, answer and beliefs,
+//! and why it stopped. Typed both ways: [`Transcript::from_json`] reads back what
+//! [`crate::Session::transcript`] wrote, and [`Transcript::checked_rounds`] proves its rounds
+//! before a session resumes from them.
+
+use evoi_query::{Belief, ResponseModel, posterior};
+use serde::{Deserialize, Serialize};
+
+use crate::{QueryRecord, Reply, SessionError, SessionSettings, Stop};
+
+/// The transcript's schema name.
+pub const TRANSCRIPT_SCHEMA: &str = "evoi-transcript/2";
+
+/// Largest transcript read, in bytes.
+pub const MAX_TRANSCRIPT_BYTES: usize = 1 << 30;
+
+/// An answer as a transcript records it: the option's number (1-based), or `"="` for "about
+/// equal".
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AnswerRecord {
+    /// Option number, 1-based.
+    Option(usize),
+    /// `"="`.
+    Word(AboutEqual),
+}
+
+/// The `"="` of an "about equal" answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AboutEqual {
+    /// "About equal / no preference".
+    #[serde(rename = "=")]
+    AboutEqual,
+}
+
+impl AnswerRecord {
+    /// The record of a reply.
+    pub fn of(reply: Reply) -> Self {
+        match reply {
+            Reply::Option(j) => AnswerRecord::Option(j + 1),
+            Reply::NoPreference => AnswerRecord::Word(AboutEqual::AboutEqual),
+        }
+    }
+
+    /// The reply: option j (1-based here) as `Reply::Option(j - 1)`; `None` for option 0, which
+    /// no question has.
+    pub fn reply(self) -> Option<Reply> {
+        match self {
+            AnswerRecord::Option(0) => None,
+            AnswerRecord::Option(j) => Some(Reply::Option(j - 1)),
+            AnswerRecord::Word(AboutEqual::AboutEqual) => Some(Reply::NoPreference),
+        }
+    }
+}
+
+/// One answered round.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoundRecord {
+    /// 1-based round.
+    pub round: usize,
+    /// The query asked.
+    pub query: QueryRecord,
+    /// The answer.
+    pub answer: AnswerRecord,
+    /// The belief the question was asked under.
+    pub before: Vec<f64>,
+    /// The belief after the answer.
+    pub posterior: Vec<f64>,
+    /// For a simulated operator: the regret of the plan the robot would now follow, under her
+    /// reward.
+    pub regret: Option<f64>,
+}
+
+/// A whole session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Transcript {
+    /// Always [`TRANSCRIPT_SCHEMA`].
+    pub schema: String,
+    /// The settings that chose its questions and decide when it stops.
+    pub settings: SessionSettings,
+    /// The domain's name.
+    pub domain: Option<String>,
+    /// Candidate names.
+    pub candidates: Vec<String>,
+    /// The belief the session started from.
+    pub start_belief: Vec<f64>,
+    /// A simulated operator's candidate (0-based), when one answered.
+    pub simulated_operator: Option<usize>,
+    /// Regret before any question (simulated operators).
+    pub initial_regret: Option<f64>,
+    /// The answered rounds.
+    pub rounds: Vec<RoundRecord>,
+    /// The belief now.
+    pub final_belief: Vec<f64>,
+    /// Why the session stopped; `null` while it is in progress.
+    pub stopped: Option<Stop>,
+    /// Where it stands, in words.
+    pub status: String,
+}
+
+impl Transcript {
+    /// Reads a transcript's text; `source` names it in errors. A transcript of another schema
+    /// (an earlier `evoi-transcript/1`, whose settings were text) is refused, naming both.
+    pub fn from_json(text: &str, source: &str) -> Result<Self, SessionError> {
+        #[derive(Deserialize)]
+        struct Schema {
+            schema: Option<String>,
+        }
+        let bad = |message: String| SessionError::Transcript { from: source.to_string(), message };
+        if text.len() > MAX_TRANSCRIPT_BYTES {
+            return Err(bad(format!(
+                "{} bytes, more than the {MAX_TRANSCRIPT_BYTES} a transcript may have",
+                text.len()
+            )));
+        }
+        let schema = serde_json::from_str::<Schema>(text)
+            .map_err(|e| bad(format!("not a transcript of an evoi session ({TRANSCRIPT_SCHEMA}): {e}")))?;
+        match schema.schema.as_deref() {
+            Some(TRANSCRIPT_SCHEMA) => {}
+            Some("evoi-transcript/1") => {
+                return Err(bad(format!(
+                    "schema evoi-transcript/1, written by an earlier evoi whose settings were free text that \
+                     cannot be checked; this evoi resumes {TRANSCRIPT_SCHEMA} only: start a new session"
+                )));
+            }
+            Some(other) => return Err(bad(format!("schema {other:?}, expected {TRANSCRIPT_SCHEMA:?}"))),
+            None => return Err(bad(format!("no schema field: not a transcript ({TRANSCRIPT_SCHEMA})"))),
+        }
+        serde_json::from_str(text).map_err(|e| bad(e.to_string()))
+    }
+
+    /// The transcript as pretty JSON.
+    pub fn to_json(&self) -> String {
+        // Every field serialises (no maps with non-string keys, no non-finite floats by
+        // construction: beliefs and scores are finite).
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": {:?}}}", e.to_string()))
+    }
+
+    /// The saved rounds as (reply, belief before, belief after, whether some candidate with
+    /// weight could give the answer), after checking that the
+    /// beliefs chain from the starting belief and that every posterior is Bayes' rule applied to
+    /// the saved query's responses, bit for bit. Every refusal names the round.
+    pub fn checked_rounds(&self) -> Result<Vec<(Reply, Belief, Belief, bool)>, SessionError> {
+        let bad = |round: usize, message: String| SessionError::Round { round, message };
+        let n = self.candidates.len();
+        let mut last = Belief::new(self.start_belief.clone())
+            .map_err(|e| bad(0, format!("the starting belief: {e}")))?;
+        let mut out = Vec::with_capacity(self.rounds.len());
+        for (i, r) in self.rounds.iter().enumerate() {
+            let round = i + 1;
+            if r.round != round {
+                return Err(bad(round, format!("numbered {}", r.round)));
+            }
+            let before = Belief::new(r.before.clone()).map_err(|e| bad(round, format!("before: {e}")))?;
+            if before != last {
+                return Err(bad(
+                    round,
+                    format!("its belief before is not the belief after round {}", round - 1),
+                ));
+            }
+            let rows = &r.query.responses;
+            let options = r.query.options.len();
+            let m = rows.first().map_or(0, Vec::len);
+            if rows.len() != n || rows.iter().any(|row| row.len() != m) || options == 0 || m < options {
+                return Err(bad(round, format!("the query's responses are not {n} rows of its options")));
+            }
+            let (reply, index) = match r.answer.reply() {
+                Some(Reply::Option(j)) if j < options => (Reply::Option(j), j),
+                Some(Reply::NoPreference) if m > options => (Reply::NoPreference, options),
+                _ => return Err(bad(round, format!("answer {:?} is not one of the question's", r.answer))),
+            };
+            let responses = ResponseModel::from_likelihoods(n, m, rows.concat())
+                .map_err(|e| bad(round, format!("the query's responses: {e}")))?;
+            let bayes = posterior(&before, &responses, index)?;
+            let informative = bayes.is_some();
+            let expected = bayes.unwrap_or_else(|| before.clone());
+            let after =
+                Belief::new(r.posterior.clone()).map_err(|e| bad(round, format!("posterior: {e}")))?;
+            if after != expected {
+                return Err(bad(
+                    round,
+                    "the posterior is not Bayes' rule applied to the saved question".into(),
+                ));
+            }
+            out.push((reply, before, after.clone(), informative));
+            last = after;
+        }
+        Ok(out)
+    }
+}
