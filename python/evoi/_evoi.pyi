@@ -1,7 +1,7 @@
 """Type stubs of the compiled module `evoi._evoi` (re-exported by `evoi`)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -58,8 +58,11 @@ class Model:
             then read from rewards or features). A nested Python list is read as one matrix
             per action, never as (S, A, S). Rows of terminal states are not read; every other
             state needs a distribution for every action.
-        rewards: (n, S) rewards of occupying a state, or (n, S, A) rewards of state-action pairs.
-        features: instead of rewards, features (S, A, d) or (S, d), with
+        rewards: (n, S) state rewards, collected on occupying a non-terminal state and on
+            arriving at a terminal one (which has no actions), as domain files collect them;
+            or (n, S, A) rewards of state-action pairs (zero on terminal states).
+        features: instead of rewards, features (S, A, d) or (S, d) (per state, collected as
+            state rewards are), with
         weights: (n, d), one weight vector per candidate (r_j = features @ w_j).
         start: a start state (default 0) or a distribution (S,) over states.
         terminal: the terminal states, as indices or a boolean mask (S,).
@@ -68,7 +71,8 @@ class Model:
         horizon: finite horizon of H decisions instead; states are then unrolled, state (t, s)
             having index t * S + s, and policies are over the unrolled states.
         prior: (n,) probabilities summing to 1 (default uniform).
-        names: the candidates' names.
+        names: the candidates' names (none empty, none repeated).
+        actions: the actions' names (the moves, on a grid).
         grid: (width, height) when state s is the cell (s % width, s // width): trajectory
             queries then measure distances between states on the grid (Manhattan) rather than
             counting the steps at which two trajectories differ.
@@ -88,6 +92,7 @@ class Model:
         horizon: Optional[int] = None,
         prior: Optional[_ArrayLike] = None,
         names: Optional[Sequence[str]] = None,
+        actions: Optional[Sequence[str]] = None,
         grid: Optional[Tuple[int, int]] = None,
         name: Optional[str] = None,
     ) -> Model: ...
@@ -132,25 +137,35 @@ class Model:
         belief: Optional[_ArrayLike] = None,
         *,
         beta: Optional[float] = None,
-        no_preference: Optional[float] = None,
+        about_equal: Union[float, Literal["off"], None] = None,
         seed: int = 0,
-        length: int = 4,
-        samples: int = 20,
+        length: Optional[int] = None,
+        samples: Optional[int] = None,
+        starts: Optional[str] = None,
+        backend: Optional[str] = None,
+        time_limit: Optional[float] = None,
     ) -> QueryResult:
-        """Chooses a query of at most k options with a method of METHODS, under the belief
-        (default: the prior). beta: a Boltzmann operator of that rationality (default
-        noiseless); no_preference: an "about equal" answer within this threshold (values for
-        policies, distances for trajectories). seed: every random draw. length and samples:
-        trajectory methods' steps per trajectory and sampled queries per start state."""
+        """Chooses a query asking for k options with a method of METHODS, under the belief
+        (weights, normalised; default: the prior), as `evoi query` does: at most one option per
+        candidate with weight (`fewer_note` says why a query has fewer), each policy once.
+        Options left out take the library's defaults, as on the command line. beta: a
+        Boltzmann operator of that rationality (default noiseless). about_equal: an "about
+        equal" answer within this fraction of the largest difference options can have (of a
+        candidate's range of plan values for plans, of the largest distance between two paths
+        for paths; default "off"). seed: every random draw. length, samples and starts:
+        trajectory methods' steps per trajectory (4), sampled queries per start state (20) and
+        start states ("auto", "all", "reachable:H", "sample:N[:SEED]"). backend: greedy steps
+        by "auto", "enumeration", "ascent" or "milp"; time_limit: seconds per MILP step."""
     def score_policies(
         self,
         policies: _ArrayLike,
         belief: Optional[_ArrayLike] = None,
         *,
         beta: Optional[float] = None,
-        no_preference: Optional[float] = None,
+        about_equal: Union[float, Literal["off"], None] = None,
     ) -> Score:
-        """The responses, values, EUS, EPU and EVOI of a policy query (k, S) you give."""
+        """The responses, values, EUS, EPU and EVOI of a policy query (k, S) you give, under the
+        operator model of `query`."""
     def score_trajectories(
         self,
         start: int,
@@ -158,10 +173,11 @@ class Model:
         belief: Optional[_ArrayLike] = None,
         *,
         beta: Optional[float] = None,
-        no_preference: Optional[float] = None,
+        about_equal: Union[float, Literal["off"], None] = None,
     ) -> Score:
         """The responses, EPU and EVOI of a trajectory query: the start state and the states
-        after it, (k, l), -1 after a trajectory's end."""
+        after it, (k, l), -1 after a trajectory's end ("about equal" in units of paths of l
+        steps)."""
     def eus(self, policies: _ArrayLike, responses: _ArrayLike, belief: Optional[_ArrayLike] = None) -> float:
         """EUS (Eq. 2) of policies (k, S) answered according to responses (n, k) or (n, k + 1)."""
     def epu(self, responses: _ArrayLike, belief: Optional[_ArrayLike] = None) -> float:
@@ -176,6 +192,18 @@ class QueryResult:
     method: str
     kind: str
     """"policy" or "trajectory"."""
+    seed: int
+    """The seed of the method's draws."""
+    asked_for: int
+    """Options asked for (the k given)."""
+    fewer_note: Optional[str]
+    """Why the query asks fewer options than asked for, in words."""
+    operator: str
+    """The operator model the numbers are for, in words."""
+    beta: Optional[float]
+    """That model's Boltzmann rationality (None: noiseless)."""
+    about_equal_threshold: Optional[float]
+    """Its "about equal" threshold in the options' own units (None: no such answer)."""
     policies: Optional[_IntArray]
     """Policy queries: (k, S) actions."""
     subsets: Optional[List[List[int]]]
@@ -219,43 +247,90 @@ class Score:
 
 @final
 class Session:
-    """An elicitation session: questions chosen for the current belief, answers, undo.
+    """An elicitation session: questions chosen for the current belief, answers, undo, and its
+    transcript.
 
-    The same session as `evoi elicit` and `evoi serve`: round r's question depends only on the
-    belief, the options and r, so an undone round asks its question again. A question has at
-    most k options, fewer when fewer candidates have weight. A session is used from one thread
-    at a time (another thread's call raises RuntimeError while one runs).
+    The same session as `evoi elicit` and `evoi serve`, with the same rules and defaults: round
+    r's question depends only on the belief, the settings and r, so an undone round asks its
+    question again; a question has at most k options, fewer when fewer candidates have weight;
+    the session stops after `rounds` rounds, when the belief is certain, when the next
+    question's EVOI is below `min_evoi`, or at `finish()`. Answers are 0-based here (1-based at
+    the terminal and in the browser). A session is used from one thread at a time (another
+    thread's call raises RuntimeError while one runs).
     """
 
     def __new__(
         cls,
         model: Model,
-        k: int = 2,
-        method: str = "greedy",
+        k: Optional[int] = None,
+        method: Optional[str] = None,
         belief: Optional[_ArrayLike] = None,
         *,
         beta: Optional[float] = None,
-        no_preference: Optional[float] = None,
-        seed: int = 0,
-        length: int = 4,
-        samples: int = 20,
-    ) -> Session: ...
+        about_equal: Union[float, Literal["off"], None] = None,
+        seed: Optional[int] = None,
+        length: Optional[int] = None,
+        samples: Optional[int] = None,
+        starts: Optional[str] = None,
+        backend: Optional[str] = None,
+        time_limit: Optional[float] = None,
+        rounds: Optional[int] = None,
+        min_evoi: Optional[float] = None,
+        truth: Optional[int] = None,
+    ) -> Session:
+        """Options left out take the library's defaults of a session a person answers: k 2,
+        query-projection on grid worlds and greedy otherwise, seed 0, 5 rounds, min_evoi 1e-9,
+        "about equal" within 0.02 (about_equal="off" removes it). truth: a simulated operator
+        holding that candidate's reward answers `answer_simulated()`."""
+    @staticmethod
+    def resume(
+        model: Model,
+        path: Union[str, PathLike[str]],
+        *,
+        rounds: Optional[int] = None,
+        min_evoi: Optional[float] = None,
+    ) -> Session:
+        """The session a transcript saved (by `save`, `evoi elicit --transcript` or the browser
+        page), with its settings, continuing after its last round; rounds and min_evoi may
+        change."""
+    @staticmethod
+    def from_json(
+        model: Model,
+        text: str,
+        *,
+        rounds: Optional[int] = None,
+        min_evoi: Optional[float] = None,
+    ) -> Session:
+        """As `resume`, from a transcript's JSON text."""
     def question(self) -> Optional[QueryResult]:
-        """The open question (chosen now if none is open); None when at most one candidate has
-        weight."""
-    def answer(self, answer: int) -> _FloatArray:
+        """The open question (chosen now if none is open); None when the session has stopped."""
+    @property
+    def stopped(self) -> Optional[str]:
+        """Why the session stopped, in words; None while it goes on."""
+    def answer(self, answer: int) -> Optional[_FloatArray]:
         """Answers the open question with option `answer` (0-based), or "about equal" when it
-        equals the number of options; returns the belief after it."""
-    def about_equal(self) -> _FloatArray: ...
+        equals the number of options; returns the belief after it, or None when no candidate
+        with weight gives that answer (it is then not counted, and the question stays open)."""
+    def about_equal(self) -> Optional[_FloatArray]: ...
+    def answer_simulated(self) -> int:
+        """The simulated operator (`truth`) answers the open question; returns her answer. It
+        always counts."""
     def undo(self) -> bool:
-        """Takes back the last answer; False when there was none."""
+        """Takes back the last answer, or `finish()`; False when there is nothing to take back."""
+    def finish(self) -> None:
+        """Stops asking (undo takes it back)."""
     def simulated_answer(self, truth: int) -> Optional[int]:
-        """The answer of a simulated operator holding candidate `truth`'s reward to the open
-        question (drawn with the round's seed, as `evoi simulate` does)."""
+        """The answer a simulated operator holding candidate `truth`'s reward would give to the
+        open question (drawn with the round's seed, as `evoi simulate` does), without
+        answering."""
+    def transcript(self) -> str:
+        """The transcript so far as JSON (evoi-transcript/2)."""
+    def save(self, path: Union[str, PathLike[str]]) -> None:
+        """Writes the transcript to `path` whole, replacing only an earlier transcript."""
     @property
     def belief(self) -> _FloatArray: ...
     @property
-    def rounds(self) -> List[Tuple[Optional[int], _FloatArray, _FloatArray]]:
+    def rounds(self) -> List[Tuple[int, _FloatArray, _FloatArray]]:
         """(answer, belief before, belief after) of every answered round."""
     @property
     def model(self) -> Model: ...

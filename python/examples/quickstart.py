@@ -112,21 +112,20 @@ def main():
     # An operator who holds candidate 3's reward answers a few questions, now and then picking
     # the path she likes less (Boltzmann, beta 2: the robot knows she is noisy).
     truth = 3
-    session = evoi.Session(model, k=2, method="query-projection", beta=2.0, seed=1)
+    # She may also say the two are "about equal" (within 2% of the largest difference two paths
+    # can have, the default of a session), which the robot models too.
+    session = evoi.Session(model, k=2, method="query-projection", beta=2.0, seed=1, rounds=args.rounds, truth=truth)
     best = model.values(model.candidate_policy(truth))[truth]
     beliefs = [session.belief]
     print(f"\nsimulated operator: candidate {truth} ({model.candidate_names[truth]})")
-    for _ in range(args.rounds):
-        question = session.question()
-        if question is None:
-            break
-        answer = session.simulated_answer(truth)
-        if answer is None:  # no answer of this question is one the operator could give
-            break
-        beliefs.append(session.answer(answer))
+    while (question := session.question()) is not None:
+        answer = session.answer_simulated()
+        beliefs.append(session.belief)
         plan, _ = session.plan()
         regret = best - model.values(plan)[truth]
-        print(f"  round {question.round}: answer {answer + 1}, belief {np.round(session.belief, 2)}, regret {regret:.4f}")
+        said = "about equal" if answer == question.num_options else f"answer {answer + 1}"
+        print(f"  round {question.round}: {said}, belief {np.round(session.belief, 2)}, regret {regret:.4f}")
+    print(f"  stopped: {session.stopped}")
 
     try:
         import matplotlib

@@ -178,3 +178,48 @@ def test_finite_horizon_layout_by_hand():
             np.testing.assert_array_equal(other.values(policy), model.values(policy))
     policy, value = model.solve([0.5, 0.5])
     assert value == 1.5  # any plan collects 3 steps of which half pay, on average
+
+
+CHAIN = """
+[tabular]
+states = 5
+actions = 2
+start = 2
+terminal = [0, 4]
+criterion = "episodic"
+transitions = [
+  { state = 2, action = 0, to = [{ state = 1, p = 1.0 }] },
+  { state = 2, action = 1, to = [{ state = 3, p = 1.0 }] },
+  { state = 1, action = 0, to = [{ state = 0, p = 1.0 }] },
+  { state = 1, action = 1, to = [{ state = 0, p = 1.0 }] },
+  { state = 3, action = 0, to = [{ state = 4, p = 1.0 }] },
+  { state = 3, action = 1, to = [{ state = 4, p = 1.0 }] },
+]
+
+[[candidates]]
+name = "west"
+state_rewards = [3.0, 0.0, 0.0, 0.0, 0.0]
+
+[[candidates]]
+name = "east"
+state_rewards = [0.0, 0.0, 0.0, 0.0, 3.0]
+"""
+
+
+def test_a_terminal_states_reward_is_collected_on_arrival_from_arrays_as_from_a_file():
+    # A chain whose two ends are terminal, each rewarded by one candidate: asking is worth
+    # 3 - 1.5 = 1.5, from numpy arrays exactly as from the domain file.
+    p = np.zeros((5, 2, 5))
+    p[2, 0, 1] = p[2, 1, 3] = 1.0
+    p[1, :, 0] = p[3, :, 4] = 1.0
+    rewards = np.zeros((2, 5))
+    rewards[0, 0] = rewards[1, 4] = 3.0
+    arrays = evoi.Model(p, rewards, start=2, terminal=[0, 4], names=["west", "east"])
+    file = evoi.parse_domain(CHAIN, "chain.toml")
+    for model in (arrays, file):
+        q = model.query("greedy", 2)
+        assert (q.evoi, q.value_without_asking) == (1.5, 1.5)
+        np.testing.assert_array_equal(model.values(model.candidate_policy(1)), [0.0, 3.0])
+    # A pair reward on a terminal state, which has no actions, is refused rather than dropped.
+    with pytest.raises(evoi.InvalidInputError, match="state 0 is terminal"):
+        evoi.Model(p, np.ones((2, 5, 2)), start=2, terminal=[0, 4])

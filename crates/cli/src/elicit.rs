@@ -10,7 +10,7 @@ use evoi_domain::Domain;
 use evoi_methods::{QueryKind, describe_operator};
 use evoi_session::{Answered, Question, Reply, Session, Status, Stop, Transcript, TranscriptFile, Undone};
 
-use crate::render::{Style, draw_plan, reward_panels};
+use crate::render::{Style, draw_plan, reward_panels, wrap};
 use crate::{format_belief, progress, render};
 
 /// Who answers the questions.
@@ -141,7 +141,9 @@ pub fn elicit<R: BufRead, W: Write>(
         )?;
         if !explained {
             writeln!(out, "{NUMBERS}")?;
-            writeln!(out, "(The robot models {}.)", describe_operator(&r.operator, question.kind()))?;
+            let operator =
+                format!("(These numbers are for {}.)", describe_operator(&r.operator, question.kind()));
+            writeln!(out, "{}", wrap(&operator, style.width.max(40), " "))?;
             explained = true;
         }
         write!(out, "{}", render(domain, r, style))?;
@@ -217,7 +219,8 @@ fn values_table(domain: &Domain, question: &Question) -> String {
             "minus the expected distance from the candidate's own path; higher is better"
         }
     };
-    let mut text = format!("How each candidate with weight rates each option ({what}):\n");
+    let header = format!("How each candidate with weight rates each option ({what}):");
+    let mut text = wrap(&header, Style::detect().width.max(40), "  ") + "\n";
     let width = domain.candidate_names().iter().map(|s| s.chars().count()).max().unwrap_or(9).max(9);
     text.push_str(&format!("  {:<width$}  weight", "candidate"));
     for j in 0..question.options() {

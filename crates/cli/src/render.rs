@@ -262,6 +262,26 @@ pub fn render(domain: &Domain, result: &MethodResult, style: &Style) -> String {
     }
 }
 
+/// `text` wrapped at spaces to lines of at most `width` characters (a longer word stays
+/// whole), each line after the first indented by `indent`.
+pub(crate) fn wrap(text: &str, width: usize, indent: &str) -> String {
+    let mut lines: Vec<String> = vec![String::new()];
+    for word in text.split(' ') {
+        let line = lines.last().map_or(0, |l| l.chars().count());
+        let fits = line == 0 || line + 1 + word.chars().count() <= width;
+        if !fits {
+            lines.push(indent.to_string());
+        }
+        if let Some(l) = lines.last_mut() {
+            if fits && line > 0 {
+                l.push(' ');
+            }
+            l.push_str(word);
+        }
+    }
+    lines.join("\n")
+}
+
 /// Most panels `--show-rewards` draws.
 pub const REWARD_PANELS: usize = 12;
 

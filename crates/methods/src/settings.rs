@@ -136,24 +136,42 @@ impl Operator {
 
 /// The operator model in words, for a person: what the numbers are computed for.
 pub fn describe_operator(model: &OperatorModel, kind: QueryKind) -> String {
+    let score = match kind {
+        QueryKind::Policy => "its value",
+        QueryKind::Trajectory => "minus its expected distance from her own path",
+    };
     let who = match model.rationality() {
         evoi_query::Rationality::Noiseless => {
-            "a noiseless operator (always picks her best option)".to_string()
+            "a noiseless operator, who always picks her best option".to_string()
         }
-        evoi_query::Rationality::Boltzmann { beta } => {
-            format!("a Boltzmann-rational operator with beta {beta} (picks better options more often)")
-        }
-    };
-    match (model.no_preference(), kind) {
-        (None, _) => format!("{who}, with no \"about equal\" answer"),
-        (Some(t), QueryKind::Policy) => {
-            format!(
-                "{who}, who answers \"about equal\" when her two best plans differ in value by at most {t:.6}"
-            )
-        }
-        (Some(t), QueryKind::Trajectory) => format!(
-            "{who}, who answers \"about equal\" when her two best paths differ in expected distance by at most {t:.6}"
+        evoi_query::Rationality::Boltzmann { beta } => format!(
+            "a Boltzmann-rational operator with beta {beta}, who picks an option with probability proportional to \
+             exp({beta} x {score})"
         ),
+    };
+    let between = match kind {
+        QueryKind::Policy => "plans differ in value",
+        QueryKind::Trajectory => "paths differ in expected distance",
+    };
+    match model.no_preference() {
+        None => format!("{who} and never answers \"about equal\""),
+        Some(t) => format!(
+            "{who}, or answers \"about equal\" when her two best {between} by at most {}",
+            significant(t)
+        ),
+    }
+}
+
+/// `x` with four significant digits, for a person to read.
+fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return x.to_string();
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 17) as usize;
+    if digits == 0 || x.abs() >= 1e15 || x.abs() < 1e-12 {
+        format!("{x:.3e}")
+    } else {
+        format!("{x:.digits$}")
     }
 }
 

@@ -183,7 +183,7 @@ impl OperatorModel {
     }
 }
 
-/// out[j] = exp(beta s_j) / sum_i exp(beta s_i), computed stably (shifted by the largest score).
+/// out\[j\] = exp(beta s_j) / sum_i exp(beta s_i), computed stably (shifted by the largest score).
 pub fn boltzmann_row(scores: &[f64], beta: f64, out: &mut [f64]) {
     let max = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let weights: Vec<f64> = scores.iter().map(|&v| (beta * (v - max)).exp()).collect();

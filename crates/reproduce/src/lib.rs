@@ -159,11 +159,12 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut skipped: Vec<String> = skip.iter().map(|m| m.name()).collect();
     skipped.sort_unstable();
+    let list = |items: Vec<String>| items.join(", ");
     let settings = vec![
-        format!("figures {figures:?}"),
+        format!("figures {{{}}}", list(figures.iter().map(u8::to_string).collect())),
         format!("trials {trials}"),
         format!("seed {}", args.seed),
-        format!("skip {skipped:?}"),
+        format!("skip [{}]", list(skipped.iter().map(|s| format!("\"{s}\"")).collect())),
         format!("protocol {}", args.protocol.name()),
     ];
     let current = manifest::Manifest::current(root, settings)?;

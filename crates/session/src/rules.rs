@@ -41,6 +41,9 @@ impl std::fmt::Display for Stop {
         match self {
             Stop::AllRounds { rounds } => write!(f, "asked all {rounds} rounds"),
             Stop::Certain => f.write_str("the belief is certain"),
+            Stop::LowEvoi { evoi, min_evoi } if *min_evoi != 0.0 && min_evoi.abs() < 1e-3 => {
+                write!(f, "the next query's EVOI {evoi:.6} is below {min_evoi:e}")
+            }
             Stop::LowEvoi { evoi, min_evoi } => {
                 write!(f, "the next query's EVOI {evoi:.6} is below {min_evoi}")
             }

@@ -136,7 +136,8 @@ impl Transcript {
     pub fn to_json(&self) -> String {
         // Every field serialises (no maps with non-string keys, no non-finite floats by
         // construction: beliefs and scores are finite).
-        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": {:?}}}", e.to_string()))
+        serde_json::to_string_pretty(self)
+            .unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }).to_string())
     }
 
     /// The saved rounds as (reply, belief before, belief after, whether some candidate with
