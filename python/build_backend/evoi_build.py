@@ -1,11 +1,13 @@
-"""PEP 517 build backend: maturin's, plus cmake and libclang when the machine lacks them.
+"""PEP 517 build backend: maturin's, plus cmake and libclang when a build with HiGHS needs them.
 
-HiGHS, the LP and MILP solver, is built from source with cmake, and its Rust bindings are
-generated with libclang. Where neither is installed, the wheels `cmake` and `libclang` from PyPI
-are added to the build requirements, and the build is pointed at them. Tools found first, in
-order: `CMAKE` / `LIBCLANG_PATH`, cmake on PATH and libclang where bindgen looks by itself, then
-the folder `target/build-tools` that `cargo xtask` installs them into (so that both builds see
-the same tools and HiGHS compiles once).
+The package builds no C++ by default. With the cargo feature `milp` (greedy-milp and the MILP
+backend: `MATURIN_PEP517_ARGS="--features milp" pip install ./python`), HiGHS, the LP and MILP
+solver, is built from source with cmake, and its Rust bindings are generated with libclang.
+Where neither is installed, the wheels `cmake` and `libclang` from PyPI are then added to the
+build requirements, and the build is pointed at them. Tools found first, in order: `CMAKE` /
+`LIBCLANG_PATH`, cmake on PATH and libclang where bindgen looks by itself, then the folder
+`target/build-tools` that `cargo xtask` installs them into (so that both builds see the same
+tools and HiGHS compiles once).
 """
 
 import glob
@@ -67,11 +69,23 @@ def _libclang():
     return (True, str(wheel)) if _has_libclang(wheel) else (False, None)
 
 
-def _missing():
+def _builds_highs(config_settings=None):
+    """Whether this build has the `milp` feature, which builds HiGHS."""
+    args = os.environ.get("MATURIN_PEP517_ARGS", "")
+    if config_settings:
+        args += " " + " ".join(str(v) for v in config_settings.values())
+    return "milp" in args
+
+
+def _missing(config_settings=None):
+    if not _builds_highs(config_settings):
+        return []
     return [name for name, (found, _) in (("cmake", _cmake()), ("libclang", _libclang())) if not found]
 
 
-def _point_at_tools():
+def _point_at_tools(config_settings=None):
+    if not _builds_highs(config_settings):
+        return
     found, path = _cmake()
     if path:
         os.environ["CMAKE"] = path
@@ -89,11 +103,11 @@ def _point_at_tools():
 
 
 def get_requires_for_build_wheel(config_settings=None):
-    return maturin.get_requires_for_build_wheel(config_settings) + _missing()
+    return maturin.get_requires_for_build_wheel(config_settings) + _missing(config_settings)
 
 
 def get_requires_for_build_editable(config_settings=None):
-    return maturin.get_requires_for_build_editable(config_settings) + _missing()
+    return maturin.get_requires_for_build_editable(config_settings) + _missing(config_settings)
 
 
 def get_requires_for_build_sdist(config_settings=None):
@@ -109,12 +123,12 @@ def prepare_metadata_for_build_editable(metadata_directory, config_settings=None
 
 
 def build_wheel(wheel_directory, config_settings=None, metadata_directory=None):
-    _point_at_tools()
+    _point_at_tools(config_settings)
     return maturin.build_wheel(wheel_directory, config_settings, metadata_directory)
 
 
 def build_editable(wheel_directory, config_settings=None, metadata_directory=None):
-    _point_at_tools()
+    _point_at_tools(config_settings)
     return maturin.build_editable(wheel_directory, config_settings, metadata_directory)
 
 

@@ -13,6 +13,7 @@ __all__ = [
     "SolverError",
     "LimitError",
     "METHODS",
+    "UNAVAILABLE_METHODS",
     "Model",
     "QueryResult",
     "Score",
@@ -27,8 +28,12 @@ __all__ = [
 __version__: str
 
 METHODS: List[str]
-"""Every method's name with a fixed spelling, and sampling-N / sampling-pool-N for N = 10 and 50.
-Any N >= 1 is accepted."""
+"""Every method this build runs, by the name with a fixed spelling, and sampling-N /
+sampling-pool-N for N = 10 and 50. Any N >= 1 is accepted."""
+
+UNAVAILABLE_METHODS: Dict[str, str]
+"""The methods this build leaves out (greedy-milp, unless the package was built with the cargo
+feature `milp`), each with how to get it."""
 
 _ArrayLike = npt.ArrayLike
 _FloatArray = npt.NDArray[np.float64]
@@ -252,7 +257,8 @@ class Session:
 
     The same session as `evoi elicit` and `evoi serve`, with the same rules and defaults: round
     r's question depends only on the belief, the settings and r, so an undone round asks its
-    question again; a question has at most k options, fewer when fewer candidates have weight;
+    question again; a question has at most k options, fewer when fewer candidates have weight
+    or fewer distinct options are worth asking (`fewer_note` says which);
     the session stops after `rounds` rounds, when the belief is certain, when the next
     question's EVOI is below `min_evoi`, or at `finish()`. Answers are 0-based here (1-based at
     the terminal and in the browser). A session is used from one thread at a time (another
@@ -316,7 +322,8 @@ class Session:
         """The simulated operator (`truth`) answers the open question; returns her answer. It
         always counts."""
     def undo(self) -> bool:
-        """Takes back the last answer, or `finish()`; False when there is nothing to take back."""
+        """Takes back `finish()` (the session asks again), or else the last answer (its question is
+        open again); False when there is nothing to take back."""
     def finish(self) -> None:
         """Stops asking (undo takes it back)."""
     def simulated_answer(self, truth: int) -> Optional[int]:

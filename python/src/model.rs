@@ -58,12 +58,12 @@ impl Model {
         self.domain.model()
     }
 
-    /// The belief given (weights, normalised to sum to 1 as the command line's `--belief`
-    /// is), or the prior.
+    /// The belief given (weights, kept when they sum to 1, else normalised, as the command
+    /// line's `--belief` is), or the prior.
     pub(crate) fn belief(&self, belief: Option<&Bound<'_, PyAny>>) -> PyResult<Belief> {
         let Some(belief) = belief else { return Ok(self.model().prior().clone()) };
         let b = floats(belief, "belief")?.dims(1, "belief", "(n,): one weight per candidate")?;
-        let b = Belief::from_weights(b.data).map_err(py_err)?;
+        let b = Belief::given(b.data).map_err(py_err)?;
         self.model().check_belief(&b).map_err(py_err)?;
         Ok(b)
     }

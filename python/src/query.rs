@@ -110,7 +110,7 @@ pub(crate) struct QueryResult {
     /// optimal, greedy, greedy-milp and best-known: an upper bound on the EPU of every policy
     /// query of at most k options.
     epu_upper_bound: Option<f64>,
-    /// (epu_upper_bound - epu) / |epu_upper_bound|.
+    /// (epu_upper_bound - epu) / max(|epu_upper_bound|, |epu|).
     relative_gap: Option<f64>,
     /// Greedy with every step exact: EUS >= greedy_bound * optimal EUS.
     greedy_bound: Option<f64>,

@@ -50,24 +50,27 @@ fn answer_index(reply: Reply, options: usize) -> usize {
 }
 
 impl Session {
-    fn reply(&self, answer: usize) -> PyResult<Reply> {
+    fn reply(&self, answer: i64) -> PyResult<Reply> {
         let options = self
             .inner
             .with_dependent(|_, s| s.question().map(|q| q.options()))
             .ok_or_else(|| invalid("no question is open: call question() before answering"))?;
-        match answer {
-            j if j < options => Ok(Reply::Option(j)),
-            j if j == options => Ok(Reply::NoPreference),
-            j => Err(invalid(format!(
-                "answer {j}: the question has options 0 to {}, and {options} for \"about equal\" where the \
-                 session allows it",
-                options - 1
-            ))),
+        let equal = self.inner.with_dependent(|_, s| s.question().is_some_and(|q| q.allows_no_preference()));
+        let range = if equal {
+            format!("options 0 to {}, and {options} for \"about equal\"", options - 1)
+        } else {
+            format!("options 0 to {}", options - 1)
+        };
+        match usize::try_from(answer) {
+            Ok(j) if j < options => Ok(Reply::Option(j)),
+            Ok(j) if j == options && equal => Ok(Reply::NoPreference),
+            _ => Err(invalid(format!("answer {answer}: the question has {range}"))),
         }
     }
 
     fn give<'py>(&mut self, py: Python<'py>, reply: Reply) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
-        let answered = self.inner.with_dependent_mut(|_, s| s.answer(reply)).map_err(py_err)?;
+        let inner = &mut self.inner;
+        let answered = py.detach(|| inner.with_dependent_mut(|_, s| s.answer(reply))).map_err(py_err)?;
         Ok(match answered {
             Answered::Counted => Some(self.belief(py)),
             Answered::NotCounted => None,
@@ -75,18 +78,23 @@ impl Session {
     }
 
     fn from_transcript(
+        py: Python<'_>,
         model: &Model,
         transcript: Transcript,
         rounds: Option<usize>,
         min_evoi: Option<f64>,
     ) -> PyResult<Self> {
-        let inner = Owned::try_new(Arc::clone(&model.domain), |d| {
-            let mut s = evoi_session::Session::resume(d, &transcript)?;
-            let settings = s.settings().clone();
-            s.set_limits(rounds.unwrap_or(settings.rounds), min_evoi.or(settings.min_evoi))?;
-            Ok::<_, evoi_session::SessionError>(s)
-        })
-        .map_err(py_err)?;
+        let domain = Arc::clone(&model.domain);
+        let inner = py
+            .detach(|| {
+                Owned::try_new(domain, |d| {
+                    let mut s = evoi_session::Session::resume(d, &transcript)?;
+                    let settings = s.settings().clone();
+                    s.set_limits(rounds.unwrap_or(settings.rounds), min_evoi.or(settings.min_evoi))?;
+                    Ok::<_, evoi_session::SessionError>(s)
+                })
+            })
+            .map_err(py_err)?;
         Ok(Self { model: model.clone(), inner })
     }
 }
@@ -103,6 +111,7 @@ impl Session {
     #[pyo3(signature = (model, k=None, method=None, belief=None, *, beta=None, about_equal=None, seed=None,
         length=None, samples=None, starts=None, backend=None, time_limit=None, rounds=None, min_evoi=None, truth=None))]
     fn new(
+        py: Python<'_>,
         model: &Model,
         k: Option<usize>,
         method: Option<&str>,
@@ -130,14 +139,18 @@ impl Session {
             options: args.apply(base.options)?,
         };
         let belief = model.belief(belief)?;
-        let inner = Owned::try_new(Arc::clone(&model.domain), |d| {
-            let s = evoi_session::Session::new(d, settings, belief)?;
-            match truth {
-                Some(t) => s.with_simulated_operator(t),
-                None => Ok(s),
-            }
-        })
-        .map_err(py_err)?;
+        let domain = Arc::clone(&model.domain);
+        let inner = py
+            .detach(|| {
+                Owned::try_new(domain, |d| {
+                    let s = evoi_session::Session::new(d, settings, belief)?;
+                    match truth {
+                        Some(t) => s.with_simulated_operator(t),
+                        None => Ok(s),
+                    }
+                })
+            })
+            .map_err(py_err)?;
         Ok(Self { model: model.clone(), inner })
     }
 
@@ -146,17 +159,29 @@ impl Session {
     /// `min_evoi` may change.
     #[staticmethod]
     #[pyo3(signature = (model, path, *, rounds=None, min_evoi=None))]
-    fn resume(model: &Model, path: PathBuf, rounds: Option<usize>, min_evoi: Option<f64>) -> PyResult<Self> {
-        let transcript = TranscriptFile::read(&path).map_err(py_err)?;
-        Self::from_transcript(model, transcript, rounds, min_evoi)
+    fn resume(
+        py: Python<'_>,
+        model: &Model,
+        path: PathBuf,
+        rounds: Option<usize>,
+        min_evoi: Option<f64>,
+    ) -> PyResult<Self> {
+        let transcript = py.detach(|| TranscriptFile::read(&path)).map_err(py_err)?;
+        Self::from_transcript(py, model, transcript, rounds, min_evoi)
     }
 
     /// As `resume`, from a transcript's JSON text.
     #[staticmethod]
     #[pyo3(signature = (model, text, *, rounds=None, min_evoi=None))]
-    fn from_json(model: &Model, text: &str, rounds: Option<usize>, min_evoi: Option<f64>) -> PyResult<Self> {
+    fn from_json(
+        py: Python<'_>,
+        model: &Model,
+        text: &str,
+        rounds: Option<usize>,
+        min_evoi: Option<f64>,
+    ) -> PyResult<Self> {
         let transcript = Transcript::from_json(text, "<string>").map_err(py_err)?;
-        Self::from_transcript(model, transcript, rounds, min_evoi)
+        Self::from_transcript(py, model, transcript, rounds, min_evoi)
     }
 
     /// The open question, chosen now if none is open; None when the session has stopped
@@ -186,7 +211,7 @@ impl Session {
     /// `answer` equals the number of options; returns the belief after it, or None when no
     /// candidate with weight gives that answer (then it is not counted, and the question stays
     /// open).
-    fn answer<'py>(&mut self, py: Python<'py>, answer: usize) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+    fn answer<'py>(&mut self, py: Python<'py>, answer: i64) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
         let reply = self.reply(answer)?;
         self.give(py, reply)
     }
@@ -198,11 +223,15 @@ impl Session {
 
     /// The simulated operator (`truth`) answers the open question, as `evoi simulate` draws it;
     /// returns her answer, numbered as in `answer()`. It always counts.
-    fn answer_simulated(&mut self) -> PyResult<usize> {
-        self.inner.with_dependent_mut(|_, s| {
-            let options = s.question().map_or(0, |q| q.options());
-            s.answer_simulated().map(|r| answer_index(r, options)).map_err(py_err)
+    fn answer_simulated(&mut self, py: Python<'_>) -> PyResult<usize> {
+        let inner = &mut self.inner;
+        py.detach(|| {
+            inner.with_dependent_mut(|_, s| {
+                let options = s.question().map_or(0, |q| q.options());
+                s.answer_simulated().map(|r| answer_index(r, options))
+            })
         })
+        .map_err(py_err)
     }
 
     /// Takes back the last answer (its question is open again), or a stop that undo may take
@@ -238,9 +267,9 @@ impl Session {
 
     /// Writes the transcript to `path`, whole (replacing only an earlier transcript, never
     /// another file).
-    fn save(&self, path: PathBuf) -> PyResult<()> {
-        let file = TranscriptFile::new(&path).map_err(py_err)?;
-        self.inner.with_dependent(|_, s| file.write(&s.transcript())).map_err(py_err)
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        let transcript = self.inner.with_dependent(|_, s| s.transcript());
+        py.detach(|| TranscriptFile::new(&path)?.write(&transcript)).map_err(py_err)
     }
 
     /// The current belief, (n,).
@@ -272,7 +301,13 @@ impl Session {
 
     /// The plan for the current belief: `(policy (S,), expected value)`.
     fn plan<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<i64>>, f64)> {
-        let belief = self.belief(py);
-        self.model.solve(py, Some(belief.as_any()))
+        let belief = self.inner.with_dependent(|_, s| s.belief().clone());
+        let model = self.model.model();
+        let (solution, value) = py
+            .detach(|| {
+                Ok::<_, evoi_query::QueryError>((model.optimal_for(&belief)?, model.best_value(&belief)?))
+            })
+            .map_err(py_err)?;
+        Ok((crate::model::policy_array(py, &solution.policy), value))
     }
 }

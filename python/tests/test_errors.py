@@ -138,3 +138,19 @@ def test_session_errors():
     assert q.num_options == 2
     with pytest.raises(evoi.InvalidInputError, match="k = 0"):
         evoi.Session(session.model, k=0)
+
+
+def test_a_method_this_build_leaves_out_names_its_feature():
+    # The package builds without HiGHS by default: greedy-milp and the MILP backend need the
+    # cargo feature `milp`, and say how to get it. (Built with it, both run.)
+    model = evoi.load_domain(EXAMPLES / "tabular.toml")
+    if "greedy-milp" in evoi.METHODS:
+        assert model.query("greedy-milp", 2).epu_upper_bound is not None
+        assert model.query("greedy", 2, backend="milp").num_options == 2
+        return
+    assert "milp" in evoi.UNAVAILABLE_METHODS["greedy-milp"]
+    for call in (lambda: model.query("greedy-milp", 2), lambda: model.query("greedy", 2, backend="milp")):
+        with pytest.raises(evoi.InvalidInputError, match='--features milp'):
+            call()
+    # Every other method runs.
+    assert {"greedy", "optimal", "best-known", "query-projection"} <= set(evoi.METHODS)

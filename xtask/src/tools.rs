@@ -70,7 +70,41 @@ pub(crate) fn ensure(root: &Path, install: bool) -> Result<Env, String> {
         Some(Found::At(path)) => env.push(("LIBCLANG_PATH".into(), path)),
         None => return Err(format!("libclang is still missing.\n{}", manual_instructions())),
     }
+    record(&dir, &env)?;
     Ok(env)
+}
+
+/// The file `.cargo/config.toml` includes (when it exists), so that plain cargo commands run in
+/// this checkout see the tools the xtask found, as the xtask's own cargo runs do: the same
+/// `CMAKE` and `LIBCLANG_PATH`, so that HiGHS is not rebuilt. A variable set in the shell still
+/// wins (cargo's `[env]` does not override the environment).
+pub(crate) const CARGO_ENV: &str = "cargo-env.toml";
+
+/// Writes `dir/cargo-env.toml` with `env` (whole, through a temporary file and a rename).
+fn record(dir: &Path, env: &Env) -> Result<(), String> {
+    let quoted = |p: &Path| {
+        let text = p.display().to_string();
+        format!("\"{}\"", text.replace('\\', "\\\\").replace('"', "\\\""))
+    };
+    let mut text = String::from(
+        "# Written by `cargo xtask`: the build tools it found for HiGHS, read by plain cargo commands in\n\
+         # this checkout through the `include` of .cargo/config.toml. Rewritten on every xtask run.\n[env]\n",
+    );
+    for (key, value) in env {
+        // A bare program name (`cmake`) is looked up on PATH; a relative path is made absolute.
+        let bare = value.components().count() == 1;
+        let absolute = if value.is_absolute() || bare {
+            value.clone()
+        } else {
+            std::env::current_dir().map_or(value.clone(), |d| d.join(value))
+        };
+        text.push_str(&format!("{key} = {}\n", quoted(&absolute)));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| format!("creating {}: {e}", dir.display()))?;
+    let path = dir.join(CARGO_ENV);
+    let tmp = dir.join(format!(".{CARGO_ENV}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, text).map_err(|e| format!("writing {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, &path).map_err(|e| format!("writing {}: {e}", path.display()))
 }
 
 /// Where a tool was found.
@@ -87,7 +121,8 @@ fn find_cmake(dir: &Path) -> Option<Found> {
     if let Some(path) = &set
         && runs(path)
     {
-        return Some(Found::Default);
+        // Recorded for plain cargo commands, which may run without the variable.
+        return Some(Found::At(path.clone()));
     }
     if runs(Path::new("cmake")) {
         // A `CMAKE` that does not run would be used by the build all the same: override it.
@@ -119,7 +154,7 @@ fn find_libclang(dir: &Path) -> Option<Found> {
     if let Some(path) = std::env::var_os("LIBCLANG_PATH").map(PathBuf::from)
         && (has_libclang(&path) || path.parent().is_some_and(has_libclang) && path.is_file())
     {
-        return Some(Found::Default);
+        return Some(Found::At(path));
     }
     // The directories bindgen's clang-sys searches by default on Linux and macOS.
     let mut dirs: Vec<PathBuf> = [

@@ -199,8 +199,8 @@ pub(crate) fn parse_candidate(text: &str, other: &str) -> anyhow::Result<usize> 
         .with_context(|| format!("--operator {text:?}: expected `{other}` or `candidate:I`"))
 }
 
-/// `--belief`: a JSON list of weights (normalised, as Python's beliefs are), or a file holding
-/// one.
+/// `--belief`: a JSON list of weights (normalised unless they sum to one, as Python's beliefs
+/// are), or a file holding one.
 pub(crate) fn parse_belief(text: &str, n: usize) -> anyhow::Result<evoi_query::Belief> {
     let trimmed = text.trim_start();
     let json = if trimmed.starts_with('[') {
@@ -214,7 +214,7 @@ pub(crate) fn parse_belief(text: &str, n: usize) -> anyhow::Result<evoi_query::B
     if weights.len() != n {
         bail!("--belief: {} weights given for {n} candidates", weights.len());
     }
-    evoi_query::Belief::from_weights(weights).context("--belief")
+    evoi_query::Belief::given(weights).context("--belief")
 }
 
 /// Largest domain file, belief file or standard input read, in bytes.

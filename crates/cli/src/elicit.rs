@@ -154,7 +154,7 @@ pub fn elicit<R: BufRead, W: Write>(
         if simulated {
             session.answer_simulated()?;
         } else {
-            match operator.act(domain, &question, !session.rounds().is_empty())? {
+            match operator.act(domain, &question, session.can_undo())? {
                 Action::Stop => {
                     session.finish();
                     break;
@@ -168,10 +168,7 @@ pub fn elicit<R: BufRead, W: Write>(
                 }
                 Action::Reply(reply) => {
                     if session.answer(reply)? == Answered::NotCounted {
-                        writeln!(
-                            out,
-                            "No candidate with weight would give that answer, so it tells the robot nothing; please answer again (this round is not counted)."
-                        )?;
+                        writeln!(out, "{}", Answered::NOT_COUNTED)?;
                         continue;
                     }
                 }

@@ -269,8 +269,16 @@ fn run() -> anyhow::Result<()> {
                 ..base
             };
             let options = SimulateOptions { session, methods: methods.clone(), seeds, seed, truths };
-            let operator = evoi_cli::runner(&domain, options.session.options.validate().map_err(flag_error)?)
-                .operator_model(QueryKind::Policy)?;
+            let runner = evoi_cli::runner(&domain, options.session.options.validate().map_err(flag_error)?);
+            // One line per kind of question the methods ask: "about equal" is in each kind's units.
+            let kinds: Vec<QueryKind> = [QueryKind::Policy, QueryKind::Trajectory]
+                .into_iter()
+                .filter(|&kind| methods.iter().any(|m| m.kind() == kind))
+                .collect();
+            let operators = kinds
+                .iter()
+                .map(|&kind| Ok((kind, runner.operator_model(kind)?)))
+                .collect::<anyhow::Result<Vec<_>>>()?;
             let jobs = (methods.len() * options.truths.len() * seeds) as u64;
             let bar = indicatif::ProgressBar::new(jobs);
             bar.set_style(indicatif::ProgressStyle::with_template(
@@ -285,10 +293,20 @@ fn run() -> anyhow::Result<()> {
             let title =
                 format!("{}: regret against answers (k = {k})", domain.name().unwrap_or("simulated users"));
             write_study(&dir, &to_csv(&rows), &to_svg(&rows, &methods, &title)?)?;
-            writeln!(out, "Simulated operators: {}.", describe_operator(&operator, QueryKind::Policy))?;
-            // Regret is >= 0; a mean below zero by rounding (relative to the value scale) shows as 0.
-            let scale = domain.model().candidate_optima()?.value_scale();
-            let shown = |x: f64| if x.abs() <= 1e-12 * scale { 0.0 } else { x };
+            for (kind, operator) in &operators {
+                let what = match kind {
+                    QueryKind::Policy => "plans",
+                    QueryKind::Trajectory => "paths",
+                };
+                writeln!(
+                    out,
+                    "Simulated operators, asked about {what}: {}.",
+                    describe_operator(operator, *kind)
+                )?;
+            }
+            // Regret is >= 0; a mean below zero by rounding shows as 0.
+            let optima = domain.model().candidate_optima()?;
+            let shown = |x: f64| optima.shown(x);
             let rounds = options.session.rounds;
             writeln!(out, "{:<18} {:>12} {:>18}", "method", "regret at 0", format!("regret after {rounds}"))?;
             for (m, curve) in regret_curves(&rows, &methods) {
@@ -431,16 +449,22 @@ fn run() -> anyhow::Result<()> {
                     }
                     let saved = TranscriptFile::read(path)?;
                     let settings = session.resumed(&saved)?;
-                    if let Some(op) = &operator {
-                        let made = saved
-                            .simulated_operator
-                            .map_or_else(|| "human".to_string(), |t| format!("candidate:{t}"));
-                        if *op != made {
-                            anyhow::bail!(
-                                "--resume: --operator {op} contradicts the transcript, which was made with --operator {made}; \
-                                 leave --operator out to continue the session as it was made"
-                            );
-                        }
+                    let shown = |t: Option<usize>| {
+                        t.map_or_else(|| "human".to_string(), |t| format!("candidate:{t}"))
+                    };
+                    if operator.is_some() && simulated != saved.simulated_operator {
+                        anyhow::bail!(
+                            "--resume: --operator {} contradicts the transcript, which was made with --operator {}; \
+                             leave --operator out to continue the session as it was made",
+                            shown(simulated),
+                            shown(saved.simulated_operator)
+                        );
+                    }
+                    if file.as_os_str() == "-" && saved.simulated_operator.is_none() {
+                        anyhow::bail!(
+                            "elicit - --resume: the transcript was answered by a person, who cannot answer on the \
+                             standard input that carries the domain; give the file's path"
+                        );
                     }
                     let mut resumed = Session::resume(&domain, &saved).context("--resume")?;
                     resumed.set_limits(settings.rounds, settings.min_evoi).map_err(flag_error)?;

@@ -13,12 +13,6 @@ use evoi_methods::MethodResult;
 pub(crate) use evoi_domain::start_state;
 pub use evoi_domain::{likely_path, state_number};
 
-/// A state's cell on the grid as `[x, y]` (x east, y north from the south-west corner).
-pub(crate) fn cell_xy(g: evoi_grid::Geometry, s: StateId) -> [usize; 2] {
-    let c = g.cell(s);
-    [c.x, c.y]
-}
-
 /// Paths longer than this many states are written as their first states and their last.
 pub const PATH_SHOWN: usize = 40;
 

@@ -109,7 +109,8 @@ fn one_session(
     let mut rows = vec![row(0, session.belief(), initial)];
     for round in 1..=options.session.rounds {
         // The operator's answer depends on (seed, round, truth) only: every method meets the
-        // same draws, and `evoi elicit --operator candidate:I --seed S` answers alike.
+        // same draws, and `evoi elicit --operator candidate:I --seed S` with the same settings
+        // (--about-equal off and --min-evoi -1, which elicit's defaults differ from) answers alike.
         if session.advance()? == Status::Asking {
             session.answer_simulated()?;
             let last = session.rounds().last().context("the answered round")?;

@@ -1,7 +1,7 @@
 //! Linear rewards r_j = Phi w_j: a sparse feature matrix over state-action pairs and one weight
 //! vector per candidate, so that n candidates cost O(nnz(Phi) + d n) memory, not O(n pairs).
 
-use crate::{Mdp, MdpError};
+use crate::{ActionId, Mdp, MdpError, StateId};
 
 /// The most weights (candidates x features) a linear reward set may hold: 2^28 (2 GiB).
 pub const MAX_WEIGHTS: usize = 1 << 28;
@@ -91,18 +91,22 @@ impl Features {
     /// Phi from per-state entries `(state, feature, value)`, collected as state rewards are
     /// ([`crate::Reward::from_state_values`]): on occupying a non-terminal state, whatever the
     /// action, and on arriving at a terminal one. Entries of one (state, feature) add up. Costs
-    /// one pass over the transitions per feature that has entries.
+    /// O(entries x actions), plus one pass over the transitions when some terminal state has an
+    /// entry; each pair's value is the one [`crate::arrival_values`] gives the feature's column.
     pub fn from_states(
         mdp: &Mdp,
         d: usize,
         per_layer: bool,
         entries: &[(usize, usize, f64)],
     ) -> Result<Self, MdpError> {
+        use std::collections::BTreeMap;
+        let a = mdp.num_actions();
         let states = match mdp.horizon() {
             Some(h) if per_layer => h.base_states,
             _ => mdp.num_states(),
         };
-        let mut by_feature: Vec<Vec<(usize, f64)>> = Vec::new();
+        // Each (state, feature)'s total, in the order of the entries.
+        let mut totals: BTreeMap<(usize, usize), f64> = BTreeMap::new();
         for (i, &(s, f, v)) in entries.iter().enumerate() {
             if s >= states {
                 return Err(MdpError::Length { what: "feature entry state", got: s, expected: states });
@@ -113,24 +117,51 @@ impl Features {
             if !v.is_finite() {
                 return Err(MdpError::NotFinite { context: format!("feature entry {i}"), value: v });
             }
-            if by_feature.len() <= f {
-                by_feature.resize_with(f + 1, Vec::new);
-            }
-            by_feature[f].push((s, v));
+            *totals.entry((s, f)).or_insert(0.0) += v;
         }
-        let mut pairs = Vec::new();
-        let mut values = vec![0.0; states];
-        for (f, cells) in by_feature.iter().enumerate().filter(|(_, c)| !c.is_empty()) {
-            for &(s, v) in cells {
-                values[s] += v;
+        // A state the user named terminal: under a finite horizon, its original state is terminal.
+        let base = mdp.horizon().map_or(mdp.num_states(), |h| h.base_states);
+        let named_terminal = |t: usize| mdp.is_terminal(StateId::from_usize(t % base));
+        let original = |t: usize| if per_layer { t % base } else { t };
+        let mut pairs = Vec::with_capacity(totals.len() * a);
+        let mut arriving: BTreeMap<usize, Vec<(usize, f64)>> = BTreeMap::new();
+        for (&(s, f), &v) in &totals {
+            if mdp.is_terminal(StateId::from_usize(s)) {
+                arriving.entry(s).or_default().push((f, v));
+            } else {
+                pairs.extend((0..a).map(|b| (s * a + b, f, v)));
             }
-            for (p, v) in crate::reward::arrival_values(mdp, &values)?.into_iter().enumerate() {
-                if v != 0.0 {
-                    pairs.push((p, f, v));
+        }
+        if !arriving.is_empty() {
+            // The arrival term of each (pair, feature): sum over terminal successors t with an
+            // entry of P(t | s, a) x value, in successor order, as `arrival_values` sums it.
+            let mut features: Vec<usize> = Vec::new();
+            for s in (0..states).filter(|&s| !mdp.is_terminal(StateId::from_usize(s))) {
+                for b in 0..a {
+                    let (succ, probs) = mdp.successors(StateId::from_usize(s), ActionId::new(b as u32));
+                    let reached = |t: u32| {
+                        let t = t as usize;
+                        if named_terminal(t) { arriving.get(&original(t)) } else { None }
+                    };
+                    features.clear();
+                    for &t in succ {
+                        for &(f, _) in reached(t).into_iter().flatten() {
+                            if !features.contains(&f) {
+                                features.push(f);
+                            }
+                        }
+                    }
+                    for &f in &features {
+                        let arrival: f64 = succ
+                            .iter()
+                            .zip(probs)
+                            .filter_map(|(&t, &p)| {
+                                reached(t).and_then(|es| es.iter().find(|e| e.0 == f)).map(|e| p * e.1)
+                            })
+                            .sum();
+                        pairs.push((s * a + b, f, arrival));
+                    }
                 }
-            }
-            for &(s, _) in cells {
-                values[s] = 0.0;
             }
         }
         Self::new(mdp, d, per_layer, &pairs)

@@ -40,7 +40,9 @@ pub use evaluate::{
 };
 pub use features::{Features, MAX_WEIGHTS};
 pub use ids::{ActionId, StateId};
-pub use lp::{LpSolution, OccupancyColumns, policy_from_occupancy, solve_lp};
+#[cfg(feature = "lp")]
+pub use lp::{LpSolution, solve_lp};
+pub use lp::{OccupancyColumns, policy_from_occupancy};
 pub use model::{
     Criterion, HorizonLayout, MAX_PAIRS, MAX_TRANSITIONS, Mdp, MdpBuilder, PROBABILITY_TOLERANCE, check_size,
 };

@@ -1,7 +1,9 @@
 //! The occupancy-measure LP of the paper (Eq. 3) on HiGHS, and its flow constraints as a
 //! building block for larger models (the greedy MILP of Eq. 7 adds its own columns and rows).
 
-use evoi_lp::{ColumnId, ColumnKind, LinearModel, Sense, SolveStatus, SolverOptions};
+use evoi_lp::{ColumnId, ColumnKind, LinearModel};
+#[cfg(feature = "lp")]
+use evoi_lp::{Sense, SolveStatus, SolverOptions};
 
 use crate::{ActionId, Mdp, MdpError, Occupancy, Policy, Reward, StateId, lowest_near_max};
 
@@ -74,6 +76,7 @@ impl OccupancyColumns {
 }
 
 /// The result of the occupancy LP.
+#[cfg(feature = "lp")]
 #[derive(Debug, Clone)]
 pub struct LpSolution {
     /// How HiGHS ended.
@@ -91,6 +94,7 @@ pub struct LpSolution {
 const VISIT_TOLERANCE: f64 = 1e-9;
 
 /// Solves max_x sum x(s,a) r(s,a) over the occupancy polytope (paper Eq. 3).
+#[cfg(feature = "lp")]
 pub fn solve_lp(mdp: &Mdp, reward: &Reward, options: &SolverOptions) -> Result<LpSolution, MdpError> {
     let mut model = LinearModel::new(Sense::Maximise);
     let columns = OccupancyColumns::add_to(mdp, &mut model, Some(reward))?;

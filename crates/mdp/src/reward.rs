@@ -97,7 +97,6 @@ fn check_finite(values: &[f64], context: &str) -> Result<(), MdpError> {
     }
 }
 
-/// Repeats per-layer values over the layers of a finite-horizon model.
 /// State values as pair values: per pair (s, a) of a non-terminal state, `values[s]` plus the
 /// value of every terminal state t the move may reach, times its probability P(t | s, a). A
 /// terminal state has no actions, so this is how its value is collected: on arrival. `values`
@@ -133,6 +132,7 @@ pub fn arrival_values(mdp: &Mdp, values: &[f64]) -> Result<Vec<f64>, MdpError> {
     Ok(out)
 }
 
+/// Repeats per-layer values over the layers of a finite-horizon model.
 fn expand(mdp: &Mdp, values: Vec<f64>, per_state: usize, what: &'static str) -> Result<Vec<f64>, MdpError> {
     let full = mdp.num_states() * per_state;
     if values.len() == full {

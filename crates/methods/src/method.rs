@@ -125,6 +125,19 @@ impl Method {
         }
     }
 
+    /// Whether this build runs the method: `greedy-milp` needs the cargo feature `milp`.
+    pub fn is_built(&self) -> bool {
+        *self != Method::GreedyMilp || cfg!(feature = "milp")
+    }
+
+    /// Refuses a method this build leaves out, naming the feature that builds it.
+    pub fn check_built(&self) -> Result<(), MethodError> {
+        if self.is_built() {
+            return Ok(());
+        }
+        Err(MethodError::PolicyQuery(PolicyQueryError::FeatureOff { what: "greedy-milp", feature: "milp" }))
+    }
+
     /// Refuses a method that cannot serve `n` candidates (`optimal` past
     /// [`MAX_OPTIMAL_CANDIDATES`]), naming the methods that can.
     pub fn check_candidates(&self, n: usize) -> Result<(), MethodError> {

@@ -155,7 +155,7 @@ impl MethodResult {
         })
     }
 
-    /// (upper bound - EPU) / |upper bound|, for methods with a bound.
+    /// (upper bound - EPU) / max(|upper bound|, |EPU|), for methods with a bound.
     pub fn relative_gap(&self) -> Option<f64> {
         self.epu_upper_bound.map(|b| evoi_policy_query::relative_gap(b, self.epu))
     }
@@ -252,6 +252,7 @@ impl<'a> Runner<'a> {
             return Err(MethodError::NoOptions);
         }
         model.check_belief(belief)?;
+        method.check_built()?;
         method.check_candidates(model.num_candidates())?;
         let support = belief.support().count();
         let size = QuerySize::new(k.min(support).min(model.num_candidates()), model.num_candidates())?;

@@ -187,6 +187,7 @@ impl Settings {
     /// The settings checked, as the options a [`crate::Runner`] takes.
     pub fn validate(&self) -> Result<MethodOptions, MethodError> {
         let operator = Operator::new(self.beta, self.about_equal)?;
+        self.backend.check_built()?;
         let length = check_count("length", self.length, MAX_LENGTH)?;
         let samples = check_count("samples", self.samples, MAX_SAMPLES)?;
         let mut greedy = GreedyOptions {

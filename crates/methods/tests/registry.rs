@@ -136,11 +136,19 @@ fn k_is_capped_at_the_candidates_with_weight_and_the_result_says_why() {
         let r = runner.run(method, &two, 4, 0).unwrap();
         assert_eq!(r.asked_for, 4, "{method}");
         assert!(r.num_options() <= 2, "{method}");
-        let expected = if r.num_options() == 2 { Fewer::Support { support: 2 } } else { Fewer::Distinct };
+        let what = if method.kind() == QueryKind::Policy { "plans" } else { "paths" };
+        let (expected, note) = if r.num_options() == 2 {
+            let note =
+                format!("Only 2 candidate rewards have weight, so 2 {what} are asked about rather than 4.");
+            (Fewer::Support { support: 2 }, note)
+        } else {
+            let note = format!(
+                "Only 1 distinct {what} are worth asking about: no further one serves any candidate better (4 asked for)."
+            );
+            (Fewer::Distinct, note)
+        };
         assert_eq!(r.fewer, Some(expected), "{method}");
-        assert!(
-            r.fewer_note().unwrap().contains("4 asked for") || r.fewer_note().unwrap().contains("Only 2")
-        );
+        assert_eq!(r.fewer_note(), Some(note), "{method}");
         // Eight options of five candidates: five at most, and never an error.
         let r = runner.run(method, inst.model.prior(), 8, 0).unwrap();
         assert!(r.num_options() <= 5 && r.fewer.is_some(), "{method}");

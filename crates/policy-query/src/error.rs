@@ -37,6 +37,16 @@ pub enum PolicyQueryError {
         /// The name given.
         name: String,
     },
+    /// Something this build leaves out: HiGHS is built only with a cargo feature.
+    #[error(
+        "{what} needs HiGHS, which this build of evoi leaves out: build it with the cargo feature `{feature}` (the command line has it; for Python, `pip install ./python` with MATURIN_PEP517_ARGS=\"--features {feature}\")"
+    )]
+    FeatureOff {
+        /// What was asked for.
+        what: &'static str,
+        /// The cargo feature that builds it.
+        feature: &'static str,
+    },
     /// A sample count of zero.
     #[error("sampling needs at least one sample")]
     NoSamples,

@@ -74,6 +74,14 @@ impl GreedyBackend {
         }
     }
 
+    /// Whether this build runs the backend: the MILP needs the cargo feature `milp`.
+    pub fn check_built(self) -> Result<(), crate::PolicyQueryError> {
+        if self == Self::Milp && !cfg!(feature = "milp") {
+            return Err(crate::PolicyQueryError::FeatureOff { what: "the MILP backend", feature: "milp" });
+        }
+        Ok(())
+    }
+
     /// The backend `Auto` picks for this model and query size.
     pub fn resolve(self, model: &RewardUncertainMdp, k: usize) -> Self {
         if self != Self::Auto {
@@ -220,6 +228,7 @@ pub fn greedy(
 ) -> Result<GreedyQuery, PolicyQueryError> {
     check_size(model, belief, k)?;
     let backend = options.backend.resolve(model, k.get());
+    backend.check_built()?;
     let table = match backend {
         GreedyBackend::Enumeration => Some(SubsetTable::build(model, belief)?),
         _ => None,

@@ -52,7 +52,7 @@ pub fn relaxed_step_bound(
 ) -> Result<f64, PolicyQueryError> {
     let optima = model.candidate_optima()?;
     let (lp, _, _) = build(model, belief, best, optima, BigM::Tight, ColumnKind::Continuous)?;
-    let outcome = lp.solve(&evoi_lp::SolverOptions::default())?;
+    let outcome = solve(&lp, &evoi_lp::SolverOptions::default(), None)?;
     outcome.objective.ok_or(PolicyQueryError::Milp { step: 0, status: outcome.status })
 }
 
@@ -99,6 +99,27 @@ fn build(
     Ok((lp, x, z_columns))
 }
 
+/// Solves the MILP with HiGHS (from `start`, when given), where HiGHS is built (the `milp`
+/// feature); otherwise an error naming the feature.
+fn solve(
+    lp: &LinearModel,
+    options: &evoi_lp::SolverOptions,
+    start: Option<&[f64]>,
+) -> Result<evoi_lp::Outcome, PolicyQueryError> {
+    #[cfg(feature = "milp")]
+    {
+        Ok(match start {
+            None => lp.solve(options)?,
+            Some(point) => lp.solve_from(options, point)?,
+        })
+    }
+    #[cfg(not(feature = "milp"))]
+    {
+        let _ = (lp, options, start);
+        Err(PolicyQueryError::FeatureOff { what: "the MILP (Eq. 7)", feature: "milp" })
+    }
+}
+
 fn solve_step(
     model: &RewardUncertainMdp,
     belief: &Belief,
@@ -113,7 +134,7 @@ fn solve_step(
 ) -> Result<MilpStep, PolicyQueryError> {
     let (mdp, n, scale) = (model.mdp(), model.num_candidates(), optima.value_scale());
     let outcome = match start {
-        None => lp.solve(&options.solver)?,
+        None => solve(&lp, &options.solver, None)?,
         Some(policy) => {
             let occupancy = occupancy(mdp, policy)?;
             let values = model.rewards().values(&occupancy)?;
@@ -127,7 +148,7 @@ fn solve_step(
                     point[y.index()] = (values[r] - best[r]).min(m_b);
                 }
             }
-            lp.solve_from(&options.solver, &point)?
+            solve(&lp, &options.solver, Some(&point))?
         }
     };
     let Some(primal) = outcome.primal.as_deref() else {

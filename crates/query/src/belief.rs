@@ -37,6 +37,19 @@ impl Belief {
         Ok(Self { probabilities: weights.into_iter().map(|w| w / sum).collect() })
     }
 
+    /// A belief from weights as a person or a program gives them: kept as they are, bit for
+    /// bit, when they already sum to one (within 1e-9), so that a belief read back is the belief
+    /// written; otherwise normalised ([`Belief::from_weights`]). The command line's `--belief`
+    /// and Python's `belief=` read beliefs this way.
+    pub fn given(weights: Vec<f64>) -> Result<Self, QueryError> {
+        check_entries(&weights)?;
+        let sum: f64 = weights.iter().sum();
+        if (sum - 1.0).abs() <= BELIEF_TOLERANCE {
+            return Ok(Self { probabilities: weights });
+        }
+        Self::from_weights(weights)
+    }
+
     /// The uniform belief over `n >= 1` candidates.
     pub fn uniform(n: usize) -> Result<Self, QueryError> {
         if n == 0 {

@@ -158,6 +158,12 @@ impl CandidateOptima {
     pub fn value_scale(&self) -> f64 {
         self.max.iter().chain(&self.min).fold(0.0_f64, |m, v| m.max(v.abs()))
     }
+
+    /// `x`, or 0 when it is within rounding of 0 (1e-12 of the value scale): how a quantity
+    /// that exact arithmetic keeps at or above 0 (a regret, an EVOI) is shown to a person.
+    pub fn shown(&self, x: f64) -> f64 {
+        if x.abs() <= 1e-12 * self.value_scale() { 0.0 } else { x }
+    }
 }
 
 impl RewardUncertainMdp {

@@ -10,8 +10,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use evoi_domain::Domain;
-use evoi_methods::{Method, MethodOptions, Runner};
-use evoi_policy_query::{GreedyBackend, GreedyOptions};
+use evoi_methods::{GreedyBackend, Method, Runner, Settings};
 use evoi_rock::RockKindsConfig;
 
 use crate::manifest::Manifest;
@@ -69,17 +68,18 @@ impl ScaleMethod {
     }
 
     fn run(self, domain: &Domain, k: usize, seed: u64) -> anyhow::Result<(f64, f64, Option<f64>)> {
-        let backend = |backend| GreedyOptions { backend, ..GreedyOptions::default() };
-        let (method, greedy) = match self {
-            ScaleMethod::GreedyEnumeration => (Method::Greedy, backend(GreedyBackend::Enumeration)),
-            ScaleMethod::GreedyAscent => (Method::Greedy, backend(GreedyBackend::Ascent)),
-            ScaleMethod::GreedyMilp => (Method::GreedyMilp, GreedyOptions::default()),
-            ScaleMethod::BestKnown => (Method::BestKnown, GreedyOptions::default()),
-            ScaleMethod::QueryProjection => (Method::QueryProjection, GreedyOptions::default()),
+        let (method, backend) = match self {
+            ScaleMethod::GreedyEnumeration => (Method::Greedy, GreedyBackend::Enumeration),
+            ScaleMethod::GreedyAscent => (Method::Greedy, GreedyBackend::Ascent),
+            // The paper's cold MILP whatever the backend; best-known and projection as a user
+            // runs them.
+            ScaleMethod::GreedyMilp => (Method::GreedyMilp, GreedyBackend::Auto),
+            ScaleMethod::BestKnown => (Method::BestKnown, GreedyBackend::Auto),
+            ScaleMethod::QueryProjection => (Method::QueryProjection, GreedyBackend::Auto),
         };
+        let options = Settings { backend, ..Settings::default() }.validate()?;
         let model = domain.model();
-        let runner =
-            Runner::new(model, Some(domain.distance()), MethodOptions { greedy, ..MethodOptions::default() });
+        let runner = Runner::new(model, Some(domain.distance()), options);
         let r = runner.run(method, model.prior(), k, seed)?;
         Ok((r.evoi, r.epu, r.eus))
     }

@@ -67,7 +67,9 @@ pub enum SessionError {
         options: usize,
     },
     /// "About equal" under an operator model without that answer.
-    #[error("\"about equal\" is not an answer of this session: start it with an \"about equal\" fraction")]
+    #[error(
+        "\"about equal\" is not an answer of this question: the session has no \"about equal\" fraction, or the question has one option"
+    )]
     NoPreferenceUnavailable,
     /// A simulated answer in a session without a simulated operator.
     #[error("no simulated operator answers this session: give the candidate she holds when it starts")]
@@ -224,6 +226,20 @@ impl<'a> Session<'a> {
         }
         let checked = transcript.checked_rounds()?;
         let start = Belief::new(transcript.start_belief.clone())?;
+        let last = checked.last().map_or(&start, |(_, _, after, _)| after);
+        if transcript.final_belief.as_slice() != last.probabilities() {
+            let round = checked.len();
+            let message = "the final belief is not the belief after the last round".to_string();
+            return Err(SessionError::Round { round, message });
+        }
+        // A person's answer that tells nothing is not counted, so her transcript has none.
+        if transcript.simulated_operator.is_none()
+            && let Some(i) = checked.iter().position(|(_, _, _, informative)| !informative)
+        {
+            let message =
+                "no candidate with weight gives its answer, which a person's session does not count".into();
+            return Err(SessionError::Round { round: i + 1, message });
+        }
         let mut session = Session::new(domain, transcript.settings.clone(), start)?;
         if let Some(truth) = transcript.simulated_operator {
             session = session.with_simulated_operator(truth)?;

@@ -59,7 +59,8 @@ pub struct QueryRecord {
     /// Policy queries of greedy, greedy-milp, best-known and optimal: an upper bound on the EPU
     /// of every policy query of at most k options.
     pub epu_upper_bound: Option<f64>,
-    /// (epu_upper_bound - epu) / |epu_upper_bound|: 0 when the query is certified optimal.
+    /// (epu_upper_bound - epu) / max(|epu_upper_bound|, |epu|): 0 when the query is certified
+    /// optimal.
     pub relative_gap: Option<f64>,
     /// Greedy-based methods: the steps after the first, with their bounds.
     pub steps: Option<Vec<StepRecord>>,
@@ -92,7 +93,7 @@ pub struct StepRecord {
     pub lp_bound: Option<f64>,
     /// The bound HiGHS proved, when the MILP ran.
     pub milp_bound: Option<f64>,
-    /// (upper_bound - gain) / upper_bound.
+    /// (upper_bound - gain) / max(|upper_bound|, |gain|).
     pub relative_gap: Option<f64>,
     /// The MILP's status, when it ran.
     pub milp_status: Option<SolveStatus>,

@@ -53,6 +53,11 @@ impl std::fmt::Display for Stop {
     }
 }
 
+impl Answered {
+    /// What a person is told of an answer that is not counted.
+    pub const NOT_COUNTED: &'static str = "No candidate with weight would give that answer, so it tells the robot nothing; please answer again (this round is not counted).";
+}
+
 /// Whether a question is open.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Status {
@@ -119,9 +124,7 @@ impl Session<'_> {
         if let Some(min_evoi) = self.settings.min_evoi
             && evoi < min_evoi
         {
-            // EVOI >= 0; a value below zero by rounding (relative to the value scale) shows as 0.
-            let scale = self.domain.model().candidate_optima()?.value_scale();
-            let evoi = if evoi.abs() <= 1e-12 * scale { 0.0 } else { evoi };
+            let evoi = self.domain.model().candidate_optima()?.shown(evoi);
             return Ok(self.stop(Stop::LowEvoi { evoi, min_evoi }));
         }
         Ok(Status::Asking)
@@ -140,7 +143,8 @@ impl Session<'_> {
         let index = question.response_index(reply)?;
         match evoi_query::posterior(&question.belief, &question.result.responses, index)? {
             Some(after) => {
-                self.record(reply, after, true, None)?;
+                let regret = self.truth.map(|t| self.domain.model().regret(&after, t)).transpose()?;
+                self.record(reply, after, true, regret)?;
                 Ok(Answered::Counted)
             }
             None => Ok(Answered::NotCounted),
@@ -203,14 +207,10 @@ impl Session<'_> {
     }
 
     /// Whether [`Session::undo`] resumes asking rather than takes back an answer: after the
-    /// operator finished, or when the session stopped before its first answer for a reason
-    /// other than a certain belief.
+    /// operator finished. (Any other stop would come again at once: undo takes back the answer
+    /// before it, if there is one.)
     fn resumes(&self) -> bool {
-        match &self.stopped {
-            Some(Stop::Finished) => true,
-            Some(Stop::Certain) | None => false,
-            Some(_) => self.rounds.is_empty(),
-        }
+        matches!(self.stopped, Some(Stop::Finished))
     }
 
     /// Whether undo has something to do.
@@ -218,9 +218,9 @@ impl Session<'_> {
         self.resumes() || !self.rounds.is_empty()
     }
 
-    /// Takes back the last action: a stop that [`Session::can_undo`] allows (the session asks
-    /// again), or else the last answer (the belief before it is restored exactly and its
-    /// question is open again). `None` when there is nothing to take back.
+    /// Takes back the last action: the operator's finish (the session asks again), or else the
+    /// last answer (the belief before it is restored exactly and its question is open again).
+    /// `None` when there is nothing to take back.
     pub fn undo(&mut self) -> Option<Undone> {
         if self.resumes() {
             self.stopped = None;

@@ -77,6 +77,7 @@ impl SessionSettings {
         {
             return setting("min_evoi", m.to_string(), "a finite number".into());
         }
+        self.method.check_built()?;
         self.method.check_candidates(domain.model().num_candidates())?;
         Ok(self.options.validate()?)
     }

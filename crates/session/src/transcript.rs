@@ -171,7 +171,13 @@ impl Transcript {
             let (reply, index) = match r.answer.reply() {
                 Some(Reply::Option(j)) if j < options => (Reply::Option(j), j),
                 Some(Reply::NoPreference) if m > options => (Reply::NoPreference, options),
-                _ => return Err(bad(round, format!("answer {:?} is not one of the question's", r.answer))),
+                _ => {
+                    let answer = match r.answer {
+                        AnswerRecord::Option(j) => j.to_string(),
+                        AnswerRecord::Word(_) => "\"=\"".to_string(),
+                    };
+                    return Err(bad(round, format!("answer {answer} is not one of the question's")));
+                }
             };
             let responses = ResponseModel::from_likelihoods(n, m, rows.concat())
                 .map_err(|e| bad(round, format!("the query's responses: {e}")))?;

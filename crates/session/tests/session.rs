@@ -125,11 +125,18 @@ fn a_resumed_session_continues_to_the_same_questions_and_final_belief() {
             .collect()
     };
     assert_eq!(strip(resumed.transcript()), strip(whole.transcript()));
-    // Undo reaches back into the resumed rounds.
+    // Undo reaches back into the resumed rounds, whose questions are not kept: round 2's is
+    // chosen again, the one the uninterrupted session asked.
     resumed.undo();
     resumed.undo();
     resumed.undo();
     assert_eq!(resumed.belief(), &whole.rounds()[0].after);
+    assert_eq!(resumed.advance().unwrap(), Status::Asking);
+    let again = resumed.question().unwrap();
+    let asked = whole.rounds()[1].question.as_ref().unwrap();
+    assert_eq!(again.round, 2);
+    assert_eq!(again.result.responses, asked.result.responses);
+    assert_eq!(again.result.evoi.to_bits(), asked.result.evoi.to_bits());
 }
 
 #[test]
@@ -266,9 +273,10 @@ fn fewer_options_than_asked_are_explained_and_bad_settings_named() {
     let mut s = Session::new(&domain, opts.clone(), belief).unwrap();
     s.advance().unwrap();
     let q = s.question().unwrap();
-    assert!(q.options() <= 2);
+    assert_eq!(q.options(), 2);
+    assert_eq!(q.result.fewer, Some(evoi_methods::Fewer::Support { support: 2 }));
     let note = q.fewer_note().unwrap();
-    assert!(note.contains("have weight") || note.contains("distinct"), "{note}");
+    assert_eq!(note, "Only 2 candidate rewards have weight, so 2 plans are asked about rather than 8.");
     let prior = domain.model().prior().clone();
     for (bad, name) in [
         (SessionSettings { k: 0, ..opts.clone() }, "k"),

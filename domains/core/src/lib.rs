@@ -333,10 +333,7 @@ impl Domain {
 
     /// A state's cell `[x, y]` on the grid (x east, y north from the south-west corner).
     pub fn cell_xy(&self, s: StateId) -> Option<[usize; 2]> {
-        self.geometry.map(|g| {
-            let c = g.cell(s);
-            [c.x, c.y]
-        })
+        self.geometry.map(|g| g.xy(s))
     }
 
     /// Per cell of a grid world: `+` where some candidate's value is positive, `-` where some

@@ -349,6 +349,13 @@ impl Geometry {
         Cell::new(i % self.width, i / self.width)
     }
 
+    /// A state's cell as `[x, y]` (x east, y north from the south-west corner), as formats
+    /// write it.
+    pub fn xy(&self, s: StateId) -> [usize; 2] {
+        let c = self.cell(s);
+        [c.x, c.y]
+    }
+
     /// Every cell, row by row from the south.
     pub fn cells(&self) -> impl Iterator<Item = Cell> + use<> {
         let (w, h) = (self.width, self.height);

@@ -76,9 +76,7 @@ impl<'a> Entry<'a> {
     pub(crate) fn answer(&mut self, reply: Reply) -> Result<Option<String>, ApiError> {
         self.ended()?;
         if self.session.answer(reply).map_err(session_error)? == Answered::NotCounted {
-            return Ok(Some(
-                "No candidate with weight would give that answer, so it tells the robot nothing; please answer again (this round is not counted).".into(),
-            ));
+            return Ok(Some(Answered::NOT_COUNTED.into()));
         }
         self.advance();
         Ok(None)

@@ -9,7 +9,7 @@ use evoi_methods::Asked;
 use evoi_session::Question;
 use serde::Serialize;
 
-use crate::render::{cell_xy, likely_path, same_path_notes, start_state};
+use crate::render::{likely_path, same_path_notes, start_state};
 use evoi_methods::{QueryKind, describe_operator};
 use evoi_session::AnswerRecord;
 
@@ -194,20 +194,20 @@ impl DomainView {
             let terminal = (0..cells.min(mdp.num_states()))
                 .map(|s| StateId::new(s as u32))
                 .filter(|&s| mdp.is_terminal(s))
-                .map(|s| cell_xy(g, s))
+                .map(|s| g.xy(s))
                 .collect();
             let features = domain
                 .features()
                 .iter()
                 .map(|f| FeatureView {
                     name: f.name.clone(),
-                    cells: f.cells.iter().map(|&c| cell_xy(g, StateId::new(c as u32))).collect(),
+                    cells: f.cells.iter().map(|&c| g.xy(StateId::new(c as u32))).collect(),
                 })
                 .collect();
             GridView {
                 width: g.width,
                 height: g.height,
-                start: Some(cell_xy(g, start_state(mdp))),
+                start: Some(g.xy(start_state(mdp))),
                 terminal,
                 features,
                 rewards: if domain.model().num_candidates().saturating_mul(cells) <= MAX_REWARD_VALUES {
@@ -263,7 +263,7 @@ pub(crate) fn path_view(domain: &Domain, states: &[StateId], moves: Vec<String>)
     let kept = &states[..states.len().min(MAX_PATH_STATES)];
     PathView {
         states: kept.iter().map(|&s| domain.state_number(s)).collect(),
-        cells: drawn_grid(domain).map(|g| kept.iter().map(|&s| cell_xy(g, s)).collect()),
+        cells: drawn_grid(domain).map(|g| kept.iter().map(|&s| g.xy(s)).collect()),
         moves: moves.into_iter().take(MAX_PATH_STATES).collect(),
         cut: states.len() - kept.len(),
     }

@@ -54,10 +54,8 @@ fn elicit_reads_scripted_answers_and_rejects_bad_ones() {
     let got: Vec<f64> =
         rounds[0]["posterior"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     assert_eq!(got, expected.probabilities());
-    assert!(
-        t["status"].as_str().unwrap().contains("certain")
-            || t["status"].as_str().unwrap().contains("stopped")
-    );
+    assert_eq!(t["status"], "the belief is certain");
+    assert_eq!(t["stopped"]["reason"], "certain");
 }
 
 #[test]

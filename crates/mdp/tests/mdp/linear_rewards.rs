@@ -137,3 +137,43 @@ fn bad_linear_input_is_refused() {
         Err(MdpError::NotFinite { .. })
     ));
 }
+
+proptest! {
+    #![proptest_config(evoi_testkit::proptest_config(64))]
+
+    /// Features per state are collected as state rewards are: each feature's column of Phi is,
+    /// to the last bit, `arrival_values` of the feature's values per state, terminal states
+    /// (collected on arrival) included, on models of every criterion.
+    #[test]
+    fn state_features_are_state_rewards_column_by_column(seed in any::<u64>()) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mdp = random_mdp(&mut rng, seed);
+        let per_layer = mdp.horizon().is_some() && rng.random_bool(0.5);
+        let states = match mdp.horizon() {
+            Some(h) if per_layer => h.base_states,
+            _ => mdp.num_states(),
+        };
+        let d = rng.random_range(1..4);
+        // Sparse entries, some repeated (they add up), some on terminal states.
+        let entries: Vec<(usize, usize, f64)> = (0..rng.random_range(1..3 * states))
+            .map(|_| (rng.random_range(0..states), rng.random_range(0..d), rng.random_range(-2.0..2.0)))
+            .collect();
+        let phi = Features::from_states(&mdp, d, per_layer, &entries).unwrap();
+        let a = mdp.num_actions();
+        for f in 0..d {
+            let mut column = vec![0.0; states];
+            for &(s, g, v) in &entries {
+                if g == f {
+                    column[s] += v;
+                }
+            }
+            let dense = evoi_mdp::arrival_values(&mdp, &column).unwrap();
+            prop_assert_eq!(dense.len(), states * a);
+            for (p, &want) in dense.iter().enumerate() {
+                let got = phi.row(p).find(|&(g, _)| g == f).map_or(0.0, |(_, v)| v);
+                prop_assert_eq!(got.to_bits() == want.to_bits() || (got == 0.0 && want == 0.0), true,
+                    "pair {} feature {}: {} vs {}", p, f, got, want);
+            }
+        }
+    }
+}
