@@ -23,10 +23,10 @@ fn _evoi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SolverError", py.get_type::<error::SolverError>())?;
     m.add("LimitError", py.get_type::<error::LimitError>())?;
     // The methods this build runs, and how to get the others.
-    let names: Vec<String> = Method::EXAMPLES.iter().filter(|m| m.is_built()).map(Method::name).collect();
+    let names: Vec<String> = Method::LISTED.iter().filter(|m| m.is_built()).map(Method::name).collect();
     m.add("METHODS", names)?;
     let missing = pyo3::types::PyDict::new(py);
-    for method in Method::EXAMPLES.iter().filter(|m| !m.is_built()) {
+    for method in Method::LISTED.iter().filter(|m| !m.is_built()) {
         let why = method.check_built().err().map(|e| e.to_string()).unwrap_or_default();
         missing.set_item(method.name(), why)?;
     }

@@ -1,23 +1,10 @@
-//! Cross-crate checks: the README's example runs as written, and a domain file flows through
-//! every method with the orderings the theory promises.
+//! Cross-crate checks: a domain file flows through every method with the orderings the theory
+//! promises. (The README's example is the doc test of this crate's library.)
 
 use evoi_domain_file::load;
 use evoi_methods::{Method, MethodOptions, Runner};
 use evoi_policy_query::{GreedyOptions, greedy, optimal};
 use evoi_query::QuerySize;
-use evoi_rock::{RewardSetting, RockConfig};
-
-#[test]
-fn readme_example() -> Result<(), Box<dyn std::error::Error>> {
-    let instance = RockConfig::paper(10, RewardSetting::OneFive).generate(42)?;
-    let model = &instance.model;
-    let k = QuerySize::new(2, 10)?;
-    let g = greedy(model, model.prior(), k, &GreedyOptions::default())?;
-    let best = optimal(model, model.prior(), k)?;
-    println!("greedy EVOI {:.3}, optimal EVOI {:.3}", g.query.evoi, best.query.evoi);
-    assert!(best.query.evoi >= g.query.evoi - 1e-9 && g.query.evoi >= 0.0);
-    Ok(())
-}
 
 #[test]
 fn a_domain_file_through_every_method() {
@@ -29,7 +16,7 @@ fn a_domain_file_through_every_method() {
     let g = greedy(model, model.prior(), k, &GreedyOptions::default()).unwrap().query.evoi;
     assert!(best + 1e-9 >= g && g >= 0.0);
     let runner = Runner::new(model, Some(&geometry), MethodOptions::default());
-    for method in Method::EXAMPLES {
+    for method in Method::LISTED {
         let r = runner.run(method, model.prior(), k.get(), 5).unwrap();
         let tol = 1e-9 * best.abs().max(r.value_without_asking.abs());
         assert!(

@@ -20,6 +20,11 @@ fn find() -> Option<PathBuf> {
         .find_map(|name| std::env::split_paths(&dirs).map(|d| d.join(name)).find(|p| p.is_file()))
 }
 
+/// Whether Chromium is where the browser test looks.
+pub(crate) fn found() -> bool {
+    find().is_some()
+}
+
 /// Starts installing Chromium if it is missing and can be installed; the handle says how it
 /// went. Without Chromium the browser test is skipped, except under `CI`, where it fails.
 pub(crate) fn ensure_in_background(root: &Path, install: bool) -> Option<JoinHandle<Result<(), String>>> {

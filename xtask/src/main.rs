@@ -96,13 +96,23 @@ fn run(args: &[String]) -> Result<(), String> {
             // Chromium (for the browser test) installs while the tests compile.
             let chromium = browser::ensure_in_background(&root, install);
             cargo(&root, &env, &["test", "--workspace", "--no-run"])?;
-            // Without it the browser test fails under CI and is skipped elsewhere, and says why.
             match chromium.map(|done| done.join()) {
                 Some(Ok(Err(e))) => eprintln!("xtask: installing chromium: {e}"),
                 Some(Err(_)) => eprintln!("xtask: installing chromium failed"),
                 _ => {}
             }
             cargo(&root, &env, &["test", "--workspace"])?;
+            // The browser test (ignored by plain `cargo test`): with Chromium, always; without
+            // it, a failure under CI and a visible skip elsewhere.
+            if browser::found() || std::env::var_os("CI").is_some() {
+                let browser_test =
+                    ["test", "-p", "evoi-cli", "--test", "cli", "--", "--ignored", "serve::browser"];
+                cargo(&root, &env, &browser_test)?;
+            } else {
+                eprintln!(
+                    "xtask: SKIPPED the browser test of `evoi serve`: Chromium not found (set EVOI_CHROMIUM)"
+                );
+            }
             python::test(&root, &env)?;
             reproduce(&["--check"], &env)
         }

@@ -1,15 +1,14 @@
 //! The library behind the `evoi` command: choosing a query for a domain under a belief
-//! (through the method registry), rendering it for a person, the elicitation loop at a
-//! terminal over an [`evoi_session::Session`] with a human or a simulated operator, simulated
-//! studies, and the browser server. The rules (k, distinct options, the operator model, when a
-//! session stops, transcripts) are the library's; this crate shows what they return.
+//! (through the method registry), rendering it for a person, and the elicitation loop at a
+//! terminal over an [`evoi_session::Session`] with a human or a simulated operator. Studies
+//! (`evoi-study`) and the browser server (`evoi-serve`) are crates of their own. The rules (k,
+//! distinct options, the operator model, when a session stops, transcripts) are the library's;
+//! this crate shows what they return.
 
 mod elicit;
 mod json;
 mod progress;
 mod render;
-pub mod serve;
-mod simulate;
 
 use std::time::Instant;
 
@@ -24,10 +23,6 @@ pub use render::{
     reward_panels, state_number, state_path,
 };
 pub use render::{draw as draw_panels, draw_plan};
-pub use simulate::{
-    SIMULATE_HEADER, SimulateOptions, SimulatedRound, check_study_dir, regret_curves, simulate, to_csv,
-    to_svg, write_study,
-};
 
 /// A chosen query, and how long choosing and scoring it took.
 #[derive(Debug, Clone)]

@@ -10,11 +10,11 @@ use anyhow::Context as _;
 use args::{Format, MethodArgs, SessionArgs, load_domain, parse_belief, parse_candidate};
 use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 use evoi_cli::{
-    Operator, SimulateOptions, Style, check_study_dir, choose, elicit, flag_error, likely_path,
-    regret_curves, render, reward_panels, runner, simulate, state_path, to_csv, to_svg, write_study,
+    Operator, Style, choose, elicit, flag_error, likely_path, render, reward_panels, runner, state_path,
 };
 use evoi_methods::{Method, QueryKind, Settings, describe_operator};
 use evoi_session::{QueryRecord, Session, SessionSettings, TranscriptFile};
+use evoi_study::{SimulateOptions, check_study_dir, regret_curves, simulate, to_csv, to_svg, write_study};
 
 #[derive(Parser)]
 #[command(
@@ -286,13 +286,12 @@ fn run() -> anyhow::Result<()> {
             )?);
             let threads =
                 threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()));
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads.max(1)).build()?;
             check_study_dir(&dir)?;
-            let rows = pool.install(|| simulate(&domain, &options, &|| bar.inc(1)))?;
+            let rows = simulate(&domain, &options, threads, &|| bar.inc(1))?;
             bar.finish_and_clear();
             let title =
                 format!("{}: regret against answers (k = {k})", domain.name().unwrap_or("simulated users"));
-            write_study(&dir, &to_csv(&rows), &to_svg(&rows, &methods, &title)?)?;
+            write_study(&dir, &to_csv(&rows)?, &to_svg(&rows, &methods, &title)?)?;
             for (kind, operator) in &operators {
                 let what = match kind {
                     QueryKind::Policy => "plans",
@@ -336,14 +335,24 @@ fn run() -> anyhow::Result<()> {
                 }
                 None => (session.settings(&domain), None),
             };
-            let options = evoi_cli::serve::ServeOptions {
+            let options = evoi_serve::ServeOptions {
                 settings,
                 resume,
                 max_sessions,
                 idle: std::time::Duration::from_secs(idle_minutes.saturating_mul(60)),
             };
-            let app = evoi_cli::serve::App::new(&domain, options, evoi_cli::serve::new_token()?)?;
-            evoi_cli::serve::serve(&app, &host, port, &mut out)?;
+            let app =
+                evoi_serve::App::new(&domain, options, evoi_serve::new_token()?).map_err(|e| match e {
+                    evoi_serve::ServeError::Session(e) => flag_error(e),
+                    evoi_serve::ServeError::NoSessions => {
+                        anyhow::anyhow!("--max-sessions 0: the server needs room for one session")
+                    }
+                    evoi_serve::ServeError::NoIdleTime => {
+                        anyhow::anyhow!("--idle-minutes 0: every session would expire between two requests")
+                    }
+                    other => other.into(),
+                })?;
+            evoi_serve::serve(&app, &host, port, &mut out)?;
         }
         Command::Completions { shell } => {
             clap_complete::generate(shell, &mut Cli::command(), "evoi", &mut out);

@@ -10,7 +10,7 @@ use evoi_query::Belief;
 
 use evoi_methods::MethodResult;
 
-pub(crate) use evoi_domain::start_state;
+use evoi_domain::same_path_notes;
 pub use evoi_domain::{likely_path, state_number};
 
 /// Paths longer than this many states are written as their first states and their last.
@@ -26,23 +26,6 @@ pub fn state_path(mdp: &Mdp, path: &[StateId]) -> String {
     let head: Vec<String> = path[..PATH_SHOWN - 1].iter().map(number).collect();
     let last = path.last().map(number).unwrap_or_default();
     format!("{} -> ... ({} more) -> {last}", head.join(" -> "), path.len() - PATH_SHOWN)
-}
-
-/// Notes on plans whose drawn paths coincide, so that a person knows they differ elsewhere.
-pub(crate) fn same_path_notes(paths: &[Vec<StateId>]) -> Vec<String> {
-    let mut notes = Vec::new();
-    for i in 0..paths.len() {
-        for j in i + 1..paths.len() {
-            if paths[i] == paths[j] {
-                notes.push(format!(
-                    "Plans {} and {} follow the same most likely path; they differ after less likely outcomes or from another start state.",
-                    i + 1,
-                    j + 1
-                ));
-            }
-        }
-    }
-    notes
 }
 
 /// [`same_path_notes`] as lines under a drawing.

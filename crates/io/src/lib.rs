@@ -1,5 +1,7 @@
-//! Output files written whole or not at all: the bytes go to a temporary file next to the
-//! target, which is then renamed over it, so an interrupted run never leaves a torn file.
+//! Output files written whole or not at all: the bytes go to a new temporary file next to the
+//! target (created with a random name, never through an existing file or link), are flushed to
+//! the disk, and the file is then renamed over the target, so an interrupted run never leaves a
+//! torn file and a link planted beside the target redirects nothing.
 //!
 //! ```
 //! let path = std::env::temp_dir().join(format!("evoi-io-doc-{}.txt", std::process::id()));
@@ -8,16 +10,17 @@
 //! std::fs::remove_file(&path).unwrap();
 //! ```
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// A file that could not be written.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum IoError {
-    /// Writing the temporary file failed.
+    /// Creating or writing the temporary file failed.
     #[error("writing {path}: {source}")]
     Write {
-        /// The temporary file.
+        /// The directory of the temporary file.
         path: PathBuf,
         /// Why.
         source: std::io::Error,
@@ -32,15 +35,29 @@ pub enum IoError {
     },
 }
 
-/// Writes `contents` to `path` through a temporary file in the same directory and a rename.
+/// Writes `contents` to `path` through a new temporary file in the same directory, synced to
+/// the disk, and a rename; the directory is synced too where the system allows it.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), IoError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
     let name = path.file_name().map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, contents).map_err(|source| IoError::Write { path: tmp.clone(), source })?;
-    std::fs::rename(&tmp, path).map_err(|source| {
-        let _ = std::fs::remove_file(&tmp);
-        IoError::Rename { path: path.to_path_buf(), source }
-    })
+    let write = |source| IoError::Write { path: dir.clone(), source };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{name}."))
+        .suffix(".tmp")
+        .tempfile_in(&dir)
+        .map_err(write)?;
+    tmp.write_all(contents).map_err(write)?;
+    tmp.as_file().sync_all().map_err(write)?;
+    // On failure the temporary file is removed when `tmp` drops.
+    tmp.persist(path).map_err(|e| IoError::Rename { path: path.to_path_buf(), source: e.error })?;
+    // The rename itself reaches the disk with the directory (not every system can sync one).
+    if let Ok(d) = std::fs::File::open(&dir) {
+        let _ = d.sync_all();
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -60,5 +77,25 @@ mod tests {
         let missing = dir.join("no-such-dir").join("x");
         assert!(matches!(write_atomic(&missing, b"x"), Err(IoError::Write { .. })));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_link_planted_beside_the_target_redirects_nothing() {
+        // A link at the name the temporary file once had (`.NAME.tmp-PID`), pointing at a file
+        // elsewhere: writing the target leaves that file as it was.
+        let dir = std::env::temp_dir().join(format!("evoi-io-link-{}", std::process::id()));
+        let elsewhere = std::env::temp_dir().join(format!("evoi-io-victim-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(&elsewhere, b"not yours").unwrap();
+        let target = dir.join("t.json");
+        std::os::unix::fs::symlink(&elsewhere, dir.join(format!(".t.json.tmp-{}", std::process::id())))
+            .unwrap();
+        write_atomic(&target, b"{}").unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"{}");
+        assert_eq!(std::fs::read(&elsewhere).unwrap(), b"not yours");
+        assert!(!std::fs::symlink_metadata(&target).unwrap().file_type().is_symlink());
+        std::fs::remove_dir_all(&dir).unwrap();
+        std::fs::remove_file(&elsewhere).unwrap();
     }
 }

@@ -58,9 +58,9 @@ impl Method {
     /// The pool variant with N = 50 subsets.
     pub const SAMPLING_POOL_50: Method = Method::SamplingPool(NonZeroUsize::new(50).unwrap());
 
-    /// Every method with a fixed name, and `sampling-N` and `sampling-pool-N` for N = 10 and 50,
-    /// in the order they are listed.
-    pub const EXAMPLES: [Method; 13] = [
+    /// The methods listed in help texts, Python's `METHODS` and the tests: every method with a
+    /// fixed name, and `sampling-N` and `sampling-pool-N` for N = 10 and 50.
+    pub const LISTED: [Method; 13] = [
         Method::Optimal,
         Method::Greedy,
         Method::GreedyMilp,
@@ -70,6 +70,20 @@ impl Method {
         Method::SAMPLING_50,
         Method::SAMPLING_POOL_10,
         Method::SAMPLING_POOL_50,
+        Method::QueryProjection,
+        Method::BeliefChange,
+        Method::Disagreement,
+        Method::Random,
+    ];
+
+    /// The methods whose name is fixed ([`FromStr`] reads them by it; `sampling-N` and
+    /// `sampling-pool-N` are read by their prefix).
+    pub const FIXED: [Method; 9] = [
+        Method::Optimal,
+        Method::Greedy,
+        Method::GreedyMilp,
+        Method::GreedyQi,
+        Method::BestKnown,
         Method::QueryProjection,
         Method::BeliefChange,
         Method::Disagreement,
@@ -180,9 +194,9 @@ impl FromStr for Method {
         if let Some(n) = s.strip_prefix("sampling-") {
             return Method::sampling(count(n)?);
         }
-        Method::EXAMPLES
+        Method::FIXED
             .into_iter()
-            .find(|m| !matches!(m, Method::Sampling(_) | Method::SamplingPool(_)) && m.fixed_name() == s)
+            .find(|m| m.fixed_name() == s)
             .ok_or_else(|| MethodError::Unknown { name: s.to_string() })
     }
 }

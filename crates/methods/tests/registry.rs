@@ -9,7 +9,7 @@ use evoi_trajectory::TrajectoryContext;
 
 #[test]
 fn names_round_trip_and_bad_names_are_refused() {
-    for m in Method::EXAMPLES {
+    for m in Method::LISTED {
         assert_eq!(m.name().parse::<Method>(), Ok(m), "{m}");
     }
     assert_eq!("sampling-7".parse::<Method>().unwrap(), Method::sampling(7).unwrap());
@@ -68,7 +68,7 @@ fn trajectory_queries_are_chosen_and_scored_under_the_same_boltzmann_operator() 
     let runner = Runner::new(model, Some(&inst.geometry), options);
     let k = 3;
     let context = TrajectoryContext::new(model, &inst.geometry, 4).unwrap().with_operator(operator);
-    for method in Method::EXAMPLES.into_iter().filter(|m| m.kind() == QueryKind::Trajectory) {
+    for method in Method::LISTED.into_iter().filter(|m| m.kind() == QueryKind::Trajectory) {
         let r = runner.run(method, model.prior(), k, 2).unwrap();
         let evoi_methods::Asked::Trajectories { query, .. } = &r.asked else {
             panic!("{method}: not a trajectory")
@@ -89,7 +89,7 @@ fn policy_methods_on_a_tabular_model_and_trajectory_methods_need_a_distance() {
     let runner = Runner::new(&inst.model, None, MethodOptions::default());
     let k = 2;
     let best = runner.run(Method::Optimal, inst.model.prior(), k, 0).unwrap();
-    for method in Method::EXAMPLES {
+    for method in Method::LISTED {
         let r = runner.run(method, inst.model.prior(), k, 0);
         match method.kind() {
             QueryKind::Policy => {
@@ -112,7 +112,7 @@ fn a_query_under_a_belief_is_the_query_of_the_model_with_that_prior() {
     let k = 2;
     let shared = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
     let fresh = Runner::new(&moved, Some(&inst.geometry), MethodOptions::default());
-    for method in Method::EXAMPLES {
+    for method in Method::LISTED {
         let a = shared.run(method, &belief, k, 4).unwrap();
         let b = fresh.run(method, moved.prior(), k, 4).unwrap();
         assert_eq!(a.responses, b.responses, "{method}");
@@ -132,7 +132,7 @@ fn k_is_capped_at_the_candidates_with_weight_and_the_result_says_why() {
     let inst = RockConfig::paper(5, RewardSetting::One).generate(2).unwrap();
     let runner = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
     let two = Belief::from_weights(vec![1.0, 0.0, 3.0, 0.0, 0.0]).unwrap();
-    for method in Method::EXAMPLES {
+    for method in Method::LISTED {
         let r = runner.run(method, &two, 4, 0).unwrap();
         assert_eq!(r.asked_for, 4, "{method}");
         assert!(r.num_options() <= 2, "{method}");
@@ -173,7 +173,7 @@ fn policy_queries_ask_each_policy_once_and_are_scored_as_asked() {
         let rewards: Vec<_> = (0..5).map(|_| evoi_testkit::random_reward(&mut rng, &mdp)).collect();
         let model = evoi_query::RewardUncertainMdp::new(mdp, &rewards, Belief::uniform(5).unwrap()).unwrap();
         let runner = Runner::new(&model, None, options.clone());
-        for method in Method::EXAMPLES.into_iter().filter(|m| m.kind() == QueryKind::Policy) {
+        for method in Method::LISTED.into_iter().filter(|m| m.kind() == QueryKind::Policy) {
             for k in [3, 4] {
                 let r = runner.run(method, model.prior(), k, seed).unwrap();
                 let evoi_methods::Asked::Policies { policies, subsets, .. } = &r.asked else {

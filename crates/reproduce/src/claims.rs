@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use super::output::{Rows, SummaryRow};
+use super::output::{MeanCi, Rows, SummaryRow};
 use super::spec::{Domain, Method, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50};
 
 /// Mean EVOI and seconds by (figure, setting label, n, k, method), for the driving cells and the
@@ -168,8 +168,8 @@ fn authors_reference(summaries: &[(u8, Vec<SummaryRow>)], claims: &mut Vec<Claim
             return;
         };
         let trials = r.trials.max(1) as f64;
-        let sd = r.evoi.ci95 * trials.sqrt() / 1.96;
-        let allowed = 1.96 * sd * (1.0 / trials + 0.1).sqrt();
+        let sd = r.evoi.sd(r.trials);
+        let allowed = MeanCi::Z95 * sd * (1.0 / trials + 0.1).sqrt();
         within &= (r.evoi.mean - theirs).abs() <= allowed;
         parts.push(format!(
             "#{}: {:.3} against {theirs:.2} (allowed +- {allowed:.3})",

@@ -7,7 +7,7 @@ use evoi_driving::DrivingConfig;
 use evoi_methods::{MethodOptions, Runner};
 use evoi_rock::RockConfig;
 
-use super::spec::{Cell, Domain, Method, method_seed};
+use super::spec::{DataPoint, Domain, Method, method_seed};
 
 /// What one method measured on one instance.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,7 +21,7 @@ pub struct Measurement {
     pub seconds: f64,
 }
 
-fn instance(cell: &Cell, seed: u64) -> anyhow::Result<evoi_domain::Domain> {
+fn instance(cell: &DataPoint, seed: u64) -> anyhow::Result<evoi_domain::Domain> {
     Ok(match cell.domain {
         Domain::Rock | Domain::RockAuthors => {
             let setting = cell.setting.context("rock cells have a setting")?;
@@ -35,7 +35,7 @@ fn instance(cell: &Cell, seed: u64) -> anyhow::Result<evoi_domain::Domain> {
 /// Runs `methods` on the instance of `seed`, each with its own seed and its own runner, so that
 /// no method's time includes work another did for it (the candidates' optima aside, which are
 /// solved before any clock starts).
-pub fn measure(cell: &Cell, seed: u64, methods: &[Method]) -> anyhow::Result<Vec<Measurement>> {
+pub fn measure(cell: &DataPoint, seed: u64, methods: &[Method]) -> anyhow::Result<Vec<Measurement>> {
     let domain = instance(cell, seed)?;
     let model = domain.model();
     model.candidate_optima()?;

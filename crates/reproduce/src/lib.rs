@@ -25,7 +25,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
 use output::{RowKey, Rows, SummaryRow};
-use spec::{Cell, FIGURES, Method, Protocols, cells_under, instance_seed, methods};
+use spec::{DataPoint, FIGURES, Method, Protocols, cells_under, instance_seed, methods};
 
 /// Options of `reproduce-figures`.
 #[derive(Debug, clap::Args)]
@@ -134,7 +134,7 @@ pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
 
 /// One unit of work: a cell's trial and the methods still missing for it.
 struct Unit {
-    cell: Cell,
+    cell: DataPoint,
     trial: usize,
     seed: u64,
     methods: Vec<Method>,
@@ -200,7 +200,7 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
     }
     let mut rows = Rows::default();
     // (instance seed, methods still to run) per (cell, trial).
-    let mut wanted: BTreeMap<(Cell, usize), (u64, BTreeSet<Method>)> = BTreeMap::new();
+    let mut wanted: BTreeMap<(DataPoint, usize), (u64, BTreeSet<Method>)> = BTreeMap::new();
     for &f in &figures {
         for cell in cells_under(f, args.protocol) {
             for trial in 0..trials {
@@ -222,7 +222,7 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
         }
     }
     // Which figures each (cell, method) feeds.
-    let feeds = |cell: &Cell, method: Method| -> Vec<u8> {
+    let feeds = |cell: &DataPoint, method: Method| -> Vec<u8> {
         figures
             .iter()
             .copied()

@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::Context as _;
 
 use super::compute::Measurement;
-use super::spec::{Cell, Method, methods};
+use super::spec::{DataPoint, Method, methods};
 
 pub const RAW_HEADER: [&str; 12] =
     ["figure", "domain", "setting", "n", "k", "method", "trial", "seed", "evoi", "epu", "eus", "seconds"];
@@ -30,7 +30,7 @@ pub const TIMING_COLUMNS: [&str; 3] = ["seconds", "seconds_mean", "seconds_ci95"
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct RowKey {
     pub figure: u8,
-    pub cell: Cell,
+    pub cell: DataPoint,
     pub method: Method,
     pub trial: usize,
     pub seed: u64,
@@ -102,7 +102,7 @@ impl Rows {
     }
 
     /// Reads back the rows of an earlier run of `figure` that belong to `figure_cells`.
-    pub fn load_raw(&mut self, dir: &Path, figure: u8, figure_cells: &[Cell]) -> anyhow::Result<usize> {
+    pub fn load_raw(&mut self, dir: &Path, figure: u8, figure_cells: &[DataPoint]) -> anyhow::Result<usize> {
         let path = dir.join(format!("fig{figure}_raw.csv"));
         if !path.exists() {
             return Ok(0);
@@ -143,7 +143,7 @@ impl Rows {
     pub fn summary(&self, figure: u8) -> Vec<SummaryRow> {
         // (method, EVOI samples, seconds samples) per (cell, legend position).
         type Samples = (Method, Vec<f64>, Vec<f64>);
-        let mut groups: BTreeMap<(Cell, usize), Samples> = BTreeMap::new();
+        let mut groups: BTreeMap<(DataPoint, usize), Samples> = BTreeMap::new();
         let order = methods(figure);
         for (k, m) in self.of_figure(figure) {
             let position = order.iter().position(|&x| x == k.method).unwrap_or(usize::MAX);
@@ -164,26 +164,12 @@ impl Rows {
     }
 }
 
-/// A mean and its 95% interval half-width, 1.96 sd / sqrt(trials) (sample sd; 0 for one trial).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MeanCi {
-    pub mean: f64,
-    pub ci95: f64,
-}
-
-impl MeanCi {
-    pub fn of(xs: &[f64]) -> Self {
-        let n = xs.len() as f64;
-        let mean = xs.iter().sum::<f64>() / n;
-        let var =
-            if xs.len() > 1 { xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-        Self { mean, ci95: 1.96 * var.sqrt() / n.sqrt() }
-    }
-}
+/// A mean and its 95% interval, as every summary of the workspace has it.
+pub use evoi_study::MeanCi;
 
 #[derive(Debug, Clone)]
 pub struct SummaryRow {
-    pub cell: Cell,
+    pub cell: DataPoint,
     pub method: Method,
     pub trials: usize,
     pub evoi: MeanCi,

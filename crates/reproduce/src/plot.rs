@@ -7,7 +7,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::output::{SummaryRow, write_atomic};
-use super::spec::{Cell, Domain, FIGURE_METHODS, Method, methods};
+use super::spec::{DataPoint, Domain, FIGURE_METHODS, Method, methods};
 
 pub(crate) const COLORS: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
@@ -123,8 +123,8 @@ where
     Ok(())
 }
 
-fn groups(data: &[&SummaryRow]) -> Vec<Cell> {
-    let mut cells: Vec<Cell> = data.iter().map(|r| r.cell).collect();
+fn groups(data: &[&SummaryRow]) -> Vec<DataPoint> {
+    let mut cells: Vec<DataPoint> = data.iter().map(|r| r.cell).collect();
     cells.sort();
     cells.dedup();
     cells

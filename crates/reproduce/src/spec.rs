@@ -95,14 +95,14 @@ impl Protocols {
 
 /// One data point of a figure, before trials.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Cell {
+pub struct DataPoint {
     pub domain: Domain,
     pub setting: Option<RewardSetting>,
     pub n: usize,
     pub k: usize,
 }
 
-impl Cell {
+impl DataPoint {
     /// The setting as written in the CSVs: 1-3 for rock collection, `-` for driving.
     pub fn setting_label(&self) -> String {
         self.setting.map_or_else(|| "-".to_string(), |s| s.number().to_string())
@@ -133,17 +133,17 @@ pub fn methods(figure: u8) -> &'static [Method] {
 }
 
 /// The cells of a figure under the paper's protocol, in the order of its CSVs.
-pub fn cells(figure: u8) -> Vec<Cell> {
+pub fn cells(figure: u8) -> Vec<DataPoint> {
     cells_under(figure, Protocols::Paper)
 }
 
 /// The cells of a figure, its rock cells under each of `protocols`, in the order of its CSVs.
-pub fn cells_under(figure: u8, protocols: Protocols) -> Vec<Cell> {
+pub fn cells_under(figure: u8, protocols: Protocols) -> Vec<DataPoint> {
     let rock = |n, k| {
         protocols
             .rock_domains()
             .iter()
-            .flat_map(move |&domain| RewardSetting::ALL.map(|s| Cell { domain, setting: Some(s), n, k }))
+            .flat_map(move |&domain| RewardSetting::ALL.map(|s| DataPoint { domain, setting: Some(s), n, k }))
     };
     match figure {
         3 => rock(10, 2).collect(),
@@ -151,7 +151,7 @@ pub fn cells_under(figure: u8, protocols: Protocols) -> Vec<Cell> {
             .into_iter()
             .flat_map(|(n, k)| rock(n, k))
             .collect(),
-        7 => (2..=4).map(|k| Cell { domain: Domain::Driving, setting: None, n: 5, k }).collect(),
+        7 => (2..=4).map(|k| DataPoint { domain: Domain::Driving, setting: None, n: 5, k }).collect(),
         _ => Vec::new(),
     }
 }
@@ -160,7 +160,7 @@ pub fn cells_under(figure: u8, protocols: Protocols) -> Vec<Cell> {
 pub use evoi_query::splitmix as mix;
 
 /// The instance seed of a cell's trial: every method of the trial sees this instance.
-pub fn instance_seed(base: u64, cell: &Cell, trial: usize) -> u64 {
+pub fn instance_seed(base: u64, cell: &DataPoint, trial: usize) -> u64 {
     let setting = cell.setting.map_or(0, |s| s.number() as u64);
     let domain = cell.domain as u64;
     [domain, setting, cell.n as u64, cell.k as u64, trial as u64]

@@ -283,6 +283,12 @@ impl<'a> Session<'a> {
         &self.runner
     }
 
+    /// The regret of the starting belief's plan under the simulated operator's reward, if one
+    /// answers.
+    pub fn initial_regret(&self) -> Option<f64> {
+        self.initial_regret
+    }
+
     /// The simulated operator's candidate, if one answers.
     pub fn simulated_operator(&self) -> Option<usize> {
         self.truth

@@ -42,7 +42,7 @@ use evoi_grid::Geometry;
 use evoi_mdp::{DiscreteDistance, StateDistance, StateId};
 use evoi_query::RewardUncertainMdp;
 
-pub use paths::{likely_path, start_state, state_number};
+pub use paths::{likely_path, same_path_notes, start_state, state_number};
 
 /// What can be wrong with a domain's parts.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,5 +1,6 @@
 //! Paths as a person reads them: a policy's most likely path from the start, the most likely
-//! start state, and states numbered as the user numbered them.
+//! start state, states numbered as the user numbered them, and notes on plans whose drawn paths
+//! coincide.
 
 use evoi_mdp::{Mdp, Policy, StateId};
 
@@ -32,4 +33,21 @@ pub fn start_state(mdp: &Mdp) -> StateId {
 /// time step is its position along a path).
 pub fn state_number(mdp: &Mdp, s: StateId) -> usize {
     mdp.layer_of(s).map_or(s.index(), |(_, base)| base.index())
+}
+
+/// Notes on plans whose drawn paths coincide, so that a person knows they differ elsewhere.
+pub fn same_path_notes(paths: &[Vec<StateId>]) -> Vec<String> {
+    let mut notes = Vec::new();
+    for i in 0..paths.len() {
+        for j in i + 1..paths.len() {
+            if paths[i] == paths[j] {
+                notes.push(format!(
+                    "Plans {} and {} follow the same most likely path; they differ after less likely outcomes or from another start state.",
+                    i + 1,
+                    j + 1
+                ));
+            }
+        }
+    }
+    notes
 }

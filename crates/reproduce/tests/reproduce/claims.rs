@@ -9,7 +9,7 @@ use evoi_reproduce::claims::{AUTHORS_OPTIMAL_N5_K2, claims_table};
 use evoi_reproduce::compute::Measurement;
 use evoi_reproduce::output::{MeanCi, RowKey, Rows, SummaryRow};
 use evoi_reproduce::spec::{
-    Cell, Domain, Method, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50,
+    DataPoint, Domain, Method, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50,
 };
 use evoi_rock::RewardSetting;
 
@@ -77,9 +77,9 @@ fn summaries(w: &World) -> Vec<(u8, Vec<SummaryRow>)> {
     let mut by_figure: BTreeMap<u8, Vec<SummaryRow>> = BTreeMap::new();
     for (&(figure, s, n, k, method), &(evoi, seconds)) in w {
         let cell = if s == 0 {
-            Cell { domain: Domain::Driving, setting: None, n, k }
+            DataPoint { domain: Domain::Driving, setting: None, n, k }
         } else {
-            Cell { domain: Domain::Rock, setting: Some(RewardSetting::ALL[usize::from(s) - 1]), n, k }
+            DataPoint { domain: Domain::Rock, setting: Some(RewardSetting::ALL[usize::from(s) - 1]), n, k }
         };
         let at = |mean| MeanCi { mean, ci95: 0.0 };
         by_figure.entry(figure).or_default().push(SummaryRow {
@@ -176,7 +176,7 @@ fn every_claim_holds_on_the_holding_numbers_and_fails_when_they_break_it() {
 #[test]
 fn fewer_trials_only_indicate_and_reporting_rows_say_so() {
     let mut rows = Rows::default();
-    let cell = Cell { domain: Domain::Rock, setting: Some(RewardSetting::One), n: 10, k: 2 };
+    let cell = DataPoint { domain: Domain::Rock, setting: Some(RewardSetting::One), n: 10, k: 2 };
     for (method, evoi) in [(Greedy, 1.0), (GreedyMilp, 0.5)] {
         let key = RowKey { figure: 3, cell, method, trial: 0, seed: 1 };
         rows.rows.insert(key, Measurement { method, evoi, epu: evoi, eus: Some(evoi), seconds: 0.0 });

@@ -65,16 +65,15 @@ fn ready(browser: &mut Browser, round: &str) {
         .unwrap_or_else(|e| panic!("{e}"));
 }
 
+/// Needs Chromium, so it is ignored by plain `cargo test` (which lists it as ignored) and run
+/// by `cargo xtask test`, which installs Chromium when it can; by hand: `cargo test -p evoi-cli
+/// --test cli -- --ignored serve::browser`.
 #[test]
+#[ignore = "needs Chromium: cargo xtask test runs it"]
 fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs() {
-    let Some(chromium) = find_chromium() else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI needs Chromium for the browser test: install Debian's `chromium` (cargo xtask test does when root) or set EVOI_CHROMIUM"
-        );
-        eprintln!("skipped: no Chromium found (install Debian's `chromium`, or set EVOI_CHROMIUM)");
-        return;
-    };
+    let chromium = find_chromium().unwrap_or_else(|| {
+        panic!("the browser test needs Chromium: install Debian's `chromium` (cargo xtask test does when root) or set EVOI_CHROMIUM")
+    });
     let file = example("custom-world.toml");
     let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
         .args(["serve", file.to_str().expect("UTF-8"), "--port", "0", "--beta", "1"])

@@ -13,10 +13,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use common::{evoi, example, floats};
-use evoi_cli::serve::{App, BODY_LIMIT, Listener, ServeOptions};
 use evoi_domain_file::{Domain, load};
 use evoi_methods::Settings;
 use evoi_query::posterior;
+use evoi_serve::{App, BODY_LIMIT, Listener, ServeOptions};
 use evoi_session::{Reply, Session, SessionSettings, Status};
 use http::{Reply as HttpReply, request};
 use serde_json::{Value, json};
@@ -46,7 +46,7 @@ impl TestServer {
     ) -> Self {
         let domain: &'static Domain = Box::leak(Box::new(load(&example(file)).expect("the example loads")));
         let options = ServeOptions { settings: session(domain), resume: None, max_sessions, idle };
-        let token = evoi_cli::serve::new_token().expect("a token");
+        let token = evoi_serve::new_token().expect("a token");
         let app: &'static App<'static> =
             Box::leak(Box::new(App::new(domain, options, token.clone()).expect("the server starts")));
         let listener: &'static Listener =
@@ -229,12 +229,12 @@ fn a_huge_or_slow_request_is_refused_and_the_server_keeps_answering() {
     let start = std::time::Instant::now();
     let head = format!("POST /api/sessions HTTP/1.1\r\nHost: {host}\r\nContent-Length: 1000\r\n\r\n");
     assert_eq!(http::send(&server.base, &head, b"").status, 403);
-    assert!(start.elapsed() < evoi_cli::serve::REQUEST_TIME, "refused at once");
+    assert!(start.elapsed() < evoi_serve::REQUEST_TIME, "refused at once");
     // A head that never ends is cut at its limit.
     let long = format!(
         "GET /?token={} HTTP/1.1\r\nX-Long: {}\r\n",
         server.token,
-        "a".repeat(evoi_cli::serve::HEAD_LIMIT)
+        "a".repeat(evoi_serve::HEAD_LIMIT)
     );
     assert_eq!(http::send(&server.base, &long, b"").status, 431);
     // Not HTTP at all.

@@ -12,10 +12,8 @@ use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
-use anyhow::Context as _;
-
-use super::BODY_LIMIT;
-use super::api::{ApiError, App, Request, Response, Verb};
+use crate::api::{ApiError, App, Request, Response, Verb};
+use crate::{BODY_LIMIT, ServeError};
 
 /// Largest request head (request line and headers) read, in bytes.
 pub const HEAD_LIMIT: usize = 16 * 1024;
@@ -38,13 +36,16 @@ pub struct Listener {
 
 impl Listener {
     /// Listens on `host:port` (port 0: any free port).
-    pub fn bind(host: &str, port: u16) -> anyhow::Result<Self> {
-        let socket = TcpListener::bind((host, port)).with_context(|| {
-            format!(
+    pub fn bind(host: &str, port: u16) -> Result<Self, ServeError> {
+        let socket = TcpListener::bind((host, port)).map_err(|source| ServeError::System {
+            what: format!(
                 "listening on {host}:{port} (if another program has the port, pass --port 0 for any free one)"
-            )
+            ),
+            source,
         })?;
-        let addr = socket.local_addr().context("the address listened on")?;
+        let addr = socket
+            .local_addr()
+            .map_err(|source| ServeError::System { what: "the address listened on".into(), source })?;
         Ok(Self { socket, addr })
     }
 
@@ -64,8 +65,10 @@ impl Listener {
     }
 
     /// Answers requests with `workers` threads until `stop` is set (checked every 50 ms).
-    pub fn run(&self, app: &App<'_>, workers: usize, stop: &AtomicBool) -> anyhow::Result<()> {
-        self.socket.set_nonblocking(true).context("a non-blocking listener")?;
+    pub fn run(&self, app: &App<'_>, workers: usize, stop: &AtomicBool) -> Result<(), ServeError> {
+        self.socket
+            .set_nonblocking(true)
+            .map_err(|source| ServeError::System { what: "a non-blocking listener".into(), source })?;
         let (queue, waiting): (SyncSender<TcpStream>, Receiver<TcpStream>) = sync_channel(QUEUED);
         let waiting = Arc::new(Mutex::new(waiting));
         std::thread::scope(|scope| {

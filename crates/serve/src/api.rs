@@ -3,9 +3,9 @@
 
 use serde::Deserialize;
 
-use super::ServeOptions;
-use super::sessions::{Entry, Sessions};
-use super::view::DomainView;
+use crate::sessions::{Entry, Sessions};
+use crate::view::DomainView;
+use crate::{ServeError, ServeOptions};
 use evoi_domain::Domain;
 use evoi_session::AnswerRecord;
 
@@ -120,23 +120,23 @@ fn same(a: &str, b: &str) -> bool {
 
 impl<'a> App<'a> {
     /// The server of `domain` with these settings; requests must carry `token`.
-    pub fn new(domain: &'a Domain, options: ServeOptions, token: String) -> anyhow::Result<Self> {
+    pub fn new(domain: &'a Domain, options: ServeOptions, token: String) -> Result<Self, ServeError> {
         if options.max_sessions == 0 {
-            anyhow::bail!("--max-sessions 0: the server needs room for one session");
+            return Err(ServeError::NoSessions);
         }
         if options.idle.is_zero() {
-            anyhow::bail!("--idle-minutes 0: every session would expire between two requests");
+            return Err(ServeError::NoIdleTime);
         }
         // The settings are checked as a session checks them, before any request.
-        evoi_session::Session::new(domain, options.settings.clone(), domain.model().prior().clone())
-            .map_err(crate::flag_error)?;
+        evoi_session::Session::new(domain, options.settings.clone(), domain.model().prior().clone())?;
         if let Some(t) = &options.resume {
             evoi_session::Session::resume(domain, t)?;
         }
         let s = &options.settings;
         let view = DomainView::new(domain, s.method.name(), s.k, s.rounds);
-        let domain_view = serde_json::to_vec(&view)?;
-        let page = super::page::html();
+        // The view is strings, numbers and lists: it always serialises.
+        let domain_view = serde_json::to_vec(&view).unwrap_or_default();
+        let page = crate::page::html();
         let sessions = Sessions::new(options.max_sessions, options.idle);
         Ok(Self { domain, options, token, page, domain_view, sessions })
     }

@@ -9,10 +9,10 @@ use std::time::{Duration, Instant};
 use evoi_domain::Domain;
 use evoi_session::{Answered, Reply, Session, SessionError, Transcript, Undone};
 
-use super::ServeOptions;
-use super::api::ApiError;
-use super::view::{AnsweredView, PlanView, QuestionView, StateView, path_view};
-use crate::render::likely_path;
+use crate::ServeOptions;
+use crate::api::ApiError;
+use crate::view::{AnsweredView, PlanView, QuestionView, StateView, path_view};
+use evoi_domain::likely_path;
 
 /// One browser session.
 pub(crate) struct Entry<'a> {
@@ -215,7 +215,7 @@ impl<'a> Sessions<'a> {
     ) -> Result<(String, StateView), ApiError> {
         self.full(&mut lock(&self.slots))?;
         let entry = make()?;
-        let id = super::random_hex(8).map_err(ApiError::internal)?;
+        let id = crate::random_hex(8).map_err(ApiError::internal)?;
         let view = entry.view(&id, None)?;
         let mut slots = lock(&self.slots);
         self.full(&mut slots)?;

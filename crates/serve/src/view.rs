@@ -9,7 +9,7 @@ use evoi_methods::Asked;
 use evoi_session::Question;
 use serde::Serialize;
 
-use crate::render::{likely_path, same_path_notes, start_state};
+use evoi_domain::{likely_path, same_path_notes, start_state};
 use evoi_methods::{QueryKind, describe_operator};
 use evoi_session::AnswerRecord;
 

@@ -1,0 +1,77 @@
+//! Simulated-user studies (`evoi simulate`): each true candidate in turn answers R rounds of each
+//! method's questions over S seeds, through the elicitation session every front end uses; the
+//! regret of the robot's plan and the belief on the truth are recorded per round, in parallel
+//! and deterministically (the same rows for any number of threads), written as CSV and SVG.
+//!
+//! ```
+//! use evoi_methods::Method;
+//! use evoi_rock::{RewardSetting, RockConfig};
+//! use evoi_session::SessionSettings;
+//! use evoi_study::{SimulateOptions, simulate};
+//! let (domain, _) = RockConfig::paper(3, RewardSetting::One).domain(5).unwrap();
+//! let session = SessionSettings { k: 2, rounds: 2, ..SessionSettings::with_method(Method::Greedy) };
+//! let options = SimulateOptions { session, methods: vec![Method::Greedy], seeds: 1, seed: 0, truths: vec![0, 1, 2] };
+//! let rows = simulate(&domain, &options, 2, &|| ()).unwrap();
+//! // One row per truth and round, round 0 before any question; regret never grows here.
+//! assert_eq!(rows.len(), 3 * 3);
+//! for truth in 0..3 {
+//!     let r: Vec<f64> = rows.iter().filter(|r| r.truth == truth).map(|r| r.regret).collect();
+//!     assert!(r[2] <= r[0] + 1e-12, "{r:?}");
+//! }
+//! ```
+
+mod interval;
+mod output;
+mod plot;
+mod run;
+
+pub use interval::MeanCi;
+pub use output::{SIMULATE_HEADER, check_study_dir, to_csv, write_study};
+pub use plot::{regret_curves, to_svg};
+pub use run::{MAX_SESSIONS, MAX_THREADS, SimulateOptions, SimulatedRound, simulate};
+
+use evoi_methods::Method;
+
+/// What can go wrong in a study.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum StudyError {
+    /// Options that describe no study, or too large a one.
+    #[error("{0}")]
+    Options(String),
+    /// A session failed.
+    #[error("{method}, candidate {truth}, seed {seed}: {error}")]
+    Session {
+        /// The method.
+        method: Method,
+        /// The true candidate.
+        truth: usize,
+        /// The session's seed.
+        seed: u64,
+        /// What failed.
+        error: Box<evoi_session::SessionError>,
+    },
+    /// A file that is not a study's, where a study would write.
+    #[error("{path}: exists and was not written by evoi simulate; not replacing it")]
+    NotOurs {
+        /// The file.
+        path: String,
+    },
+    /// Writing a file failed.
+    #[error("{path}: {message}")]
+    Write {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+    /// Drawing the plot failed.
+    #[error("plotting: {0}")]
+    Plot(String),
+}
+
+impl From<evoi_session::SessionError> for StudyError {
+    fn from(e: evoi_session::SessionError) -> Self {
+        StudyError::Options(e.to_string())
+    }
+}

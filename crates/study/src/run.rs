@@ -1,0 +1,148 @@
+//! Running a study: one session per (method, truth, seed), in parallel on a pool of the given
+//! size, with rows in a fixed order whatever the threads.
+
+use evoi_domain::Domain;
+use evoi_methods::Method;
+use evoi_session::{Session, SessionSettings, Status};
+use rayon::prelude::*;
+
+use crate::StudyError;
+
+/// What a study runs.
+#[derive(Debug, Clone)]
+pub struct SimulateOptions {
+    /// Every session's settings but its method and seed: k, the rounds, the method settings
+    /// with the operator model (the simulated operators answer by it). A study never stops a
+    /// session for a low EVOI.
+    pub session: SessionSettings,
+    /// The methods compared.
+    pub methods: Vec<Method>,
+    /// Seeds per (method, true candidate): seed, seed + 1, ...
+    pub seeds: usize,
+    /// The first seed.
+    pub seed: u64,
+    /// The true candidates (default: every candidate in turn).
+    pub truths: Vec<usize>,
+}
+
+/// One row of the study's CSV: after `round` answers (0: before any question).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SimulatedRound {
+    /// The method.
+    pub method: Method,
+    /// The true candidate.
+    pub truth: usize,
+    /// The session's seed.
+    pub seed: u64,
+    /// Answers given so far.
+    pub round: usize,
+    /// V*_truth - V_truth of the plan optimal for the belief (9 decimals in the CSV).
+    #[serde(serialize_with = "crate::output::nine_decimals")]
+    pub regret: f64,
+    /// The belief's probability of the true candidate (9 decimals in the CSV).
+    #[serde(serialize_with = "crate::output::nine_decimals")]
+    pub belief_on_truth: f64,
+}
+
+/// Most sessions a study runs (methods x truths x seeds).
+pub const MAX_SESSIONS: u64 = 1 << 32;
+/// Most worker threads.
+pub const MAX_THREADS: usize = 1024;
+
+/// Runs the study on `threads` worker threads: one session per (method, truth, seed); rows in
+/// that order, then by round, whatever the threads. A session that stops early (a certain
+/// belief) keeps its last regret for the rounds left. `progress` is called after each session.
+pub fn simulate(
+    domain: &Domain,
+    options: &SimulateOptions,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<SimulatedRound>, StudyError> {
+    let n = domain.model().num_candidates();
+    if let Some(&t) = options.truths.iter().find(|&&t| t >= n) {
+        return Err(StudyError::Options(format!(
+            "candidate {t} is the truth, but the domain has {n} candidates (0-based)"
+        )));
+    }
+    if options.methods.is_empty() || options.seeds == 0 || options.session.rounds == 0 {
+        return Err(StudyError::Options("a study needs at least one method, one seed and one round".into()));
+    }
+    let sessions = options.methods.len() as u128 * options.truths.len() as u128 * options.seeds as u128;
+    if sessions > MAX_SESSIONS as u128 || !(1..=MAX_THREADS).contains(&threads) {
+        return Err(StudyError::Options(format!(
+            "{sessions} sessions on {threads} threads: at most {MAX_SESSIONS} sessions, 1 to {MAX_THREADS} threads"
+        )));
+    }
+    domain.model().candidate_optima().map_err(evoi_session::SessionError::from)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| StudyError::Options(format!("{threads} threads: {e}")))?;
+    pool.install(|| run(domain, options, progress))
+}
+
+fn run(
+    domain: &Domain,
+    options: &SimulateOptions,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<SimulatedRound>, StudyError> {
+    let jobs: Vec<(Method, usize, u64)> = options
+        .methods
+        .iter()
+        .flat_map(|&method| {
+            options
+                .truths
+                .iter()
+                .flat_map(move |&truth| (0..options.seeds as u64).map(move |s| (method, truth, s)))
+        })
+        .collect();
+    let runs: Vec<Vec<SimulatedRound>> = jobs
+        .par_iter()
+        .map(|&(method, truth, s)| {
+            let seed = options.seed.wrapping_add(s);
+            let rows = one_session(domain, options, method, truth, seed);
+            progress();
+            rows.map_err(|error| StudyError::Session { method, truth, seed, error: Box::new(error) })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(runs.into_iter().flatten().collect())
+}
+
+fn one_session(
+    domain: &Domain,
+    options: &SimulateOptions,
+    method: Method,
+    truth: usize,
+    seed: u64,
+) -> Result<Vec<SimulatedRound>, evoi_session::SessionError> {
+    let settings = SessionSettings { method, seed, min_evoi: None, ..options.session.clone() };
+    let mut session =
+        Session::new(domain, settings, domain.model().prior().clone())?.with_simulated_operator(truth)?;
+    let row = |round: usize, belief: &evoi_query::Belief, regret: f64| SimulatedRound {
+        method,
+        truth,
+        seed,
+        round,
+        regret,
+        belief_on_truth: belief.probabilities()[truth],
+    };
+    let initial = session.initial_regret().unwrap_or(0.0);
+    let mut rows = vec![row(0, session.belief(), initial)];
+    for round in 1..=options.session.rounds {
+        // The operator's answer depends on (seed, round, truth) only: every method meets the
+        // same draws, and `evoi elicit --operator candidate:I --seed S` with the same settings
+        // (--about-equal off and --min-evoi -1, which elicit's defaults differ from) answers alike.
+        if session.advance()? == Status::Asking {
+            session.answer_simulated()?;
+            if let Some(last) = session.rounds().last() {
+                // A simulated session records the regret after every answer.
+                rows.push(row(round, &last.after, last.record.regret.unwrap_or(0.0)));
+            }
+        } else {
+            // Certain: the plan no longer changes.
+            let last = rows[rows.len() - 1].clone();
+            rows.push(SimulatedRound { round, ..last });
+        }
+    }
+    Ok(rows)
+}
