@@ -43,7 +43,7 @@ pub const AUTO_ENUMERATION_BUDGET: f64 = 65_536.0 * 512.0;
 /// How each greedy step finds its policy. Named as formats and the command line write it
 /// ([`GreedyBackend::name`], [`std::str::FromStr`]); with the `serde` feature it is written by
 /// that name.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "lowercase"))]
 pub enum GreedyBackend {
     /// The exact enumeration when its estimated cost is within [`AUTO_ENUMERATION_BUDGET`] or

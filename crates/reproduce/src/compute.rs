@@ -4,15 +4,15 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use evoi_driving::DrivingConfig;
-use evoi_methods::{MethodOptions, Runner};
-use evoi_rock::RockConfig;
+use evoi_methods::{Runner, Settings};
+use evoi_rock::{RockConfig, RockKindsConfig};
 
-use super::spec::{DataPoint, Domain, Method, method_seed};
+use super::spec::{DataPoint, Domain, FEATURES, Variant, method_seed};
 
 /// What one method measured on one instance.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurement {
-    pub method: Method,
+    pub variant: Variant,
     pub evoi: f64,
     pub epu: f64,
     pub eus: Option<f64>,
@@ -21,6 +21,7 @@ pub struct Measurement {
     pub seconds: f64,
 }
 
+/// The instance of a cell's trial.
 fn instance(cell: &DataPoint, seed: u64) -> anyhow::Result<evoi_domain::Domain> {
     Ok(match cell.domain {
         Domain::Rock | Domain::RockAuthors => {
@@ -29,25 +30,32 @@ fn instance(cell: &DataPoint, seed: u64) -> anyhow::Result<evoi_domain::Domain> 
             RockConfig::with_protocol(protocol, cell.n, setting).domain(seed)?.0
         }
         Domain::Driving => DrivingConfig::default().domain(seed)?.0,
+        Domain::RockKinds => {
+            let grid = cell.grid.context("rock-kinds cells have a grid")?;
+            RockKindsConfig::new(grid.width, grid.height, FEATURES, cell.n).domain(seed)?.0
+        }
     })
 }
 
-/// Runs `methods` on the instance of `seed`, each with its own seed and its own runner, so that
-/// no method's time includes work another did for it (the candidates' optima aside, which are
-/// solved before any clock starts).
-pub fn measure(cell: &DataPoint, seed: u64, methods: &[Method]) -> anyhow::Result<Vec<Measurement>> {
+/// Runs `variants` on the instance of `seed`, each with its own seed and its own runner, so
+/// that no method's time includes work another did for it (the candidates' optima aside,
+/// which are solved before any clock starts).
+pub fn measure(cell: &DataPoint, seed: u64, variants: &[Variant]) -> anyhow::Result<Vec<Measurement>> {
     let domain = instance(cell, seed)?;
     let model = domain.model();
     model.candidate_optima()?;
     let prior = model.prior();
-    methods
+    variants
         .iter()
-        .map(|&method| {
+        .map(|&variant| {
             let start = Instant::now();
-            let runner = Runner::new(model, Some(domain.distance()), MethodOptions::default());
-            let r = runner.run(method, prior, cell.k, method_seed(seed, method))?;
+            let options = Settings { backend: variant.backend, ..Settings::default() }.validate()?;
+            let runner = Runner::new(model, Some(domain.distance()), options);
+            let r = runner
+                .run(variant.method, prior, cell.k, method_seed(seed, cell, variant))
+                .with_context(|| variant.name())?;
             let seconds = start.elapsed().as_secs_f64();
-            Ok(Measurement { method, evoi: r.evoi, epu: r.epu, eus: r.eus, seconds })
+            Ok(Measurement { variant, evoi: r.evoi, epu: r.epu, eus: r.eus, seconds })
         })
         .collect()
 }

@@ -1,10 +1,10 @@
-//! The reproduction of the paper's Figures 3, 5, 6 and 7 (`cargo xtask reproduce-figures` runs
-//! it): the protocol of `docs/PROTOCOL.md`, per-figure raw and summary CSVs, SVG plots and the
-//! table of the paper's claims.
+//! The reproduction of the paper's Figures 3, 5, 6 and 7 and of our scaling figure (`cargo
+//! xtask reproduce-figures` runs it): the protocol of `docs/PROTOCOL.md`, per-figure raw and
+//! summary CSVs, SVG plots and the tables of claims, every figure through one path.
 //!
 //! Resumable: after every batch of trials the raw CSVs are rewritten atomically, and a rerun of
-//! the same code and settings (the output's manifest) skips every (cell, method, trial) row
-//! already there. Any other rerun recomputes every row and says why.
+//! the same code and seed (the output's manifest, per figure) skips every (cell, method,
+//! trial) row already there. Any other rerun recomputes the figure's rows and says why.
 //! Deterministic: rows are keyed and sorted, and every random draw is seeded from the instance,
 //! so any thread count gives byte-identical CSVs (timing columns aside).
 
@@ -13,8 +13,8 @@ pub mod compute;
 pub mod manifest;
 pub mod output;
 pub mod plot;
-pub mod scale;
 mod scale_plot;
+mod seeds;
 pub mod spec;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -24,17 +24,19 @@ use anyhow::{Context as _, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
+use manifest::{Made, Manifest};
 use output::{RowKey, Rows, SummaryRow};
-use spec::{DataPoint, FIGURES, Method, Protocols, cells_under, instance_seed, methods};
+use spec::{DataPoint, FULL_TRIALS, Figure, Method, Protocols, Variant, instance_seed};
 
 /// Options of `reproduce-figures`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Figures to produce, comma-separated: the paper's 3, 5, 6, 7 (default), and `scale`
     /// (not the paper's, not run by default: time and EVOI against n and model size).
-    #[arg(long, value_delimiter = ',', default_values_t = FIGURES.map(|f| f.to_string()))]
-    figures: Vec<String>,
-    /// Trials per data point (default 40, or 2 with --quick).
+    #[arg(long, value_delimiter = ',', default_values_t = Figure::PAPER)]
+    figures: Vec<Figure>,
+    /// Trials per data point (default 40 for the paper's figures and 3 for scale, or 2 and 1
+    /// with --quick).
     #[arg(long)]
     trials: Option<usize>,
     /// Base seed of every instance and method.
@@ -43,11 +45,12 @@ pub struct Args {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
-    /// The small configuration used by CI: 2 trials per data point, every figure and method.
+    /// The small configuration used by CI: 2 trials per data point of the paper's figures,
+    /// every figure and method; the scaling figure's small points, 1 trial each.
     #[arg(long)]
     quick: bool,
-    /// Regenerate the quick configuration and compare it with the committed copy in
-    /// tests/golden/, every column but the timings.
+    /// Regenerate the quick configuration of the paper's figures and compare it with the
+    /// committed copy in tests/golden/, every column but the timings.
     #[arg(long)]
     check: bool,
     /// Output directory (default: target/figures). `--out figures` replaces the committed
@@ -61,17 +64,16 @@ pub struct Args {
     /// side. The CSVs' domain column says which (`rock`, `rock-authors`).
     #[arg(long, value_enum, default_value_t = Protocols::Paper)]
     protocol: Protocols,
-    /// Methods to leave out, comma-separated (for example greedy-milp).
+    /// Methods to leave out, comma-separated: a method's name (greedy-milp) or a figure's
+    /// name for one backend of it (greedy-ascent).
     #[arg(long, value_delimiter = ',')]
     skip: Vec<String>,
     /// Recompute every row, ignoring the rows of an earlier run in the output directory (an
-    /// earlier run of other code or settings is never resumed in any case).
+    /// earlier run of other code or another seed is never resumed in any case).
     #[arg(long)]
     fresh: bool,
 }
 
-const QUICK_TRIALS: usize = 2;
-const FULL_TRIALS: usize = 40;
 const REGENERATE_GOLDEN: &str = "cargo xtask reproduce-figures --quick --fresh --out tests/golden";
 
 /// Runs `reproduce-figures` for the repository at `root`.
@@ -80,33 +82,9 @@ pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
         return check(&args, root);
     }
     let out = args.out.clone().unwrap_or_else(|| root.join("target").join("figures"));
-    let paper: Vec<u8> = args
-        .figures
-        .iter()
-        .filter(|f| f.as_str() != "scale")
-        .map(|f| f.parse::<u8>().ok().filter(|f| FIGURES.contains(f)))
-        .collect::<Option<_>>()
-        .with_context(|| {
-            format!("--figures {}: expected some of 3, 5, 6, 7 and scale", args.figures.join(","))
-        })?;
-    if args.figures.iter().any(|f| f == "scale") {
-        let trials = args.trials.unwrap_or(if args.quick { 1 } else { scale::FULL_TRIALS });
-        if trials == 0 {
-            bail!("--trials must be at least 1");
-        }
-        let written = scale::run(root, &out, args.quick, trials, args.seed, args.fresh)?;
-        println!("\nWrote:");
-        for f in &written {
-            println!("  {}", f.display());
-        }
-        if paper.is_empty() {
-            return Ok(());
-        }
-    }
-    let args = Args { figures: paper.iter().map(|f| f.to_string()).collect(), ..args };
-    let trials = args.trials.unwrap_or(if args.quick { QUICK_TRIALS } else { FULL_TRIALS });
-    let (summaries, mut written) = produce(&args, root, &out, trials)?;
-    print_summary(&summaries);
+    let produced = produce(&args, root, &out)?;
+    print_summary(&produced.summaries);
+    let mut written = produced.written;
     // A full run into the committed figures/ (or, with both protocols, figures/protocols/) also
     // refreshes its generated table in docs/REPRODUCTION.md.
     let committed = match args.protocol {
@@ -119,7 +97,7 @@ pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
         _ => false,
     };
     if let Some((committed, begin)) = committed
-        && trials == FULL_TRIALS
+        && produced.paper_trials == Some(FULL_TRIALS)
         && same(&out, &committed)
         && update_reproduction_doc(root, &out, begin)?
     {
@@ -137,84 +115,94 @@ struct Unit {
     cell: DataPoint,
     trial: usize,
     seed: u64,
-    methods: Vec<Method>,
+    variants: Vec<Variant>,
+    /// Whether its methods are timed with nothing else running.
+    alone: bool,
 }
 
-/// What a run produced: each figure's summary, and the files written.
-type Produced = (Vec<(u8, Vec<SummaryRow>)>, Vec<PathBuf>);
+/// What a run produced.
+struct Produced {
+    /// Each figure's summary.
+    summaries: Vec<(Figure, Vec<SummaryRow>)>,
+    /// Trials per cell of the paper's figures, if any ran.
+    paper_trials: Option<usize>,
+    /// The files written.
+    written: Vec<PathBuf>,
+}
 
-fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Result<Produced> {
-    if trials == 0 {
-        bail!("--trials must be at least 1");
-    }
-    let figures: BTreeSet<u8> = args.figures.iter().filter_map(|f| f.parse().ok()).collect();
-    if let Some(f) = figures.iter().find(|f| !FIGURES.contains(f)) {
-        bail!("unknown figure {f}: expected some of 3, 5, 6, 7");
-    }
-    let skip: Vec<Method> = args
-        .skip
-        .iter()
-        .map(|s| s.parse::<Method>().with_context(|| format!("--skip {s:?}")))
-        .collect::<anyhow::Result<_>>()?;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let mut skipped: Vec<String> = skip.iter().map(|m| m.name()).collect();
-    skipped.sort_unstable();
-    let list = |items: Vec<String>| items.join(", ");
-    let settings = vec![
-        format!("figures {{{}}}", list(figures.iter().map(u8::to_string).collect())),
-        format!("trials {trials}"),
-        format!("seed {}", args.seed),
-        format!("skip [{}]", list(skipped.iter().map(|s| format!("\"{s}\"")).collect())),
-        format!("protocol {}", args.protocol.name()),
-    ];
-    let current = manifest::Manifest::current(root, settings)?;
-    let mut fresh = args.fresh;
-    if !fresh {
-        let earlier = manifest::Manifest::read(out);
-        let any_rows = figures.iter().any(|f| out.join(format!("fig{f}_raw.csv")).exists());
-        if let Some(why) = current.mismatch(earlier.as_ref()).filter(|_| any_rows) {
-            eprintln!("reproduce-figures: recomputing every row, not resuming: {why}");
-            fresh = true;
+/// The methods `--skip` leaves out of `figure`.
+fn skipped(skip: &[String]) -> anyhow::Result<impl Fn(&Variant) -> bool + '_> {
+    for s in skip {
+        let a_variant = Figure::ALL.iter().flat_map(|f| f.methods()).any(|v| v.name() == *s);
+        if !a_variant && s.parse::<Method>().is_err() {
+            bail!("--skip {s:?}: no figure has that method (for example greedy-milp or greedy-ascent)");
         }
     }
-    if fresh {
-        // Rows of another run must not sit beside this run's manifest, or an interruption
-        // before the first batch is written would let the next run resume them.
-        for &f in &figures {
-            let raw = out.join(format!("fig{f}_raw.csv"));
-            if raw.exists() {
+    Ok(move |v: &Variant| skip.iter().any(|s| *s == v.name() || *s == v.method.name()))
+}
+
+fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
+    let figures: BTreeSet<Figure> = args.figures.iter().copied().collect();
+    let trials = |f: Figure| args.trials.unwrap_or(f.default_trials(args.quick));
+    if args.trials == Some(0) {
+        bail!("--trials must be at least 1");
+    }
+    let is_skipped = skipped(&args.skip)?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+
+    // A figure's rows of an earlier run are resumed only under the same sources and seed.
+    let current = Made::current(root, args.seed)?;
+    let mut manifest = Manifest::read(out);
+    let mut resumed = BTreeSet::new();
+    for &f in &figures {
+        let raw = out.join(format!("{}_raw.csv", f.stem()));
+        if !raw.exists() {
+            continue;
+        }
+        match (args.fresh, current.mismatch(manifest.figures.get(&f))) {
+            (false, None) => {
+                resumed.insert(f);
+            }
+            (fresh, why) => {
+                if let (false, Some(why)) = (fresh, why) {
+                    eprintln!("reproduce-figures: figure {f}: recomputing every row, not resuming: {why}");
+                }
+                // Rows of another run must not sit beside this run's manifest line, or an
+                // interruption before the first batch is written would let a rerun resume them.
                 std::fs::remove_file(&raw).with_context(|| format!("removing {}", raw.display()))?;
             }
         }
     }
+    for &f in &figures {
+        manifest.figures.insert(f, current.clone());
+    }
     let manifest_path = out.join(manifest::MANIFEST);
-    output::write_atomic(&manifest_path, current.to_text(root).as_bytes())?;
+    output::write_atomic(&manifest_path, manifest.to_text(root).as_bytes())?;
     let mut written = vec![manifest_path];
 
-    // Rows of an earlier run that still belong to this configuration.
+    let cells: BTreeMap<Figure, BTreeSet<DataPoint>> =
+        figures.iter().map(|&f| (f, f.cells(args.protocol, args.quick).into_iter().collect())).collect();
     let mut previous = Rows::default();
-    if !fresh {
-        for &f in &figures {
-            previous.load_raw(out, f, &cells_under(f, args.protocol))?;
-        }
+    for &f in &resumed {
+        previous.load_raw(out, f, &f.cells(args.protocol, args.quick))?;
     }
     let mut rows = Rows::default();
-    // (instance seed, methods still to run) per (cell, trial).
-    let mut wanted: BTreeMap<(DataPoint, usize), (u64, BTreeSet<Method>)> = BTreeMap::new();
-    for &f in &figures {
-        for cell in cells_under(f, args.protocol) {
-            for trial in 0..trials {
+    // (instance seed, methods still to run, timed alone) per (cell, trial).
+    let mut wanted: BTreeMap<(DataPoint, usize), (u64, BTreeSet<Variant>, bool)> = BTreeMap::new();
+    for (&f, figure_cells) in &cells {
+        for &cell in figure_cells {
+            for trial in 0..trials(f) {
                 let seed = instance_seed(args.seed, &cell, trial);
-                for &method in methods(f).iter().filter(|m| !skip.contains(m)) {
-                    let key = RowKey { figure: f, cell, method, trial, seed };
+                for &variant in f.methods().iter().filter(|v| !is_skipped(v) && f.runs(&cell, **v)) {
+                    let key = RowKey { figure: f, cell, variant, trial, seed };
                     match previous.rows.get(&key) {
                         Some(m) => {
                             rows.rows.insert(key, m.clone());
                         }
                         None => {
-                            let entry =
-                                wanted.entry((cell, trial)).or_insert_with(|| (seed, BTreeSet::new()));
-                            entry.1.insert(method);
+                            let entry = wanted.entry((cell, trial)).or_insert((seed, BTreeSet::new(), false));
+                            entry.1.insert(variant);
+                            entry.2 |= f.timed_alone();
                         }
                     }
                 }
@@ -222,28 +210,29 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
         }
     }
     // Which figures each (cell, method) feeds.
-    let feeds = |cell: &DataPoint, method: Method| -> Vec<u8> {
-        figures
+    let feeds = |cell: &DataPoint, variant: Variant| -> Vec<Figure> {
+        cells
             .iter()
-            .copied()
-            .filter(|&f| cells_under(f, args.protocol).contains(cell) && methods(f).contains(&method))
+            .filter(|(f, c)| c.contains(cell) && f.methods().contains(&variant))
+            .map(|(f, _)| *f)
             .collect()
     };
     let units: Vec<Unit> = wanted
         .into_iter()
-        .map(|((cell, trial), (seed, methods))| Unit {
+        .map(|((cell, trial), (seed, variants, alone))| Unit {
             cell,
             trial,
             seed,
-            methods: methods.into_iter().collect(),
+            variants: variants.into_iter().collect(),
+            alone,
         })
         .collect();
     let kept = rows.rows.len();
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     eprintln!(
-        "reproduce-figures: figures {:?}, {trials} trials, seed {}, {threads} threads, {} trial cells to run ({kept} rows kept from an earlier run) into {}",
-        figures,
+        "reproduce-figures: figures {}, seed {}, {threads} threads, {} trial cells to run ({kept} rows kept from an earlier run) into {}",
+        figures.iter().map(|f| format!("{f} ({} trials)", trials(*f))).collect::<Vec<_>>().join(", "),
         args.seed,
         units.len(),
         out.display()
@@ -252,28 +241,29 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
     bar.set_style(ProgressStyle::with_template(
         "{bar:40} {pos}/{len} trial cells, {elapsed} elapsed, eta {eta}",
     )?);
-    for batch in units.chunks(threads.max(1) * 2) {
+    for batch in batches(&units, threads.max(1) * 2) {
         let results = pool.install(|| {
             batch
                 .par_iter()
                 .map(|u| {
-                    let r = compute::measure(&u.cell, u.seed, &u.methods);
+                    let r = compute::measure(&u.cell, u.seed, &u.variants);
                     bar.inc(1);
                     r.with_context(|| format!("{:?}, trial {}", u.cell, u.trial))
                 })
                 .collect::<anyhow::Result<Vec<_>>>()
         })?;
+        let mut fed = BTreeSet::new();
         for (u, measured) in batch.iter().zip(results) {
             for m in measured.into_iter().map(output::as_stored) {
-                for f in feeds(&u.cell, m.method) {
-                    rows.rows.insert(
-                        RowKey { figure: f, cell: u.cell, method: m.method, trial: u.trial, seed: u.seed },
-                        m.clone(),
-                    );
+                for f in feeds(&u.cell, m.variant) {
+                    fed.insert(f);
+                    let key =
+                        RowKey { figure: f, cell: u.cell, variant: m.variant, trial: u.trial, seed: u.seed };
+                    rows.rows.insert(key, m.clone());
                 }
             }
         }
-        for &f in &figures {
+        for f in fed {
             rows.write_raw(out, f)?;
         }
     }
@@ -283,33 +273,68 @@ fn produce(args: &Args, root: &Path, out: &Path, trials: usize) -> anyhow::Resul
         rows.write_raw(out, f)?;
         let summary = rows.summary(f);
         output::write_summary(out, f, &summary)?;
-        plot::plot(out, f, &summary)?;
-        for name in [format!("fig{f}_raw.csv"), format!("fig{f}_summary.csv"), format!("fig{f}.svg")] {
+        if f.is_paper() {
+            plot::plot(out, f, &summary)?;
+        } else {
+            scale_plot::plot(out, &summary)?;
+        }
+        for name in [
+            format!("{}_raw.csv", f.stem()),
+            format!("{}_summary.csv", f.stem()),
+            format!("{}.svg", f.stem()),
+        ] {
             written.push(out.join(name));
         }
         summaries.push((f, summary));
     }
-    let table = claims::claims_table(&summaries, &rows, trials, FULL_TRIALS);
-    output::write_atomic(&out.join("claims.md"), table.as_bytes())?;
-    written.push(out.join("claims.md"));
-    Ok((summaries, written))
+    let paper_trials = figures.iter().find(|f| f.is_paper()).map(|&f| trials(f));
+    if let Some(trials) = paper_trials {
+        let paper: Vec<_> = summaries.iter().filter(|(f, _)| f.is_paper()).cloned().collect();
+        let table = claims::claims_table(&paper, &rows, trials, FULL_TRIALS)?;
+        output::write_atomic(&out.join("claims.md"), table.as_bytes())?;
+        written.push(out.join("claims.md"));
+    }
+    if let Some((_, summary)) = summaries.iter().find(|(f, _)| *f == Figure::Scale) {
+        let table = claims::scale::claims_table(summary, trials(Figure::Scale))?;
+        output::write_atomic(&out.join("scale_claims.md"), table.as_bytes())?;
+        written.push(out.join("scale_claims.md"));
+    }
+    Ok(Produced { summaries, paper_trials, written })
 }
 
-fn print_summary(summaries: &[(u8, Vec<SummaryRow>)]) {
+/// The units in batches: up to `size` units of one pool at a time, and each unit timed alone
+/// in a batch of its own.
+fn batches(units: &[Unit], size: usize) -> Vec<&[Unit]> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start < units.len() {
+        let end = if units[start].alone {
+            start + 1
+        } else {
+            let run = units[start..].iter().take(size).take_while(|u| !u.alone).count();
+            start + run
+        };
+        out.push(&units[start..end]);
+        start = end;
+    }
+    out
+}
+
+fn print_summary(summaries: &[(Figure, Vec<SummaryRow>)]) {
     println!(
-        "{:<7} {:<8} {:>7} {:>3} {:>3} {:<17} {:>6} {:>22} {:>12}",
+        "{:<7} {:<10} {:>7} {:>4} {:>3} {:<18} {:>6} {:>22} {:>12}",
         "figure", "domain", "setting", "n", "k", "method", "trials", "EVOI (95% CI)", "seconds"
     );
     for (f, rows) in summaries {
         for r in rows {
             println!(
-                "{:<7} {:<8} {:>7} {:>3} {:>3} {:<17} {:>6} {:>12.4} +- {:<7.4} {:>12.6}",
-                f,
+                "{:<7} {:<10} {:>7} {:>4} {:>3} {:<18} {:>6} {:>12.4} +- {:<7.4} {:>12.6}",
+                f.name(),
                 r.cell.domain.name(),
-                r.cell.setting_label(),
+                r.cell.grid.map_or_else(|| r.cell.setting_label(), |g| format!("{}x{}", g.width, g.height)),
                 r.cell.n,
                 r.cell.k,
-                r.method.name(),
+                r.variant.name(),
                 r.trials,
                 r.evoi.mean,
                 r.evoi.ci95,
@@ -322,37 +347,33 @@ fn print_summary(summaries: &[(u8, Vec<SummaryRow>)]) {
 /// Regenerates the quick configuration in a scratch directory and compares it with tests/golden.
 fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
     let golden = root.join("tests").join("golden");
-    let scratch = std::env::temp_dir().join(format!("evoi-check-{}", std::process::id()));
-    if scratch.exists() {
-        std::fs::remove_dir_all(&scratch)?;
-    }
+    let scratch = tempfile::Builder::new().prefix("evoi-check-").tempdir()?;
     let quick = Args {
-        figures: FIGURES.map(|f| f.to_string()).to_vec(),
+        figures: Figure::PAPER.to_vec(),
         trials: None,
         seed: args.seed,
         threads: args.threads,
         quick: true,
         check: false,
-        out: Some(scratch.clone()),
+        out: Some(scratch.path().to_path_buf()),
         protocol: Protocols::Paper,
         skip: Vec::new(),
         fresh: true,
     };
-    produce(&quick, root, &scratch, QUICK_TRIALS)?;
+    produce(&quick, root, scratch.path())?;
     let mut problems = Vec::new();
-    for f in FIGURES {
-        for name in [format!("fig{f}_raw.csv"), format!("fig{f}_summary.csv")] {
+    for f in Figure::PAPER {
+        for name in [format!("{}_raw.csv", f.stem()), format!("{}_summary.csv", f.stem())] {
             let expected = golden.join(&name);
             if !expected.exists() {
                 problems.push(format!("{} is missing", expected.display()));
                 continue;
             }
-            if let Some(diff) = output::compare_ignoring_timings(&expected, &scratch.join(&name))? {
+            if let Some(diff) = output::compare_ignoring_timings(&expected, &scratch.path().join(&name))? {
                 problems.push(format!("{name}: {diff}"));
             }
         }
     }
-    std::fs::remove_dir_all(&scratch)?;
     if problems.is_empty() {
         println!("reproduce-figures --check: the quick configuration matches tests/golden (timings aside)");
         Ok(())

@@ -1,35 +1,59 @@
-//! The manifest kept beside a run's output: which code and which settings produced the rows, so
-//! that a rerun resumes only an interrupted run of the same code and settings.
+//! The manifest kept beside a run's output: per figure, which code and base seed produced its
+//! rows, so that a rerun resumes a figure's rows only when both are the same. Nothing else can
+//! change a row: rows are keyed by cell, method and trial, so more trials, other protocols or
+//! other skipped methods resume the rows they share.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 
+use crate::spec::Figure;
+
 /// File name of the manifest in an output directory.
 pub const MANIFEST: &str = "manifest.txt";
 
-/// What produced a run's rows.
+/// What produced a figure's rows.
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Manifest {
+pub struct Made {
     /// FNV-1a hash of every source file that can change a result (crates' and domains' `src/`
     /// folders, every `Cargo.toml`, `Cargo.lock`).
     pub sources: String,
-    /// The run's settings, as one line each (figures, trials, seed, skipped methods).
-    pub settings: Vec<String>,
+    /// The base seed of every instance and method.
+    pub seed: u64,
+}
+
+/// What produced each figure's rows in a directory.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Manifest {
+    pub figures: BTreeMap<Figure, Made>,
+}
+
+impl Made {
+    /// The current sources under `root` and this seed.
+    pub fn current(root: &Path, seed: u64) -> anyhow::Result<Self> {
+        Ok(Self { sources: source_hash(root)?, seed })
+    }
+
+    /// Why rows made by `earlier` cannot be resumed by a run of `self`, or `None` if they can.
+    pub fn mismatch(&self, earlier: Option<&Self>) -> Option<String> {
+        match earlier {
+            None => Some("no manifest line of an earlier run".into()),
+            Some(e) if e.sources != self.sources => Some("the sources changed since the earlier run".into()),
+            Some(e) if e.seed != self.seed => Some(format!("the earlier run had --seed {}", e.seed)),
+            Some(_) => None,
+        }
+    }
 }
 
 impl Manifest {
-    /// The manifest of the current sources under `root` and these settings.
-    pub fn current(root: &Path, settings: Vec<String>) -> anyhow::Result<Self> {
-        Ok(Self { sources: source_hash(root)?, settings })
-    }
-
     /// The text written to disk; the git commit is informational (not compared).
     pub fn to_text(&self, root: &Path) -> String {
-        let mut text = String::from("# evoi-reproduce manifest: resume only a run with these lines\n");
-        text.push_str(&format!("sources {}\n", self.sources));
-        for s in &self.settings {
-            text.push_str(&format!("setting {s}\n"));
+        let mut text = String::from(
+            "# evoi-reproduce manifest: a figure's rows are resumed only by a run of the sources and seed on its line\n",
+        );
+        for (figure, made) in &self.figures {
+            text.push_str(&format!("figure {figure} seed {} sources {}\n", made.seed, made.sources));
         }
         if let Some(commit) = git_commit(root) {
             text.push_str(&format!("# git commit {commit}\n"));
@@ -37,41 +61,20 @@ impl Manifest {
         text
     }
 
-    /// Reads a manifest back; `None` when there is none or it cannot be read.
-    pub fn read(dir: &Path) -> Option<Self> {
-        Self::read_file(&dir.join(MANIFEST))
-    }
-
-    /// Reads a manifest file back; `None` when there is none or it cannot be read.
-    pub fn read_file(path: &Path) -> Option<Self> {
-        let text = std::fs::read_to_string(path).ok()?;
-        let mut sources = None;
-        let mut settings = Vec::new();
-        for line in text.lines() {
-            if let Some(s) = line.strip_prefix("sources ") {
-                sources = Some(s.to_string());
-            } else if let Some(s) = line.strip_prefix("setting ") {
-                settings.push(s.to_string());
-            }
-        }
-        Some(Self { sources: sources?, settings })
-    }
-
-    /// Why an earlier run's rows cannot be resumed under `self`, or `None` if they can.
-    pub fn mismatch(&self, earlier: Option<&Self>) -> Option<String> {
-        let Some(earlier) = earlier else {
-            return Some("no manifest of an earlier run".into());
-        };
-        if earlier.sources != self.sources {
-            return Some("the sources changed since the earlier run".into());
-        }
-        if earlier.settings != self.settings {
-            return Some(format!(
-                "the settings differ from the earlier run's ({})",
-                earlier.settings.join(", ")
-            ));
-        }
-        None
+    /// Reads the manifest of `dir` back: empty when there is none or it cannot be read, and
+    /// without the lines it cannot parse (those figures' rows are then recomputed).
+    pub fn read(dir: &Path) -> Self {
+        let Ok(text) = std::fs::read_to_string(dir.join(MANIFEST)) else { return Self::default() };
+        let figures = text
+            .lines()
+            .filter_map(|line| {
+                let rest = line.strip_prefix("figure ")?;
+                let (figure, rest) = rest.split_once(" seed ")?;
+                let (seed, sources) = rest.split_once(" sources ")?;
+                Some((figure.parse().ok()?, Made { sources: sources.to_string(), seed: seed.parse().ok()? }))
+            })
+            .collect();
+        Self { figures }
     }
 }
 
@@ -144,18 +147,23 @@ mod tests {
     fn manifests_round_trip_and_name_the_difference() {
         let dir = std::env::temp_dir().join(format!("evoi-manifest-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let m =
-            Manifest { sources: "abc (3 files)".into(), settings: vec!["trials 2".into(), "seed 7".into()] };
+        let made = Made { sources: "abc (3 files)".into(), seed: 7 };
+        let mut m = Manifest::default();
+        m.figures.insert(Figure::Fig3, made.clone());
+        m.figures.insert(Figure::Scale, Made { seed: 8, ..made.clone() });
         std::fs::write(dir.join(MANIFEST), m.to_text(&dir)).unwrap();
-        let back = Manifest::read(&dir).unwrap();
+        let back = Manifest::read(&dir);
         assert_eq!(back, m);
-        assert_eq!(m.mismatch(Some(&back)), None);
-        let other = Manifest { sources: "abd (3 files)".into(), ..m.clone() };
-        assert!(other.mismatch(Some(&back)).unwrap().contains("sources changed"));
-        let more = Manifest { settings: vec!["trials 40".into(), "seed 7".into()], ..m.clone() };
-        assert!(more.mismatch(Some(&back)).unwrap().contains("settings differ"));
-        assert!(m.mismatch(None).unwrap().contains("no manifest"));
+        assert_eq!(made.mismatch(back.figures.get(&Figure::Fig3)), None);
+        let other = Made { sources: "abd (3 files)".into(), ..made.clone() };
+        assert!(other.mismatch(back.figures.get(&Figure::Fig3)).unwrap().contains("sources changed"));
+        assert!(made.mismatch(back.figures.get(&Figure::Scale)).unwrap().contains("--seed 8"));
+        assert!(made.mismatch(back.figures.get(&Figure::Fig5)).unwrap().contains("no manifest line"));
+        // A manifest of the earlier format, or none, resumes nothing.
+        std::fs::write(dir.join(MANIFEST), "sources abc (3 files)\nsetting seed 7\n").unwrap();
+        assert_eq!(Manifest::read(&dir), Manifest::default());
         std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(Manifest::read(&dir), Manifest::default());
     }
 
     #[test]

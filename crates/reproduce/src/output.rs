@@ -1,37 +1,147 @@
-//! Raw and summary CSVs with fixed decimals, written atomically, and read back for resuming.
+//! Raw and summary CSVs: rows as serde records with fixed decimals, written atomically through
+//! the csv crate, read back by column name for resuming.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::Context as _;
+use serde::{Deserialize, Serialize};
 
 use super::compute::Measurement;
-use super::spec::{DataPoint, Method, methods};
+use super::spec::{DataPoint, Domain, FEATURES, Figure, Variant};
 
-pub const RAW_HEADER: [&str; 12] =
-    ["figure", "domain", "setting", "n", "k", "method", "trial", "seed", "evoi", "epu", "eus", "seconds"];
-pub const SUMMARY_HEADER: [&str; 11] = [
-    "figure",
-    "domain",
-    "setting",
-    "n",
-    "k",
-    "method",
-    "trials",
-    "evoi_mean",
-    "evoi_ci95",
-    "seconds_mean",
-    "seconds_ci95",
-];
+pub use evoi_io::write_atomic;
+/// A mean and its 95% interval, as every summary of the workspace has it.
+pub use evoi_study::MeanCi;
+
 /// Columns that hold timings, ignored by `--check`.
 pub const TIMING_COLUMNS: [&str; 3] = ["seconds", "seconds_mean", "seconds_ci95"];
+
+/// A number as the CSVs write it, with `D` decimals.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(transparent)]
+pub struct Fixed<const D: usize>(pub f64);
+
+impl<const D: usize> Fixed<D> {
+    /// `x` as it reads back from its CSV field, so that summaries of a fresh run and of a
+    /// resumed one are computed from the same numbers.
+    pub fn stored(x: f64) -> f64 {
+        format!("{x:.D$}").parse().unwrap_or(x)
+    }
+}
+
+impl<const D: usize> Serialize for Fixed<D> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(&format_args!("{:.D$}", self.0))
+    }
+}
+
+type Value = Fixed<9>;
+type Seconds = Fixed<6>;
+
+/// A measurement as the raw CSV stores it.
+pub fn as_stored(m: Measurement) -> Measurement {
+    Measurement {
+        evoi: Value::stored(m.evoi),
+        epu: Value::stored(m.epu),
+        eus: m.eus.map(Value::stored),
+        seconds: Seconds::stored(m.seconds),
+        variant: m.variant,
+    }
+}
+
+/// The columns that name a cell: the domain, setting, n and k, and for the scaling figure's
+/// cells, their series, states and features (the last three columns of its CSVs).
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct CellColumns {
+    domain: String,
+    setting: String,
+    n: usize,
+    k: usize,
+    series: Option<String>,
+    states: Option<usize>,
+    features: Option<usize>,
+}
+
+impl CellColumns {
+    fn of(cell: &DataPoint) -> Self {
+        Self {
+            domain: cell.domain.name().to_string(),
+            setting: cell.setting_label(),
+            n: cell.n,
+            k: cell.k,
+            series: cell.grid.map(|g| g.series.name().to_string()),
+            states: cell.grid.map(|g| g.states()),
+            features: (cell.domain == Domain::RockKinds).then_some(FEATURES),
+        }
+    }
+}
+
+/// One line of `{stem}_raw.csv`.
+#[derive(Debug, Serialize, Deserialize)]
+struct RawRecord {
+    figure: String,
+    domain: String,
+    setting: String,
+    n: usize,
+    k: usize,
+    method: String,
+    trial: usize,
+    seed: u64,
+    evoi: Value,
+    epu: Value,
+    eus: Option<Value>,
+    seconds: Seconds,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    series: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    states: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    features: Option<usize>,
+}
+
+impl RawRecord {
+    fn cell_columns(&self) -> CellColumns {
+        CellColumns {
+            domain: self.domain.clone(),
+            setting: self.setting.clone(),
+            n: self.n,
+            k: self.k,
+            series: self.series.clone(),
+            states: self.states,
+            features: self.features,
+        }
+    }
+}
+
+/// One line of `{stem}_summary.csv`.
+#[derive(Debug, Serialize)]
+struct SummaryRecord {
+    figure: &'static str,
+    domain: String,
+    setting: String,
+    n: usize,
+    k: usize,
+    method: String,
+    trials: usize,
+    evoi_mean: Value,
+    evoi_ci95: Value,
+    seconds_mean: Seconds,
+    seconds_ci95: Seconds,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    series: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    states: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    features: Option<usize>,
+}
 
 /// Key of a raw row: which figure, cell, method and trial it measures, on which instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct RowKey {
-    pub figure: u8,
+    pub figure: Figure,
     pub cell: DataPoint,
-    pub method: Method,
+    pub variant: Variant,
     pub trial: usize,
     pub seed: u64,
 }
@@ -42,96 +152,69 @@ pub struct Rows {
     pub rows: BTreeMap<RowKey, Measurement>,
 }
 
-/// A measurement as the raw CSV stores it, so that summaries of a fresh run and of a resumed
-/// one (whose rows are read back from the CSV) are computed from the same numbers.
-pub fn as_stored(m: Measurement) -> Measurement {
-    let round = |x: f64, s: String| s.parse().unwrap_or(x);
-    Measurement {
-        evoi: round(m.evoi, value(m.evoi)),
-        epu: round(m.epu, value(m.epu)),
-        eus: m.eus.map(|e| round(e, value(e))),
-        seconds: round(m.seconds, seconds(m.seconds)),
-        method: m.method,
-    }
-}
-
-fn value(x: f64) -> String {
-    format!("{x:.9}")
-}
-
-fn seconds(x: f64) -> String {
-    format!("{x:.6}")
-}
-
-pub use evoi_io::write_atomic;
-
-fn csv_bytes(header: &[&str], records: impl Iterator<Item = Vec<String>>) -> anyhow::Result<Vec<u8>> {
+fn write_csv<T: Serialize>(path: &Path, records: impl Iterator<Item = T>) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(header)?;
     for r in records {
-        w.write_record(&r)?;
+        w.serialize(r)?;
     }
-    w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
+    Ok(write_atomic(path, &bytes)?)
 }
 
 impl Rows {
     /// Raw rows of one figure, in order.
-    fn of_figure(&self, figure: u8) -> impl Iterator<Item = (&RowKey, &Measurement)> {
+    pub fn of_figure(&self, figure: Figure) -> impl Iterator<Item = (&RowKey, &Measurement)> {
         self.rows.iter().filter(move |(k, _)| k.figure == figure)
     }
 
-    /// Writes `fig{N}_raw.csv`.
-    pub fn write_raw(&self, dir: &Path, figure: u8) -> anyhow::Result<()> {
+    /// Writes `{stem}_raw.csv`.
+    pub fn write_raw(&self, dir: &Path, figure: Figure) -> anyhow::Result<()> {
         let records = self.of_figure(figure).map(|(k, m)| {
-            vec![
-                figure.to_string(),
-                k.cell.domain.name().to_string(),
-                k.cell.setting_label(),
-                k.cell.n.to_string(),
-                k.cell.k.to_string(),
-                k.method.name(),
-                k.trial.to_string(),
-                k.seed.to_string(),
-                value(m.evoi),
-                value(m.epu),
-                m.eus.map(value).unwrap_or_default(),
-                seconds(m.seconds),
-            ]
+            let c = CellColumns::of(&k.cell);
+            RawRecord {
+                figure: figure.name().to_string(),
+                domain: c.domain,
+                setting: c.setting,
+                n: c.n,
+                k: c.k,
+                method: k.variant.name(),
+                trial: k.trial,
+                seed: k.seed,
+                evoi: Fixed(m.evoi),
+                epu: Fixed(m.epu),
+                eus: m.eus.map(Fixed),
+                seconds: Fixed(m.seconds),
+                series: c.series,
+                states: c.states,
+                features: c.features,
+            }
         });
-        Ok(write_atomic(&dir.join(format!("fig{figure}_raw.csv")), &csv_bytes(&RAW_HEADER, records)?)?)
+        write_csv(&dir.join(format!("{}_raw.csv", figure.stem())), records)
     }
 
-    /// Reads back the rows of an earlier run of `figure` that belong to `figure_cells`.
-    pub fn load_raw(&mut self, dir: &Path, figure: u8, figure_cells: &[DataPoint]) -> anyhow::Result<usize> {
-        let path = dir.join(format!("fig{figure}_raw.csv"));
+    /// Reads back the rows of an earlier run of `figure` that belong to `cells` and to the
+    /// figure's methods; the number read.
+    pub fn load_raw(&mut self, dir: &Path, figure: Figure, cells: &[DataPoint]) -> anyhow::Result<usize> {
+        let path = dir.join(format!("{}_raw.csv", figure.stem()));
         if !path.exists() {
             return Ok(0);
         }
-        let mut reader = csv::Reader::from_path(&path)?;
+        let columns: Vec<(CellColumns, DataPoint)> = cells.iter().map(|c| (CellColumns::of(c), *c)).collect();
+        let mut reader =
+            csv::Reader::from_path(&path).with_context(|| format!("reading {}", path.display()))?;
         let mut loaded = 0;
-        for record in reader.records() {
-            let r = record?;
-            let get = |i: usize| r.get(i).with_context(|| format!("{}: short row", path.display()));
-            let parse_f =
-                |s: &str| s.parse::<f64>().with_context(|| format!("{}: bad number {s:?}", path.display()));
-            let (setting, n, k) = (get(2)?, get(3)?.parse::<usize>()?, get(4)?.parse::<usize>()?);
-            let Some(&cell) = figure_cells.iter().find(|c| {
-                c.setting_label() == setting
-                    && c.n == n
-                    && c.k == k
-                    && c.domain.name() == get(1).unwrap_or("")
-            }) else {
-                continue;
-            };
-            let Ok(method) = get(5)?.parse::<Method>() else { continue };
-            let key = RowKey { figure, cell, method, trial: get(6)?.parse()?, seed: get(7)?.parse()? };
-            let eus = get(10)?;
+        for (line, record) in reader.deserialize::<RawRecord>().enumerate() {
+            let r = record.with_context(|| format!("{}: row {}", path.display(), line + 1))?;
+            let wanted = r.cell_columns();
+            let Some(&(_, cell)) = columns.iter().find(|(c, _)| *c == wanted) else { continue };
+            let Some(&variant) = figure.methods().iter().find(|v| v.name() == r.method) else { continue };
+            let key = RowKey { figure, cell, variant, trial: r.trial, seed: r.seed };
             let m = Measurement {
-                method,
-                evoi: parse_f(get(8)?)?,
-                epu: parse_f(get(9)?)?,
-                eus: if eus.is_empty() { None } else { Some(parse_f(eus)?) },
-                seconds: parse_f(get(11)?)?,
+                variant,
+                evoi: r.evoi.0,
+                epu: r.epu.0,
+                eus: r.eus.map(|e| e.0),
+                seconds: r.seconds.0,
             };
             self.rows.insert(key, m);
             loaded += 1;
@@ -139,23 +222,24 @@ impl Rows {
         Ok(loaded)
     }
 
-    /// Per (cell, method) of a figure: trials, mean and 95% interval of EVOI and seconds.
-    pub fn summary(&self, figure: u8) -> Vec<SummaryRow> {
+    /// Per (cell, method) of a figure, in legend order: trials, mean and 95% interval of EVOI
+    /// and seconds over the trials (independent instances).
+    pub fn summary(&self, figure: Figure) -> Vec<SummaryRow> {
         // (method, EVOI samples, seconds samples) per (cell, legend position).
-        type Samples = (Method, Vec<f64>, Vec<f64>);
+        type Samples = (Variant, Vec<f64>, Vec<f64>);
         let mut groups: BTreeMap<(DataPoint, usize), Samples> = BTreeMap::new();
-        let order = methods(figure);
+        let order = figure.methods();
         for (k, m) in self.of_figure(figure) {
-            let position = order.iter().position(|&x| x == k.method).unwrap_or(usize::MAX);
-            let e = groups.entry((k.cell, position)).or_insert_with(|| (k.method, Vec::new(), Vec::new()));
+            let position = order.iter().position(|&x| x == k.variant).unwrap_or(usize::MAX);
+            let e = groups.entry((k.cell, position)).or_insert_with(|| (k.variant, Vec::new(), Vec::new()));
             e.1.push(m.evoi);
             e.2.push(m.seconds);
         }
         groups
             .into_iter()
-            .map(|((cell, _), (method, evoi, secs))| SummaryRow {
+            .map(|((cell, _), (variant, evoi, secs))| SummaryRow {
                 cell,
-                method,
+                variant,
                 trials: evoi.len(),
                 evoi: MeanCi::of(&evoi),
                 seconds: MeanCi::of(&secs),
@@ -164,36 +248,38 @@ impl Rows {
     }
 }
 
-/// A mean and its 95% interval, as every summary of the workspace has it.
-pub use evoi_study::MeanCi;
-
+/// A (cell, method) of a figure over its trials.
 #[derive(Debug, Clone)]
 pub struct SummaryRow {
     pub cell: DataPoint,
-    pub method: Method,
+    pub variant: Variant,
     pub trials: usize,
     pub evoi: MeanCi,
     pub seconds: MeanCi,
 }
 
-/// Writes `fig{N}_summary.csv`.
-pub fn write_summary(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
+/// Writes `{stem}_summary.csv`.
+pub fn write_summary(dir: &Path, figure: Figure, rows: &[SummaryRow]) -> anyhow::Result<()> {
     let records = rows.iter().map(|r| {
-        vec![
-            figure.to_string(),
-            r.cell.domain.name().to_string(),
-            r.cell.setting_label(),
-            r.cell.n.to_string(),
-            r.cell.k.to_string(),
-            r.method.name(),
-            r.trials.to_string(),
-            value(r.evoi.mean),
-            value(r.evoi.ci95),
-            seconds(r.seconds.mean),
-            seconds(r.seconds.ci95),
-        ]
+        let c = CellColumns::of(&r.cell);
+        SummaryRecord {
+            figure: figure.name(),
+            domain: c.domain,
+            setting: c.setting,
+            n: c.n,
+            k: c.k,
+            method: r.variant.name(),
+            trials: r.trials,
+            evoi_mean: Fixed(r.evoi.mean),
+            evoi_ci95: Fixed(r.evoi.ci95),
+            seconds_mean: Fixed(r.seconds.mean),
+            seconds_ci95: Fixed(r.seconds.ci95),
+            series: c.series,
+            states: c.states,
+            features: c.features,
+        }
     });
-    Ok(write_atomic(&dir.join(format!("fig{figure}_summary.csv")), &csv_bytes(&SUMMARY_HEADER, records)?)?)
+    write_csv(&dir.join(format!("{}_summary.csv", figure.stem())), records)
 }
 
 /// Compares two CSV files column by column, skipping timing columns; the first difference.

@@ -7,7 +7,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::output::{SummaryRow, write_atomic};
-use super::spec::{DataPoint, Domain, FIGURE_METHODS, Method, methods};
+use super::spec::{DataPoint, Domain, FIGURE_METHODS, Figure, Variant};
 
 pub(crate) const COLORS: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
@@ -25,8 +25,8 @@ pub(crate) const COLORS: [RGBColor; 12] = [
     RGBColor(196, 156, 148),
 ];
 
-fn color(method: Method) -> RGBColor {
-    COLORS[FIGURE_METHODS.iter().position(|&m| m == method).unwrap_or(0)]
+fn color(variant: Variant) -> RGBColor {
+    COLORS[FIGURE_METHODS.iter().position(|&m| m == variant.method).unwrap_or(0)]
 }
 
 /// Which quantity a panel shows.
@@ -37,13 +37,13 @@ enum Measure {
 }
 
 /// Panels of a figure: one per (n, k), each with EVOI or time.
-fn panels(figure: u8, rows: &[SummaryRow]) -> Vec<((usize, usize), Measure)> {
+fn panels(figure: Figure, rows: &[SummaryRow]) -> Vec<((usize, usize), Measure)> {
     let mut nk: Vec<(usize, usize)> = rows.iter().map(|r| (r.cell.n, r.cell.k)).collect();
     nk.sort();
     nk.dedup();
     match figure {
-        3 => nk.iter().flat_map(|&p| [(p, Measure::Evoi), (p, Measure::Seconds)]).collect(),
-        6 => nk.into_iter().map(|p| (p, Measure::Seconds)).collect(),
+        Figure::Fig3 => nk.iter().flat_map(|&p| [(p, Measure::Evoi), (p, Measure::Seconds)]).collect(),
+        Figure::Fig6 => nk.into_iter().map(|p| (p, Measure::Seconds)).collect(),
         _ => nk.into_iter().map(|p| (p, Measure::Evoi)).collect(),
     }
 }
@@ -53,8 +53,9 @@ const LEGEND_ROW: u32 = 22;
 /// Width of one legend entry: a swatch and the longest method name.
 const LEGEND_ENTRY: u32 = 150;
 
-/// Draws the figure's SVG: its panels under one shared legend, so that no legend covers data.
-pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
+/// Draws one of the paper's figures as its SVG: its panels under one shared legend, so that no
+/// legend covers data.
+pub fn plot(dir: &Path, figure: Figure, rows: &[SummaryRow]) -> anyhow::Result<()> {
     let panels = panels(figure, rows);
     if panels.is_empty() {
         return Ok(());
@@ -71,8 +72,8 @@ pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
         .unwrap_or(1);
     let panel_width = 520 * groups.div_ceil(3).max(1) as u32;
     let w = panel_width * columns as u32;
-    let shown: Vec<Method> =
-        methods(figure).iter().copied().filter(|m| rows.iter().any(|r| r.method == *m)).collect();
+    let shown: Vec<Variant> =
+        figure.methods().iter().copied().filter(|m| rows.iter().any(|r| r.variant == *m)).collect();
     let per_row = (w / LEGEND_ENTRY).max(1) as usize;
     let legend_height = LEGEND_ROW * shown.len().div_ceil(per_row) as u32 + 8;
     let h = 330 * panel_rows as u32 + 40 + legend_height;
@@ -84,41 +85,44 @@ pub fn plot(dir: &Path, figure: u8, rows: &[SummaryRow]) -> anyhow::Result<()> {
         let (legend, body) = rest.split_vertically(legend_height);
         draw_legend(&legend, &shown, per_row)?;
         let name = match figure {
-            3 => "Figure 3: policy queries, rock collection",
-            5 => "Figure 5: EVOI, rock collection",
-            6 => "Figure 6: computation time, rock collection",
-            _ => "Figure 7: driving",
+            Figure::Fig3 => "Figure 3: policy queries, rock collection",
+            Figure::Fig5 => "Figure 5: EVOI, rock collection",
+            Figure::Fig6 => "Figure 6: computation time, rock collection",
+            Figure::Fig7 | Figure::Scale => "Figure 7: driving",
         };
         title.titled(name, ("sans-serif", 22))?;
         // Panels fill columns top to bottom, as in the paper (n = 5 left, n = 10 right).
         let areas = body.split_evenly((panel_rows, columns));
         for (i, ((n, k), measure)) in panels.iter().enumerate() {
-            let (col, row) =
-                if figure == 3 { (i % columns, i / columns) } else { (i / panel_rows, i % panel_rows) };
+            let (col, row) = if figure == Figure::Fig3 {
+                (i % columns, i / columns)
+            } else {
+                (i / panel_rows, i % panel_rows)
+            };
             let area = &areas[row * columns + col];
             let data: Vec<&SummaryRow> = rows.iter().filter(|r| r.cell.n == *n && r.cell.k == *k).collect();
             draw_panel(area, figure, &data, *measure, *n, *k)?;
         }
         root.present()?;
     }
-    Ok(write_atomic(&dir.join(format!("fig{figure}.svg")), svg.as_bytes())?)
+    Ok(write_atomic(&dir.join(format!("{}.svg", figure.stem())), svg.as_bytes())?)
 }
 
 /// One legend for the whole figure, in rows of `per_row` entries above the panels.
 fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
-    shown: &[Method],
+    shown: &[Variant],
     per_row: usize,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
 {
     let font = ("sans-serif", 13).into_font();
-    for (i, &method) in shown.iter().enumerate() {
+    for (i, &variant) in shown.iter().enumerate() {
         let x = 12 + (i % per_row) as i32 * LEGEND_ENTRY as i32;
         let y = 4 + (i / per_row) as i32 * LEGEND_ROW as i32;
-        area.draw(&Rectangle::new([(x, y + 3), (x + 12, y + 15)], color(method).filled()))?;
-        area.draw(&Text::new(method.name(), (x + 18, y + 2), font.clone()))?;
+        area.draw(&Rectangle::new([(x, y + 3), (x + 12, y + 15)], color(variant).filled()))?;
+        area.draw(&Text::new(variant.name(), (x + 18, y + 2), font.clone()))?;
     }
     Ok(())
 }
@@ -132,7 +136,7 @@ fn groups(data: &[&SummaryRow]) -> Vec<DataPoint> {
 
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
-    figure: u8,
+    figure: Figure,
     data: &[&SummaryRow],
     measure: Measure,
     n: usize,
@@ -141,8 +145,8 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let order: Vec<Method> =
-        methods(figure).iter().copied().filter(|m| data.iter().any(|r| r.method == *m)).collect();
+    let order: Vec<Variant> =
+        figure.methods().iter().copied().filter(|m| data.iter().any(|r| r.variant == *m)).collect();
     let cells = groups(data);
     let get = |r: &SummaryRow| match measure {
         Measure::Evoi => r.evoi,
@@ -156,7 +160,7 @@ where
             Some(c) if (x - x.floor() - 0.5).abs() < 1e-6 => match c.domain {
                 Domain::Rock => format!("setting #{}", c.setting_label()),
                 Domain::RockAuthors => format!("#{} (authors' code)", c.setting_label()),
-                Domain::Driving => "driving".to_string(),
+                Domain::Driving | Domain::RockKinds => c.domain.name().to_string(),
             },
             _ => String::new(),
         }
@@ -164,7 +168,7 @@ where
     let bar_width = 0.8 / order.len().max(1) as f64;
     let bars = |r: &SummaryRow| -> Option<(f64, f64)> {
         let g = cells.iter().position(|c| *c == r.cell)? as f64;
-        let j = order.iter().position(|m| *m == r.method)? as f64;
+        let j = order.iter().position(|m| *m == r.variant)? as f64;
         let x0 = g + 0.1 + j * bar_width;
         Some((x0, x0 + bar_width))
     };
@@ -218,7 +222,7 @@ where
 fn draw_bars<'a, DB: DrawingBackend + 'a, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
     data: &[&SummaryRow],
-    order: &[Method],
+    order: &[Variant],
     bars: &dyn Fn(&SummaryRow) -> Option<(f64, f64)>,
     get: &dyn Fn(&SummaryRow) -> super::output::MeanCi,
     clamp: impl Fn(f64) -> f64,
@@ -228,9 +232,9 @@ where
     Y: Ranged<ValueType = f64>,
 {
     let base = clamp(0.0);
-    for &method in order {
-        let style = color(method).filled();
-        let rows: Vec<&&SummaryRow> = data.iter().filter(|r| r.method == method).collect();
+    for &variant in order {
+        let style = color(variant).filled();
+        let rows: Vec<&&SummaryRow> = data.iter().filter(|r| r.variant == variant).collect();
         chart.draw_series(rows.iter().filter_map(|r| {
             let (x0, x1) = bars(r)?;
             Some(Rectangle::new([(x0, base), (x1, clamp(get(r).mean))], style))

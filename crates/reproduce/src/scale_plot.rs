@@ -4,25 +4,25 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::output::write_atomic;
+use crate::output::{SummaryRow, write_atomic};
 use crate::plot::COLORS;
-use crate::scale::{ScaleMethod, ScaleSummary, Series};
+use crate::spec::{Figure, Series, Variant};
 
 /// One panel: a title, the x label, and per method its (x, y) points.
-type Panel = (String, &'static str, &'static str, Vec<(ScaleMethod, Vec<(f64, f64)>)>);
+type Panel = (String, &'static str, &'static str, Vec<(Variant, Vec<(f64, f64)>)>);
 
-fn panel(rows: &[ScaleSummary], series: Series, k: usize, evoi: bool) -> Panel {
-    let mut methods: Vec<ScaleMethod> = rows.iter().map(|r| r.method).collect();
-    methods.sort();
-    methods.dedup();
-    let lines = methods
-        .into_iter()
-        .map(|m| {
+fn panel(rows: &[SummaryRow], series: Series, k: usize, evoi: bool) -> Panel {
+    let lines = Figure::Scale
+        .methods()
+        .iter()
+        .filter(|&&m| rows.iter().any(|r| r.variant == m))
+        .map(|&m| {
             let pts = rows
                 .iter()
-                .filter(|r| r.point.series == series && r.point.k == k && r.method == m)
-                .map(|r| {
-                    let x = if series == Series::Size { r.point.pairs() } else { r.point.n } as f64;
+                .filter_map(|r| Some((r, r.cell.grid?)))
+                .filter(|(r, g)| g.series == series && r.cell.k == k && r.variant == m)
+                .map(|(r, g)| {
+                    let x = if series == Series::Size { g.pairs() } else { r.cell.n } as f64;
                     (x, if evoi { r.evoi.mean } else { r.seconds.mean })
                 })
                 .filter(|(_, y)| *y > 0.0)
@@ -38,9 +38,12 @@ fn panel(rows: &[ScaleSummary], series: Series, k: usize, evoi: bool) -> Panel {
 }
 
 /// Draws `scale.svg`.
-pub(crate) fn plot(dir: &Path, rows: &[ScaleSummary]) -> anyhow::Result<()> {
-    let mut ks: Vec<usize> =
-        rows.iter().filter(|r| r.point.series == Series::Candidates).map(|r| r.point.k).collect();
+pub(crate) fn plot(dir: &Path, rows: &[SummaryRow]) -> anyhow::Result<()> {
+    let mut ks: Vec<usize> = rows
+        .iter()
+        .filter(|r| r.cell.grid.is_some_and(|g| g.series == Series::Candidates))
+        .map(|r| r.cell.k)
+        .collect();
     ks.sort();
     ks.dedup();
     let mut panels: Vec<Panel> = ks.iter().map(|&k| panel(rows, Series::Candidates, k, false)).collect();
@@ -70,7 +73,8 @@ pub(crate) fn plot(dir: &Path, rows: &[ScaleSummary]) -> anyhow::Result<()> {
                 .build_cartesian_2d((x0 * 0.8..x1 * 1.25).log_scale(), (y0 * 0.5..y1 * 3.0).log_scale())?;
             chart.configure_mesh().x_desc(*x_label).y_desc(*y_label).draw()?;
             for (m, pts) in lines {
-                let color = COLORS[*m as usize % COLORS.len()];
+                let place = Figure::Scale.methods().iter().position(|v| v == m).unwrap_or(0);
+                let color = COLORS[place % COLORS.len()];
                 chart
                     .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))?
                     .label(m.name())

@@ -1,7 +1,8 @@
 //! The claims table on synthetic summaries: from one set of numbers where every claim of the
 //! paper holds, each case changes a few numbers so that exactly its claim fails, and the table
 //! must say so. Claims that only report are marked as such, and short runs only indicate. With
-//! both rock protocols, each protocol's claims are judged on its own numbers.
+//! both rock protocols, each protocol's claims are judged on its own numbers. A cell the spec
+//! has and the numbers lack is an error; a method left out says so in its claims' rows.
 
 use std::collections::BTreeMap;
 
@@ -9,7 +10,7 @@ use evoi_reproduce::claims::{AUTHORS_OPTIMAL_N5_K2, claims_table};
 use evoi_reproduce::compute::Measurement;
 use evoi_reproduce::output::{MeanCi, RowKey, Rows, SummaryRow};
 use evoi_reproduce::spec::{
-    DataPoint, Domain, Method, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50,
+    DataPoint, Domain, Figure, Method, SAMPLING_10, SAMPLING_50, SAMPLING_POOL_10, SAMPLING_POOL_50, Variant,
 };
 use evoi_rock::RewardSetting;
 
@@ -73,18 +74,23 @@ fn holding() -> World {
     w
 }
 
-fn summaries(w: &World) -> Vec<(u8, Vec<SummaryRow>)> {
-    let mut by_figure: BTreeMap<u8, Vec<SummaryRow>> = BTreeMap::new();
+fn figure(f: u8) -> Figure {
+    f.to_string().parse().unwrap()
+}
+
+fn summaries(w: &World) -> Vec<(Figure, Vec<SummaryRow>)> {
+    let mut by_figure: BTreeMap<Figure, Vec<SummaryRow>> = BTreeMap::new();
     for (&(figure, s, n, k, method), &(evoi, seconds)) in w {
         let cell = if s == 0 {
-            DataPoint { domain: Domain::Driving, setting: None, n, k }
+            DataPoint { domain: Domain::Driving, grid: None, setting: None, n, k }
         } else {
-            DataPoint { domain: Domain::Rock, setting: Some(RewardSetting::ALL[usize::from(s) - 1]), n, k }
+            let setting = Some(RewardSetting::ALL[usize::from(s) - 1]);
+            DataPoint { domain: Domain::Rock, grid: None, setting, n, k }
         };
         let at = |mean| MeanCi { mean, ci95: 0.0 };
-        by_figure.entry(figure).or_default().push(SummaryRow {
+        by_figure.entry(self::figure(figure)).or_default().push(SummaryRow {
             cell,
-            method,
+            variant: Variant::of(method),
             trials: 40,
             evoi: at(evoi),
             seconds: at(seconds),
@@ -161,14 +167,14 @@ fn time(w: &mut World, key: (u8, u8, usize, usize, Method), seconds: f64) {
 
 #[test]
 fn every_claim_holds_on_the_holding_numbers_and_fails_when_they_break_it() {
-    let table = claims_table(&summaries(&holding()), &Rows::default(), 40, 40);
+    let table = claims_table(&summaries(&holding()), &Rows::default(), 40, 40).unwrap();
     for (text, _) in CASES {
         assert_eq!(verdict(&table, text), "yes", "{text}:\n{table}");
     }
     for (text, change) in CASES {
         let mut w = holding();
         change(&mut w);
-        let table = claims_table(&summaries(&w), &Rows::default(), 40, 40);
+        let table = claims_table(&summaries(&w), &Rows::default(), 40, 40).unwrap();
         assert_eq!(verdict(&table, text), "no", "{text} should fail:\n{table}");
     }
 }
@@ -176,12 +182,13 @@ fn every_claim_holds_on_the_holding_numbers_and_fails_when_they_break_it() {
 #[test]
 fn fewer_trials_only_indicate_and_reporting_rows_say_so() {
     let mut rows = Rows::default();
-    let cell = DataPoint { domain: Domain::Rock, setting: Some(RewardSetting::One), n: 10, k: 2 };
+    let cell = DataPoint { domain: Domain::Rock, grid: None, setting: Some(RewardSetting::One), n: 10, k: 2 };
     for (method, evoi) in [(Greedy, 1.0), (GreedyMilp, 0.5)] {
-        let key = RowKey { figure: 3, cell, method, trial: 0, seed: 1 };
-        rows.rows.insert(key, Measurement { method, evoi, epu: evoi, eus: Some(evoi), seconds: 0.0 });
+        let variant = Variant::of(method);
+        let key = RowKey { figure: Figure::Fig3, cell, variant, trial: 0, seed: 1 };
+        rows.rows.insert(key, Measurement { variant, evoi, epu: evoi, eus: Some(evoi), seconds: 0.0 });
     }
-    let table = claims_table(&summaries(&holding()), &rows, 2, 40);
+    let table = claims_table(&summaries(&holding()), &rows, 2, 40).unwrap();
     assert_eq!(verdict(&table, CASES[0].0), "(2 trials: indicative)");
     let ties = "give the same EVOI up to ties";
     assert_eq!(verdict(&table, ties), "reports only (no claim to judge)");
@@ -189,7 +196,7 @@ fn fewer_trials_only_indicate_and_reporting_rows_say_so() {
 }
 
 /// The summaries of `paper` with the rock rows of `authors` added under the authors' protocol.
-fn both(paper: &World, authors: &World) -> Vec<(u8, Vec<SummaryRow>)> {
+fn both(paper: &World, authors: &World) -> Vec<(Figure, Vec<SummaryRow>)> {
     let mut all = summaries(paper);
     for (figure, rows) in summaries(authors) {
         let extra = rows.into_iter().filter(|r| r.cell.domain == Domain::Rock).map(|mut r| {
@@ -224,15 +231,15 @@ fn each_protocol_is_judged_on_its_own_numbers() {
         change(&mut broken);
         let figure = verdict_figure(text);
         // Broken under the authors' protocol only: its row fails, the paper's row holds.
-        let table = claims_table(&both(&holding(), &broken), &Rows::default(), 40, 40);
+        let table = claims_table(&both(&holding(), &broken), &Rows::default(), 40, 40).unwrap();
         assert_eq!(verdict_at(&table, figure, text), "yes", "{text}:\n{table}");
         assert_eq!(verdict_at(&table, &format!("{figure} (authors' code)"), text), "no", "{text}:\n{table}");
         // And the other way round.
-        let table = claims_table(&both(&broken, &holding()), &Rows::default(), 40, 40);
+        let table = claims_table(&both(&broken, &holding()), &Rows::default(), 40, 40).unwrap();
         assert_eq!(verdict_at(&table, figure, text), "no", "{text}:\n{table}");
         assert_eq!(verdict_at(&table, &format!("{figure} (authors' code)"), text), "yes", "{text}:\n{table}");
     }
-    let table = claims_table(&both(&holding(), &holding()), &Rows::default(), 40, 40);
+    let table = claims_table(&both(&holding(), &holding()), &Rows::default(), 40, 40).unwrap();
     let split = "by Sampling variant (the method) and by protocol";
     assert_eq!(verdict_at(&table, "3", split), "reports only (no claim to judge)");
     assert!(
@@ -260,28 +267,65 @@ fn the_authors_reference_numbers_are_judged_within_the_interval_of_a_difference(
         set(&mut authors, (5, s, 5, 2, Optimal), v);
     }
     let reference = "The authors' code gives the optimal query a mean EVOI";
-    let table = claims_table(&both(&holding(), &authors), &Rows::default(), 40, 40);
+    let table = claims_table(&both(&holding(), &authors), &Rows::default(), 40, 40).unwrap();
     assert_eq!(verdict_at(&table, "5 (authors' code)", reference), "yes", "{table}");
     // With zero spread the interval is empty: any difference fails.
     set(&mut authors, (5, 2, 5, 2, Optimal), AUTHORS_OPTIMAL_N5_K2[1] + 0.01);
-    let table = claims_table(&both(&holding(), &authors), &Rows::default(), 40, 40);
+    let table = claims_table(&both(&holding(), &authors), &Rows::default(), 40, 40).unwrap();
     assert_eq!(verdict_at(&table, "5 (authors' code)", reference), "no", "{table}");
     // With a spread, a difference inside 1.96 sd sqrt(1/40 + 1/10) holds and one outside fails.
     let spread = |shift: f64| {
         let mut all = both(&holding(), &authors);
-        for (_, rows) in all.iter_mut().filter(|(f, _)| *f == 5) {
+        for (_, rows) in all.iter_mut().filter(|(f, _)| *f == Figure::Fig5) {
             for r in rows.iter_mut().filter(|r| {
-                r.cell.domain == Domain::RockAuthors && r.method == Optimal && (r.cell.n, r.cell.k) == (5, 2)
+                r.cell.domain == Domain::RockAuthors
+                    && r.variant == Variant::of(Optimal)
+                    && (r.cell.n, r.cell.k) == (5, 2)
             }) {
                 let i = usize::from(r.cell.setting.map_or(1, |s| s.number())) - 1;
                 // sd = 1: ci95 = 1.96 / sqrt(40); allowed = 1.96 sqrt(0.125) = 0.693.
                 r.evoi = MeanCi { mean: AUTHORS_OPTIMAL_N5_K2[i] + shift, ci95: 1.96 / 40f64.sqrt() };
             }
         }
-        claims_table(&all, &Rows::default(), 40, 40)
+        claims_table(&all, &Rows::default(), 40, 40).unwrap()
     };
     assert_eq!(verdict_at(&spread(0.69), "5 (authors' code)", reference), "yes");
     assert_eq!(verdict_at(&spread(-0.70), "5 (authors' code)", reference), "no");
     // Without the authors' protocol there is no such row.
-    assert!(!claims_table(&summaries(&holding()), &Rows::default(), 40, 40).contains(reference));
+    assert!(!claims_table(&summaries(&holding()), &Rows::default(), 40, 40).unwrap().contains(reference));
+}
+
+#[test]
+fn a_cell_the_spec_has_and_the_numbers_lack_is_an_error() {
+    for key in [
+        (3, 2, 10, 2, Greedy),
+        (5, 3, 10, 8, QueryProjection),
+        (6, 1, 5, 4, Optimal),
+        (7, 0, 5, 3, BeliefChange),
+    ] {
+        let mut w = holding();
+        w.remove(&key).unwrap();
+        let err = claims_table(&summaries(&w), &Rows::default(), 40, 40).unwrap_err().to_string();
+        let method = key.4.name();
+        assert!(err.contains(&format!("has no row for {method}")), "{key:?}: {err}");
+    }
+}
+
+#[test]
+fn a_method_the_run_left_out_is_named_in_the_rows_that_need_it() {
+    let mut w = holding();
+    w.retain(|key, _| key.4 != GreedyMilp);
+    let table = claims_table(&summaries(&w), &Rows::default(), 40, 40).unwrap();
+    let left_out = "not measured: this run left out greedy-milp";
+    for text in [
+        "much cheaper to find than the optimal",
+        "Time: optimal > query projection",
+        "Time ordering at n = 10",
+    ] {
+        let line =
+            table.lines().find(|l| l.contains(text)).unwrap_or_else(|| panic!("no row for {text}:\n{table}"));
+        assert!(line.contains(left_out) && line.ends_with("| - |"), "{line}");
+    }
+    // Claims that do not need it are judged as before.
+    assert_eq!(verdict(&table, CASES[0].0), "yes", "{table}");
 }

@@ -1,13 +1,14 @@
 //! One small figure end to end through the library: Figure 7 (driving) with 2 trials, on one
-//! thread and on two, gives the same CSVs but for the timings; a second run resumes every row;
-//! the files hold what the figure specifies. Figure 3 under both rock protocols, both Sampling
+//! thread and on two, gives the same CSVs but for the timings; a second run resumes every row,
+//! a run with more trials keeps them, another seed recomputes them; the files hold what the
+//! figure specifies. Figure 3 under both rock protocols, both Sampling
 //! variants included, is the same on one thread and two.
 
 use std::path::{Path, PathBuf};
 
 use clap::Parser;
 use evoi_reproduce::output::compare_ignoring_timings;
-use evoi_reproduce::spec::{cells, methods};
+use evoi_reproduce::spec::{Figure, Protocols};
 
 #[derive(Parser)]
 struct Cli {
@@ -65,18 +66,32 @@ fn figure_7_end_to_end_is_deterministic_and_resumes() {
         assert_eq!(diff, None, "{file}: one thread and two differ");
     }
     let raw = std::fs::read_to_string(one.join("fig7_raw.csv")).unwrap();
-    let expected_rows = cells(7).len() * methods(7).len() * 2;
+    let (cells, methods) = (Figure::Fig7.cells(Protocols::Paper, false), Figure::Fig7.methods());
+    let expected_rows = cells.len() * methods.len() * 2;
     assert_eq!(raw.lines().count(), 1 + expected_rows, "header and one row per cell, method and trial");
-    for m in methods(7) {
+    for m in methods {
         assert!(raw.contains(&format!(",{},", m.name())), "{m} has rows");
     }
     let summary = std::fs::read_to_string(one.join("fig7_summary.csv")).unwrap();
-    assert_eq!(summary.lines().count(), 1 + cells(7).len() * methods(7).len());
+    assert_eq!(summary.lines().count(), 1 + cells.len() * methods.len());
     let claims = std::fs::read_to_string(one.join("claims.md")).unwrap();
     assert!(claims.contains("| 7 |") && claims.contains("(2 trials: indicative)"), "{claims}");
     assert!(one.join("fig7.svg").exists() && one.join("manifest.txt").exists());
     // A second run keeps every row: the raw CSV is unchanged, timings included.
     run(&one, &["--threads", "2"]);
     assert_eq!(std::fs::read_to_string(one.join("fig7_raw.csv")).unwrap(), raw);
+    // A run with a third trial keeps the first two trials' rows as they were.
+    run_figure(&one, &["--figures", "7", "--trials", "3"], &[]);
+    let more = std::fs::read_to_string(one.join("fig7_raw.csv")).unwrap();
+    assert_eq!(more.lines().count(), 1 + cells.len() * methods.len() * 3);
+    assert!(raw.lines().all(|line| more.lines().any(|l| l == line)), "rows of the first run were recomputed");
+    // Another seed resumes nothing.
+    run(&one, &["--seed", "7"]);
+    let other = std::fs::read_to_string(one.join("fig7_raw.csv")).unwrap();
+    assert_eq!(other.lines().count(), raw.lines().count());
+    assert!(
+        !raw.lines().skip(1).any(|line| other.lines().any(|l| l == line)),
+        "rows of seed 2017 kept under seed 7"
+    );
     std::fs::remove_dir_all(&base).unwrap();
 }
