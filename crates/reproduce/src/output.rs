@@ -77,63 +77,79 @@ impl CellColumns {
     }
 }
 
-/// One line of `{stem}_raw.csv`.
-#[derive(Debug, Serialize, Deserialize)]
-struct RawRecord {
-    figure: String,
-    domain: String,
-    setting: String,
-    n: usize,
-    k: usize,
-    method: String,
-    trial: usize,
-    seed: u64,
-    evoi: Value,
-    epu: Value,
-    eus: Option<Value>,
-    seconds: Seconds,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    series: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    states: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    features: Option<usize>,
-}
-
-impl RawRecord {
-    fn cell_columns(&self) -> CellColumns {
-        CellColumns {
-            domain: self.domain.clone(),
-            setting: self.setting.clone(),
-            n: self.n,
-            k: self.k,
-            series: self.series.clone(),
-            states: self.states,
-            features: self.features,
+/// Defines the record of one line of a figure's CSV: the figure, the columns that name its
+/// cell and the method, the record's own columns, then the scaling cells' last three columns
+/// (left out for other cells, which have none). With `new`, from a cell, and `cell_columns`,
+/// to find the cell back.
+macro_rules! figure_record {
+    ($(#[$attr:meta])* $name:ident { $($field:ident: $ty:ty),* $(,)? }) => {
+        $(#[$attr])*
+        struct $name {
+            figure: String,
+            domain: String,
+            setting: String,
+            n: usize,
+            k: usize,
+            method: String,
+            $($field: $ty,)*
+            #[serde(skip_serializing_if = "Option::is_none")]
+            series: Option<String>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            states: Option<usize>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            features: Option<usize>,
         }
-    }
+
+        impl $name {
+            #[allow(clippy::too_many_arguments)]
+            fn new(figure: Figure, cell: &DataPoint, variant: Variant, $($field: $ty),*) -> Self {
+                let c = CellColumns::of(cell);
+                Self {
+                    figure: figure.name().to_string(),
+                    domain: c.domain,
+                    setting: c.setting,
+                    n: c.n,
+                    k: c.k,
+                    method: variant.name(),
+                    $($field,)*
+                    series: c.series,
+                    states: c.states,
+                    features: c.features,
+                }
+            }
+
+            #[allow(dead_code)]
+            fn cell_columns(&self) -> CellColumns {
+                CellColumns {
+                    domain: self.domain.clone(),
+                    setting: self.setting.clone(),
+                    n: self.n,
+                    k: self.k,
+                    series: self.series.clone(),
+                    states: self.states,
+                    features: self.features,
+                }
+            }
+        }
+    };
 }
 
-/// One line of `{stem}_summary.csv`.
-#[derive(Debug, Serialize)]
-struct SummaryRecord {
-    figure: &'static str,
-    domain: String,
-    setting: String,
-    n: usize,
-    k: usize,
-    method: String,
-    trials: usize,
-    evoi_mean: Value,
-    evoi_ci95: Value,
-    seconds_mean: Seconds,
-    seconds_ci95: Seconds,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    series: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    states: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    features: Option<usize>,
+figure_record! {
+    /// One line of `{stem}_raw.csv`.
+    #[derive(Debug, Serialize, Deserialize)]
+    RawRecord { trial: usize, seed: u64, evoi: Value, epu: Value, eus: Option<Value>, seconds: Seconds }
+}
+
+figure_record! {
+    /// One line of `{stem}_summary.csv`.
+    #[derive(Debug, Serialize)]
+    SummaryRecord {
+        trials: usize,
+        evoi_mean: Value,
+        evoi_ci95: Value,
+        seconds_mean: Seconds,
+        seconds_ci95: Seconds,
+    }
 }
 
 /// Key of a raw row: which figure, cell, method and trial it measures, on which instance.
@@ -170,24 +186,18 @@ impl Rows {
     /// Writes `{stem}_raw.csv`.
     pub fn write_raw(&self, dir: &Path, figure: Figure) -> anyhow::Result<()> {
         let records = self.of_figure(figure).map(|(k, m)| {
-            let c = CellColumns::of(&k.cell);
-            RawRecord {
-                figure: figure.name().to_string(),
-                domain: c.domain,
-                setting: c.setting,
-                n: c.n,
-                k: c.k,
-                method: k.variant.name(),
-                trial: k.trial,
-                seed: k.seed,
-                evoi: Fixed(m.evoi),
-                epu: Fixed(m.epu),
-                eus: m.eus.map(Fixed),
-                seconds: Fixed(m.seconds),
-                series: c.series,
-                states: c.states,
-                features: c.features,
-            }
+            let eus = m.eus.map(Fixed);
+            RawRecord::new(
+                figure,
+                &k.cell,
+                k.variant,
+                k.trial,
+                k.seed,
+                Fixed(m.evoi),
+                Fixed(m.epu),
+                eus,
+                Fixed(m.seconds),
+            )
         });
         write_csv(&dir.join(format!("{}_raw.csv", figure.stem())), records)
     }
@@ -261,23 +271,9 @@ pub struct SummaryRow {
 /// Writes `{stem}_summary.csv`.
 pub fn write_summary(dir: &Path, figure: Figure, rows: &[SummaryRow]) -> anyhow::Result<()> {
     let records = rows.iter().map(|r| {
-        let c = CellColumns::of(&r.cell);
-        SummaryRecord {
-            figure: figure.name(),
-            domain: c.domain,
-            setting: c.setting,
-            n: c.n,
-            k: c.k,
-            method: r.variant.name(),
-            trials: r.trials,
-            evoi_mean: Fixed(r.evoi.mean),
-            evoi_ci95: Fixed(r.evoi.ci95),
-            seconds_mean: Fixed(r.seconds.mean),
-            seconds_ci95: Fixed(r.seconds.ci95),
-            series: c.series,
-            states: c.states,
-            features: c.features,
-        }
+        let (evoi, seconds) = (r.evoi, r.seconds);
+        let (e, e95, t, t95) = (Fixed(evoi.mean), Fixed(evoi.ci95), Fixed(seconds.mean), Fixed(seconds.ci95));
+        SummaryRecord::new(figure, &r.cell, r.variant, r.trials, e, e95, t, t95)
     });
     write_csv(&dir.join(format!("{}_summary.csv", figure.stem())), records)
 }

@@ -6,27 +6,20 @@ use std::path::Path;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
+use evoi_study::PALETTE;
+
 use super::output::{SummaryRow, write_atomic};
 use super::spec::{DataPoint, Domain, FIGURE_METHODS, Figure, Variant};
 
-pub(crate) const COLORS: [RGBColor; 12] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-    // The pool variants of Sampling: lighter shades of sampling-10's and sampling-50's.
-    RGBColor(197, 176, 213),
-    RGBColor(196, 156, 148),
-];
+/// The colour of the method at `place` in a figure's palette: the workspace's colours, then,
+/// for the pool variants of Sampling, lighter shades of sampling-10's and sampling-50's.
+pub(crate) fn colour(place: usize) -> RGBColor {
+    const POOL: [RGBColor; 2] = [RGBColor(197, 176, 213), RGBColor(196, 156, 148)];
+    PALETTE.get(place).copied().unwrap_or(POOL[place.saturating_sub(PALETTE.len()) % POOL.len()])
+}
 
 fn color(variant: Variant) -> RGBColor {
-    COLORS[FIGURE_METHODS.iter().position(|&m| m == variant.method).unwrap_or(0)]
+    colour(FIGURE_METHODS.iter().position(|&m| m == variant.method).unwrap_or(0))
 }
 
 /// Which quantity a panel shows.

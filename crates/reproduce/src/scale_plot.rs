@@ -5,7 +5,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::output::{SummaryRow, write_atomic};
-use crate::plot::COLORS;
+use crate::plot::colour;
 use crate::spec::{Figure, Series, Variant};
 
 /// One panel: a title, the x label, and per method its (x, y) points.
@@ -74,7 +74,7 @@ pub(crate) fn plot(dir: &Path, rows: &[SummaryRow]) -> anyhow::Result<()> {
             chart.configure_mesh().x_desc(*x_label).y_desc(*y_label).draw()?;
             for (m, pts) in lines {
                 let place = Figure::Scale.methods().iter().position(|v| v == m).unwrap_or(0);
-                let color = COLORS[place % COLORS.len()];
+                let color = colour(place);
                 chart
                     .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))?
                     .label(m.name())

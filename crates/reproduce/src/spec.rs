@@ -208,15 +208,11 @@ const FIG5_METHODS: [Variant; 7] = [
 ];
 
 /// Figure 6's methods: Figure 5's with the paper's MILP greedy in place of greedy-qi.
-const FIG6_METHODS: [Variant; 7] = [
-    of(Method::Optimal),
-    of(Method::Greedy),
-    of(Method::GreedyMilp),
-    of(Method::QueryProjection),
-    of(Method::BeliefChange),
-    of(Method::Disagreement),
-    of(Method::Random),
-];
+const FIG6_METHODS: [Variant; 7] = {
+    let mut methods = FIG5_METHODS;
+    methods[2] = of(Method::GreedyMilp);
+    methods
+};
 
 /// The scaling figure's methods: greedy with each step by enumeration and by the ascent, the
 /// paper's cold MILP (whatever the backend), and best-known and query projection as a user

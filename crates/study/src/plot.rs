@@ -24,13 +24,18 @@ pub fn regret_curves(rows: &[SimulatedRound], methods: &[Method]) -> Vec<(Method
         .collect()
 }
 
-const COLOURS: [RGBColor; 6] = [
+/// The colours of every plot of the workspace, in order (matplotlib's ten).
+pub const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
 
 /// The SVG of regret against rounds: one line per method with its 95% intervals.
@@ -74,7 +79,7 @@ fn draw(
         // Methods are set a little apart along x, so that equal curves stay visible.
         let spread = 0.12 / curves.len().max(1) as f64;
         for (i, (method, curve)) in curves.iter().enumerate() {
-            let colour = COLOURS[i % COLOURS.len()];
+            let colour = PALETTE[i % PALETTE.len()];
             let dx = (i as f64 - (curves.len() as f64 - 1.0) / 2.0) * spread;
             let points: Vec<(f64, f64)> =
                 curve.iter().enumerate().map(|(r, (m, _))| (r as f64 + dx, *m)).collect();

@@ -4,31 +4,17 @@
 //! figure specifies. Figure 3 under both rock protocols, both Sampling
 //! variants included, is the same on one thread and two.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use clap::Parser;
 use evoi_reproduce::output::compare_ignoring_timings;
 use evoi_reproduce::spec::{Figure, Protocols};
-
-#[derive(Parser)]
-struct Cli {
-    #[command(flatten)]
-    args: evoi_reproduce::Args,
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
-}
 
 fn run(out: &Path, extra: &[&str]) {
     run_figure(out, &["--figures", "7", "--trials", "2"], extra);
 }
 
 fn run_figure(out: &Path, figure: &[&str], extra: &[&str]) {
-    let mut argv = vec!["t", "--out", out.to_str().unwrap()];
-    argv.extend_from_slice(figure);
-    argv.extend_from_slice(extra);
-    evoi_reproduce::run(Cli::parse_from(argv).args, &root()).unwrap();
+    super::reproduce(out, &[figure, extra].concat());
 }
 
 #[test]

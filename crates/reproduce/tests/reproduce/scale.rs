@@ -2,20 +2,10 @@
 //! figures: its files and columns, one row per point, method and trial where the method runs,
 //! and a rerun that resumes every row, also after another figure ran into the same directory.
 
-use std::path::{Path, PathBuf};
-
-use clap::Parser;
-
-#[derive(Parser)]
-struct Cli {
-    #[command(flatten)]
-    args: evoi_reproduce::Args,
-}
+use std::path::Path;
 
 fn run(out: &Path, figures: &str) {
-    let root: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let argv = ["t", "--out", out.to_str().unwrap(), "--figures", figures, "--quick"];
-    evoi_reproduce::run(Cli::parse_from(argv).args, &root).unwrap();
+    super::reproduce(out, &["--figures", figures, "--quick"]);
 }
 
 #[test]
