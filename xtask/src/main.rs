@@ -4,7 +4,8 @@
 //! - `cargo xtask test`: the test suite (with Chromium for the browser test, installed if
 //!   missing), the Python package's tests (pytest, in `target/python-venv`) and the figures'
 //!   regression check;
-//! - `cargo xtask clippy`: the lints, with the same tools;
+//! - `cargo xtask clippy`: the lints (clippy on the workspace, clippy on the libraries without
+//!   the HiGHS features, and rustdoc with warnings as errors), with the same tools;
 //! - `cargo xtask bench [ARGS]`: `cargo bench ARGS` (criterion), with the same tools.
 //!
 //! It depends on no crate that builds HiGHS, so it compiles on a machine without cmake or
@@ -26,7 +27,9 @@ tasks:
   test                      cargo test --workspace, the Python package's pytest (in a venv,
                             target/python-venv), then reproduce-figures --check (installs
                             Chromium for the browser test when root and missing)
-  clippy                    cargo clippy --workspace --all-targets -- -D warnings
+  clippy                    cargo clippy --workspace --all-targets -- -D warnings, clippy on
+                            the libraries without the HiGHS features, and cargo doc --no-deps
+                            --workspace with RUSTDOCFLAGS=-D warnings
   bench [ARGS]              cargo bench ARGS (for example: bench -p evoi-policy-query)
 
 Each task first makes sure cmake and libclang (needed to build HiGHS) can be found, and
@@ -118,7 +121,19 @@ fn run(args: &[String]) -> Result<(), String> {
         }
         "clippy" => {
             let env = tools::ensure(&root, install)?;
-            cargo(&root, &env, &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])
+            cargo(&root, &env, &["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"])?;
+            // The libraries as the Python package builds them, without the HiGHS features
+            // (`lp`, `milp`) that the workspace build turns on.
+            let without_highs =
+                ["-p", "evoi-lp", "-p", "evoi-mdp", "-p", "evoi-policy-query", "-p", "evoi-methods"];
+            let mut args = vec!["clippy"];
+            args.extend(without_highs);
+            args.extend(["-p", "evoi-python", "--", "-D", "warnings"]);
+            cargo(&root, &env, &args)?;
+            // The API docs, whose broken links are errors.
+            let mut docs = env.clone();
+            docs.push(("RUSTDOCFLAGS".into(), "-D warnings".into()));
+            cargo(&root, &docs, &["doc", "--no-deps", "--workspace"])
         }
         "bench" => {
             let env = tools::ensure(&root, install)?;

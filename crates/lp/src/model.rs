@@ -30,7 +30,7 @@ pub enum ColumnKind {
 pub struct ColumnId(pub(crate) usize);
 
 impl ColumnId {
-    /// The column's position in the model and in [`Outcome::primal`].
+    /// The column's position in the model and in [`crate::Outcome::primal`].
     pub fn index(self) -> usize {
         self.0
     }

@@ -26,7 +26,7 @@ impl Default for SolverOptions {
 
 impl SolverOptions {
     /// Stops the solve after `limit` wall-clock time; the outcome then has status
-    /// [`SolveStatus::TimeLimit`] and the incumbent, if any. Makes results run-dependent.
+    /// [`crate::SolveStatus::TimeLimit`] and the incumbent, if any. Makes results run-dependent.
     pub fn with_time_limit(mut self, limit: Duration) -> Result<Self, LpError> {
         if limit.is_zero() {
             return Err(LpError::InvalidOption {

@@ -1,5 +1,5 @@
 //! The tables of claims, each claim judged from the measured summaries. A claim reads its
-//! numbers through the spec's cells ([`View`]): a cell the spec has but the summaries lack is
+//! numbers through the spec's cells (`View`): a cell the spec has but the summaries lack is
 //! an error, and a claim whose method this run left out says so in its row. The tables are
 //! generated, never typed by hand.
 
