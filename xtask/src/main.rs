@@ -9,7 +9,7 @@
 //! - `cargo xtask bench [ARGS]`: `cargo bench ARGS` (criterion), with the same tools.
 //!
 //! It depends on no crate that builds HiGHS, so it compiles on a machine without cmake or
-//! libclang, and runs everything in the one `dev` profile, so HiGHS compiles once.
+//! libclang, and runs everything in the one `dev` profile (its `test` twin for the tests), so HiGHS compiles once.
 
 mod browser;
 mod python;
@@ -72,9 +72,11 @@ fn run(args: &[String]) -> Result<(), String> {
     let root = project_root();
     // The figures' binary is built with the whole workspace's features (`cargo run -p` would
     // resolve them for that package alone, and numpy's bindings switch on a feature of a
-    // dependency of faer, so everything under faer would compile twice).
-    let reproduce = |extra: &[&str], env: &tools::Env| {
-        cargo(&root, env, &["build", "--quiet", "--workspace", "--bins"])?;
+    // dependency of faer, so everything under faer would compile twice), in `profile`: `dev`
+    // for the figures, `test` after the tests (the same settings, but cargo builds the
+    // workspace's crates once per profile name).
+    let reproduce = |extra: &[&str], env: &tools::Env, profile: &str| {
+        cargo(&root, env, &["build", "--quiet", "--workspace", "--bins", "--profile", profile])?;
         let target = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| root.join("target"), PathBuf::from);
         let binary = target.join("debug").join("evoi-reproduce");
         let status = Command::new(&binary)
@@ -92,7 +94,7 @@ fn run(args: &[String]) -> Result<(), String> {
         "reproduce-figures" => {
             let env = tools::ensure(&root, install)?;
             let extra: Vec<&str> = task_args.iter().map(String::as_str).collect();
-            reproduce(&extra, &env)
+            reproduce(&extra, &env, "dev")
         }
         "test" => {
             let env = tools::ensure(&root, install)?;
@@ -106,10 +108,11 @@ fn run(args: &[String]) -> Result<(), String> {
             }
             cargo(&root, &env, &["test", "--workspace"])?;
             // The browser test (ignored by plain `cargo test`): with Chromium, always; without
-            // it, a failure under CI and a visible skip elsewhere.
+            // it, a failure under CI and a visible skip elsewhere. With `--workspace`, as above:
+            // `-p evoi-cli` would resolve features for that package alone and rebuild its tree.
             if browser::found() || std::env::var_os("CI").is_some() {
                 let browser_test =
-                    ["test", "-p", "evoi-cli", "--test", "cli", "--", "--ignored", "serve::browser"];
+                    ["test", "--workspace", "--test", "cli", "--", "--ignored", "serve::browser"];
                 cargo(&root, &env, &browser_test)?;
             } else {
                 eprintln!(
@@ -117,7 +120,7 @@ fn run(args: &[String]) -> Result<(), String> {
                 );
             }
             python::test(&root, &env)?;
-            reproduce(&["--check"], &env)
+            reproduce(&["--check"], &env, "test")
         }
         "clippy" => {
             let env = tools::ensure(&root, install)?;
