@@ -16,11 +16,19 @@ pub struct ApiError {
     pub status: u16,
     /// What went wrong, for a person.
     pub message: String,
+    /// The session's state, for an answer to a question no longer open: the question that is.
+    pub state: Option<serde_json::Value>,
 }
 
 impl ApiError {
     pub(crate) fn new(status: u16, message: impl Into<String>) -> Self {
-        Self { status, message: message.into() }
+        Self { status, message: message.into(), state: None }
+    }
+
+    /// The error with the session's state (sent as `"state"`).
+    pub(crate) fn with_state(mut self, state: &impl serde::Serialize) -> Self {
+        self.state = serde_json::to_value(state).ok();
+        self
     }
 
     pub(crate) fn internal(message: impl Into<String>) -> Self {
@@ -77,7 +85,10 @@ impl Response {
 
     /// An error as `{"error": message, "status": status}`.
     pub fn error(e: &ApiError) -> Self {
-        let body = serde_json::json!({ "error": e.message, "status": e.status });
+        let mut body = serde_json::json!({ "error": e.message, "status": e.status });
+        if let Some(state) = &e.state {
+            body["state"] = state.clone();
+        }
         Self {
             status: e.status,
             content_type: "application/json",
@@ -106,11 +117,14 @@ impl std::fmt::Debug for App<'_> {
     }
 }
 
-/// The body of an answer: `{"answer": 2}` (an option, 1-based) or `{"answer": "="}`.
+/// The body of an answer: `{"answer": 2, "round": 3}` (an option, 1-based, to the question of
+/// round 3) or `{"answer": "=", "round": 3}`. The round makes an answer sent to a question
+/// that has since been answered (from another tab) a 409, never an answer to the next one.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct AnswerBody {
     answer: AnswerRecord,
+    round: usize,
 }
 
 /// Whether two strings are equal, in time independent of where they differ.
@@ -209,14 +223,25 @@ impl<'a> App<'a> {
                 Ok(Response::json(200, &view))
             }
             (Verb::Post, ["api", "sessions", id, "answer"]) => {
+                // serde would read a struct from an array too ([1, 1] as answer 1, round 1).
+                if !body.trim_ascii_start().starts_with(b"{") {
+                    return Err(ApiError::new(400, "expected a JSON object, {\"answer\": N, \"round\": R}"));
+                }
                 let parsed: AnswerBody = serde_json::from_slice(body).map_err(|e| {
-                    ApiError::new(400, format!("expected {{\"answer\": N}} or {{\"answer\": \"=\"}}: {e}"))
+                    ApiError::new(
+                        400,
+                        format!("expected {{\"answer\": N, \"round\": R}} or {{\"answer\": \"=\", \"round\": R}}: {e}"),
+                    )
                 })?;
                 let reply = parsed
                     .answer
                     .reply()
                     .ok_or_else(|| ApiError::new(422, "answer 0: options are numbered from 1"))?;
                 let view = self.sessions.with(id, |e| {
+                    e.check_round(parsed.round).map_err(|stale| match e.view(id, None) {
+                        Ok(now) => stale.with_state(&now),
+                        Err(_) => stale,
+                    })?;
                     let notice = e.answer(reply)?;
                     e.view(id, notice)
                 })?;

@@ -1,8 +1,16 @@
 //! HTTP/1.1 for `evoi serve`, bounded everywhere: one request per connection (`Connection:
-//! close`), a head of at most 16 KiB parsed by httparse, a body of at most [`BODY_LIMIT`] bytes
-//! read only after the token is checked and only when its declared length fits, 10 s for the
-//! whole request, and at most a few connections queued before new ones are turned away with a
-//! 503. A general-purpose server was not used: tiny_http 0.12, the light one, allocates the
+//! close`), a head of at most 16 KiB parsed by httparse within [`HEAD_TIME`] (1 s) of the
+//! connection, a body of at most [`BODY_LIMIT`] bytes read only after the token is checked and
+//! only when its declared length fits, 10 s for the whole request, and at most a few
+//! connections queued before new ones are turned away with a 503.
+//!
+//! Two stages of threads: [`HEAD_READERS`] threads read heads and check the token, and only a
+//! request with the token reaches the workers that read its body and answer it. A client that
+//! trickles its head, or sends nothing, holds a head reader for at most a second and never a
+//! worker, so twenty such clients leave the workers free. (Threads rather than an event loop:
+//! the waiting is bounded by the deadline, and a head reader costs a stack and 16 KiB.)
+//!
+//! A general-purpose server was not used: tiny_http 0.12, the light one, allocates the
 //! declared length of a body it drains, which one request can turn into an abort.
 
 use std::io::{Read, Write};
@@ -24,7 +32,14 @@ const MAX_HEADERS: usize = 64;
 /// Time a client has to send its whole request.
 pub const REQUEST_TIME: Duration = Duration::from_secs(10);
 
-/// Connections accepted and waiting for a worker, at most; more are answered 503 at once.
+/// Time a client has to send its request's head (with the token), from the connection.
+pub const HEAD_TIME: Duration = Duration::from_secs(1);
+
+/// Threads reading request heads; as many connections may wait for one (a burst), more are
+/// answered 503 at once.
+pub const HEAD_READERS: usize = 64;
+
+/// Requests with the token waiting for a worker, at most; more are answered 503 at once.
 const QUEUED: usize = 16;
 
 /// A bound listener.
@@ -64,30 +79,53 @@ impl Listener {
         format!("http://{addr}/?token={token}")
     }
 
-    /// Answers requests with `workers` threads until `stop` is set (checked every 50 ms).
+    /// Answers requests with `workers` threads (behind [`HEAD_READERS`] threads that read
+    /// heads) until `stop` is set (checked every 50 ms).
     pub fn run(&self, app: &App<'_>, workers: usize, stop: &AtomicBool) -> Result<(), ServeError> {
         self.socket
             .set_nonblocking(true)
             .map_err(|source| ServeError::System { what: "a non-blocking listener".into(), source })?;
-        let (queue, waiting): (SyncSender<TcpStream>, Receiver<TcpStream>) = sync_channel(QUEUED);
-        let waiting = Arc::new(Mutex::new(waiting));
+        // A connection and when it was accepted.
+        type Accepted = (TcpStream, Instant);
+        let (accepted, heads): (SyncSender<Accepted>, Receiver<Accepted>) = sync_channel(HEAD_READERS);
+        let heads = Arc::new(Mutex::new(heads));
+        let (authorised, requests): (SyncSender<Authorised>, Receiver<Authorised>) = sync_channel(QUEUED);
+        let requests = Arc::new(Mutex::new(requests));
         std::thread::scope(|scope| {
             for _ in 0..workers.max(1) {
-                let waiting = Arc::clone(&waiting);
+                let requests = Arc::clone(&requests);
                 scope.spawn(move || {
                     loop {
-                        let next = waiting.lock().unwrap_or_else(PoisonError::into_inner).recv();
+                        let next = requests.lock().unwrap_or_else(PoisonError::into_inner).recv();
                         match next {
-                            Ok(stream) => serve_connection(app, stream),
-                            Err(_) => break, // the listener stopped
+                            Ok(request) => answer(app, request),
+                            Err(_) => break, // the head readers stopped
                         }
                     }
                 });
             }
+            for _ in 0..HEAD_READERS {
+                let (heads, authorised) = (Arc::clone(&heads), authorised.clone());
+                scope.spawn(move || {
+                    loop {
+                        let next = heads.lock().unwrap_or_else(PoisonError::into_inner).recv();
+                        let Ok((stream, accepted_at)) = next else { break }; // the listener stopped
+                        if let Some(request) = read_request_head(app, stream, accepted_at)
+                            && let Err(TrySendError::Full(request)) = authorised.try_send(request)
+                        {
+                            let busy = ApiError::new(503, "the server is busy; try again in a moment");
+                            refuse(request.stream, &Response::error(&busy));
+                        }
+                    }
+                });
+            }
+            drop(authorised);
             while !stop.load(Ordering::Relaxed) {
                 match self.socket.accept() {
                     Ok((stream, _)) => {
-                        if let Err(TrySendError::Full(stream)) = queue.try_send(stream) {
+                        if let Err(TrySendError::Full((stream, _))) =
+                            accepted.try_send((stream, Instant::now()))
+                        {
                             let busy = ApiError::new(503, "the server is busy; try again in a moment");
                             refuse(stream, &Response::error(&busy));
                         }
@@ -99,7 +137,7 @@ impl Listener {
                     Err(_) => std::thread::sleep(Duration::from_millis(50)),
                 }
             }
-            drop(queue);
+            drop(accepted);
         });
         Ok(())
     }
@@ -231,22 +269,41 @@ fn read_head(stream: &mut TcpStream, deadline: Instant) -> Result<Head, Option<A
     }
 }
 
-/// Reads one request from `stream` and answers it. The token is checked before any body is
-/// read, and a body is read only when its declared length is within [`BODY_LIMIT`]. A fault
-/// of ours becomes a 500 JSON error, never a panic of the worker.
-fn serve_connection(app: &App<'_>, mut stream: TcpStream) {
+/// A request whose head came in time with the token.
+struct Authorised {
+    stream: TcpStream,
+    head: Head,
+    /// The end of the time the client has for its whole request.
+    deadline: Instant,
+}
+
+/// Reads a request's head within [`HEAD_TIME`] of `accepted_at` and checks its token: the
+/// request, or `None` once it has been answered with an error (or dropped, when the client
+/// sent nothing in time).
+fn read_request_head(app: &App<'_>, mut stream: TcpStream, accepted_at: Instant) -> Option<Authorised> {
     let _ = stream.set_nonblocking(false);
     let _ = stream.set_write_timeout(Some(REQUEST_TIME));
-    let deadline = Instant::now() + REQUEST_TIME;
-    let head = match read_head(&mut stream, deadline) {
+    let head = match read_head(&mut stream, accepted_at + HEAD_TIME) {
         Ok(head) => head,
-        Err(Some(e)) => return refuse(stream, &Response::error(&e)),
-        Err(None) => return,
-    };
-    let answer = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        if let Err(e) = app.authorise(&head.url, head.token.as_deref()) {
-            return Response::error(&e);
+        Err(Some(e)) => {
+            refuse(stream, &Response::error(&e));
+            return None;
         }
+        Err(None) => return None,
+    };
+    if let Err(e) = app.authorise(&head.url, head.token.as_deref()) {
+        refuse(stream, &Response::error(&e));
+        return None;
+    }
+    Some(Authorised { stream, head, deadline: accepted_at + REQUEST_TIME })
+}
+
+/// Reads an authorised request's body and answers it. A body is read only when its declared
+/// length is within [`BODY_LIMIT`]. A fault of ours becomes a 500 JSON error, never a panic of
+/// the worker.
+fn answer(app: &App<'_>, request: Authorised) {
+    let Authorised { mut stream, head, deadline } = request;
+    let answer = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         if head.chunked {
             return Response::error(&ApiError::new(
                 411,

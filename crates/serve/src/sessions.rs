@@ -82,6 +82,36 @@ impl<'a> Entry<'a> {
         Ok(None)
     }
 
+    /// An answer sent to the question of `round`: a 409 unless that question is the one open
+    /// (another tab may have answered it meanwhile, or ended the session).
+    pub(crate) fn check_round(&self, round: usize) -> Result<(), ApiError> {
+        let answered = self.session.rounds().len();
+        if round <= answered {
+            let now = match self.session.stopped() {
+                Some(reason) => format!("the session has ended since ({reason})"),
+                None => format!("the question open is round {}", answered + 1),
+            };
+            return Err(ApiError::new(
+                409,
+                format!(
+                    "this answer is to the question of round {round}, which was answered meanwhile (in another \
+                     tab?); {now}: here it is"
+                ),
+            ));
+        }
+        self.ended()?;
+        if round != answered + 1 {
+            return Err(ApiError::new(
+                409,
+                format!(
+                    "no question of round {round} has been asked; the question open is round {}",
+                    answered + 1
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Takes back the last action: Finish (asking again), or else the last answer, whose
     /// question is asked again.
     pub(crate) fn undo(&mut self) -> Result<Option<String>, ApiError> {

@@ -46,6 +46,7 @@
     if (!response.ok) {
       const error = new Error(data.error || `the server answered ${response.status}`);
       error.status = response.status;
+      error.state = data.state;
       throw error;
     }
     return data;
@@ -72,6 +73,12 @@
       showError(null);
       render();
     } catch (e) {
+      // An answer to a question answered meanwhile (in another tab): the server sends the
+      // question open now.
+      if (e.state) {
+        state = e.state;
+        render();
+      }
       showError(e.message);
     } finally {
       setBusy(false);
@@ -81,7 +88,8 @@
   const act = (method, path, body, message) => busyWith(message, () => api(method, path, body));
 
   const sessionPath = () => `/api/sessions/${state.session}`;
-  const answer = (a) => act('POST', `${sessionPath()}/answer`, { answer: a }, 'Choosing the next question…');
+  const answer = (a) =>
+    act('POST', `${sessionPath()}/answer`, { answer: a, round: state.question.round }, 'Choosing the next question…');
 
   // Cell colours: by feature, or by one candidate's reward (or the belief's expected reward).
   function cellFills() {
@@ -386,6 +394,12 @@
       sessionStorage.setItem(`evoi-session-${token}`, state.session);
       render();
     } catch (e) {
+      // An answer to a question answered meanwhile (in another tab): the server sends the
+      // question open now.
+      if (e.state) {
+        state = e.state;
+        render();
+      }
       showError(e.message);
     } finally {
       setBusy(false);

@@ -200,6 +200,36 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
         std::fs::write(copy, &png).expect("the screenshot's copy");
     }
 
+    // Another tab answers round 2 first. This page's click, sent for round 2, is refused (409)
+    // with the session as it is now (round 3's question, or its end), which the page shows with
+    // the reason; nothing of its own is recorded. Undo takes back the other tab's answer.
+    let other_tab = "fetch(`/api/sessions/${Object.values(sessionStorage)[0]}/answer`, { method: 'POST', \
+         headers: { 'X-Evoi-Token': new URLSearchParams(location.search).get('token'), 'Content-Type': 'application/json' }, \
+         body: JSON.stringify({ answer: 1, round: 2 }) }).then(r => r.status)";
+    assert_eq!(browser.eval(other_tab).expect("the other tab's answer"), Value::from(200));
+    browser.click("#answer-2").expect("an answer button");
+    browser
+        .wait_for(
+            "document.body.dataset.state === 'ready' && ['3', 'done'].includes(document.body.dataset.round)",
+            Duration::from_secs(120),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+    let error = browser.eval("document.getElementById('error').textContent").expect("the error line");
+    assert!(error.as_str().is_some_and(|e| e.contains("round 2, which was answered meanwhile")), "{error}");
+    assert_eq!(
+        browser.eval(history).expect("history"),
+        serde_json::json!(["Round 1: path 1", "Round 2: path 1"]),
+        "the other tab's answer, not this page's"
+    );
+    let stale_shot = tmp.join("evoi-serve-stale.png");
+    let png = browser.screenshot(&stale_shot).expect("a screenshot");
+    if let Some(copy) = std::env::var_os("EVOI_STALE_SCREENSHOT") {
+        std::fs::write(copy, &png).expect("the screenshot's copy");
+    }
+    browser.click("#undo").expect("the undo button");
+    ready(&mut browser, "2");
+    assert_belief(&mut browser, library.belief().probabilities(), "after undoing the other tab's answer");
+
     // Finish: the final plan is drawn, and the transcript link downloads the session.
     browser.click("#finish").expect("the finish button");
     ready(&mut browser, "done");

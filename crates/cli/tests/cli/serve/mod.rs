@@ -118,8 +118,11 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
             .expect("an answer some candidate gives");
         library.answer(reply).expect("answered");
         assert_eq!(library.belief(), &expected);
-        let answered =
-            server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": answer })));
+        let answered = server.call(
+            "POST",
+            &format!("/api/sessions/{id}/answer"),
+            Some(&json!({ "answer": answer, "round": round + 1 })),
+        );
         assert_eq!(answered.status, 200, "{}", answered.text);
         state = answered.json;
         assert_eq!(floats(&state["belief"]), expected.probabilities(), "round {}: the posterior", round + 1);
@@ -132,8 +135,17 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
     library.undo().expect("a round to take back");
     assert_eq!(floats(&undone.json["belief"]), library.belief().probabilities());
     assert_eq!(undone.json["question"]["round"], 3);
-    let again = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 2 })));
+    let again =
+        server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 2, "round": 3 })));
     assert_eq!(again.json["belief"], state["belief"], "the same answer again gives the same posterior");
+    // A second tab's answer to round 3, sent before it saw the first's: 409 with round 4's
+    // question, and nothing recorded.
+    let stale =
+        server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 1, "round": 3 })));
+    assert_eq!(stale.status, 409, "{}", stale.text);
+    assert!(stale.json["error"].as_str().is_some_and(|e| e.contains("round 3") && e.contains("round 4")));
+    assert_eq!(stale.json["state"]["question"]["round"], 4, "{}", stale.text);
+    assert_eq!(stale.json["state"]["answered"], 3);
 
     // The transcript downloads as `evoi-transcript/2`, and the terminal continues it alone.
     let got = server.call("GET", &format!("/api/sessions/{id}/transcript"), None);
@@ -158,7 +170,8 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
     let belief = evoi_query::Belief::new(floats(&finished.json["belief"])).expect("a belief");
     let plan = domain.model().optimal_for(&belief).expect("a plan").policy;
     assert_eq!(floats(&finished.json["plan"]["values"]), domain.model().values(&plan).expect("values"));
-    let late = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 1 })));
+    let late =
+        server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 1, "round": 4 })));
     assert_eq!(late.status, 409, "{}", late.text);
 }
 
@@ -192,7 +205,7 @@ fn the_token_is_required_on_every_route() {
     // A real session cannot be driven, read or closed without the token.
     let id = server.call("POST", "/api/sessions", None).json["session"].as_str().expect("an id").to_string();
     for (method, path, body) in [
-        ("POST", format!("/api/sessions/{id}/answer"), &b"{\"answer\": 1}"[..]),
+        ("POST", format!("/api/sessions/{id}/answer"), &b"{\"answer\": 1, \"round\": 1}"[..]),
         ("POST", format!("/api/sessions/{id}/undo"), b""),
         ("POST", format!("/api/sessions/{id}/finish"), b""),
         ("GET", format!("/api/sessions/{id}/transcript"), b""),
@@ -255,13 +268,20 @@ fn bad_requests_get_json_errors_with_4xx_statuses() {
     };
     let cases: Vec<(&str, HttpReply, u16)> = vec![
         ("malformed JSON", raw("POST", &answer, b"{\"answer\": "), 400),
-        ("not an answer", raw("POST", &answer, b"{\"answer\": \"maybe\"}"), 400),
-        ("an unknown field", raw("POST", &answer, b"{\"answer\": 1, \"x\": 2}"), 400),
-        ("a negative option", raw("POST", &answer, b"{\"answer\": -1}"), 400),
-        ("option 0", raw("POST", &answer, b"{\"answer\": 0}"), 422),
-        ("option 3 of 2", raw("POST", &answer, b"{\"answer\": 3}"), 422),
+        ("not an answer", raw("POST", &answer, b"{\"answer\": \"maybe\", \"round\": 1}"), 400),
+        ("an unknown field", raw("POST", &answer, b"{\"answer\": 1, \"round\": 1, \"x\": 2}"), 400),
+        ("no round", raw("POST", &answer, b"{\"answer\": 1}"), 400),
+        ("a negative option", raw("POST", &answer, b"{\"answer\": -1, \"round\": 1}"), 400),
+        ("option 0", raw("POST", &answer, b"{\"answer\": 0, \"round\": 1}"), 422),
+        ("option 3 of 2", raw("POST", &answer, b"{\"answer\": 3, \"round\": 1}"), 422),
+        ("another round's question", raw("POST", &answer, b"{\"answer\": 1, \"round\": 2}"), 409),
+        ("a top-level array", raw("POST", &answer, b"[1, 1]"), 400),
         ("a body over the limit", raw("POST", &answer, &vec![b' '; BODY_LIMIT + 1]), 413),
-        ("an unknown session", raw("POST", "/api/sessions/0000/answer", b"{\"answer\": 1}"), 404),
+        (
+            "an unknown session",
+            raw("POST", "/api/sessions/0000/answer", b"{\"answer\": 1, \"round\": 1}"),
+            404,
+        ),
         ("an unknown route", raw("GET", "/api/nothing", b""), 404),
         ("a wrong method", raw("PUT", &format!("/api/sessions/{id}"), b""), 405),
         ("an unknown session route", raw("POST", &format!("/api/sessions/{id}/nothing"), b""), 404),
@@ -296,7 +316,8 @@ fn about_equal_is_refused_when_it_is_off() {
     let created = off.call("POST", "/api/sessions", None);
     assert_eq!(created.json["question"]["about_equal"], false, "{}", created.text);
     let id = created.json["session"].as_str().expect("an id").to_string();
-    let refused = off.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": "=" })));
+    let refused =
+        off.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": "=", "round": 1 })));
     assert_eq!(refused.status, 422, "{}", refused.text);
     assert_eq!(off.call("GET", &format!("/api/sessions/{id}"), None).json["answered"], 0);
 }
@@ -345,7 +366,8 @@ fn undo_after_finish_asks_again_without_losing_an_answer() {
     let again = server.call("POST", &format!("/api/sessions/{id}/undo"), None);
     assert_eq!(again.json["status"], "asking", "{}", again.text);
     assert_eq!(again.json["question"]["round"], 1);
-    let answered = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 1 })));
+    let answered =
+        server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&json!({ "answer": 1, "round": 1 })));
     let belief = answered.json["belief"].clone();
     server.call("POST", &format!("/api/sessions/{id}/finish"), None);
     let resumed = server.call("POST", &format!("/api/sessions/{id}/undo"), None);
@@ -354,4 +376,110 @@ fn undo_after_finish_asks_again_without_losing_an_answer() {
     let undone = server.call("POST", &format!("/api/sessions/{id}/undo"), None);
     assert_eq!(undone.json["answered"], 0);
     assert_eq!(undone.json["belief"], json!([0.5, 0.5]));
+}
+
+/// `count` connections that send the first byte of a head, then nothing.
+fn tricklers(base: &str, count: usize) -> Vec<std::net::TcpStream> {
+    use std::io::Write as _;
+    let addr = base.trim_start_matches("http://");
+    (0..count)
+        .map(|_| {
+            let mut s = std::net::TcpStream::connect(addr).expect("a connection");
+            s.write_all(b"G").expect("one byte");
+            s
+        })
+        .collect()
+}
+
+#[test]
+fn clients_that_trickle_without_the_token_hold_no_worker() {
+    use std::io::Read as _;
+    // Two workers; twenty connections that trickle a head once held both for 10 s each, and
+    // queued the rest, so that valid requests got 503 or waited.
+    let server =
+        TestServer::start("custom-world.toml", |d| options_of(d, 2, None), 4, Duration::from_secs(600));
+    let slow = tricklers(&server.base, 20);
+    std::thread::sleep(Duration::from_millis(200));
+    for _ in 0..5 {
+        let reply = server.call("GET", "/api/domain", None);
+        assert_eq!(reply.status, 200, "{}", reply.text);
+    }
+    // Their head time over, the server dropped them (end of file, or a reset).
+    for mut s in slow {
+        s.set_read_timeout(Some(evoi_serve::HEAD_TIME * 5)).expect("a timeout");
+        let mut byte = [0u8; 1];
+        let read = s.read(&mut byte);
+        assert!(
+            matches!(read, Ok(0))
+                || read.as_ref().is_err_and(|e| e.kind() != std::io::ErrorKind::WouldBlock
+                    && e.kind() != std::io::ErrorKind::TimedOut),
+            "{read:?}"
+        );
+    }
+}
+
+/// A soak (run by hand: `EVOI_SOAK_SECONDS=60 cargo test -p evoi-cli --test cli -- --ignored
+/// serve::soak --nocapture`): 20 connections trickling heads without the token, renewed as
+/// the server drops them, and two clients racing to answer one session, while a third times
+/// valid requests; prints the latencies' percentiles and checks that no valid request failed.
+#[test]
+#[ignore = "a soak of a minute; run by hand"]
+fn soak() {
+    use std::time::Instant;
+    let seconds: u64 = std::env::var("EVOI_SOAK_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(10);
+    let server =
+        TestServer::start("custom-world.toml", |d| options_of(d, 2, None), 64, Duration::from_secs(600));
+    let end = Instant::now() + Duration::from_secs(seconds);
+    let id = server.call("POST", "/api/sessions", None).json["session"].as_str().expect("an id").to_string();
+    let (conflicts, answers) =
+        (std::sync::atomic::AtomicUsize::new(0), std::sync::atomic::AtomicUsize::new(0));
+    let latencies = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            while Instant::now() < end {
+                let batch = tricklers(&server.base, 20);
+                std::thread::sleep(evoi_serve::HEAD_TIME + Duration::from_millis(100));
+                drop(batch);
+            }
+        });
+        for _ in 0..2 {
+            scope.spawn(|| {
+                while Instant::now() < end {
+                    let state = server.call("GET", &format!("/api/sessions/{id}"), None).json;
+                    let Some(round) = state["question"]["round"].as_u64() else {
+                        server.call("POST", &format!("/api/sessions/{id}/undo"), None);
+                        continue;
+                    };
+                    let body = json!({ "answer": 1, "round": round });
+                    let reply = server.call("POST", &format!("/api/sessions/{id}/answer"), Some(&body));
+                    match reply.status {
+                        200 => answers.fetch_add(1, Ordering::Relaxed),
+                        409 => conflicts.fetch_add(1, Ordering::Relaxed),
+                        other => panic!("a racing answer got {other}: {}", reply.text),
+                    };
+                }
+            });
+        }
+        let mut latencies = Vec::new();
+        while Instant::now() < end {
+            let start = Instant::now();
+            let reply = server.call("GET", "/api/domain", None);
+            latencies.push(start.elapsed());
+            assert_eq!(reply.status, 200, "{}", reply.text);
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        latencies
+    });
+    let mut sorted = latencies.clone();
+    sorted.sort();
+    let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q) as usize];
+    println!(
+        "{} valid requests in {seconds} s: p50 {:?}, p99 {:?}, max {:?}; racing answers: {} counted, {} refused 409",
+        sorted.len(),
+        at(0.5),
+        at(0.99),
+        sorted[sorted.len() - 1],
+        answers.load(Ordering::Relaxed),
+        conflicts.load(Ordering::Relaxed)
+    );
+    assert!(at(0.99) < Duration::from_secs(1), "p99 {:?}", at(0.99));
 }
