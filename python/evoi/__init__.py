@@ -13,6 +13,7 @@ multiple-choice question; `evoi` chooses the question whose answer most improves
 """
 
 from ._evoi import (
+    MAX_ARRAY_ELEMENTS,
     METHODS,
     EvoiError,
     InvalidInputError,
@@ -32,6 +33,7 @@ from ._evoi import (
 )
 
 __all__ = [
+    "MAX_ARRAY_ELEMENTS",
     "METHODS",
     "EvoiError",
     "InvalidInputError",

@@ -12,6 +12,7 @@ __all__ = [
     "InvalidInputError",
     "SolverError",
     "LimitError",
+    "MAX_ARRAY_ELEMENTS",
     "METHODS",
     "UNAVAILABLE_METHODS",
     "Model",
@@ -27,9 +28,14 @@ __all__ = [
 
 __version__: str
 
+MAX_ARRAY_ELEMENTS: int
+"""The most numbers an array given to the package may hold (2^28): a larger shape raises
+LimitError before the array is converted or copied (a broadcast view costs numpy nothing, a
+copy would not)."""
+
 METHODS: List[str]
 """Every method this build runs, by the name with a fixed spelling, and sampling-N /
-sampling-pool-N for N = 10 and 50. Any N >= 1 is accepted."""
+sampling-pool-N for N = 10 and 50. Any N from 1 to 100000 is accepted."""
 
 UNAVAILABLE_METHODS: Dict[str, str]
 """The methods this build leaves out (greedy-milp, unless the package was built with the cargo
@@ -332,8 +338,10 @@ class Session:
         answering."""
     def transcript(self) -> str:
         """The transcript so far as JSON (evoi-transcript/2)."""
-    def save(self, path: Union[str, PathLike[str]]) -> None:
-        """Writes the transcript to `path` whole, replacing only an earlier transcript."""
+    def save(self, path: Union[str, PathLike[str]], overwrite: bool = False) -> None:
+        """Writes the transcript to `path` whole. An existing file is replaced only when it is
+        this session's earlier transcript (or one without answered rounds); another session's
+        answered rounds only with `overwrite=True`; a file that is not a transcript never."""
     @property
     def belief(self) -> _FloatArray: ...
     @property

@@ -24,9 +24,34 @@ impl<T: Copy> Array<T> {
     }
 }
 
-/// `numpy.asarray(obj, dtype=float64)`.
+/// The most numbers an array given to the package may hold, 2^28 (2 GiB of float64): larger
+/// is refused from its shape, before it is converted or copied (a broadcast view of a huge
+/// shape costs numpy nothing, but a copy would).
+pub(crate) const MAX_ARRAY_ELEMENTS: usize = 1 << 28;
+
+/// Refuses an array-like whose shape holds more than [`MAX_ARRAY_ELEMENTS`] numbers.
+fn check_size(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
+    let shape = shape(obj, what)?;
+    let count = shape.iter().try_fold(1_usize, |n, &d| n.checked_mul(d));
+    match count {
+        Some(n) if n <= MAX_ARRAY_ELEMENTS => Ok(()),
+        _ => Err(crate::error::limit(format!(
+            "{what}: an array of shape {shape:?} holds {} numbers, more than the {MAX_ARRAY_ELEMENTS} (2^28) an array \
+             may have; give transitions as scipy.sparse matrices or (rows, cols, probs) triples per action, and \
+             rewards through features and weights",
+            shape.iter().map(|&d| d as u128).product::<u128>()
+        ))),
+    }
+}
+
+/// `numpy.asarray(obj, dtype=float64)`, after checking its size.
 pub(crate) fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Array<f64>> {
+    check_size(obj, what)?;
     let np = obj.py().import("numpy")?;
+    // numpy would drop the imaginary part with a warning.
+    if np.call_method1("iscomplexobj", (obj,))?.extract::<bool>()? {
+        return Err(invalid(format!("{what}: complex numbers; expected real ones")));
+    }
     let array = np
         .call_method1("asarray", (obj, "float64"))
         .map_err(|e| invalid(format!("{what}: expected an array of numbers ({e})")))?;
@@ -47,6 +72,7 @@ pub(crate) fn shape(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<usize>> 
 /// An array of integers (any integer dtype; an empty list too). Floats are refused rather than
 /// truncated.
 pub(crate) fn ints(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Array<i64>> {
+    check_size(obj, what)?;
     let np = obj.py().import("numpy")?;
     let array = np
         .call_method1("asarray", (obj,))

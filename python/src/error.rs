@@ -84,7 +84,9 @@ impl Classify for QueryError {
 impl Classify for PolicyQueryError {
     fn kind(&self) -> Kind {
         match self {
-            PolicyQueryError::TooManyCandidates { .. } => Kind::Limit,
+            PolicyQueryError::TooManyCandidates { .. } | PolicyQueryError::TooManySamples { .. } => {
+                Kind::Limit
+            }
             PolicyQueryError::Milp { .. } => Kind::Solver,
             PolicyQueryError::Query(e) => e.kind(),
             PolicyQueryError::Mdp(e) => e.kind(),
@@ -183,6 +185,11 @@ pub(crate) fn to_py(e: &dyn Classify) -> PyErr {
 /// `InvalidInputError(message)`, for the bindings' own checks.
 pub(crate) fn invalid(message: impl Into<String>) -> PyErr {
     InvalidInputError::new_err(message.into())
+}
+
+/// `LimitError(message)`, for the bindings' own size checks.
+pub(crate) fn limit(message: impl Into<String>) -> PyErr {
+    LimitError::new_err(message.into())
 }
 
 /// `?` on a library result: `.map_err(py_err)`.

@@ -22,6 +22,7 @@ fn _evoi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InvalidInputError", py.get_type::<error::InvalidInputError>())?;
     m.add("SolverError", py.get_type::<error::SolverError>())?;
     m.add("LimitError", py.get_type::<error::LimitError>())?;
+    m.add("MAX_ARRAY_ELEMENTS", arrays::MAX_ARRAY_ELEMENTS)?;
     // The methods this build runs, and how to get the others.
     let names: Vec<String> = Method::LISTED.iter().filter(|m| m.is_built()).map(Method::name).collect();
     m.add("METHODS", names)?;

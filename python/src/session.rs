@@ -211,7 +211,18 @@ impl Session {
     /// `answer` equals the number of options; returns the belief after it, or None when no
     /// candidate with weight gives that answer (then it is not counted, and the question stays
     /// open).
-    fn answer<'py>(&mut self, py: Python<'py>, answer: i64) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+    fn answer<'py>(
+        &mut self,
+        py: Python<'py>,
+        answer: &Bound<'py, PyAny>,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        // True and False are ints to Python, but no option's number.
+        if answer.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(invalid(format!("answer {answer}: expected an option's index (an int), not a bool")));
+        }
+        let answer: i64 = answer
+            .extract()
+            .map_err(|_| invalid(format!("answer {answer}: expected an option's index (an int)")))?;
         let reply = self.reply(answer)?;
         self.give(py, reply)
     }
@@ -265,11 +276,13 @@ impl Session {
         self.inner.with_dependent(|_, s| s.transcript().to_json())
     }
 
-    /// Writes the transcript to `path`, whole (replacing only an earlier transcript, never
-    /// another file).
-    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+    /// Writes the transcript to `path`, whole. An existing file is replaced only when it is
+    /// this session's earlier transcript (or one without answered rounds); another session's
+    /// answered rounds only with `overwrite=True`, and a file that is not a transcript never.
+    #[pyo3(signature = (path, overwrite = false))]
+    fn save(&self, py: Python<'_>, path: PathBuf, overwrite: bool) -> PyResult<()> {
         let transcript = self.inner.with_dependent(|_, s| s.transcript());
-        py.detach(|| TranscriptFile::new(&path)?.write(&transcript)).map_err(py_err)
+        py.detach(|| TranscriptFile::new(&path, &transcript, overwrite)?.write(&transcript)).map_err(py_err)
     }
 
     /// The current belief, (n,).

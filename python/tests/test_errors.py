@@ -57,6 +57,11 @@ def uniform(s, a, **kwargs):
         (lambda: corridor().query("greedy", 2, starts="some"), "starts"),
         (lambda: corridor().query("greedy", 2, backend="fast"), "backend"),
         (lambda: corridor().query("sampling-0", 1), "at least one sample"),
+        # Rewards whose sums would overflow: refused, as a domain file's are (once infinite values).
+        (lambda: uniform(2, 1, rewards=np.full((1, 2), 1e308)), "largest reward accepted, 1e150"),
+        (lambda: uniform(2, 1, rewards=np.full((1, 2, 1), -1e151)), "largest reward accepted, 1e150"),
+        (lambda: uniform(2, 1, features=np.full((2, 1, 1), 1e200)), "linear reward"),
+        (lambda: uniform(2, 1, rewards=np.zeros((1, 2), dtype=complex)), "rewards: complex numbers"),
         (lambda: corridor().query("fastest", 1), 'unknown method "fastest"'),
         (lambda: corridor().values([0, 2]), "action: 2 is out of range"),
         (lambda: corridor().solve([-0.25, 0.5]), "-0.25"),
@@ -109,6 +114,26 @@ def test_limit_before_allocating(transitions):
         evoi.Model(transitions, None if isinstance(transitions, list) else np.zeros((1, 1)))
 
 
+@pytest.mark.parametrize(
+    "build,message",
+    [
+        # Broadcast views cost numpy nothing; a copy would be 28.8 GB, 8 TB and 16 GB.
+        (lambda: evoi.Model(np.broadcast_to(0.0, (60000, 1, 60000)), np.zeros((1, 60000))), "holds 3600000000 numbers"),
+        (lambda: uniform(2, 1, rewards=np.broadcast_to(0.0, (2**20, 2**20))), "holds 1099511627776 numbers"),
+        (lambda: corridor().solve(np.broadcast_to(0.5, (2**31,))), "holds 2147483648 numbers"),
+        # Integer views converted to float64 would be copied too.
+        (lambda: corridor().values(np.broadcast_to(0, (2**29,))), "more than the 268435456"),
+        (lambda: corridor().query("sampling-99999999999999", 1), "at most 100000"),
+        (lambda: corridor().query("sampling-pool-18446744073709551615", 1), "at most 100000"),
+    ],
+)
+def test_limit_before_copying(build, message):
+    assert evoi.MAX_ARRAY_ELEMENTS == 2**28
+    with pytest.raises(evoi.LimitError) as e:
+        build()
+    assert message in str(e.value)
+
+
 def test_empty_model():
     with pytest.raises(evoi.InvalidInputError, match="at least one state"):
         evoi.Model(np.empty((0, 2**40, 0)), np.zeros((1, 0)))
@@ -154,3 +179,13 @@ def test_a_method_this_build_leaves_out_names_its_feature():
             call()
     # Every other method runs.
     assert {"greedy", "optimal", "best-known", "query-projection"} <= set(evoi.METHODS)
+
+
+def test_an_answer_is_an_int_not_a_bool():
+    session = evoi.Session(evoi.load_domain(EXAMPLES / "tabular.toml"), k=2, method="greedy")
+    session.question()
+    with pytest.raises(evoi.InvalidInputError, match="not a bool"):
+        session.answer(True)
+    with pytest.raises(evoi.InvalidInputError, match="expected an option's index"):
+        session.answer("1")
+    assert session.rounds == []

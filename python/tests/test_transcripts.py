@@ -88,7 +88,7 @@ def test_a_transcript_of_another_version_or_domain_is_refused_by_name(tmp_path):
     text = session.transcript()
     with pytest.raises(evoi.InvalidInputError, match="evoi-transcript/1"):
         evoi.Session.from_json(model, text.replace("evoi-transcript/2", "evoi-transcript/1"))
-    with pytest.raises(evoi.InvalidInputError, match="another domain"):
+    with pytest.raises(evoi.InvalidInputError, match="another model"):
         evoi.Session.from_json(evoi.load_domain(EXAMPLES / "tabular.toml"), text)
     # A file that is not a transcript is never replaced.
     mine = tmp_path / "notes.json"
@@ -96,3 +96,24 @@ def test_a_transcript_of_another_version_or_domain_is_refused_by_name(tmp_path):
     with pytest.raises(evoi.InvalidInputError, match="not an evoi transcript"):
         session.save(mine)
     assert mine.read_text() == '{"my": "notes"}'
+
+
+def test_saving_again_continues_but_another_sessions_rounds_need_overwrite(tmp_path):
+    model = evoi.load_domain(ROCK)
+    first = evoi.Session(model, k=2, method="greedy")
+    first.question()
+    first.answer(0)
+    saved = tmp_path / "t.json"
+    first.save(saved)
+    # The same session, further on, saves over its earlier transcript.
+    first.question()
+    first.answer(1)
+    first.save(saved)
+    assert len(json.loads(saved.read_text())["rounds"]) == 2
+    # Another session does not replace those rounds unless told to.
+    other = evoi.Session(model, k=2, method="greedy", seed=3)
+    with pytest.raises(evoi.InvalidInputError, match="2 answered round"):
+        other.save(saved)
+    assert len(json.loads(saved.read_text())["rounds"]) == 2
+    other.save(saved, overwrite=True)
+    assert json.loads(saved.read_text())["rounds"] == []

@@ -3,13 +3,13 @@
 //! `evoi_session::SessionSettings::new` for sessions), or the transcript's value on `--resume`,
 //! where a flag that contradicts the transcript is an error naming both values.
 
-use std::io::{self, Read as _};
+use std::io;
 use std::path::Path;
 
 use anyhow::{Context as _, bail};
 use clap::ValueEnum;
 use evoi_domain::Domain;
-use evoi_domain_file::{load, load_str};
+use evoi_domain_file::{load, load_reader};
 use evoi_methods::{GreedyBackend, Method, Settings, StartStates};
 use evoi_session::{SessionSettings, Transcript};
 
@@ -217,34 +217,19 @@ pub(crate) fn parse_belief(text: &str, n: usize) -> anyhow::Result<evoi_query::B
     evoi_query::Belief::given(weights).context("--belief")
 }
 
-/// Largest domain file, belief file or standard input read, in bytes.
-pub(crate) const MAX_INPUT_BYTES: u64 = 1 << 30;
+/// Largest belief file read, in bytes (domain files have their own limit,
+/// [`evoi_domain_file::MAX_FILE_BYTES`]).
+pub(crate) const MAX_BELIEF_BYTES: u64 = 1 << 30;
 
-/// A file's text, at most [`MAX_INPUT_BYTES`] of it.
+/// A belief file's text, at most [`MAX_BELIEF_BYTES`] of it.
 fn read_bounded(path: &Path, what: &str) -> anyhow::Result<String> {
-    let file = std::fs::File::open(path).with_context(|| format!("{what} {}", path.display()))?;
-    let mut text = String::new();
-    file.take(MAX_INPUT_BYTES + 1)
-        .read_to_string(&mut text)
-        .with_context(|| format!("{what} {}", path.display()))?;
-    if text.len() as u64 > MAX_INPUT_BYTES {
-        bail!("{what} {}: longer than {MAX_INPUT_BYTES} bytes", path.display());
-    }
-    Ok(text)
+    evoi_io::read_text(path, MAX_BELIEF_BYTES).with_context(|| what.to_string())
 }
 
 /// Loads a domain file, or standard input for `-`.
 pub(crate) fn load_domain(file: &Path) -> anyhow::Result<Domain> {
     if file.as_os_str() == "-" {
-        let mut text = String::new();
-        io::stdin()
-            .take(MAX_INPUT_BYTES + 1)
-            .read_to_string(&mut text)
-            .context("reading the domain from standard input")?;
-        if text.len() as u64 > MAX_INPUT_BYTES {
-            bail!("standard input: longer than {MAX_INPUT_BYTES} bytes");
-        }
-        return Ok(load_str(&text, "<stdin>")?);
+        return Ok(load_reader(io::stdin(), "<stdin>")?);
     }
     Ok(load(file)?)
 }

@@ -169,6 +169,10 @@ pub(crate) enum Command {
         /// Save every question, answer and posterior as JSON.
         #[arg(long)]
         transcript: Option<PathBuf>,
+        /// Replace a transcript that holds another session's answered rounds (without it, such
+        /// a file is refused: continue it with --resume instead).
+        #[arg(long)]
+        overwrite: bool,
         #[command(flatten)]
         session: SessionArgs,
     },

@@ -75,8 +75,7 @@ fn run() -> anyhow::Result<()> {
                 .iter()
                 .map(|&kind| Ok((kind, runner.operator_model(kind)?)))
                 .collect::<anyhow::Result<Vec<_>>>()?;
-            let jobs = (methods.len() * options.truths.len() * seeds) as u64;
-            let bar = indicatif::ProgressBar::new(jobs);
+            let bar = indicatif::ProgressBar::new(options.sessions().min(u64::MAX.into()) as u64);
             bar.set_style(indicatif::ProgressStyle::with_template(
                 "{bar:40} {pos}/{len} sessions, eta {eta}",
             )?);
@@ -151,7 +150,11 @@ fn run() -> anyhow::Result<()> {
             evoi_serve::serve(&app, &host, port, &mut out)?;
         }
         Command::Completions { shell } => {
-            clap_complete::generate(shell, &mut Cli::command(), "evoi", &mut out);
+            // Into memory first: clap_complete panics when its writer fails (a full disk, a
+            // closed pipe); ours reports it.
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "evoi", &mut script);
+            out.write_all(&script).and_then(|()| out.flush()).context("writing the completion script")?;
         }
         Command::Solve { file, format, show_rewards } => {
             let domain = load_domain(&file)?;
@@ -231,7 +234,7 @@ fn run() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Elicit { file, operator, belief, resume, show_rewards, transcript, session } => {
+        Command::Elicit { file, operator, belief, resume, show_rewards, transcript, overwrite, session } => {
             if file.as_os_str() == "-" && operator.as_deref().is_none_or(|o| o == "human") && resume.is_none()
             {
                 anyhow::bail!(
@@ -288,7 +291,10 @@ fn run() -> anyhow::Result<()> {
                     (new, transcript.clone())
                 }
             };
-            let file_out = path.as_deref().map(TranscriptFile::new).transpose()?;
+            let file_out = path
+                .as_deref()
+                .map(|p| TranscriptFile::new(p, &session.transcript(), overwrite))
+                .transpose()?;
             let stdin = io::stdin();
             let mut op: Operator<Box<dyn BufRead>, Box<dyn Write>> = match session.simulated_operator() {
                 None => Operator::Human { input: Box::new(stdin.lock()), output: Box::new(io::stdout()) },

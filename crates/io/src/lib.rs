@@ -1,7 +1,9 @@
-//! Output files written whole or not at all: the bytes go to a new temporary file next to the
-//! target (created with a random name, never through an existing file or link), are flushed to
-//! the disk, and the file is then renamed over the target, so an interrupted run never leaves a
-//! torn file and a link planted beside the target redirects nothing.
+//! Files read within a size and written whole or not at all. [`read_text`] stops at a limit
+//! (a domain file, a belief, a transcript or standard input that is `/dev/zero` is an error, not
+//! gigabytes of memory). [`write_atomic`] writes to a new temporary file next to the target
+//! (created with a random name, never through an existing file or link), flushes it to the
+//! disk, then renames it over the target, so an interrupted run never leaves a torn file and a
+//! link planted beside the target redirects nothing.
 //!
 //! ```
 //! let path = std::env::temp_dir().join(format!("evoi-io-doc-{}.txt", std::process::id()));
@@ -10,13 +12,29 @@
 //! std::fs::remove_file(&path).unwrap();
 //! ```
 
-use std::io::Write as _;
+use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
 
-/// A file that could not be written.
+/// A file that could not be read or written.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum IoError {
+    /// Opening or reading failed (including text that is not UTF-8).
+    #[error("{name}: cannot read: {source}")]
+    Read {
+        /// The file, as the caller names it.
+        name: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// More bytes than the limit.
+    #[error("{name}: longer than {limit} bytes (the most read)")]
+    TooLong {
+        /// The file, as the caller names it.
+        name: String,
+        /// The limit in bytes.
+        limit: u64,
+    },
     /// Creating or writing the temporary file failed.
     #[error("writing {path}: {source}")]
     Write {
@@ -33,6 +51,39 @@ pub enum IoError {
         /// Why.
         source: std::io::Error,
     },
+}
+
+impl IoError {
+    /// What went wrong, without the file's name (for errors that name the file themselves).
+    pub fn reason(&self) -> String {
+        match self {
+            IoError::Read { source, .. } | IoError::Write { source, .. } | IoError::Rename { source, .. } => {
+                source.to_string()
+            }
+            IoError::TooLong { limit, .. } => format!("longer than {limit} bytes (the most read)"),
+        }
+    }
+}
+
+/// The text of `path`, read only up to `limit` bytes: longer is [`IoError::TooLong`].
+pub fn read_text(path: &Path, limit: u64) -> Result<String, IoError> {
+    let name = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|source| IoError::Read { name: name.clone(), source })?;
+    read_text_from(file, &name, limit)
+}
+
+/// The text of a reader (standard input, say), `name` naming it in errors, read only up to
+/// `limit` bytes: longer is [`IoError::TooLong`].
+pub fn read_text_from(reader: impl std::io::Read, name: &str, limit: u64) -> Result<String, IoError> {
+    let mut text = String::new();
+    reader
+        .take(limit.saturating_add(1))
+        .read_to_string(&mut text)
+        .map_err(|source| IoError::Read { name: name.to_string(), source })?;
+    if text.len() as u64 > limit {
+        return Err(IoError::TooLong { name: name.to_string(), limit });
+    }
+    Ok(text)
 }
 
 /// Writes `contents` to `path` through a new temporary file in the same directory, synced to
@@ -77,6 +128,20 @@ mod tests {
         let missing = dir.join("no-such-dir").join("x");
         assert!(matches!(write_atomic(&missing, b"x"), Err(IoError::Write { .. })));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn reads_stop_at_the_limit() {
+        assert_eq!(read_text_from(&b"12345"[..], "five", 5).unwrap(), "12345");
+        let long = read_text_from(&b"123456"[..], "six", 5).unwrap_err();
+        assert!(matches!(long, IoError::TooLong { limit: 5, .. }), "{long}");
+        assert!(matches!(read_text_from(&[0xff_u8][..], "bad", 5), Err(IoError::Read { .. })));
+        // An endless stream: the read stops one byte past the limit.
+        let endless = read_text_from(std::io::repeat(b'a'), "endless", 1 << 20).unwrap_err();
+        assert_eq!(endless.to_string(), "endless: longer than 1048576 bytes (the most read)");
+        #[cfg(unix)]
+        assert!(matches!(read_text(Path::new("/dev/zero"), 1 << 20), Err(IoError::TooLong { .. })));
+        assert!(matches!(read_text(Path::new("/no/such/file"), 10), Err(IoError::Read { .. })));
     }
 
     #[cfg(unix)]

@@ -39,7 +39,8 @@ impl SolverOptions {
         Ok(self)
     }
 
-    /// Relative MIP gap at which branch and bound stops (HiGHS's default is 1e-4).
+    /// Relative MIP gap at which branch and bound stops (HiGHS's default is 1e-4); when set,
+    /// it alone decides (HiGHS's absolute gap, 1e-6 in the objective's unit, is set to 0).
     pub fn with_mip_rel_gap(mut self, gap: f64) -> Result<Self, LpError> {
         if !(gap.is_finite() && gap >= 0.0) {
             return Err(LpError::InvalidOption {

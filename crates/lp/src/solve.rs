@@ -72,6 +72,9 @@ impl SolverOptions {
         }
         if let Some(gap) = self.mip_rel_gap {
             model.try_set_option("mip_rel_gap", gap).map_err(fail("setting mip_rel_gap"))?;
+            // The relative gap alone decides: HiGHS's absolute gap (1e-6) would otherwise stop
+            // branch and bound at a gap that depends on the objective's unit.
+            model.try_set_option("mip_abs_gap", 0.0).map_err(fail("setting mip_abs_gap"))?;
         }
         if let Some(seed) = self.seed {
             let seed = i32::try_from(seed % (i32::MAX as u32)).unwrap_or(0);

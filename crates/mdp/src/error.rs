@@ -108,6 +108,16 @@ pub enum MdpError {
         /// The value given.
         value: f64,
     },
+    /// A reward beyond [`crate::MAX_REWARD`] in magnitude.
+    #[error(
+        "{context}: {value:e} is larger in magnitude than the largest reward accepted, 1e150 (sums of such rewards overflow)"
+    )]
+    RewardTooLarge {
+        /// Where it was found.
+        context: String,
+        /// The value given.
+        value: f64,
+    },
     /// A vector of the wrong length for this model.
     #[error("{what} has length {got}, expected {expected}")]
     Length {

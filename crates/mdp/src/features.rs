@@ -182,6 +182,15 @@ impl Features {
         self.values.len()
     }
 
+    /// max over rows of |phi_pf|, for each feature f.
+    pub(crate) fn column_magnitudes(&self) -> Vec<f64> {
+        let mut m = vec![0.0_f64; self.d];
+        for (&f, &v) in self.columns.iter().zip(&self.values) {
+            m[f as usize] = m[f as usize].max(v.abs());
+        }
+        m
+    }
+
     /// The entries of row `p` as (feature, value).
     pub fn row(&self, p: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         let range = self.row_start[p]..self.row_start[p + 1];

@@ -47,7 +47,7 @@ pub use model::{
     Criterion, HorizonLayout, MAX_PAIRS, MAX_TRANSITIONS, Mdp, MdpBuilder, PROBABILITY_TOLERANCE, check_size,
 };
 pub use policy::{Policy, PolicyRef, StochasticPolicy};
-pub use reward::{MAX_REWARD_ENTRIES, Reward, RewardSet, arrival_values, check_reward_size};
+pub use reward::{MAX_REWARD, MAX_REWARD_ENTRIES, Reward, RewardSet, arrival_values, check_reward_size};
 pub use trajectory::{
     DiscreteDistance, StateDistance, Trajectory, sample_trajectory, state_marginals, trajectory_distribution,
     weighted_index,

@@ -15,6 +15,11 @@ pub struct Reward {
     scale: f64,
 }
 
+/// The largest reward magnitude any model accepts, |r(s, a)| <= 1e150 (a domain file, Python's
+/// arrays, a linear reward's Phi w): values summed over any horizon the models allow stay far
+/// from overflow, where 1e308 would give infinite values and no error.
+pub const MAX_REWARD: f64 = 1e150;
+
 /// The most reward entries (candidates x state-action pairs) a set may hold: 2^28 (2 GiB).
 pub const MAX_REWARD_ENTRIES: usize = 1 << 28;
 
@@ -90,8 +95,12 @@ pub(crate) fn check_len(got: usize, expected: usize, what: &'static str) -> Resu
     if got == expected { Ok(()) } else { Err(MdpError::Length { what, got, expected }) }
 }
 
+/// Every value finite and at most [`MAX_REWARD`] in magnitude.
 fn check_finite(values: &[f64], context: &str) -> Result<(), MdpError> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match values.iter().position(|v| !v.is_finite() || v.abs() > MAX_REWARD) {
+        Some(i) if values[i].is_finite() => {
+            Err(MdpError::RewardTooLarge { context: format!("{context} {i}"), value: values[i] })
+        }
         Some(i) => Err(MdpError::NotFinite { context: format!("{context} {i}"), value: values[i] }),
         None => Ok(()),
     }
@@ -204,8 +213,19 @@ impl RewardSet {
         if rows != mdp.num_pairs() && Some(rows) != layer {
             return Err(MdpError::Length { what: "feature rows", got: rows, expected: mdp.num_pairs() });
         }
-        let weights = Weights::new(features.num_features(), weights)?;
-        Ok(Self { storage: Storage::Linear { features, weights }, pairs: mdp.num_pairs() })
+        let checked = Weights::new(features.num_features(), weights)?;
+        // |r_j(p)| <= sum_f |w_jf| max_p |phi_pf|, a bound in one pass over Phi.
+        let magnitudes = features.column_magnitudes();
+        for (j, w) in weights.iter().enumerate() {
+            let bound: f64 = w.iter().zip(&magnitudes).map(|(w, m)| w.abs() * m).sum();
+            if !bound.is_finite() || bound > MAX_REWARD {
+                return Err(MdpError::RewardTooLarge {
+                    context: format!("candidate {j}'s linear reward (sum of |weight| x largest |feature|)"),
+                    value: bound,
+                });
+            }
+        }
+        Ok(Self { storage: Storage::Linear { features, weights: checked }, pairs: mdp.num_pairs() })
     }
 
     /// The feature matrix and each candidate's weights, for the linear form.

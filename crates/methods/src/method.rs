@@ -4,7 +4,7 @@ use std::fmt;
 use std::num::NonZeroUsize;
 use std::str::FromStr;
 
-use evoi_policy_query::{MAX_OPTIMAL_CANDIDATES, PolicyQueryError};
+use evoi_policy_query::{MAX_OPTIMAL_CANDIDATES, MAX_SAMPLING_SAMPLES, PolicyQueryError};
 
 use crate::MethodError;
 
@@ -94,14 +94,14 @@ impl Method {
     pub const NAMES: &'static str = "optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N (N >= 1, \
          for example sampling-50), sampling-pool-N, query-projection, belief-change, disagreement, random";
 
-    /// The authors' Sampling baseline with `samples` >= 1 partitions.
+    /// The authors' Sampling baseline with 1 to [`MAX_SAMPLING_SAMPLES`] partitions.
     pub fn sampling(samples: usize) -> Result<Self, MethodError> {
-        NonZeroUsize::new(samples).map(Method::Sampling).ok_or(MethodError::NoSamples)
+        checked_samples(samples).map(Method::Sampling)
     }
 
-    /// The pool variant of Sampling with `samples` >= 1 subsets.
+    /// The pool variant of Sampling with 1 to [`MAX_SAMPLING_SAMPLES`] subsets.
     pub fn sampling_pool(samples: usize) -> Result<Self, MethodError> {
-        NonZeroUsize::new(samples).map(Method::SamplingPool).ok_or(MethodError::NoSamples)
+        checked_samples(samples).map(Method::SamplingPool)
     }
 
     /// The method's name.
@@ -170,6 +170,18 @@ impl Method {
     /// query comes with them.
     pub fn has_bound(&self) -> bool {
         matches!(self, Method::Optimal | Method::Greedy | Method::GreedyMilp | Method::BestKnown)
+    }
+}
+
+/// 1 to [`MAX_SAMPLING_SAMPLES`] samples, checked when the method is named (the baselines
+/// check it again when run).
+fn checked_samples(samples: usize) -> Result<NonZeroUsize, MethodError> {
+    match NonZeroUsize::new(samples) {
+        None => Err(MethodError::NoSamples),
+        Some(_) if samples > MAX_SAMPLING_SAMPLES => {
+            Err(PolicyQueryError::TooManySamples { samples, max: MAX_SAMPLING_SAMPLES }.into())
+        }
+        Some(n) => Ok(n),
     }
 }
 

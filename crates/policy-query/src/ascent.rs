@@ -17,16 +17,17 @@ use evoi_query::{Belief, CandidateSet, Planner, RewardUncertainMdp};
 use rayon::prelude::*;
 
 use crate::PolicyQueryError;
+use crate::tolerance::{Tolerances, candidate_scales};
 
 /// The values of pi_Z for the sets met so far, and the buffers to solve more.
 #[derive(Debug)]
 pub(crate) struct Search<'a> {
     model: &'a RewardUncertainMdp,
     weights: Vec<f64>,
-    /// max_r V*_r: a candidate whose best value is within `tol` of b_r cannot gain.
+    /// max_r V*_r: a candidate whose best value is within its tolerance of b_r cannot gain.
     max: Vec<f64>,
-    /// Absolute tolerance on values (relative to the candidates' value scale).
-    tol: f64,
+    /// Each candidate's tolerance on its values, and the tolerance on gains.
+    tol: Tolerances,
     planner: Planner<'a>,
     /// Buffer of state visits.
     visits: Vec<f64>,
@@ -36,7 +37,7 @@ pub(crate) struct Search<'a> {
 }
 
 impl<'a> Search<'a> {
-    pub(crate) fn new(model: &'a RewardUncertainMdp, belief: &Belief, max: &[f64], tol: f64) -> Self {
+    pub(crate) fn new(model: &'a RewardUncertainMdp, belief: &Belief, max: &[f64], tol: Tolerances) -> Self {
         Self {
             model,
             weights: belief.probabilities().to_vec(),
@@ -96,7 +97,7 @@ impl<'a> Search<'a> {
                                 v
                             }
                         };
-                        let next = gaining(weights, &values, best, self.tol);
+                        let next = gaining(weights, &values, best, &self.tol);
                         if next == z || next.is_empty() {
                             break;
                         }
@@ -115,7 +116,7 @@ impl<'a> Search<'a> {
 
     /// Z(pi): the candidates of positive weight that pi serves better than b, beyond tolerance.
     pub(crate) fn gaining(&self, values: &[f64], best: &[f64]) -> CandidateSet {
-        gaining(&self.weights, values, best, self.tol)
+        gaining(&self.weights, values, best, &self.tol)
     }
 
     /// g(pi) = sum_r psi_r max(V_r^pi - b_r, 0).
@@ -149,7 +150,7 @@ impl<'a> Search<'a> {
     /// the gain rises. Each pass tries the `flips.width` candidates nearest the boundary of Z,
     /// |psi_r (V_r - b_r)| smallest first: those whose flip changes the least, and so is most
     /// likely to lead to a neighbouring fixed point. Stops early once a gain is within
-    /// `gain_tol` of `upper`, a bound on the step's best gain. Returns every fixed point met,
+    /// tolerance of `upper`, a bound on the step's best gain. Returns every fixed point met,
     /// in the order found.
     pub(crate) fn step(
         &mut self,
@@ -157,8 +158,8 @@ impl<'a> Search<'a> {
         starts: Vec<CandidateSet>,
         flips: Flips,
         upper: f64,
-        gain_tol: f64,
     ) -> Result<Vec<(CandidateSet, f64)>, PolicyQueryError> {
+        let gain_tol = self.tol.gain(upper);
         let mut visited = HashSet::new();
         let mut points: Vec<(CandidateSet, f64)> = Vec::new();
         self.prefetch(&starts, best)?;
@@ -177,7 +178,9 @@ impl<'a> Search<'a> {
             'passes: while g < upper - gain_tol {
                 let values = self.values(&z)?;
                 let mut order: Vec<(f64, usize)> = (0..self.weights.len())
-                    .filter(|&r| self.weights[r] > 0.0 && (z.contains(r) || self.max[r] > best[r] + self.tol))
+                    .filter(|&r| {
+                        self.weights[r] > 0.0 && (z.contains(r) || self.max[r] > best[r] + self.tol.value(r))
+                    })
                     .map(|r| ((self.weights[r] * (values[r] - best[r])).abs(), r))
                     .collect();
                 order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
@@ -218,9 +221,9 @@ type Solved = (CandidateSet, Arc<[f64]>);
 /// A speculative climb ([`Search::prefetch`]) solves at most this many sets.
 const SPECULATIVE_MOVES: usize = 64;
 
-/// Z(pi) = {r : psi_r > 0 and V_r^pi > b_r + tol}.
-fn gaining(weights: &[f64], values: &[f64], best: &[f64], tol: f64) -> CandidateSet {
-    CandidateSet::from_fn(weights.len(), |r| weights[r] > 0.0 && values[r] > best[r] + tol)
+/// Z(pi) = {r : psi_r > 0 and V_r^pi > b_r + tol_r}.
+fn gaining(weights: &[f64], values: &[f64], best: &[f64], tol: &Tolerances) -> CandidateSet {
+    CandidateSet::from_fn(weights.len(), |r| weights[r] > 0.0 && values[r] > best[r] + tol.value(r))
 }
 
 /// How much of the one-flip neighbourhood the ascent searches.
@@ -255,7 +258,7 @@ pub fn local_ascent(
     start: &CandidateSet,
 ) -> Result<Option<(CandidateSet, f64)>, PolicyQueryError> {
     let optima = model.candidate_optima()?;
-    let tol = crate::GAIN_TOLERANCE * optima.value_scale();
+    let tol = Tolerances::new(&candidate_scales(optima), belief.probabilities());
     let mut search = Search::new(model, belief, optima.max_values(), tol);
     let mut visited = HashSet::from([start.clone()]);
     search.climb(start.clone(), best, &mut visited)

@@ -50,6 +50,14 @@ pub enum PolicyQueryError {
     /// A sample count of zero.
     #[error("sampling needs at least one sample")]
     NoSamples,
+    /// More samples than [`crate::MAX_SAMPLING_SAMPLES`].
+    #[error("sampling with {samples} samples: at most {max} (each sample is a query to solve and score)")]
+    TooManySamples {
+        /// The samples asked for.
+        samples: usize,
+        /// The limit.
+        max: usize,
+    },
     /// An error of the query math.
     #[error(transparent)]
     Query(#[from] evoi_query::QueryError),

@@ -29,10 +29,14 @@ use crate::ascent::{Search, gain_of};
 use crate::bounds::{StepBounds, cheap_bound, step_bounds, submodular_bound};
 use crate::milp::milp_step;
 use crate::subsets::{SubsetTable, subset_policy};
+use crate::tolerance::{Tolerances, candidate_scales};
 use crate::{PolicyQuery, PolicyQueryError};
 
-/// Tolerance under which two gains (or values) count as tied, relative to the candidates' value
-/// scale ([`CandidateOptima::value_scale`]).
+/// Relative tolerance under which two values or gains count as tied: candidate r's values
+/// within 1e-9 of r's own value scale (max over policies of |V_r|), gains within 1e-9 of their
+/// own size. An option is added only when it serves some candidate better beyond that
+/// candidate's tolerance, so the answer does not depend on the unit of reward, nor on one
+/// candidate's rewards being far larger than another's.
 pub const GAIN_TOLERANCE: f64 = 1e-9;
 
 mod options;
@@ -130,8 +134,8 @@ struct Steps<'a> {
     max_values: Vec<f64>,
     /// The candidates' value scale.
     scale: f64,
-    /// Tolerance on values and gains.
-    tol: f64,
+    /// Tolerances on each candidate's values and on gains.
+    tol: Tolerances,
     planner: Planner<'a>,
     columns: Vec<Vec<f64>>,
     steps: Vec<GreedyStep>,
@@ -153,16 +157,20 @@ fn run(
     // The table holds V*_r (the singletons' policies) and a value scale; other backends solve
     // every candidate's optimum and range.
     let optima = if table.is_some() { None } else { Some(model.candidate_optima()?) };
-    let (max_values, scale) = match (table, optima) {
-        (Some(t), _) => (
-            (0..n).map(|r| t.values_of_mask(1 << r)[r]).collect::<Vec<f64>>(),
-            t.sets()
-                .flat_map(|z| t.values_of_mask(z.to_mask().unwrap_or(0)).to_vec())
-                .fold(0.0_f64, |m, v| m.max(v.abs())),
-        ),
-        (None, Some(o)) => (o.max_values().to_vec(), o.value_scale()),
+    let (max_values, scales) = match (table, optima) {
+        (Some(t), _) => {
+            let mut scales = vec![0.0_f64; n];
+            for z in t.sets() {
+                for (m, v) in scales.iter_mut().zip(t.values_of_mask(z.to_mask().unwrap_or(0))) {
+                    *m = m.max(v.abs());
+                }
+            }
+            ((0..n).map(|r| t.values_of_mask(1 << r)[r]).collect::<Vec<f64>>(), scales)
+        }
+        (None, Some(o)) => (o.max_values().to_vec(), candidate_scales(o)),
         (None, None) => unreachable!("optima are solved when there is no table"),
     };
+    let scale = scales.iter().copied().fold(0.0_f64, f64::max);
     let (first, first_values) = match table {
         Some(t) => (t.policy(model, &full)?, t.values(&full)?.to_vec()),
         None => {
@@ -176,7 +184,7 @@ fn run(
         model,
         belief,
         optima,
-        tol: GAIN_TOLERANCE * scale,
+        tol: Tolerances::new(&scales, w),
         max_values,
         scale,
         planner: Planner::new(model),
@@ -190,7 +198,7 @@ fn run(
         }],
         query_bound: perfect_information,
     };
-    let mut search = Search::new(model, belief, &s.max_values, s.tol);
+    let mut search = Search::new(model, belief, &s.max_values, s.tol.clone());
     loop {
         let best = best_values(&s.columns, n);
         let (bounds, lp_policy, scores) = match (table, s.optima) {
@@ -208,7 +216,7 @@ fn run(
         };
         let eus: f64 = w.iter().zip(&best).map(|(w, b)| w * b).sum();
         s.query_bound = s.query_bound.min(submodular_bound(eus, k.get(), bounds.best()));
-        if s.steps.len() == k.get() || bounds.best() <= s.tol {
+        if s.steps.len() == k.get() || !s.tol.can_improve(w, &s.max_values, &best, bounds.best()) {
             break;
         }
         let step = match backend {
@@ -243,10 +251,11 @@ fn run(
                 }
             }
         };
-        if step.gain <= s.tol {
+        let values = model.values(&step.policy)?;
+        if !s.tol.improves(w, &values, &best) {
             break;
         }
-        s.columns.push(model.values(&step.policy)?);
+        s.columns.push(values);
         s.steps.push(step);
     }
     let policies = s.steps.iter().map(|st| st.policy.clone()).collect();
@@ -284,7 +293,7 @@ fn enumeration_step(
     let full = table.full_mask();
     let top = scores.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let tied = (1..=full)
-        .filter(|&z| scores[z as usize - 1] >= top - s.tol)
+        .filter(|&z| scores[z as usize - 1] >= top - s.tol.gain(top))
         .map(|z| (table.set_of(z), table.values_of_mask(z).to_vec()));
     let (subset, values) = pick_tied(s, tied)?;
     Ok(GreedyStep {
@@ -343,13 +352,13 @@ fn ascent_step(
         .chain(s.columns.iter().map(|c| search.gaining(c, best)))
         .chain(std::iter::once(search.gaining(lp_values, best)))
         .collect();
-    let points = search.step(best, starts, options.flips, bounds.best(), s.tol)?;
+    let points = search.step(best, starts, options.flips, bounds.best())?;
     if points.is_empty() {
         return Ok(None);
     }
     let top = points.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
     let mut tied: Vec<CandidateSet> =
-        points.into_iter().filter(|p| p.1 >= top - s.tol).map(|p| p.0).collect();
+        points.into_iter().filter(|p| p.1 >= top - s.tol.gain(top)).map(|p| p.0).collect();
     tied.sort();
     tied.dedup();
     let with_values = tied
@@ -385,7 +394,7 @@ fn certify(
     let values = s.model.values(&m.policy)?;
     let gain = gain_of(&values, best, s.belief.probabilities());
     let bounds = incumbent.bounds.map(|b| StepBounds { milp: proven(options, m.dual_bound), ..b });
-    if gain > incumbent.gain + s.tol {
+    if gain > incumbent.gain + s.tol.gain(incumbent.gain) {
         Ok(GreedyStep { gain, subset: m.subset, policy: m.policy, status: Some(m.status), bounds })
     } else {
         Ok(GreedyStep { status: Some(m.status), bounds, ..incumbent })

@@ -44,6 +44,7 @@ mod milp;
 mod optimal;
 mod sampling;
 mod subsets;
+mod tolerance;
 
 pub use ascent::{Flips, local_ascent};
 pub use best_known::{BestKnownQuery, best_known};
@@ -57,8 +58,10 @@ pub use greedy::{
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use milp::relaxed_step_bound;
 pub use optimal::{MAX_OPTIMAL_CANDIDATES, OptimalQuery, best_partition, optimal, optimal_from_table};
-pub use sampling::{MAX_EXHAUSTIVE_SETS, sampling, sampling_pool};
-pub use subsets::{MAX_ENUMERATED_CANDIDATES, SubsetTable, subset_policy};
+pub use sampling::{MAX_EXHAUSTIVE_SETS, MAX_SAMPLING_SAMPLES, sampling, sampling_pool};
+pub use subsets::{
+    MAX_ENUMERATED_CANDIDATES, MAX_ENUMERATION_WORK, SubsetTable, max_enumerated, subset_policy,
+};
 
 use evoi_lp::SolveStatus;
 use evoi_mdp::Policy;

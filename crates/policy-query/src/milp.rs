@@ -5,9 +5,9 @@ use evoi_lp::{ColumnId, ColumnKind, LinearModel, Sense, SolveStatus};
 use evoi_mdp::{OccupancyColumns, Policy, occupancy, policy_from_occupancy};
 use evoi_query::{Belief, CandidateOptima, CandidateSet, RewardUncertainMdp};
 
+use crate::PolicyQueryError;
 use crate::greedy::{BigM, GreedyOptions};
 use crate::subsets::subset_policy;
-use crate::{GAIN_TOLERANCE, PolicyQueryError};
 
 /// What one MILP step found.
 #[derive(Debug)]
@@ -39,8 +39,8 @@ pub(crate) fn milp_step(
     step: usize,
     start: Option<&Policy>,
 ) -> Result<MilpStep, PolicyQueryError> {
-    let (lp, x, z_columns) = build(model, belief, best, optima, options.big_m, ColumnKind::Binary)?;
-    solve_step(model, belief, best, optima, options, step, start, lp, x, z_columns)
+    let (lp, x, z_columns, units) = build(model, belief, best, optima, options.big_m, ColumnKind::Binary)?;
+    solve_step(model, belief, best, optima, options, step, start, (lp, x, z_columns, units))
 }
 
 /// The LP relaxation of the step MILP (tight big-M, z_r in [0, 1]) as HiGHS solves it, for
@@ -51,13 +51,32 @@ pub fn relaxed_step_bound(
     best: &[f64],
 ) -> Result<f64, PolicyQueryError> {
     let optima = model.candidate_optima()?;
-    let (lp, _, _) = build(model, belief, best, optima, BigM::Tight, ColumnKind::Continuous)?;
+    let (lp, _, _, units) = build(model, belief, best, optima, BigM::Tight, ColumnKind::Continuous)?;
     let outcome = solve(&lp, &evoi_lp::SolverOptions::default(), None)?;
-    outcome.objective.ok_or(PolicyQueryError::Milp { step: 0, status: outcome.status })
+    let objective = outcome.objective.ok_or(PolicyQueryError::Milp { step: 0, status: outcome.status })?;
+    Ok(objective * units.objective)
 }
 
-/// Columns (y_r, z_r) and M^b_r of the candidates that can gain.
-type GainColumns = Vec<(usize, ColumnId, ColumnId, f64)>;
+/// The MILP's units. Candidate r's row is written in r's own value scale s_r (rewards, b_r,
+/// the big-Ms and y_r divided by s_r) and the objective in `objective`, the largest
+/// psi_r s_r of the candidates in it, so that HiGHS's absolute tolerances (primal feasibility
+/// 1e-7, integrality) and its limits on coefficients see numbers near 1 whatever the unit of
+/// reward, and a candidate of small rewards beside one of huge rewards keeps its gains: the
+/// answer for rewards times 1e-9 is the answer for the rewards.
+#[derive(Debug, Clone, Copy)]
+struct Units {
+    /// The objective's unit: MILP objective x `objective` = gain.
+    objective: f64,
+}
+
+/// s, or 1 when it is 0 (a candidate whose values are all 0).
+fn positive(s: f64) -> f64 {
+    if s > 0.0 && s.is_finite() { s } else { 1.0 }
+}
+
+/// Columns (y_r, z_r), M^b_r and the unit s_r of the row of each candidate that can gain (y_r
+/// and M^b_r in that unit).
+type GainColumns = Vec<(usize, ColumnId, ColumnId, f64, f64)>;
 
 fn build(
     model: &RewardUncertainMdp,
@@ -66,37 +85,44 @@ fn build(
     optima: &CandidateOptima,
     big_m: BigM,
     z_kind: ColumnKind,
-) -> Result<(LinearModel, OccupancyColumns, GainColumns), PolicyQueryError> {
+) -> Result<(LinearModel, OccupancyColumns, GainColumns, Units), PolicyQueryError> {
     let mdp = model.mdp();
-    let n = model.num_candidates();
+    let psi = belief.probabilities();
     let mut lp = LinearModel::new(Sense::Maximise);
     let x = OccupancyColumns::add_to(mdp, &mut lp, None)?;
-    let scale = optima.value_scale();
+    let scales = crate::tolerance::candidate_scales(optima);
+    let tolerances = crate::tolerance::candidate_tolerances(optima);
+    let rows: Vec<(usize, f64, f64)> = (0..model.num_candidates())
+        .filter_map(|r| {
+            let (m_a, m_b) = match big_m {
+                BigM::Uniform(m) => (m.get(), m.get()),
+                BigM::Tight => {
+                    ((best[r] - optima.min_values()[r]).max(0.0), optima.max_values()[r] - best[r])
+                }
+            };
+            (big_m != BigM::Tight || m_b > tolerances[r]).then_some((r, m_a, m_b))
+        })
+        .collect();
+    let objective = positive(rows.iter().map(|&(r, _, _)| psi[r] * positive(scales[r])).fold(0.0, f64::max));
     let mut z_columns = Vec::new();
-    for r in 0..n {
-        let (m_a, m_b) = match big_m {
-            BigM::Uniform(m) => (m.get(), m.get()),
-            BigM::Tight => ((best[r] - optima.min_values()[r]).max(0.0), optima.max_values()[r] - best[r]),
-        };
-        if big_m == BigM::Tight && m_b <= GAIN_TOLERANCE * scale {
-            continue;
-        }
-        let psi = belief.probabilities()[r];
-        let y = lp.add_column(ColumnKind::Continuous, psi, 0.0, m_b);
+    for (r, m_a, m_b) in rows {
+        let unit = positive(scales[r]);
+        let (m_a, m_b, b_r) = (m_a / unit, m_b / unit, best[r] / unit);
+        let y = lp.add_column(ColumnKind::Continuous, psi[r] * unit / objective, 0.0, m_b);
         let z = lp.add_column(z_kind, 0.0, 0.0, 1.0);
         let reward = model.rewards().reward(r);
         let mut terms: Vec<_> = x
             .iter()
             .filter(|&(p, _)| reward.values()[p] != 0.0)
-            .map(|(p, c)| (c, -reward.values()[p]))
+            .map(|(p, c)| (c, -reward.values()[p] / unit))
             .collect();
         terms.push((y, 1.0));
         terms.push((z, m_a));
-        lp.add_row(f64::NEG_INFINITY, m_a - best[r], &terms);
+        lp.add_row(f64::NEG_INFINITY, m_a - b_r, &terms);
         lp.add_row(f64::NEG_INFINITY, 0.0, &[(y, 1.0), (z, -m_b)]);
-        z_columns.push((r, y, z, m_b));
+        z_columns.push((r, y, z, m_b, unit));
     }
-    Ok((lp, x, z_columns))
+    Ok((lp, x, z_columns, Units { objective }))
 }
 
 /// Solves the MILP with HiGHS (from `start`, when given), where HiGHS is built (the `milp`
@@ -128,11 +154,10 @@ fn solve_step(
     options: &GreedyOptions,
     step: usize,
     start: Option<&Policy>,
-    lp: LinearModel,
-    x: OccupancyColumns,
-    z_columns: GainColumns,
+    (lp, x, z_columns, units): (LinearModel, OccupancyColumns, GainColumns, Units),
 ) -> Result<MilpStep, PolicyQueryError> {
-    let (mdp, n, scale) = (model.mdp(), model.num_candidates(), optima.value_scale());
+    let (mdp, n) = (model.mdp(), model.num_candidates());
+    let tolerances = crate::tolerance::candidate_tolerances(optima);
     let outcome = match start {
         None => solve(&lp, &options.solver, None)?,
         Some(policy) => {
@@ -142,22 +167,24 @@ fn solve_step(
             for (p, c) in x.iter() {
                 point[c.index()] = occupancy.values()[p];
             }
-            for &(r, y, z, m_b) in &z_columns {
+            for &(r, y, z, m_b, unit) in &z_columns {
                 if values[r] > best[r] {
                     point[z.index()] = 1.0;
-                    point[y.index()] = (values[r] - best[r]).min(m_b);
+                    point[y.index()] = ((values[r] - best[r]) / unit).min(m_b);
                 }
             }
             solve(&lp, &options.solver, Some(&point))?
         }
     };
+    // The bound in the rewards' unit.
+    let dual_bound = outcome.dual_bound.map(|b| b * units.objective);
     let Some(primal) = outcome.primal.as_deref() else {
         return match start {
             Some(policy) => Ok(MilpStep {
                 policy: policy.clone(),
                 subset: CandidateSet::empty(n),
                 status: outcome.status,
-                dual_bound: outcome.dual_bound,
+                dual_bound,
             }),
             None => Err(PolicyQueryError::Milp { step, status: outcome.status }),
         };
@@ -165,8 +192,8 @@ fn solve_step(
     let occupancy = x.occupancy(primal);
     let values = model.rewards().values(&occupancy)?;
     let mut subset = CandidateSet::empty(n);
-    for &(r, _, z, _) in &z_columns {
-        if primal[z.index()] > 0.5 && values[r] >= best[r] - GAIN_TOLERANCE * scale {
+    for &(r, _, z, _, _) in &z_columns {
+        if primal[z.index()] > 0.5 && values[r] >= best[r] - tolerances[r] {
             subset.insert(r);
         }
     }
@@ -175,5 +202,5 @@ fn solve_step(
     } else {
         subset_policy(model, belief.probabilities(), &subset)?
     };
-    Ok(MilpStep { policy, subset, status: outcome.status, dual_bound: outcome.dual_bound })
+    Ok(MilpStep { policy, subset, status: outcome.status, dual_bound })
 }

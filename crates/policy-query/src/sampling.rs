@@ -12,6 +12,21 @@ use rayon::prelude::*;
 use crate::subsets::subset_policy;
 use crate::{PolicyQuery, PolicyQueryError};
 
+/// Most samples either Sampling baseline draws (partitions or subsets): about 30 MB of
+/// partitions, and one solve per distinct block or subset.
+pub const MAX_SAMPLING_SAMPLES: usize = 100_000;
+
+/// 1 to [`MAX_SAMPLING_SAMPLES`] samples.
+fn check_samples(samples: usize) -> Result<(), PolicyQueryError> {
+    match samples {
+        0 => Err(PolicyQueryError::NoSamples),
+        s if s > MAX_SAMPLING_SAMPLES => {
+            Err(PolicyQueryError::TooManySamples { samples, max: MAX_SAMPLING_SAMPLES })
+        }
+        _ => Ok(()),
+    }
+}
+
 /// The authors' Sampling baseline (APRIL-like), generalised from 2 to k blocks. It draws
 /// `samples` partitions of the candidates: for each partition in turn, candidate 0, 1, ..., n - 1
 /// each goes to one of the k blocks uniformly (one `random_range(0..k)` draw each). Every
@@ -31,9 +46,7 @@ pub fn sampling<R: rand::Rng>(
     samples: usize,
     rng: &mut R,
 ) -> Result<PolicyQuery, PolicyQueryError> {
-    if samples == 0 {
-        return Err(PolicyQueryError::NoSamples);
-    }
+    check_samples(samples)?;
     model.check_query(belief, k)?;
     let (n, blocks) = (model.num_candidates(), k.get());
     let partitions: Vec<Vec<usize>> =
@@ -95,9 +108,7 @@ pub fn sampling_pool<R: rand::Rng>(
     samples: usize,
     rng: &mut R,
 ) -> Result<PolicyQuery, PolicyQueryError> {
-    if samples == 0 {
-        return Err(PolicyQueryError::NoSamples);
-    }
+    check_samples(samples)?;
     model.check_query(belief, k)?;
     let n = model.num_candidates();
     let mut pool: Vec<(CandidateSet, evoi_mdp::Policy, Vec<f64>)> = Vec::new();

@@ -11,6 +11,20 @@ use crate::PolicyQueryError;
 /// the best-known query serve any n).
 pub const MAX_ENUMERATED_CANDIDATES: usize = 24;
 
+/// The most work the table may take: (2^n - 1) x (state-action pairs + n), one exact solve
+/// and one evaluation per subset; about a minute on 2 cores (n = 22 on a 120-cell grid of 4
+/// moves took 19 s). Above it, fewer candidates are enumerated on that model.
+pub const MAX_ENUMERATION_WORK: f64 = 4_294_967_296.0;
+
+/// The most candidates whose subsets may be enumerated on a model of `pairs` state-action
+/// pairs: at most [`MAX_ENUMERATED_CANDIDATES`], and within [`MAX_ENUMERATION_WORK`].
+pub fn max_enumerated(pairs: usize) -> usize {
+    (1..=MAX_ENUMERATED_CANDIDATES)
+        .take_while(|&n| ((1u64 << n) - 1) as f64 * (pairs + n) as f64 <= MAX_ENUMERATION_WORK)
+        .last()
+        .unwrap_or(0)
+}
+
 /// Every non-empty subset Z of the n candidates with V_r^{pi_Z} for all r, where pi_Z is the
 /// exact DP policy of sum_{r in Z} psi_r r. Built with one DP solve, one forward pass and one
 /// matrix-vector product per subset, in parallel (each subset is independent, so the table does
@@ -29,12 +43,13 @@ impl SubsetTable {
     /// Solves all 2^n - 1 subsets under `belief`.
     pub fn build(model: &RewardUncertainMdp, belief: &Belief) -> Result<Self, PolicyQueryError> {
         let n = model.num_candidates();
-        if n > MAX_ENUMERATED_CANDIDATES {
+        let max = max_enumerated(model.mdp().num_pairs());
+        if n > max {
             return Err(PolicyQueryError::TooManyCandidates {
                 method: "subset enumeration",
                 n,
-                max: MAX_ENUMERATED_CANDIDATES,
-                instead: "the greedy ascent backend",
+                max,
+                instead: "the greedy ascent backend (on this model, (2^n - 1) solves of its pairs stay within a minute up to that n)",
             });
         }
         let weights = belief.probabilities().to_vec();

@@ -25,6 +25,7 @@
 
 mod belief;
 mod candidates;
+mod digest;
 mod draw;
 mod error;
 mod metrics;

@@ -20,6 +20,8 @@ pub struct RewardUncertainMdp {
     solves: SolveCount,
     /// Held while the optima are built.
     building: BuildLock,
+    /// The fingerprint, computed on first use.
+    digest: OnceLock<String>,
 }
 
 /// A lock that a clone gets afresh.
@@ -202,6 +204,7 @@ impl RewardUncertainMdp {
             rewards,
             prior,
             optima: OnceLock::new(),
+            digest: OnceLock::new(),
             solves: SolveCount::default(),
             building: BuildLock::default(),
         })
@@ -211,7 +214,16 @@ impl RewardUncertainMdp {
     pub fn with_prior(mut self, prior: Belief) -> Result<Self, QueryError> {
         self.check_belief(&prior)?;
         self.prior = prior;
+        self.digest = OnceLock::new();
         Ok(self)
+    }
+
+    /// A fingerprint of the model (16 hex digits of a 64-bit FNV-1a hash of its transitions,
+    /// criterion, start distribution, candidate rewards and prior, bit for bit), computed once:
+    /// two models with the same fingerprint are, short of a forgery, the same model. A saved
+    /// session records it, so that resuming on another model is refused.
+    pub fn digest(&self) -> &str {
+        self.digest.get_or_init(|| crate::digest::digest(self))
     }
 
     /// The MDP.

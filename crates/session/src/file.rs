@@ -24,22 +24,56 @@ fn is_transcript(text: &str) -> bool {
     serde_json::from_str::<Schema>(text).is_ok_and(|s| s.schema.starts_with("evoi-transcript/"))
 }
 
+/// How many rounds the transcript `text` has answered, when it has answered some that
+/// `session` does not continue (another session's work, which only `overwrite` replaces).
+/// A transcript of another schema counts by its `rounds` array.
+fn answered_elsewhere(text: &str, session: &Transcript) -> Option<usize> {
+    #[derive(serde::Deserialize)]
+    struct Rounds {
+        #[serde(default)]
+        rounds: Vec<serde::de::IgnoredAny>,
+    }
+    let answered = serde_json::from_str::<Rounds>(text).map_or(0, |r| r.rounds.len());
+    if answered == 0 {
+        return None;
+    }
+    let continued = Transcript::from_json(text, "").is_ok_and(|saved| {
+        saved.candidates == session.candidates
+            && saved.start_belief == session.start_belief
+            && session.rounds.get(..saved.rounds.len()) == Some(saved.rounds.as_slice())
+    });
+    (!continued).then_some(answered)
+}
+
 impl TranscriptFile {
-    /// Checks that `path` can hold a transcript: an existing regular file (or a link to one) is
-    /// replaced only when it is empty or an earlier transcript (schema `evoi-transcript/N`);
-    /// any other file, and any other node (a device, a FIFO, a directory), is refused rather
-    /// than replaced; a new file needs an existing, writable directory.
-    pub fn new(path: &Path) -> Result<Self, SessionError> {
+    /// Checks that `path` can hold the transcript of `session` (its transcript so far): an
+    /// existing regular file (or a link to one) is replaced only when it is empty, an earlier
+    /// transcript without answered rounds, or a transcript that `session` continues (its rounds
+    /// are the first of `session`'s: a resumed session, or one saved again) — or, with
+    /// `overwrite`, any transcript. A file that is not a transcript, and any other node (a
+    /// device, a FIFO, a directory), is refused rather than replaced; a new file needs an
+    /// existing, writable directory.
+    pub fn new(path: &Path, session: &Transcript, overwrite: bool) -> Result<Self, SessionError> {
         let bad =
             |message: String| SessionError::TranscriptFile { path: path.display().to_string(), message };
         let target = match std::fs::metadata(path) {
             Ok(meta) if meta.is_file() => {
-                let ours = meta.len() == 0
-                    || (meta.len() <= crate::MAX_TRANSCRIPT_BYTES as u64
-                        && std::fs::read_to_string(path).is_ok_and(|t| is_transcript(&t)));
-                if !ours {
+                let text = if meta.len() == 0 {
+                    Some(String::new())
+                } else {
+                    evoi_io::read_text(path, crate::MAX_TRANSCRIPT_BYTES as u64)
+                        .ok()
+                        .filter(|t| is_transcript(t))
+                };
+                let Some(text) = text else {
                     return Err(bad(format!(
                         "exists and is not an evoi transcript ({TRANSCRIPT_SCHEMA}); not replacing it (give a new path)"
+                    )));
+                };
+                if !overwrite && let Some(answered) = answered_elsewhere(&text, session) {
+                    return Err(bad(format!(
+                        "holds another session's transcript with {answered} answered round(s); continue it with \
+                         --resume, or replace it with --overwrite (Python: overwrite=True)"
                     )));
                 }
                 path.canonicalize().map_err(|e| bad(format!("resolving the path: {e}")))?
@@ -95,14 +129,9 @@ impl TranscriptFile {
 
     /// Reads a transcript from `path` (at most [`crate::MAX_TRANSCRIPT_BYTES`] of it).
     pub fn read(path: &Path) -> Result<Transcript, SessionError> {
-        use std::io::Read as _;
         let shown = path.display().to_string();
-        let bad = |message: String| SessionError::TranscriptFile { path: shown.clone(), message };
-        let file = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
-        let mut text = String::new();
-        file.take(crate::MAX_TRANSCRIPT_BYTES as u64 + 1)
-            .read_to_string(&mut text)
-            .map_err(|e| bad(e.to_string()))?;
+        let text = evoi_io::read_text(path, crate::MAX_TRANSCRIPT_BYTES as u64)
+            .map_err(|e| SessionError::TranscriptFile { path: shown.clone(), message: e.reason() })?;
         Transcript::from_json(&text, &shown)
     }
 }

@@ -101,7 +101,7 @@ pub enum SessionError {
         message: String,
     },
     /// A transcript made on another domain.
-    #[error("this transcript was made on another domain: {message}")]
+    #[error("this transcript was made on another model: {message}")]
     OtherDomain {
         /// How the two differ.
         message: String,
@@ -224,6 +224,15 @@ impl<'a> Session<'a> {
             };
             return Err(SessionError::OtherDomain { message });
         }
+        let here = domain.model().digest();
+        if let Some(saved) = transcript.model_digest.as_deref().filter(|&d| d != here) {
+            return Err(SessionError::OtherDomain {
+                message: format!(
+                    "its model's fingerprint is {saved}, this domain's {here}: the same candidates' names, but \
+                     other transitions, rewards or prior (a changed file, or another file)"
+                ),
+            });
+        }
         let checked = transcript.checked_rounds()?;
         let start = Belief::new(transcript.start_belief.clone())?;
         let last = checked.last().map_or(&start, |(_, _, after, _)| after);
@@ -334,6 +343,7 @@ impl<'a> Session<'a> {
             settings: self.settings.clone(),
             domain: self.domain.name().map(str::to_string),
             candidates: self.domain.candidate_names().to_vec(),
+            model_digest: Some(self.domain.model().digest().to_string()),
             start_belief: self.start.probabilities().to_vec(),
             simulated_operator: self.truth,
             initial_regret: self.initial_regret,

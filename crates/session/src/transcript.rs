@@ -85,6 +85,12 @@ pub struct Transcript {
     pub domain: Option<String>,
     /// Candidate names.
     pub candidates: Vec<String>,
+    /// The fingerprint of the model the session ran on
+    /// ([`evoi_query::RewardUncertainMdp::digest`]); resuming on a model with another is
+    /// refused. Absent in transcripts written before it was recorded, which resume on the
+    /// candidates' names alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_digest: Option<String>,
     /// The belief the session started from.
     pub start_belief: Vec<f64>,
     /// A simulated operator's candidate (0-based), when one answered.

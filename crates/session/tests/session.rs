@@ -156,7 +156,13 @@ fn a_transcript_is_checked_before_a_session_resumes_from_it() {
     // Another domain's candidates.
     let other = rock(6, RewardSetting::One, 6);
     let e = Session::resume(&other, &good).unwrap_err();
-    assert!(e.to_string().contains("another domain") && e.to_string().contains("6"), "{e}");
+    assert!(e.to_string().contains("another model") && e.to_string().contains("6"), "{e}");
+    // The same candidates' names on another model (other rewards): its fingerprint differs.
+    let same_names = rock(5, RewardSetting::One, 7);
+    assert_ne!(same_names.model().digest(), domain.model().digest());
+    let e = Session::resume(&same_names, &good).unwrap_err().to_string();
+    assert!(e.contains("its model's fingerprint is"), "{e}");
+    assert_eq!(good.model_digest.as_deref(), Some(domain.model().digest()));
     // An earlier version is named.
     let old = good.to_json().replace("evoi-transcript/2", "evoi-transcript/1");
     let e = Transcript::from_json(&old, "old.json").unwrap_err().to_string();

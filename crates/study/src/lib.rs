@@ -28,7 +28,7 @@ mod run;
 pub use interval::MeanCi;
 pub use output::{SIMULATE_HEADER, check_study_dir, to_csv, write_study};
 pub use plot::{PALETTE, regret_curves, to_svg};
-pub use run::{MAX_SESSIONS, MAX_THREADS, SimulateOptions, SimulatedRound, simulate};
+pub use run::{MAX_ROWS, MAX_SESSIONS, MAX_THREADS, SimulateOptions, SimulatedRound, simulate};
 
 use evoi_methods::Method;
 

@@ -25,6 +25,13 @@ pub struct SimulateOptions {
     pub truths: Vec<usize>,
 }
 
+impl SimulateOptions {
+    /// The sessions the study runs: methods x truths x seeds.
+    pub fn sessions(&self) -> u128 {
+        self.methods.len() as u128 * self.truths.len() as u128 * self.seeds as u128
+    }
+}
+
 /// One row of the study's CSV: after `round` answers (0: before any question).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SimulatedRound {
@@ -46,6 +53,8 @@ pub struct SimulatedRound {
 
 /// Most sessions a study runs (methods x truths x seeds).
 pub const MAX_SESSIONS: u64 = 1 << 32;
+/// Most rows a study writes (sessions x (rounds + 1); about 60 bytes each in memory).
+pub const MAX_ROWS: u64 = 10_000_000;
 /// Most worker threads.
 pub const MAX_THREADS: usize = 1024;
 
@@ -67,10 +76,17 @@ pub fn simulate(
     if options.methods.is_empty() || options.seeds == 0 || options.session.rounds == 0 {
         return Err(StudyError::Options("a study needs at least one method, one seed and one round".into()));
     }
-    let sessions = options.methods.len() as u128 * options.truths.len() as u128 * options.seeds as u128;
+    let sessions = options.sessions();
     if sessions > MAX_SESSIONS as u128 || !(1..=MAX_THREADS).contains(&threads) {
         return Err(StudyError::Options(format!(
             "{sessions} sessions on {threads} threads: at most {MAX_SESSIONS} sessions, 1 to {MAX_THREADS} threads"
+        )));
+    }
+    let rows = sessions * (options.session.rounds as u128 + 1);
+    if rows > MAX_ROWS as u128 {
+        return Err(StudyError::Options(format!(
+            "{sessions} sessions of {} rounds make {rows} rows: at most {MAX_ROWS} (fewer seeds, truths, methods or rounds)",
+            options.session.rounds
         )));
     }
     domain.model().candidate_optima().map_err(evoi_session::SessionError::from)?;

@@ -95,12 +95,25 @@ pub enum DomainFileError {
     },
 }
 
-/// Loads a domain file.
+/// Largest domain file read, in bytes (1 GiB; a JSON file of a million transitions is about
+/// 60 MB). A longer file, or an endless one such as `/dev/zero`, is an error once this much is
+/// read.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
+
+/// Loads a domain file (at most [`MAX_FILE_BYTES`] of it).
 pub fn load(path: &Path) -> Result<Domain, DomainFileError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| DomainFileError::Io { file: file.clone(), message: e.to_string() })?;
+    let text = evoi_io::read_text(path, MAX_FILE_BYTES)
+        .map_err(|e| DomainFileError::Io { file: file.clone(), message: e.reason() })?;
     load_str(&text, &file)
+}
+
+/// Loads a domain file's text from a reader (standard input, say), `file` naming it in errors;
+/// at most [`MAX_FILE_BYTES`] of it.
+pub fn load_reader(reader: impl std::io::Read, file: &str) -> Result<Domain, DomainFileError> {
+    let text = evoi_io::read_text_from(reader, file, MAX_FILE_BYTES)
+        .map_err(|e| DomainFileError::Io { file: file.to_string(), message: e.reason() })?;
+    load_str(&text, file)
 }
 
 /// Parses and validates the text of a domain file; `file` names it in errors. A file whose
@@ -116,6 +129,10 @@ pub fn load_str(text: &str, file: &str) -> Result<Domain, DomainFileError> {
 pub fn parse_str(text: &str, file: &str) -> Result<DomainFile, DomainFileError> {
     let parse_error = |message: String| DomainFileError::Parse { file: file.to_string(), message };
     if file.ends_with(".json") {
+        // serde reads a struct from an array too: `[]` would be an empty domain.
+        if !text.trim_start().starts_with('{') {
+            return Err(parse_error("a JSON domain file is one object, {...}".into()));
+        }
         serde_json::from_str(text).map_err(|e| parse_error(e.to_string()))
     } else {
         toml::from_str(text).map_err(|e| parse_error(e.to_string().trim_end().to_string()))

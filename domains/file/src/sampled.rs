@@ -31,7 +31,11 @@ pub struct SampledSection {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name_prefix: Option<String>,
     /// One distribution per feature of `[features]` not in a Dirichlet group.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "BTreeMap::is_empty",
+        deserialize_with = "crate::schema::unique_keys"
+    )]
     pub weights: BTreeMap<String, WeightDistribution>,
     /// Groups of features whose weights are drawn together from a Dirichlet.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

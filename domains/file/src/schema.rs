@@ -18,8 +18,33 @@ fn xy_list<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[i64; 2]>, D::Error> {
     Ok(Vec::<Xy>::deserialize(d)?.into_iter().map(|c| c.0).collect())
 }
 
+/// A map whose keys are distinct: a key given twice is an error (TOML refuses it itself; JSON
+/// would keep the last silently).
+pub(crate) fn unique_keys<'de, D: Deserializer<'de>, V: Deserialize<'de>>(
+    d: D,
+) -> Result<BTreeMap<String, V>, D::Error> {
+    struct Unique<V>(std::marker::PhantomData<V>);
+    impl<'de, V: Deserialize<'de>> serde::de::Visitor<'de> for Unique<V> {
+        type Value = BTreeMap<String, V>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a map with distinct keys")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, mut access: A) -> Result<Self::Value, A::Error> {
+            let mut map = BTreeMap::new();
+            while let Some((key, value)) = access.next_entry::<String, V>()? {
+                if map.contains_key(&key) {
+                    return Err(A::Error::custom(format!("the key {key:?} is given twice")));
+                }
+                map.insert(key, value);
+            }
+            Ok(map)
+        }
+    }
+    d.deserialize_map(Unique(std::marker::PhantomData))
+}
+
 fn xy_map<'de, D: Deserializer<'de>>(d: D) -> Result<BTreeMap<String, Vec<[i64; 2]>>, D::Error> {
-    let map = BTreeMap::<String, Vec<Xy>>::deserialize(d)?;
+    let map: BTreeMap<String, Vec<Xy>> = unique_keys(d)?;
     Ok(map.into_iter().map(|(k, v)| (k, v.into_iter().map(|c| c.0).collect())).collect())
 }
 
@@ -168,7 +193,7 @@ pub struct CandidateSection {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub cells: Vec<CellValue>,
     /// Grid worlds: a weight per feature of `[features]`, collected on each of its cells.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty", deserialize_with = "unique_keys")]
     pub weights: BTreeMap<String, f64>,
     /// Tabular models: one value per state, whatever the action.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

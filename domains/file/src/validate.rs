@@ -472,9 +472,8 @@ impl Validator<'_> {
     }
 }
 
-/// The largest reward magnitude a file may give: sums over any horizon the loader accepts stay
-/// far from overflow.
-pub(crate) const MAX_REWARD: f64 = 1e150;
+/// The largest reward magnitude a file may give (the models' own limit).
+pub(crate) const MAX_REWARD: f64 = evoi_mdp::MAX_REWARD;
 
 /// A value as the user wrote it: an option by its content (or "(not given)"), numbers in
 /// Rust's shortest round-trip form (1e308, not 309 digits).

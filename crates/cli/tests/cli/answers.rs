@@ -390,7 +390,19 @@ fn resume_refuses_a_transcript_of_another_session_or_a_tampered_one() {
     // Another domain with as many candidates.
     let driving = example("driving.toml");
     let (_, stderr, ok) = resume(driving.to_str().unwrap(), &[]);
-    assert!(!ok && stderr.contains("made on another domain"), "{stderr}");
+    assert!(!ok && stderr.contains("made on another model"), "{stderr}");
+    // The same file with noisier moves: the same candidates, another model.
+    let noisy = scratch("tamper-noisy.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("noise = 0.05"));
+    std::fs::write(&noisy, text.replace("noise = 0.05", "noise = 0.3")).unwrap();
+    let (_, stderr, ok) = resume(noisy.to_str().unwrap(), &[]);
+    assert!(
+        !ok && stderr.contains("made on another model: its model's fingerprint is")
+            && stderr.contains("other transitions, rewards or prior"),
+        "{stderr}"
+    );
+    std::fs::remove_file(&noisy).unwrap();
     // Other settings.
     let (_, stderr, ok) = resume(file.to_str().unwrap(), &["--beta", "2"]);
     assert!(
@@ -415,9 +427,53 @@ fn resume_refuses_a_transcript_of_another_session_or_a_tampered_one() {
     std::fs::write(&saved, serde_json::to_string(&t).unwrap()).unwrap();
     let (_, stderr, ok) = resume(file.to_str().unwrap(), &[]);
     assert!(!ok && stderr.contains("round 2 of the transcript: answer"), "{stderr}");
+    // Without its fingerprint (as written before it was recorded), it resumes on the names.
+    let mut t: serde_json::Value = serde_json::from_str(&original).unwrap();
+    assert!(t["model_digest"].as_str().is_some_and(|d| d.len() == 16), "{t}");
+    t.as_object_mut().unwrap().remove("model_digest");
+    std::fs::write(&saved, serde_json::to_string(&t).unwrap()).unwrap();
+    let (stdout, stderr, ok) = resume(file.to_str().unwrap(), &[]);
+    assert!(ok && stdout.contains("Resumed after 2 answered rounds."), "{stderr}{stdout}");
     // Untouched, it resumes.
     std::fs::write(&saved, &original).unwrap();
     let (stdout, stderr, ok) = resume(file.to_str().unwrap(), &[]);
     assert!(ok && stdout.contains("Resumed after 2 answered rounds."), "{stderr}{stdout}");
+    std::fs::remove_file(&saved).unwrap();
+}
+
+#[test]
+fn a_new_session_does_not_replace_answered_rounds_without_overwrite() {
+    let file = example("rock-collection.toml");
+    let saved = scratch("overwrite.json");
+    let run = |extra: &[&str]| {
+        let mut args = vec!["elicit", file.to_str().unwrap()];
+        args.extend(ARGS);
+        args.extend(["1", "--transcript", saved.to_str().unwrap()]);
+        args.extend_from_slice(extra);
+        evoi(&args, "1\n")
+    };
+    let (_, stderr, ok) = run(&[]);
+    assert!(ok, "{stderr}");
+    let first = std::fs::read_to_string(&saved).unwrap();
+    assert_eq!(read_json(&saved)["rounds"].as_array().unwrap().len(), 1);
+    // The same command again, without --resume: refused before any question, file untouched.
+    let (stdout, stderr, ok) = run(&[]);
+    assert!(
+        !ok && stderr.contains("holds another session's transcript with 1 answered round(s)")
+            && stderr.contains("--overwrite"),
+        "{stderr}"
+    );
+    assert!(!stdout.contains("Option 1"), "{stdout}");
+    assert_eq!(std::fs::read_to_string(&saved).unwrap(), first);
+    // Resuming it continues it in place; --overwrite replaces it.
+    let mut args =
+        vec!["elicit", file.to_str().unwrap(), "--resume", saved.to_str().unwrap(), "--rounds", "3"];
+    args.extend(["--transcript", saved.to_str().unwrap()]);
+    let (_, stderr, ok) = evoi(&args, "2\n");
+    assert!(ok, "{stderr}");
+    assert_eq!(read_json(&saved)["rounds"].as_array().unwrap().len(), 2);
+    let (_, stderr, ok) = run(&["--overwrite"]);
+    assert!(ok, "{stderr}");
+    assert_eq!(read_json(&saved)["rounds"].as_array().unwrap().len(), 1);
     std::fs::remove_file(&saved).unwrap();
 }

@@ -7,4 +7,5 @@ mod adversarial;
 mod answers;
 mod cli;
 mod fuzz_corpus;
+mod round_two;
 mod serve;

@@ -175,7 +175,10 @@ fn solutions_scale_with_the_reward() {
         .terminal(StateId::new(1))
         .start(StateId::new(0));
     let mdp = b.build().unwrap();
-    for scale in [1e-300, 1e-12, 1.0, 1e12, 1e300] {
+    // Rewards past 1e150 are refused: sums of them would overflow.
+    let e = Reward::new(&mdp, vec![1e300, 0.0, 0.0, 0.0]).unwrap_err();
+    assert!(matches!(e, evoi_mdp::MdpError::RewardTooLarge { .. }), "{e}");
+    for scale in [1e-300, 1e-12, 1.0, 1e12, 1e150 / 1.5] {
         let reward = Reward::new(&mdp, vec![1.0 * scale, 1.5 * scale, 0.0, 0.0]).unwrap();
         assert_eq!(reward.scale(), 1.5 * scale);
         let solution = solve(&mdp, &reward).unwrap();

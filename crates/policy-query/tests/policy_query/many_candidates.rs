@@ -4,7 +4,7 @@
 use evoi_mdp::{ActionId, MdpBuilder, Reward, StateId};
 use evoi_policy_query::{
     GreedyBackend, GreedyOptions, MAX_ENUMERATED_CANDIDATES, MAX_OPTIMAL_CANDIDATES, PolicyQueryError,
-    SubsetTable, best_known, greedy, optimal, query_iteration, sampling, sampling_pool,
+    SubsetTable, best_known, greedy, max_enumerated, optimal, query_iteration, sampling, sampling_pool,
 };
 use evoi_query::{Belief, QuerySize, RewardUncertainMdp};
 use rand::SeedableRng;
@@ -76,6 +76,14 @@ fn enumerating_methods_name_their_limit_and_the_alternative() {
     let options = GreedyOptions { backend: GreedyBackend::Enumeration, ..GreedyOptions::default() };
     let k = QuerySize::new(2, m.num_candidates()).unwrap();
     assert!(matches!(greedy(&m, m.prior(), k, &options), Err(PolicyQueryError::TooManyCandidates { .. })));
+    // Within the count but past a minute of work: 2^20 solves of 10,000 pairs are refused
+    // before any is made, naming the n this model allows.
+    let m = one_decision(20, 5000);
+    assert_eq!(max_enumerated(m.mdp().num_pairs()), 18);
+    match SubsetTable::build(&m, m.prior()).unwrap_err() {
+        PolicyQueryError::TooManyCandidates { n, max, .. } => assert_eq!((n, max), (20, 18)),
+        other => panic!("{other}"),
+    }
 }
 
 #[test]

@@ -171,3 +171,35 @@ fn row_19_a_loop_names_its_cell_and_move() {
     let e = error(looping);
     assert!(e.contains("at cell (2, 1), move \"east\""), "{e}");
 }
+
+/// A JSON grid world with features `a` and `b` and one candidate weighting them, its feature
+/// and weight maps written by hand (with `features_extra` and `weights_extra` inside them).
+fn json_grid(features_extra: &str, weights_extra: &str) -> String {
+    format!(
+        r#"{{"grid": {{"width": 3, "height": 3, "start": [0, 0], "terminal_rows": [2],
+            "moves": [{{"name": "north", "offset": [0, 1]}}]}},
+          "features": {{"a": [[0, 1]], "b": [[0, 2]]{features_extra}}},
+          "candidates": [{{"name": "one", "weights": {{"a": 1.0, "b": 2.0{weights_extra}}}}}]}}"#
+    )
+}
+
+#[test]
+fn round_two_row_4_json_maps_refuse_a_key_given_twice() {
+    load_str(&json_grid("", ""), "t.json").unwrap();
+    for (features, weights, key) in [(r#", "a": [[1, 1]]"#, "", "\"a\""), ("", r#", "b": -5.0"#, "\"b\"")] {
+        let e = load_str(&json_grid(features, weights), "t.json").unwrap_err().to_string();
+        assert!(e.contains(&format!("the key {key} is given twice")), "{e}");
+    }
+    // A top-level array is no domain (serde would read it as an empty one).
+    for text in ["[]", " [1, 2]"] {
+        let e = load_str(text, "t.json").unwrap_err().to_string();
+        assert!(e.contains("a JSON domain file is one object"), "{e}");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn round_two_row_9_an_endless_file_stops_at_the_limit() {
+    let e = evoi_domain_file::load(std::path::Path::new("/dev/zero")).unwrap_err().to_string();
+    assert_eq!(e, "/dev/zero: cannot read: longer than 1073741824 bytes (the most read)");
+}
