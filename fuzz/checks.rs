@@ -85,3 +85,73 @@ pub(crate) fn json_round_trip(data: &[u8]) {
         assert!(back.is_err(), "a non-finite number is refused on reading");
     }
 }
+
+/// The domain-file loader on any text read as JSON (the form large models use): a model or a
+/// typed error, never a panic; a key given twice is an error, as in TOML.
+pub(crate) fn domain_file_json(data: &[u8]) {
+    if let Ok(text) = std::str::from_utf8(data)
+        && let Ok(domain) = evoi_domain_file::load_str(text, "fuzz.json")
+    {
+        assert_eq!(domain.candidate_names().len(), domain.model().num_candidates());
+    }
+}
+
+/// One served session on the tabular example, made once per process.
+fn served() -> &'static (evoi_serve::App<'static>, String, String) {
+    static APP: std::sync::OnceLock<(evoi_serve::App<'static>, String, String)> = std::sync::OnceLock::new();
+    APP.get_or_init(|| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/domains/tabular.toml");
+        let path = if path.exists() {
+            path
+        } else {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains/tabular.toml")
+        };
+        let domain: &'static evoi_domain_file::Domain =
+            Box::leak(Box::new(evoi_domain_file::load(&path).expect("the tabular example")));
+        let options = evoi_serve::ServeOptions {
+            settings: evoi_session::SessionSettings::new(domain),
+            resume: None,
+            max_sessions: 4,
+            idle: std::time::Duration::from_secs(3600),
+        };
+        let token = "0123456789abcdef0123456789abcdef".to_string();
+        let app = evoi_serve::App::new(domain, options, token.clone()).expect("the server");
+        let created = app.handle(&evoi_serve::Request {
+            verb: evoi_serve::Verb::Post,
+            url: "/api/sessions",
+            token: Some(&token),
+            body: b"",
+        });
+        let state: serde_json::Value = serde_json::from_slice(&created.body).expect("a session");
+        let id = state["session"].as_str().expect("its id").to_string();
+        (app, token, id)
+    })
+}
+
+/// The server's request parsing on any bytes: the head parser gives a head, "incomplete" only
+/// under the head limit, or a 4xx; the head's request, and the bytes as the body of an answer
+/// to a real session, get a JSON answer with a status below 500, never a panic.
+pub(crate) fn serve_request(data: &[u8]) {
+    let (app, token, id) = served();
+    match evoi_serve::parse_head(data) {
+        Ok(None) => assert!(data.len() < evoi_serve::HEAD_LIMIT),
+        Ok(Some(head)) => {
+            assert!(head.rest.len() <= data.len());
+            let request = evoi_serve::Request {
+                verb: head.verb,
+                url: &head.url,
+                token: head.token.as_deref(),
+                body: &head.rest,
+            };
+            let status = app.handle(&request).status;
+            assert!((200..500).contains(&status), "status {status}");
+        }
+        Err(e) => assert!((400..500).contains(&e.status), "status {}", e.status),
+    }
+    let url = format!("/api/sessions/{id}/answer");
+    let answer =
+        evoi_serve::Request { verb: evoi_serve::Verb::Post, url: &url, token: Some(token), body: data };
+    let reply = app.handle(&answer);
+    assert!([200, 400, 409, 422].contains(&reply.status), "status {}", reply.status);
+    assert!(serde_json::from_slice::<serde_json::Value>(&reply.body).is_ok());
+}

@@ -205,15 +205,70 @@ fn read_some(stream: &mut TcpStream, buf: &mut [u8], deadline: Instant) -> std::
     stream.read(buf)
 }
 
-/// What was read of a request: the head and whatever of the body came with it.
-struct Head {
-    verb: Verb,
-    head_only: bool,
-    url: String,
-    token: Option<String>,
-    length: Option<usize>,
-    chunked: bool,
-    rest: Vec<u8>,
+/// A request's head, parsed: its method, path, token and declared body, and whatever of the
+/// body came with it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Head {
+    /// The method.
+    pub verb: Verb,
+    /// HEAD (answered without a body).
+    pub head_only: bool,
+    /// The path and query, as sent.
+    pub url: String,
+    /// The `X-Evoi-Token` header.
+    pub token: Option<String>,
+    /// The `Content-Length` header.
+    pub length: Option<usize>,
+    /// Whether a `Transfer-Encoding` header came (refused: bodies need a length).
+    pub chunked: bool,
+    /// Bytes after the head (the start of the body).
+    pub rest: Vec<u8>,
+}
+
+/// Parses the bytes of a request read so far: `Ok(None)` while the head is incomplete (and
+/// under [`HEAD_LIMIT`]), the head once it is whole, or the error to answer (431 past the limit,
+/// 400 for what is not HTTP or a `Content-Length` that is no length). Pure, so that it can be
+/// fuzzed.
+pub fn parse_head(bytes: &[u8]) -> Result<Option<Head>, ApiError> {
+    let mut headers = [httparse::EMPTY_HEADER; MAX_HEADERS];
+    let mut request = httparse::Request::new(&mut headers);
+    let parsed = match request.parse(bytes) {
+        Ok(httparse::Status::Partial) if bytes.len() >= HEAD_LIMIT => {
+            return Err(ApiError::new(431, format!("the request head is over {HEAD_LIMIT} bytes")));
+        }
+        Ok(httparse::Status::Partial) => return Ok(None),
+        Ok(httparse::Status::Complete(n)) => n,
+        Err(e) => return Err(ApiError::new(400, format!("not an HTTP request: {e}"))),
+    };
+    let method = request.method.unwrap_or("");
+    let header = |name: &str| {
+        request
+            .headers
+            .iter()
+            .find(|h| h.name.eq_ignore_ascii_case(name))
+            .map(|h| String::from_utf8_lossy(h.value).trim().to_string())
+    };
+    let length = match header("Content-Length") {
+        Some(v) => Some(
+            v.parse::<usize>()
+                .map_err(|_| ApiError::new(400, format!("Content-Length {v:?} is not a length")))?,
+        ),
+        None => None,
+    };
+    Ok(Some(Head {
+        verb: match method {
+            "GET" | "HEAD" => Verb::Get,
+            "POST" => Verb::Post,
+            "DELETE" => Verb::Delete,
+            _ => Verb::Other,
+        },
+        head_only: method == "HEAD",
+        url: request.path.unwrap_or("/").to_string(),
+        token: header("X-Evoi-Token"),
+        length,
+        chunked: header("Transfer-Encoding").is_some(),
+        rest: bytes[parsed..].to_vec(),
+    }))
 }
 
 /// Reads and parses a request's head.
@@ -230,42 +285,9 @@ fn read_head(stream: &mut TcpStream, deadline: Instant) -> Result<Head, Option<A
             return Err(None);
         }
         filled += n;
-        let mut headers = [httparse::EMPTY_HEADER; MAX_HEADERS];
-        let mut request = httparse::Request::new(&mut headers);
-        let parsed = match request.parse(&buf[..filled]) {
-            Ok(httparse::Status::Partial) => continue,
-            Ok(httparse::Status::Complete(n)) => n,
-            Err(e) => return Err(Some(ApiError::new(400, format!("not an HTTP request: {e}")))),
-        };
-        let method = request.method.unwrap_or("");
-        let header = |name: &str| {
-            request
-                .headers
-                .iter()
-                .find(|h| h.name.eq_ignore_ascii_case(name))
-                .map(|h| String::from_utf8_lossy(h.value).trim().to_string())
-        };
-        let length = match header("Content-Length") {
-            Some(v) => Some(
-                v.parse::<usize>()
-                    .map_err(|_| Some(ApiError::new(400, format!("Content-Length {v:?} is not a length"))))?,
-            ),
-            None => None,
-        };
-        return Ok(Head {
-            verb: match method {
-                "GET" | "HEAD" => Verb::Get,
-                "POST" => Verb::Post,
-                "DELETE" => Verb::Delete,
-                _ => Verb::Other,
-            },
-            head_only: method == "HEAD",
-            url: request.path.unwrap_or("/").to_string(),
-            token: header("X-Evoi-Token"),
-            length,
-            chunked: header("Transfer-Encoding").is_some(),
-            rest: buf[parsed..filled].to_vec(),
-        });
+        if let Some(head) = parse_head(&buf[..filled]).map_err(Some)? {
+            return Ok(head);
+        }
     }
 }
 

@@ -50,7 +50,7 @@ use std::time::Duration;
 use evoi_session::{SessionError, SessionSettings, Transcript};
 
 pub use api::{ApiError, App, Request, Response, Verb};
-pub use http::{HEAD_LIMIT, HEAD_READERS, HEAD_TIME, Listener, REQUEST_TIME};
+pub use http::{HEAD_LIMIT, HEAD_READERS, HEAD_TIME, Head, Listener, REQUEST_TIME, parse_head};
 pub use view::{MAX_DRAWN_CELLS, MAX_PATH_STATES, MAX_REWARD_VALUES};
 
 /// What can keep the server from starting or serving.

@@ -19,10 +19,12 @@ type Target = (&'static str, fn(&[u8]));
 
 #[test]
 fn the_fuzz_corpora_pass_their_checks() {
-    let targets: [Target; 3] = [
+    let targets: [Target; 5] = [
         ("domain_file", checks::domain_file),
+        ("domain_file_json", checks::domain_file_json),
         ("answer", checks::answer),
         ("json_round_trip", checks::json_round_trip),
+        ("serve_request", checks::serve_request),
     ];
     for (target, check) in targets {
         for (path, data) in corpus(target) {
