@@ -4,7 +4,7 @@ use std::fmt;
 use std::num::NonZeroUsize;
 use std::str::FromStr;
 
-use evoi_policy_query::{MAX_OPTIMAL_CANDIDATES, MAX_SAMPLING_SAMPLES, PolicyQueryError};
+use evoi_policy_query::{MAX_OPTIMAL_CANDIDATES, PolicyQueryError};
 
 use crate::MethodError;
 
@@ -94,12 +94,12 @@ impl Method {
     pub const NAMES: &'static str = "optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N (N >= 1, \
          for example sampling-50), sampling-pool-N, query-projection, belief-change, disagreement, random";
 
-    /// The authors' Sampling baseline with 1 to [`MAX_SAMPLING_SAMPLES`] partitions.
+    /// The authors' Sampling baseline with 1 to [`evoi_policy_query::MAX_SAMPLING_SAMPLES`] partitions.
     pub fn sampling(samples: usize) -> Result<Self, MethodError> {
         checked_samples(samples).map(Method::Sampling)
     }
 
-    /// The pool variant of Sampling with 1 to [`MAX_SAMPLING_SAMPLES`] subsets.
+    /// The pool variant of Sampling with 1 to [`evoi_policy_query::MAX_SAMPLING_SAMPLES`] subsets.
     pub fn sampling_pool(samples: usize) -> Result<Self, MethodError> {
         checked_samples(samples).map(Method::SamplingPool)
     }
@@ -173,16 +173,12 @@ impl Method {
     }
 }
 
-/// 1 to [`MAX_SAMPLING_SAMPLES`] samples, checked when the method is named (the baselines
-/// check it again when run).
+/// 1 to [`evoi_policy_query::MAX_SAMPLING_SAMPLES`] samples, checked when the method is named (by the baselines'
+/// own check, which they run again).
 fn checked_samples(samples: usize) -> Result<NonZeroUsize, MethodError> {
-    match NonZeroUsize::new(samples) {
-        None => Err(MethodError::NoSamples),
-        Some(_) if samples > MAX_SAMPLING_SAMPLES => {
-            Err(PolicyQueryError::TooManySamples { samples, max: MAX_SAMPLING_SAMPLES }.into())
-        }
-        Some(n) => Ok(n),
-    }
+    let n = NonZeroUsize::new(samples).ok_or(MethodError::NoSamples)?;
+    evoi_policy_query::check_samples(samples)?;
+    Ok(n)
 }
 
 impl fmt::Display for Method {

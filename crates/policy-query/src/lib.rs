@@ -58,7 +58,7 @@ pub use greedy::{
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use milp::relaxed_step_bound;
 pub use optimal::{MAX_OPTIMAL_CANDIDATES, OptimalQuery, best_partition, optimal, optimal_from_table};
-pub use sampling::{MAX_EXHAUSTIVE_SETS, MAX_SAMPLING_SAMPLES, sampling, sampling_pool};
+pub use sampling::{MAX_EXHAUSTIVE_SETS, MAX_SAMPLING_SAMPLES, check_samples, sampling, sampling_pool};
 pub use subsets::{
     MAX_ENUMERATED_CANDIDATES, MAX_ENUMERATION_WORK, SubsetTable, max_enumerated, subset_policy,
 };

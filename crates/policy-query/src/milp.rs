@@ -40,7 +40,7 @@ pub(crate) fn milp_step(
     start: Option<&Policy>,
 ) -> Result<MilpStep, PolicyQueryError> {
     let (lp, x, z_columns, units) = build(model, belief, best, optima, options.big_m, ColumnKind::Binary)?;
-    solve_step(model, belief, best, optima, options, step, start, (lp, x, z_columns, units))
+    solve_step(model, belief, best, options, step, start, (lp, x, z_columns, units))
 }
 
 /// The LP relaxation of the step MILP (tight big-M, z_r in [0, 1]) as HiGHS solves it, for
@@ -74,9 +74,25 @@ fn positive(s: f64) -> f64 {
     if s > 0.0 && s.is_finite() { s } else { 1.0 }
 }
 
-/// Columns (y_r, z_r), M^b_r and the unit s_r of the row of each candidate that can gain (y_r
-/// and M^b_r in that unit).
-type GainColumns = Vec<(usize, ColumnId, ColumnId, f64, f64)>;
+/// The columns of a candidate that can gain.
+#[derive(Debug, Clone, Copy)]
+struct Gain {
+    /// The candidate.
+    r: usize,
+    /// y_r, in the row's unit.
+    y: ColumnId,
+    /// z_r.
+    z: ColumnId,
+    /// M^b_r, in the row's unit.
+    m_b: f64,
+    /// The row's unit s_r.
+    unit: f64,
+    /// r's tolerance on its values, in the rewards' unit.
+    tol: f64,
+}
+
+/// The gain columns of every candidate in the MILP.
+type GainColumns = Vec<Gain>;
 
 fn build(
     model: &RewardUncertainMdp,
@@ -91,7 +107,7 @@ fn build(
     let mut lp = LinearModel::new(Sense::Maximise);
     let x = OccupancyColumns::add_to(mdp, &mut lp, None)?;
     let scales = crate::tolerance::candidate_scales(optima);
-    let tolerances = crate::tolerance::candidate_tolerances(optima);
+    let tolerance = |r: usize| crate::GAIN_TOLERANCE * scales[r];
     let rows: Vec<(usize, f64, f64)> = (0..model.num_candidates())
         .filter_map(|r| {
             let (m_a, m_b) = match big_m {
@@ -100,7 +116,7 @@ fn build(
                     ((best[r] - optima.min_values()[r]).max(0.0), optima.max_values()[r] - best[r])
                 }
             };
-            (big_m != BigM::Tight || m_b > tolerances[r]).then_some((r, m_a, m_b))
+            (big_m != BigM::Tight || m_b > tolerance(r)).then_some((r, m_a, m_b))
         })
         .collect();
     let objective = positive(rows.iter().map(|&(r, _, _)| psi[r] * positive(scales[r])).fold(0.0, f64::max));
@@ -120,7 +136,7 @@ fn build(
         terms.push((z, m_a));
         lp.add_row(f64::NEG_INFINITY, m_a - b_r, &terms);
         lp.add_row(f64::NEG_INFINITY, 0.0, &[(y, 1.0), (z, -m_b)]);
-        z_columns.push((r, y, z, m_b, unit));
+        z_columns.push(Gain { r, y, z, m_b, unit, tol: tolerance(r) });
     }
     Ok((lp, x, z_columns, Units { objective }))
 }
@@ -150,14 +166,12 @@ fn solve_step(
     model: &RewardUncertainMdp,
     belief: &Belief,
     best: &[f64],
-    optima: &CandidateOptima,
     options: &GreedyOptions,
     step: usize,
     start: Option<&Policy>,
     (lp, x, z_columns, units): (LinearModel, OccupancyColumns, GainColumns, Units),
 ) -> Result<MilpStep, PolicyQueryError> {
     let (mdp, n) = (model.mdp(), model.num_candidates());
-    let tolerances = crate::tolerance::candidate_tolerances(optima);
     let outcome = match start {
         None => solve(&lp, &options.solver, None)?,
         Some(policy) => {
@@ -167,7 +181,7 @@ fn solve_step(
             for (p, c) in x.iter() {
                 point[c.index()] = occupancy.values()[p];
             }
-            for &(r, y, z, m_b, unit) in &z_columns {
+            for &Gain { r, y, z, m_b, unit, .. } in &z_columns {
                 if values[r] > best[r] {
                     point[z.index()] = 1.0;
                     point[y.index()] = ((values[r] - best[r]) / unit).min(m_b);
@@ -192,8 +206,8 @@ fn solve_step(
     let occupancy = x.occupancy(primal);
     let values = model.rewards().values(&occupancy)?;
     let mut subset = CandidateSet::empty(n);
-    for &(r, _, z, _, _) in &z_columns {
-        if primal[z.index()] > 0.5 && values[r] >= best[r] - tolerances[r] {
+    for &Gain { r, z, tol, .. } in &z_columns {
+        if primal[z.index()] > 0.5 && values[r] >= best[r] - tol {
             subset.insert(r);
         }
     }

@@ -16,8 +16,8 @@ use crate::{PolicyQuery, PolicyQueryError};
 /// partitions, and one solve per distinct block or subset.
 pub const MAX_SAMPLING_SAMPLES: usize = 100_000;
 
-/// 1 to [`MAX_SAMPLING_SAMPLES`] samples.
-fn check_samples(samples: usize) -> Result<(), PolicyQueryError> {
+/// 1 to [`MAX_SAMPLING_SAMPLES`] samples: the count either Sampling baseline accepts.
+pub fn check_samples(samples: usize) -> Result<(), PolicyQueryError> {
     match samples {
         0 => Err(PolicyQueryError::NoSamples),
         s if s > MAX_SAMPLING_SAMPLES => {

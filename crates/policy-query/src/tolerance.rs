@@ -25,11 +25,6 @@ pub(crate) fn candidate_scales(optima: &CandidateOptima) -> Vec<f64> {
     optima.max_values().iter().zip(optima.min_values()).map(|(hi, lo)| hi.abs().max(lo.abs())).collect()
 }
 
-/// GAIN_TOLERANCE * scale_r for each candidate.
-pub(crate) fn candidate_tolerances(optima: &CandidateOptima) -> Vec<f64> {
-    candidate_scales(optima).into_iter().map(|s| GAIN_TOLERANCE * s).collect()
-}
-
 impl Tolerances {
     /// From each candidate's value scale and the belief's weights.
     pub(crate) fn new(scales: &[f64], weights: &[f64]) -> Self {

@@ -394,12 +394,6 @@
       sessionStorage.setItem(`evoi-session-${token}`, state.session);
       render();
     } catch (e) {
-      // An answer to a question answered meanwhile (in another tab): the server sends the
-      // question open now.
-      if (e.state) {
-        state = e.state;
-        render();
-      }
       showError(e.message);
     } finally {
       setBusy(false);
