@@ -45,7 +45,7 @@ impl SolverOptions {
         if !(gap.is_finite() && gap >= 0.0) {
             return Err(LpError::InvalidOption {
                 option: "mip_rel_gap",
-                value: gap.to_string(),
+                value: format!("{gap:?}"),
                 expected: "expected a finite number >= 0",
             });
         }

@@ -36,7 +36,7 @@ pub enum MdpError {
         actions: usize,
     },
     /// A probability that is NaN, infinite, negative or above 1.
-    #[error("{context}: probability {value} is not in [0, 1]")]
+    #[error("{context}: probability {value:?} is not in [0, 1]")]
     BadProbability {
         /// Where it was found.
         context: String,
@@ -44,7 +44,7 @@ pub enum MdpError {
         value: f64,
     },
     /// A distribution whose probabilities do not sum to 1 within 1e-9.
-    #[error("{context}: probabilities sum to {sum}, expected 1 (tolerance 1e-9)")]
+    #[error("{context}: probabilities sum to {sum:?}, expected 1 (tolerance 1e-9)")]
     NotNormalised {
         /// Which distribution.
         context: String,
@@ -71,7 +71,7 @@ pub enum MdpError {
     #[error("no start state given")]
     MissingStart,
     /// A discount factor outside (0, 1].
-    #[error("discount factor {gamma} is outside (0, 1]")]
+    #[error("discount factor {gamma:?} is outside (0, 1]")]
     BadDiscount {
         /// The value given.
         gamma: f64,
@@ -101,7 +101,7 @@ pub enum MdpError {
     )]
     NearlySingular,
     /// A number (reward, weight) that is NaN or infinite.
-    #[error("{context}: {value} is not a finite number")]
+    #[error("{context}: {value:?} is not a finite number")]
     NotFinite {
         /// Where it was found.
         context: String,
@@ -127,6 +127,14 @@ pub enum MdpError {
         got: usize,
         /// The length the model needs.
         expected: usize,
+    },
+    /// A reward index at or past the number of rewards in a set.
+    #[error("reward {index} is out of range (the set has {len} rewards)")]
+    RewardIndex {
+        /// The index given.
+        index: usize,
+        /// Rewards in the set.
+        len: usize,
     },
     /// The exact trajectory distribution has more outcomes than allowed.
     #[error("the {steps}-step trajectory distribution has more than {cap} outcomes")]

@@ -301,6 +301,29 @@ impl RewardSet {
         Ok(())
     }
 
+    /// `weight * r_j` into an existing reward: the numbers [`RewardSet::weighted_sum_into`]
+    /// gives for the weights that are `weight` at `j` and 0 elsewhere, in time independent of
+    /// the number of rewards (solving each of n candidates is then linear in n, not quadratic).
+    pub fn one_into(&self, j: usize, weight: f64, out: &mut Reward) -> Result<(), MdpError> {
+        if j >= self.len() {
+            return Err(MdpError::RewardIndex { index: j, len: self.len() });
+        }
+        check_finite(&[weight], "weight")?;
+        match &self.storage {
+            Storage::Dense { matrix, .. } => {
+                out.values.clear();
+                // 0 + w r, as the weighted sum adds it: the same zeros' signs.
+                out.values.extend(matrix.col(j).iter().map(|&r| 0.0 + weight * r));
+            }
+            Storage::Linear { features, weights: w } => {
+                let combined: Vec<f64> = w.of(j).iter().map(|&x| 0.0 + weight * x).collect();
+                features.apply_into(&combined, self.pairs, &mut out.values);
+            }
+        }
+        out.scale = scale_of(&out.values);
+        Ok(())
+    }
+
     /// V_r for every reward r of the set: `values[j] = sum_{s,a} x(s,a) r_j(s,a)`.
     pub fn values(&self, occupancy: &Occupancy) -> Result<Vec<f64>, MdpError> {
         check_len(occupancy.values().len(), self.num_pairs(), "occupancy")?;

@@ -93,7 +93,7 @@ impl Operator {
         {
             return Err(MethodError::Setting {
                 name: "beta",
-                value: b.to_string(),
+                value: format!("{b:?}"),
                 expected: "a finite rationality >= 0 (none: the noiseless operator)".into(),
             });
         }
@@ -102,7 +102,7 @@ impl Operator {
         {
             return Err(MethodError::Setting {
                 name: "about_equal",
-                value: f.to_string(),
+                value: format!("{f:?}"),
                 expected: "a fraction in [0, 1] of the largest difference options can have (none: off)"
                     .into(),
             });
@@ -200,7 +200,7 @@ impl Settings {
             if !(seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIME_LIMIT) {
                 return Err(MethodError::Setting {
                     name: "time_limit",
-                    value: seconds.to_string(),
+                    value: format!("{seconds:?}"),
                     expected: format!("a number of seconds in (0, {MAX_TIME_LIMIT:e}]"),
                 });
             }

@@ -29,7 +29,7 @@ pub enum PolicyQueryError {
         status: SolveStatus,
     },
     /// A uniform big-M that is not a finite positive number.
-    #[error("big-M = {0}: expected a finite number > 0")]
+    #[error("big-M = {0:?}: expected a finite number > 0")]
     BadBigM(f64),
     /// A greedy backend's name that is none of them.
     #[error("unknown greedy backend {name:?}: expected auto, enumeration, ascent or milp")]

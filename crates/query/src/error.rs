@@ -8,7 +8,7 @@ pub enum QueryError {
     #[error("a belief needs at least one candidate")]
     EmptyBelief,
     /// A probability or weight that is NaN, infinite or negative.
-    #[error("{context}: {value} is not a finite non-negative number")]
+    #[error("{context}: {value:?} is not a finite non-negative number")]
     BadProbability {
         /// Where it was found.
         context: String,
@@ -16,7 +16,7 @@ pub enum QueryError {
         value: f64,
     },
     /// Probabilities that do not sum to 1 within 1e-9.
-    #[error("{context}: probabilities sum to {sum}, expected 1 (tolerance 1e-9)")]
+    #[error("{context}: probabilities sum to {sum:?}, expected 1 (tolerance 1e-9)")]
     NotNormalised {
         /// Which distribution.
         context: String,
@@ -48,7 +48,7 @@ pub enum QueryError {
         expected: usize,
     },
     /// A rationality parameter outside [0, inf) or a negative threshold.
-    #[error("{what} = {value}: expected a finite number >= 0")]
+    #[error("{what} = {value:?}: expected a finite number >= 0")]
     BadParameter {
         /// Which parameter.
         what: &'static str,
@@ -56,7 +56,7 @@ pub enum QueryError {
         value: f64,
     },
     /// A number that must be finite (of any sign) is NaN or infinite.
-    #[error("{what} = {value}: expected a finite number")]
+    #[error("{what} = {value:?}: expected a finite number")]
     NotFinite {
         /// Which number.
         what: &'static str,

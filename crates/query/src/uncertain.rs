@@ -74,15 +74,9 @@ pub struct CandidateOptima {
 impl CandidateOptima {
     fn build(model: &RewardUncertainMdp) -> Result<Self, QueryError> {
         let n = model.num_candidates();
-        let solve = |planner: &mut Planner<'_>,
-                     w: &mut Vec<f64>,
-                     r: usize|
-         -> Result<(Policy, f64, f64), QueryError> {
-            w.iter_mut().for_each(|v| *v = 0.0);
-            w[r] = -1.0;
-            let min = -planner.solve(w)?;
-            w[r] = 1.0;
-            let max = planner.solve(w)?;
+        let solve = |planner: &mut Planner<'_>, r: usize| -> Result<(Policy, f64, f64), QueryError> {
+            let min = -planner.solve_one(r, -1.0)?;
+            let max = planner.solve_one(r, 1.0)?;
             Ok((planner.solution().policy.clone(), max, min))
         };
         // Small models are solved on this thread: handing them to the pool costs more than the
@@ -91,11 +85,11 @@ impl CandidateOptima {
         let solved = if parallel {
             (0..n)
                 .into_par_iter()
-                .map_init(|| (Planner::new(model), vec![0.0; n]), |(planner, w), r| solve(planner, w, r))
+                .map_init(|| Planner::new(model), |planner, r| solve(planner, r))
                 .collect::<Result<Vec<_>, _>>()?
         } else {
-            let (mut planner, mut w) = (Planner::new(model), vec![0.0; n]);
-            (0..n).map(|r| solve(&mut planner, &mut w, r)).collect::<Result<Vec<_>, _>>()?
+            let mut planner = Planner::new(model);
+            (0..n).map(|r| solve(&mut planner, r)).collect::<Result<Vec<_>, _>>()?
         };
         let mut index: std::collections::HashMap<Policy, usize> = std::collections::HashMap::new();
         let mut out = Self {
@@ -356,6 +350,13 @@ impl<'a> Planner<'a> {
     /// policy is then in [`Planner::solution`].
     pub fn solve(&mut self, weights: &[f64]) -> Result<f64, QueryError> {
         self.model.rewards.weighted_sum_into(weights, &mut self.reward)?;
+        Ok(solve_into(&self.model.mdp, &self.reward, &mut self.solution)?)
+    }
+
+    /// Solves for `weight` times candidate `r`'s reward alone (as [`Planner::solve`] with that
+    /// one weight, in time independent of the number of candidates).
+    pub fn solve_one(&mut self, r: usize, weight: f64) -> Result<f64, QueryError> {
+        self.model.rewards.one_into(r, weight, &mut self.reward)?;
         Ok(solve_into(&self.model.mdp, &self.reward, &mut self.solution)?)
     }
 

@@ -9,8 +9,14 @@ use rand::RngExt;
 use crate::heuristics::{BeliefChange, ByBelief, Disagreement, Heuristic, Projection, choose, stream};
 use crate::{TrajectoryContext, TrajectoryError, TrajectoryOptions, TrajectoryQuery, TrajectoryResult};
 
+/// The query's size and belief, and a start state to ask at: checked before any work, so that a
+/// length no start state has fails at once (not after the policy query at 100,000 candidates).
 fn check(context: &TrajectoryContext<'_>, belief: &Belief, k: QuerySize) -> Result<(), TrajectoryError> {
-    Ok(context.model().check_query(belief, k)?)
+    context.model().check_query(belief, k)?;
+    if context.start_states().is_empty() {
+        return Err(TrajectoryError::NoStartState { length: context.length() });
+    }
+    Ok(())
 }
 
 /// A heuristic method end to end: score every start state, ask at the best, score the query.
@@ -100,9 +106,6 @@ pub fn random_query(
 ) -> Result<TrajectoryResult, TrajectoryError> {
     check(context, belief, k)?;
     let starts = context.start_states();
-    if starts.is_empty() {
-        return Err(TrajectoryError::NoStartState { length: context.length() });
-    }
     let mdp = context.model().mdp();
     let mut rng = stream(options.seed, 0);
     let state = starts[rng.random_range(0..starts.len())];

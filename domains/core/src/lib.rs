@@ -107,7 +107,7 @@ pub enum DomainError {
         cells: usize,
     },
     /// A value that is not a finite number.
-    #[error("{what}: {value} is not a finite number")]
+    #[error("{what}: {value:?} is not a finite number")]
     NotFinite {
         /// Where.
         what: String,

@@ -87,3 +87,39 @@ fn case_9_endless_inputs_stop_at_their_limit() {
     let (_, stderr, ok) = evoi(&["elicit", &tabular(), "--resume", "/dev/zero"], b"");
     assert!(!ok && refused(&stderr) && stderr.contains("longer than 1073741824 bytes"), "{stderr}");
 }
+
+#[test]
+fn minor_numbers_in_errors_are_shown_in_their_shortest_form() {
+    // Once 340 characters for -5e-324 (every digit of the decimal expansion).
+    for (flag, says) in [
+        ("--beta=-5e-324", "--beta -5e-324:"),
+        ("--about-equal=-5e-324", "--about-equal -5e-324:"),
+        ("--time-limit=-1e300", "--time-limit -1e300:"),
+    ] {
+        let (_, stderr, ok) = evoi(&["query", &tabular(), "--k", "2", flag], b"");
+        assert!(!ok && refused(&stderr) && stderr.contains(says) && stderr.len() < 160, "{flag}: {stderr}");
+    }
+    let (_, stderr, ok) = evoi(&["elicit", &tabular(), "--k", "2", "--belief", "[-5e-324, 1]"], b"");
+    assert!(!ok && refused(&stderr) && stderr.contains(": -5e-324 is not") && stderr.len() < 160, "{stderr}");
+}
+
+#[test]
+fn minor_a_bidirectional_override_in_a_name_is_shown_escaped() {
+    let text = std::fs::read_to_string(common::example("tabular.toml")).expect("the example");
+    let renamed = text.replace("name = \"speed\"", "name = \"sp\u{202e}eed\"");
+    assert_ne!(renamed, text, "the example names a candidate \"speed\"");
+    let path = std::env::temp_dir().join(format!("evoi-bidi-{}.toml", std::process::id()));
+    std::fs::write(&path, renamed).expect("a temporary file");
+    let file = path.to_str().expect("a UTF-8 path");
+    // In JSON the backslash is itself escaped.
+    for (args, shown) in [
+        (vec!["elicit", file, "--k", "2", "--rounds", "1"], r"sp\u{202e}eed"),
+        (vec!["solve", file], r"sp\u{202e}eed"),
+        (vec!["query", file, "--k", "2", "--format", "json"], r"sp\\u{202e}eed"),
+    ] {
+        let (stdout, stderr, ok) = evoi(&args, b"1\n");
+        assert!(ok, "{args:?}: {stderr}");
+        assert!(!stdout.contains('\u{202e}') && stdout.contains(shown), "{args:?}: {stdout}");
+    }
+    let _ = std::fs::remove_file(&path);
+}

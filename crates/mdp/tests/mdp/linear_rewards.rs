@@ -70,6 +70,19 @@ proptest! {
             let (a, b) = (linear.reward(j), dense.reward(j));
             prop_assert!(a.values().iter().zip(b.values()).all(|(x, y)| close(*x, *y, scale)));
         }
+        // One reward times a weight, bit for bit the weighted sum with that one weight.
+        let mut one = linear.reward(0);
+        for set in [&linear, &dense] {
+            for (j, w) in [(0, 1.0), (n - 1, -1.0), (n / 2, 0.5)] {
+                let mut hot = vec![0.0; n];
+                hot[j] = w;
+                set.one_into(j, w, &mut one).unwrap();
+                let bits = |r: &Reward| r.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                prop_assert_eq!(bits(&one), bits(&set.weighted_sum(&hot).unwrap()));
+            }
+            let past = matches!(set.one_into(n, 1.0, &mut one), Err(MdpError::RewardIndex { .. }));
+            prop_assert!(past);
+        }
         let c: Vec<f64> = (0..n).map(|_| if rng.random_bool(0.3) { 0.0 } else { rng.random_range(0.0..1.0) }).collect();
         let (a, b) = (linear.weighted_sum(&c).unwrap(), dense.weighted_sum(&c).unwrap());
         prop_assert!(a.values().iter().zip(b.values()).all(|(x, y)| close(*x, *y, scale)));
