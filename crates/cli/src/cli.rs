@@ -53,9 +53,16 @@ pub(crate) enum Command {
         /// Worker threads (default: all cores); the results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
-        /// Where simulate.csv and simulate.svg go.
+        /// Where the study's files go: simulate.csv (the rows), simulate-summary.csv (mean
+        /// regret per method and round with its interval), simulate-paired.csv (every two
+        /// methods' paired difference, its interval and signed-rank test) and simulate.svg.
         #[arg(long, default_value = "evoi-simulate")]
         out: PathBuf,
+        /// The 95% intervals: `t` (Student's t over the independent units) or `bootstrap`
+        /// (percentile, 2000 resamples of the units, drawn from --seed). The units are the truth
+        /// candidates when no seed changes a method's sessions, else the sessions.
+        #[arg(long, default_value = "t")]
+        interval: evoi_study::IntervalKind,
         #[command(flatten)]
         method_args: MethodArgs,
     },

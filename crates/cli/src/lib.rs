@@ -9,6 +9,7 @@ mod elicit;
 mod json;
 mod progress;
 mod render;
+mod study;
 
 use std::time::Instant;
 
@@ -23,6 +24,7 @@ pub use render::{
     reward_panels, state_number, state_path,
 };
 pub use render::{draw as draw_panels, draw_plan};
+pub use study::study_summary;
 
 /// A chosen query, and how long choosing and scoring it took.
 #[derive(Debug, Clone)]

@@ -16,7 +16,7 @@ use evoi_cli::{
 };
 use evoi_methods::{Method, QueryKind, Settings, describe_operator};
 use evoi_session::{QueryRecord, Session, SessionSettings, TranscriptFile};
-use evoi_study::{SimulateOptions, check_study_dir, regret_curves, simulate, to_csv, to_svg, write_study};
+use evoi_study::{SimulateOptions, check_study_dir, simulate, summarise, to_csv, to_svg, write_study};
 
 /// Prints an error as its message and causes, one line; a stack backtrace only when
 /// `EVOI_BACKTRACE` is set (not whenever `RUST_BACKTRACE` is, as many machines have it).
@@ -48,6 +48,7 @@ fn run() -> anyhow::Result<()> {
             operator,
             threads,
             out: dir,
+            interval,
             method_args,
         } => {
             let domain = load_domain(&file)?;
@@ -86,7 +87,8 @@ fn run() -> anyhow::Result<()> {
             bar.finish_and_clear();
             let title =
                 format!("{}: regret against answers (k = {k})", domain.name().unwrap_or("simulated users"));
-            write_study(&dir, &to_csv(&rows)?, &to_svg(&rows, &methods, &title)?)?;
+            let summary = summarise(&rows, &options, interval);
+            write_study(&dir, &to_csv(&rows)?, &summary, &to_svg(&summary, &title)?)?;
             for (kind, operator) in &operators {
                 let what = match kind {
                     QueryKind::Policy => "plans",
@@ -98,26 +100,18 @@ fn run() -> anyhow::Result<()> {
                     describe_operator(operator, *kind)
                 )?;
             }
-            // Regret is >= 0; a mean below zero by rounding shows as 0.
-            let optima = domain.model().candidate_optima()?;
-            let shown = |x: f64| optima.shown(x);
-            let rounds = options.session.rounds;
-            writeln!(out, "{:<18} {:>12} {:>18}", "method", "regret at 0", format!("regret after {rounds}"))?;
-            for (m, curve) in regret_curves(&rows, &methods) {
-                let (first, last) = (curve[0], curve[curve.len() - 1]);
-                writeln!(
-                    out,
-                    "{:<18} {:>12.4} {:>10.4} +- {:.4}",
-                    m.name(),
-                    shown(first.0),
-                    shown(last.0),
-                    shown(last.1)
-                )?;
-            }
+            evoi_cli::study_summary(
+                &mut out,
+                &summary,
+                domain.model().candidate_optima()?,
+                options.session.rounds,
+            )?;
             writeln!(
                 out,
-                "Wrote {} and {}",
+                "Wrote {}, {}, {} and {}",
                 dir.join("simulate.csv").display(),
+                dir.join("simulate-summary.csv").display(),
+                dir.join("simulate-paired.csv").display(),
                 dir.join("simulate.svg").display()
             )?;
         }

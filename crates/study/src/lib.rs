@@ -1,7 +1,9 @@
 //! Simulated-user studies (`evoi simulate`): each true candidate in turn answers R rounds of each
 //! method's questions over S seeds, through the elicitation session every front end uses; the
 //! regret of the robot's plan and the belief on the truth are recorded per round, in parallel
-//! and deterministically (the same rows for any number of threads), written as CSV and SVG.
+//! and deterministically (the same rows for any number of threads), written as CSV and SVG,
+//! and summarised over the independent units (the truths when no seed changes a session, else
+//! the sessions) with paired comparisons of every two methods.
 //!
 //! ```
 //! use evoi_methods::Method;
@@ -24,11 +26,20 @@ mod interval;
 mod output;
 mod plot;
 mod run;
+mod stats;
+mod summary;
 
 pub use interval::MeanCi;
-pub use output::{SIMULATE_HEADER, check_study_dir, to_csv, write_study};
-pub use plot::{PALETTE, regret_curves, to_svg};
+pub use output::{
+    PAIRED_HEADER, SIMULATE_HEADER, SUMMARY_HEADER, check_study_dir, paired_csv, summary_csv, to_csv,
+    write_study,
+};
+pub use plot::{PALETTE, to_svg};
 pub use run::{MAX_ROWS, MAX_SESSIONS, MAX_THREADS, SimulateOptions, SimulatedRound, simulate};
+pub use stats::{
+    BOOTSTRAP_RESAMPLES, EXACT_RANKS, Interval, IntervalKind, SignedRank, interval, signed_rank,
+};
+pub use summary::{CurvePoint, PairedPoint, SIGNIFICANCE, Summary, Unit, summarise};
 
 use evoi_methods::Method;
 

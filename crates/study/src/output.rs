@@ -1,16 +1,35 @@
-//! A study's files: the rows as CSV (the csv crate's serde writer, numbers with 9 decimals), and
-//! `simulate.csv` and `simulate.svg` written into a folder, never over a file that is not ours.
+//! A study's files: the rows as CSV (the csv crate's serde writer, numbers with 9 decimals), the
+//! summary's curves and paired comparisons as CSV, and the plot, written into a folder, never
+//! over a file that is not ours.
 
 use std::path::Path;
 
-use crate::{SimulatedRound, StudyError};
+use crate::{SimulatedRound, StudyError, Summary};
 
 /// The CSV header.
 pub const SIMULATE_HEADER: &str = "method,truth,seed,round,regret,belief_on_truth";
+/// The header of the summary's curves: a method's mean regret after `round` answers, its 95%
+/// interval (empty with one unit) of kind `interval` over `units` independent units of `unit`.
+pub const SUMMARY_HEADER: &str = "method,round,mean_regret,lower,upper,interval,unit,units";
+/// The header of the paired comparisons: the regret of `method_a` minus that of `method_b`,
+/// unit by unit, its mean and 95% interval, the Wilcoxon signed-rank p-value over the nonzero
+/// differences, and the method with the lower regret at the 5% level (or `cannot tell`).
+pub const PAIRED_HEADER: &str =
+    "method_a,method_b,round,mean_difference,lower,upper,interval,unit,pairs,nonzero,wilcoxon_p,better";
 
-/// A float as the CSV writes it: 9 decimals.
+/// A float as the CSVs write it: 9 decimals, and 0 without a sign (a mean of zeros that rounding
+/// left at -1e-17 is 0.000000000, not -0.000000000).
+fn decimals(x: f64) -> String {
+    let shown = format!("{x:.9}");
+    match shown.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => shown,
+    }
+}
+
+/// [`decimals`] for serde.
 pub(crate) fn nine_decimals<S: serde::Serializer>(x: &f64, serializer: S) -> Result<S::Ok, S::Error> {
-    serializer.collect_str(&format_args!("{x:.9}"))
+    serializer.collect_str(&decimals(*x))
 }
 
 /// The rows as CSV, numbers with 9 decimals.
@@ -27,12 +46,61 @@ pub fn to_csv(rows: &[SimulatedRound]) -> Result<String, StudyError> {
     Ok(String::from_utf8_lossy(&bytes).into_owned())
 }
 
-/// The files a study writes, and how each of them begins.
-const STUDY_FILES: [(&str, &str); 2] =
-    [("simulate.csv", SIMULATE_HEADER), ("simulate.svg", "<!-- written by evoi simulate -->")];
+fn bounds(b: Option<(f64, f64)>) -> (String, String) {
+    b.map_or((String::new(), String::new()), |(lo, hi)| (decimals(lo), decimals(hi)))
+}
 
-/// Checks, before any work, that `dir` holds no `simulate.csv` or `simulate.svg` that an
-/// earlier `evoi simulate` did not write.
+/// The summary's curves as CSV ([`SUMMARY_HEADER`]).
+pub fn summary_csv(summary: &Summary) -> String {
+    let mut out = format!("{SUMMARY_HEADER}\n");
+    for p in summary.curves.iter().flatten() {
+        let (lo, hi) = bounds(p.regret.bounds);
+        out += &format!(
+            "{},{},{},{lo},{hi},{},{},{}\n",
+            p.method.name(),
+            p.round,
+            decimals(p.regret.mean),
+            summary.kind.name(),
+            p.unit.name(),
+            p.regret.units
+        );
+    }
+    out
+}
+
+/// The paired comparisons as CSV ([`PAIRED_HEADER`]).
+pub fn paired_csv(summary: &Summary) -> String {
+    let mut out = format!("{PAIRED_HEADER}\n");
+    for p in summary.paired.iter().flatten() {
+        let (lo, hi) = bounds(p.difference.bounds);
+        out += &format!(
+            "{},{},{},{},{lo},{hi},{},{},{},{},{:.9},{}\n",
+            p.first.name(),
+            p.second.name(),
+            p.round,
+            decimals(p.difference.mean),
+            summary.kind.name(),
+            p.unit.name(),
+            p.difference.units,
+            p.test.nonzero,
+            p.test.p,
+            p.better().map_or_else(|| "cannot tell".to_string(), |m| m.name())
+        );
+    }
+    out
+}
+
+/// The files a study writes, and how each of them begins.
+const STUDY_FILES: [(&str, &str); 4] = [
+    ("simulate.csv", SIMULATE_HEADER),
+    ("simulate-summary.csv", SUMMARY_HEADER),
+    ("simulate-paired.csv", PAIRED_HEADER),
+    ("simulate.svg", "<!-- written by evoi simulate -->"),
+];
+
+/// Checks, before any work, that `dir` holds none of a study's files (`simulate.csv`,
+/// `simulate-summary.csv`, `simulate-paired.csv`, `simulate.svg`) that an earlier
+/// `evoi simulate` did not write.
 pub fn check_study_dir(dir: &Path) -> Result<(), StudyError> {
     for (name, ours) in STUDY_FILES {
         let path = dir.join(name);
@@ -47,13 +115,15 @@ pub fn check_study_dir(dir: &Path) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// Writes `simulate.csv` and `simulate.svg` into `dir` (checked again, both before either is
-/// written), replacing only files an earlier `evoi simulate` wrote.
-pub fn write_study(dir: &Path, csv: &str, svg: &str) -> Result<(), StudyError> {
+/// Writes a study's four files into `dir` (checked again, all before any is written), replacing
+/// only files an earlier `evoi simulate` wrote: the rows, the summary's curves and paired
+/// comparisons, and the plot.
+pub fn write_study(dir: &Path, rows: &str, summary: &Summary, svg: &str) -> Result<(), StudyError> {
     std::fs::create_dir_all(dir)
         .map_err(|e| StudyError::Write { path: dir.display().to_string(), message: e.to_string() })?;
     check_study_dir(dir)?;
-    for ((name, _), text) in STUDY_FILES.iter().zip([csv, svg]) {
+    let (curves, paired) = (summary_csv(summary), paired_csv(summary));
+    for ((name, _), text) in STUDY_FILES.iter().zip([rows, &curves, &paired, svg]) {
         let path = dir.join(name);
         evoi_io::write_atomic(&path, text.as_bytes())
             .map_err(|e| StudyError::Write { path: path.display().to_string(), message: e.to_string() })?;

@@ -1,28 +1,9 @@
-//! A study's summary: mean regret per method and round with its interval, and their plot.
+//! The plot of a study's summary: mean regret per method and round with its interval, the
+//! legend saying what each method's intervals are over.
 
-use evoi_methods::Method;
 use plotters::prelude::*;
 
-use crate::{MeanCi, SimulatedRound, StudyError};
-
-/// Mean regret and its 95% interval ([`MeanCi`]) per method and round.
-pub fn regret_curves(rows: &[SimulatedRound], methods: &[Method]) -> Vec<(Method, Vec<(f64, f64)>)> {
-    methods
-        .iter()
-        .map(|&m| {
-            let rounds = rows.iter().filter(|r| r.method == m).map(|r| r.round).max().unwrap_or(0);
-            let curve = (0..=rounds)
-                .map(|round| {
-                    let xs: Vec<f64> =
-                        rows.iter().filter(|r| r.method == m && r.round == round).map(|r| r.regret).collect();
-                    let c = MeanCi::of(&xs);
-                    (c.mean, c.ci95)
-                })
-                .collect();
-            (m, curve)
-        })
-        .collect()
-}
+use crate::{StudyError, Summary};
 
 /// The colours of every plot of the workspace, in order (matplotlib's ten).
 pub const PALETTE: [RGBColor; 10] = [
@@ -38,31 +19,52 @@ pub const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
-/// The SVG of regret against rounds: one line per method with its 95% intervals.
-pub fn to_svg(rows: &[SimulatedRound], methods: &[Method], title: &str) -> Result<String, StudyError> {
-    let curves = regret_curves(rows, methods);
+/// The SVG of regret against rounds: one line per method with its 95% intervals, and in the
+/// legend what they are over ("t, 5 truth candidates").
+pub fn to_svg(summary: &Summary, title: &str) -> Result<String, StudyError> {
+    let curves: Vec<Curve> = summary
+        .curves
+        .iter()
+        .filter_map(|c| {
+            let first = c.first()?;
+            let label = format!(
+                "{} (95% {}, {})",
+                first.method.name(),
+                summary.kind.name(),
+                first.unit.count(first.regret.units)
+            );
+            Some((label, c.iter().map(|p| (p.regret.mean, p.regret.bounds)).collect()))
+        })
+        .collect();
     let rounds = curves.iter().map(|(_, c)| c.len()).max().unwrap_or(1).max(2) - 1;
-    let top =
-        curves.iter().flat_map(|(_, c)| c.iter().map(|(m, ci)| m + ci)).fold(0.0f64, f64::max).max(1e-9)
-            * 1.1;
+    let top = curves
+        .iter()
+        .flat_map(|(_, c)| c.iter().map(|(m, b)| b.map_or(*m, |(_, hi)| hi)))
+        .fold(0.0f64, f64::max)
+        .max(1e-9)
+        * 1.1;
     let mut svg = String::new();
     draw(&mut svg, &curves, rounds, top, title).map_err(|e| StudyError::Plot(e.to_string()))?;
     Ok(svg.replacen("<svg ", "<!-- written by evoi simulate -->\n<svg ", 1))
 }
 
-type Curves = [(Method, Vec<(f64, f64)>)];
+/// A method's label and, per round, its mean and interval.
+type Curve = (String, Vec<(f64, Option<(f64, f64)>)>);
 
 fn draw(
     svg: &mut String,
-    curves: &Curves,
+    curves: &[Curve],
     rounds: usize,
     top: f64,
     title: &str,
 ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     {
-        let root = SVGBackend::with_string(svg, (760, 480)).into_drawing_area();
+        // The legend gets rows of its own under the chart: it never covers data.
+        let legend_height = 28 + 20 * curves.len() as u32;
+        let root = SVGBackend::with_string(svg, (760, 460 + legend_height)).into_drawing_area();
         root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root)
+        let (plot, legend) = root.split_vertically(460);
+        let mut chart = ChartBuilder::on(&plot)
             .caption(title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(36)
@@ -78,25 +80,27 @@ fn draw(
             .draw()?;
         // Methods are set a little apart along x, so that equal curves stay visible.
         let spread = 0.12 / curves.len().max(1) as f64;
-        for (i, (method, curve)) in curves.iter().enumerate() {
+        let font = ("sans-serif", 13).into_font();
+        legend.draw(&Text::new(
+            "Bars: 95% intervals of the mean over independent units (truths when no seed changes a session)",
+            (76, 4),
+            font.clone(),
+        ))?;
+        for (i, (label, curve)) in curves.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
             let dx = (i as f64 - (curves.len() as f64 - 1.0) / 2.0) * spread;
             let points: Vec<(f64, f64)> =
                 curve.iter().enumerate().map(|(r, (m, _))| (r as f64 + dx, *m)).collect();
-            chart
-                .draw_series(LineSeries::new(points, colour.stroke_width(2)))?
-                .label(method.name())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2)));
-            chart.draw_series(curve.iter().enumerate().map(|(r, (m, ci))| {
-                ErrorBar::new_vertical(r as f64 + dx, (m - ci).max(0.0), *m, m + ci, colour.filled(), 6)
+            chart.draw_series(LineSeries::new(points, colour.stroke_width(2)))?;
+            // One unit gives no interval, and no bar.
+            chart.draw_series(curve.iter().enumerate().filter_map(|(r, (m, b))| {
+                let (lo, hi) = (*b)?;
+                Some(ErrorBar::new_vertical(r as f64 + dx, lo.max(0.0), *m, hi, colour.filled(), 6))
             }))?;
+            let y = 26 + 20 * i as i32;
+            legend.draw(&PathElement::new(vec![(76, y + 7), (100, y + 7)], colour.stroke_width(2)))?;
+            legend.draw(&Text::new(label.as_str(), (108, y), font.clone()))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .draw()?;
         root.present()?;
     }
     Ok(())

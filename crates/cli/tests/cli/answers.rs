@@ -317,14 +317,13 @@ fn simulate_is_thread_independent_and_starts_at_the_prior_plans_regret() {
     for (out, threads) in [(&one, "1"), (&two, "2")] {
         let a = args(out, threads);
         let (stdout, stderr, ok) = evoi(&a.iter().map(String::as_str).collect::<Vec<_>>(), "");
-        assert!(ok && stdout.contains("regret after 3"), "{stderr}{stdout}");
+        assert!(ok && stdout.contains("after 3") && stdout.contains("15 sessions"), "{stderr}{stdout}");
     }
     let csv = std::fs::read_to_string(one.join("simulate.csv")).unwrap();
-    assert_eq!(csv, std::fs::read_to_string(two.join("simulate.csv")).unwrap(), "1 and 2 threads");
-    assert_eq!(
-        std::fs::read_to_string(one.join("simulate.svg")).unwrap(),
-        std::fs::read_to_string(two.join("simulate.svg")).unwrap()
-    );
+    for name in ["simulate.csv", "simulate-summary.csv", "simulate-paired.csv", "simulate.svg"] {
+        let text = std::fs::read_to_string(one.join(name)).unwrap();
+        assert_eq!(text, std::fs::read_to_string(two.join(name)).unwrap(), "{name}: 1 and 2 threads");
+    }
     // 2 methods x 5 candidates x 3 seeds x (1 + 3 rounds).
     assert_eq!(csv.lines().count(), 1 + 2 * 5 * 3 * 4);
     let domain = load(&file).unwrap();
