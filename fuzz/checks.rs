@@ -75,6 +75,8 @@ pub(crate) fn json_round_trip(data: &[u8]) {
         seconds: 0.0,
         epu_upper_bound: None,
         relative_gap: None,
+        evoi_upper_bound: Some(get(6)),
+        certified_fraction: None,
         steps: None,
     };
     let text = serde_json::to_string(&q).expect("serialises");

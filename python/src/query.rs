@@ -112,6 +112,12 @@ pub(crate) struct QueryResult {
     epu_upper_bound: Option<f64>,
     /// (epu_upper_bound - epu) / max(|epu_upper_bound|, |epu|).
     relative_gap: Option<f64>,
+    /// epu_upper_bound - value_without_asking: no policy query of at most k options has a
+    /// higher EVOI.
+    evoi_upper_bound: Option<f64>,
+    /// evoi / evoi_upper_bound: the certified fraction of the best achievable EVOI (1 when no
+    /// query is worth asking); never above the true fraction.
+    certified_fraction: Option<f64>,
     /// Greedy with every step exact: EUS >= greedy_bound * optimal EUS.
     greedy_bound: Option<f64>,
     /// Trajectory methods: the heuristic's value at the chosen start state.
@@ -171,6 +177,8 @@ impl QueryResult {
             value_without_asking: r.value_without_asking,
             epu_upper_bound: r.epu_upper_bound,
             relative_gap: r.relative_gap(),
+            evoi_upper_bound: r.evoi_upper_bound(),
+            certified_fraction: r.certified_fraction(),
             greedy_bound: r.greedy_bound,
             heuristic: None,
             statuses: r.statuses.iter().map(|s| s.name().to_string()).collect(),

@@ -225,6 +225,15 @@ fn run() -> anyhow::Result<()> {
                             r.num_options()
                         )?;
                     }
+                    if let (Some(bound), Some(fraction)) = (r.evoi_upper_bound(), r.certified_fraction()) {
+                        writeln!(
+                            out,
+                            "This question is worth {:.6} to the robot; no question of {} options is worth more than {bound:.6}, so it gets at least {:.1}% of the best.",
+                            r.evoi,
+                            r.num_options(),
+                            100.0 * fraction
+                        )?;
+                    }
                 }
             }
         }

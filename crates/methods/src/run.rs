@@ -159,6 +159,22 @@ impl MethodResult {
     pub fn relative_gap(&self) -> Option<f64> {
         self.epu_upper_bound.map(|b| evoi_policy_query::relative_gap(b, self.epu))
     }
+
+    /// The EPU bound in EVOI units: no policy query of at most k options has an EVOI above
+    /// `epu_upper_bound - value_without_asking` (at least this query's EVOI).
+    pub fn evoi_upper_bound(&self) -> Option<f64> {
+        self.epu_upper_bound.map(|b| (b - self.value_without_asking).max(self.evoi))
+    }
+
+    /// The certified fraction of the best achievable EVOI this query gets, `evoi /
+    /// evoi_upper_bound` in [0, 1]: never above the true fraction against the optimal query,
+    /// since the bound is at least the optimum's EVOI. 1 when no query is worth asking (a bound
+    /// within rounding of 0, 1e-12 of the values' scale).
+    pub fn certified_fraction(&self) -> Option<f64> {
+        let bound = self.evoi_upper_bound()?;
+        let zero = 1e-12 * self.value_without_asking.abs().max(self.epu.abs());
+        Some(if bound <= zero { 1.0 } else { (self.evoi / bound).clamp(0.0, 1.0) })
+    }
 }
 
 /// Runs methods on one model. What does not depend on the belief (each candidate's optimum,

@@ -62,6 +62,12 @@ pub struct QueryRecord {
     /// (epu_upper_bound - epu) / max(|epu_upper_bound|, |epu|): 0 when the query is certified
     /// optimal.
     pub relative_gap: Option<f64>,
+    /// The bound in EVOI units: no policy query of at most k options has a higher EVOI
+    /// (`epu_upper_bound - value_without_asking`).
+    pub evoi_upper_bound: Option<f64>,
+    /// `evoi / evoi_upper_bound`: the certified fraction of the best achievable EVOI this
+    /// query gets (1 when no query is worth asking).
+    pub certified_fraction: Option<f64>,
     /// Greedy-based methods: the steps after the first, with their bounds.
     pub steps: Option<Vec<StepRecord>>,
 }
@@ -216,6 +222,8 @@ impl QueryRecord {
             seconds,
             epu_upper_bound: result.epu_upper_bound,
             relative_gap: result.relative_gap(),
+            evoi_upper_bound: result.evoi_upper_bound(),
+            certified_fraction: result.certified_fraction(),
             steps,
         })
     }

@@ -75,8 +75,11 @@ impl PairedPoint {
     /// The method with the lower regret when the test rejects "no difference" at
     /// [`SIGNIFICANCE`], or `None`: the data cannot tell.
     pub fn better(&self) -> Option<Method> {
-        (self.test.p < SIGNIFICANCE && self.test.lean != 0.0)
-            .then_some(if self.test.lean < 0.0 { self.first } else { self.second })
+        (self.test.p < SIGNIFICANCE && self.test.lean != 0.0).then_some(if self.test.lean < 0.0 {
+            self.first
+        } else {
+            self.second
+        })
     }
 }
 
