@@ -35,7 +35,16 @@ def test_query_equals_cli_json(cli, file, method):
     assert got.num_options == len(expected["options"])
     # The JSON holds every float exactly (shortest round-trip form): equal to the last bit.
     np.testing.assert_array_equal(got.responses, np.array(expected["responses"]))
-    for field in ("eus", "epu", "evoi", "value_without_asking", "epu_upper_bound", "relative_gap"):
+    for field in (
+        "eus",
+        "epu",
+        "evoi",
+        "value_without_asking",
+        "epu_upper_bound",
+        "relative_gap",
+        "evoi_upper_bound",
+        "certified_fraction",
+    ):
         assert getattr(got, field) == expected[field], field
     np.testing.assert_array_equal(expected["belief"], model.prior)
     if got.kind == "policy":

@@ -66,7 +66,8 @@ def test_every_front_end_asks_the_same_question(cli, domain, method, operator):
     for got in (asked, queried):
         assert (got.method, got.kind, got.num_options) == (printed["method"], printed["kind"], printed["k"])
         np.testing.assert_array_equal(got.responses, responses)
-        for field in ("eus", "epu", "evoi", "value_without_asking", "epu_upper_bound", "fewer_note"):
+        fields = ("eus", "epu", "evoi", "value_without_asking", "epu_upper_bound", "fewer_note")
+        for field in fields + ("evoi_upper_bound", "certified_fraction"):
             assert getattr(got, field) == printed[field], field
         assert got.operator == printed["operator"]["description"]
         assert got.about_equal_threshold == printed["operator"]["about_equal_threshold"]

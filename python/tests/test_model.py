@@ -130,6 +130,9 @@ def test_query_math_matches_the_methods():
     assert (st.epu, st.evoi, st.value_without_asking) == (t.epu, t.evoi, t.value_without_asking)
     assert q.value_without_asking == model.solve()[1]
     assert q.epu <= q.epu_upper_bound and q.relative_gap >= 0
+    # The bound in EVOI units, and the certified fraction of the best EVOI.
+    assert q.evoi_upper_bound == max(q.epu_upper_bound - q.value_without_asking, q.evoi)
+    assert q.certified_fraction == q.evoi / q.evoi_upper_bound and 0 <= q.certified_fraction <= 1
 
 
 def test_generator_parameters():
