@@ -157,6 +157,7 @@ impl Model {
                 .with_grid(Geometry { width, height }, moves)
                 .map_err(|e| invalid(format!("grid: {e}")))?;
         }
+        let domain = py.detach(|| domain.check_plan_lengths()).map_err(|e| invalid(e.to_string()))?;
         Ok(Self::from_domain(domain, Layout::None))
     }
 

@@ -189,3 +189,15 @@ def test_an_answer_is_an_int_not_a_bool():
     with pytest.raises(evoi.InvalidInputError, match="expected an option's index"):
         session.answer("1")
     assert session.rounds == []
+
+
+def test_a_world_whose_best_plan_takes_millions_of_steps_is_refused():
+    # At state 0 the first action stays with probability 1 - 1e-7, and candidate 0 is paid for
+    # staying: its best plan takes 1e7 steps on average.
+    p = np.zeros((2, 2, 2))
+    p[0, 0] = [1.0 - 1e-7, 1e-7]
+    p[0, 1, 1] = 1.0
+    with pytest.raises(evoi.InvalidInputError, match=r"best plan takes 1\.000e7 steps .* state 0 \(taking \"action 0\"\)"):
+        evoi.Model(p, np.array([[1.0, 0.0], [-1.0, 0.0]]), terminal=[1])
+    # A discount bounds every episode: the same world loads.
+    evoi.Model(p, np.array([[1.0, 0.0], [-1.0, 0.0]]), terminal=[1], gamma=0.99)

@@ -69,6 +69,8 @@ pub struct CandidateOptima {
     min: Vec<f64>,
     /// `values[i * n + r]` = V_r of the distinct optimum i.
     values: Vec<f64>,
+    /// `steps[i]`: the distinct optimum i's expected steps from the start.
+    steps: Vec<f64>,
 }
 
 impl CandidateOptima {
@@ -99,6 +101,7 @@ impl CandidateOptima {
             max: Vec::with_capacity(n),
             min: Vec::with_capacity(n),
             values: Vec::new(),
+            steps: Vec::new(),
         };
         for (policy, max, min) in solved {
             let next = out.distinct.len();
@@ -110,9 +113,9 @@ impl CandidateOptima {
             out.max.push(max);
             out.min.push(min);
         }
-        let evaluate = |x: &mut Occupancy, policy: &Policy| -> Result<Vec<f64>, QueryError> {
+        let evaluate = |x: &mut Occupancy, policy: &Policy| -> Result<(Vec<f64>, f64), QueryError> {
             occupancy_into(&model.mdp, policy, x)?;
-            Ok(model.rewards.values(x)?)
+            Ok((model.rewards.values(x)?, x.values().iter().sum()))
         };
         let rows = if parallel {
             out.distinct.par_iter().map_init(Occupancy::empty, evaluate).collect::<Result<Vec<_>, _>>()?
@@ -120,7 +123,11 @@ impl CandidateOptima {
             let mut x = Occupancy::empty();
             out.distinct.iter().map(|p| evaluate(&mut x, p)).collect::<Result<Vec<_>, _>>()?
         };
-        out.values = rows.concat();
+        out.values = Vec::with_capacity(rows.len() * n);
+        for (values, steps) in rows {
+            out.values.extend(values);
+            out.steps.push(steps);
+        }
         Ok(out)
     }
 
@@ -142,6 +149,20 @@ impl CandidateOptima {
     /// min over policies of V_r^pi, for every r.
     pub fn min_values(&self) -> &[f64] {
         &self.min
+    }
+
+    /// The expected number of steps of the distinct optimum `i` from the start distribution
+    /// (its occupancy's total: discounted for a discounted model).
+    pub fn expected_steps(&self, i: usize) -> f64 {
+        self.steps[i]
+    }
+
+    /// The candidate whose optimum takes the most expected steps (the first such), with them.
+    pub fn longest_optimum(&self) -> (usize, f64) {
+        (0..self.n).fold((0, f64::NEG_INFINITY), |best, r| {
+            let steps = self.steps[self.optimum[r]];
+            if steps > best.1 { (r, steps) } else { best }
+        })
     }
 
     /// V_r of the distinct optimum `i` ([`CandidateOptima::distinct_policies`]) for every r.

@@ -42,6 +42,9 @@ use evoi_grid::Geometry;
 use evoi_mdp::{DiscreteDistance, StateDistance, StateId};
 use evoi_query::RewardUncertainMdp;
 
+mod lengths;
+pub use lengths::MAX_PLAN_STEPS;
+
 pub use paths::{likely_path, same_path_notes, start_state, state_number};
 
 /// What can be wrong with a domain's parts.
@@ -105,6 +108,25 @@ pub enum DomainError {
         cell: usize,
         /// The grid's cells.
         cells: usize,
+    },
+    /// An undiscounted world in which a candidate's best plan takes too long on average.
+    #[error(
+        "candidate {candidate:?}'s best plan takes {steps:.3e} steps on average before the episode ends, more \
+         than the {max:e} allowed: it stays at {place} (taking {action:?}) as long as it can, and only chance \
+         ends the episode, so values grow with its length and mean little. Use a discount < 1 (criterion = \
+         \"discounted\"), a step cost (a negative reward on every cell), or less noise"
+    )]
+    LongPlan {
+        /// The candidate.
+        candidate: String,
+        /// Its optimal plan's expected steps from the start.
+        steps: f64,
+        /// The state or cell that plan visits most.
+        place: String,
+        /// Its action there.
+        action: String,
+        /// The limit, [`MAX_PLAN_STEPS`].
+        max: f64,
     },
     /// A value that is not a finite number.
     #[error("{what}: {value:?} is not a finite number")]

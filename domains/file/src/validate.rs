@@ -214,7 +214,7 @@ impl Validator<'_> {
         if !features.is_empty() {
             domain = domain.with_features(features).map_err(|e| self.model(e))?;
         }
-        Ok(domain)
+        domain.check_plan_lengths().map_err(|e| self.model(e))
     }
 
     pub(crate) fn cell(

@@ -2,5 +2,6 @@
 //! so that the suite links fewer executables.
 
 mod adversarial;
+mod episodes;
 mod files;
 mod sampled;
