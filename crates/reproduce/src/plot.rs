@@ -67,8 +67,8 @@ pub fn plot(dir: &Path, figure: Figure, rows: &[SummaryRow]) -> anyhow::Result<(
     let w = panel_width * columns as u32;
     let shown: Vec<Variant> =
         figure.methods().iter().copied().filter(|m| rows.iter().any(|r| r.variant == *m)).collect();
-    let per_row = (w / LEGEND_ENTRY).max(1) as usize;
-    let legend_height = LEGEND_ROW * shown.len().div_ceil(per_row) as u32 + 8;
+    let per_row = legend_per_row(w);
+    let legend_height = legend_height(shown.len(), per_row);
     let h = 330 * panel_rows as u32 + 40 + legend_height;
     let mut svg = String::new();
     {
@@ -76,7 +76,8 @@ pub fn plot(dir: &Path, figure: Figure, rows: &[SummaryRow]) -> anyhow::Result<(
         root.fill(&WHITE)?;
         let (title, rest) = root.split_vertically(40);
         let (legend, body) = rest.split_vertically(legend_height);
-        draw_legend(&legend, &shown, per_row)?;
+        let entries: Vec<(String, RGBColor)> = shown.iter().map(|&v| (v.name(), color(v))).collect();
+        draw_legend(&legend, &entries, per_row)?;
         let name = match figure {
             Figure::Fig3 => "Figure 3: policy queries, rock collection",
             Figure::Fig5 => "Figure 5: EVOI, rock collection",
@@ -101,21 +102,32 @@ pub fn plot(dir: &Path, figure: Figure, rows: &[SummaryRow]) -> anyhow::Result<(
     Ok(write_atomic(&dir.join(format!("{}.svg", figure.stem())), svg.as_bytes())?)
 }
 
-/// One legend for the whole figure, in rows of `per_row` entries above the panels.
-fn draw_legend<DB: DrawingBackend>(
+/// The height of a legend of `entries` in rows of `per_row`.
+pub(crate) fn legend_height(entries: usize, per_row: usize) -> u32 {
+    LEGEND_ROW * entries.div_ceil(per_row.max(1)) as u32 + 8
+}
+
+/// Legend entries that fit in a row of `width` pixels.
+pub(crate) fn legend_per_row(width: u32) -> usize {
+    (width / LEGEND_ENTRY).max(1) as usize
+}
+
+/// One legend for the whole figure, in rows of `per_row` entries (name and colour) above the
+/// panels.
+pub(crate) fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
-    shown: &[Variant],
+    entries: &[(String, RGBColor)],
     per_row: usize,
 ) -> anyhow::Result<()>
 where
     DB::ErrorType: 'static,
 {
     let font = ("sans-serif", 13).into_font();
-    for (i, &variant) in shown.iter().enumerate() {
+    for (i, (name, colour)) in entries.iter().enumerate() {
         let x = 12 + (i % per_row) as i32 * LEGEND_ENTRY as i32;
         let y = 4 + (i / per_row) as i32 * LEGEND_ROW as i32;
-        area.draw(&Rectangle::new([(x, y + 3), (x + 12, y + 15)], color(variant).filled()))?;
-        area.draw(&Text::new(variant.name(), (x + 18, y + 2), font.clone()))?;
+        area.draw(&Rectangle::new([(x, y + 3), (x + 12, y + 15)], colour.filled()))?;
+        area.draw(&Text::new(name.as_str(), (x + 18, y + 2), font.clone()))?;
     }
     Ok(())
 }
