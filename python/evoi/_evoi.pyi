@@ -236,8 +236,8 @@ class QueryResult:
     higher EPU."""
     relative_gap: Optional[float]
     evoi_upper_bound: Optional[float]
-    """epu_upper_bound - value_without_asking: no policy query of at most k options has a higher
-    EVOI."""
+    """epu_upper_bound - value_without_asking (at least evoi): no policy query of at most k
+    options has a higher EVOI."""
     certified_fraction: Optional[float]
     """evoi / evoi_upper_bound in [0, 1]: at least this fraction of the best achievable EVOI (1
     when no query is worth asking); never above the true fraction."""

@@ -112,8 +112,8 @@ pub(crate) struct QueryResult {
     epu_upper_bound: Option<f64>,
     /// (epu_upper_bound - epu) / max(|epu_upper_bound|, |epu|).
     relative_gap: Option<f64>,
-    /// epu_upper_bound - value_without_asking: no policy query of at most k options has a
-    /// higher EVOI.
+    /// epu_upper_bound - value_without_asking (at least evoi): no policy query of at most k
+    /// options has a higher EVOI.
     evoi_upper_bound: Option<f64>,
     /// evoi / evoi_upper_bound: the certified fraction of the best achievable EVOI (1 when no
     /// query is worth asking); never above the true fraction.

@@ -228,10 +228,11 @@ fn run() -> anyhow::Result<()> {
                     if let (Some(bound), Some(fraction)) = (r.evoi_upper_bound(), r.certified_fraction()) {
                         writeln!(
                             out,
-                            "This question is worth {:.6} to the robot; no question of {} options is worth more than {bound:.6}, so it gets at least {:.1}% of the best.",
+                            "This question is worth {:.6} to the robot; no question of at most {} options is worth more than {bound:.6}, so it gets at least {:.1}% of the best.",
                             r.evoi,
-                            r.num_options(),
-                            100.0 * fraction
+                            r.asked_for,
+                            // Rounded down: a guarantee is never shown above what holds.
+                            (1000.0 * fraction).floor() / 10.0
                         )?;
                     }
                 }

@@ -108,7 +108,7 @@ pub(crate) fn plot(dir: &Path, rows: &[SummaryRow]) -> anyhow::Result<()> {
 }
 
 /// Tick values for a log axis over [lo, hi]: the powers of ten inside it when there are at least
-/// three, else 1, 2 and 5 times them (a range of more than a factor of 2.5 has two of those),
+/// three, else 1, 2 and 5 times them (a range of more than a factor of 5 has two of those),
 /// else the ends of the range.
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     let inside = |mantissas: &[f64]| -> Vec<f64> {

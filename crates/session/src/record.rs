@@ -63,7 +63,7 @@ pub struct QueryRecord {
     /// optimal.
     pub relative_gap: Option<f64>,
     /// The bound in EVOI units: no policy query of at most k options has a higher EVOI
-    /// (`epu_upper_bound - value_without_asking`).
+    /// (`epu_upper_bound - value_without_asking`, and at least `evoi`).
     pub evoi_upper_bound: Option<f64>,
     /// `evoi / evoi_upper_bound`: the certified fraction of the best achievable EVOI this
     /// query gets (1 when no query is worth asking).

@@ -73,8 +73,14 @@ pub fn simulate(
             "candidate {t} is the truth, but the domain has {n} candidates (0-based)"
         )));
     }
-    if options.methods.is_empty() || options.seeds == 0 || options.session.rounds == 0 {
-        return Err(StudyError::Options("a study needs at least one method, one seed and one round".into()));
+    if options.methods.is_empty()
+        || options.truths.is_empty()
+        || options.seeds == 0
+        || options.session.rounds == 0
+    {
+        return Err(StudyError::Options(
+            "a study needs at least one method, one truth, one seed and one round".into(),
+        ));
     }
     let sessions = options.sessions();
     if sessions > MAX_SESSIONS as u128 || !(1..=MAX_THREADS).contains(&threads) {

@@ -116,6 +116,9 @@ impl Sessions {
 fn sessions(rows: &[SimulatedRound], options: &SimulateOptions) -> Vec<Sessions> {
     let per_session = options.session.rounds + 1;
     let per_method = options.truths.len() * options.seeds * per_session;
+    if per_method == 0 {
+        return Vec::new();
+    }
     rows.chunks(per_method)
         .map(|method| {
             let regret: Vec<Vec<Vec<f64>>> = method
@@ -140,7 +143,8 @@ fn sessions(rows: &[SimulatedRound], options: &SimulateOptions) -> Vec<Sessions>
         .collect()
 }
 
-/// The summary of a study's rows: intervals of `kind` over each method's independent units, and
+/// The summary of a study's rows (as [`crate::simulate`] returns them for `options`): intervals
+/// of `kind` over each method's independent units, and
 /// the paired comparison of every two methods. Bootstrap draws come from ChaCha8 streams of
 /// `options.seed`, one per (method or pair, round), so the summary is the same at any thread
 /// count.

@@ -173,3 +173,14 @@ fn the_paired_test_cannot_tell_a_method_from_itself_and_finds_greedy_better_than
     assert_eq!(p.better(), Some(Method::Greedy), "{p:?}");
     assert!(p.difference.bounds.unwrap().1 < 0.0, "{p:?}");
 }
+
+#[test]
+fn a_study_without_truths_is_refused_and_an_empty_summary_is_empty() {
+    let domain = rock();
+    let (_, mut options) = study(&domain, &[Method::Greedy], 1, None);
+    options.truths.clear();
+    let e = simulate(&domain, &options, 1, &|| ()).expect_err("no truth").to_string();
+    assert!(e.contains("at least one method, one truth"), "{e}");
+    let s = summarise(&[], &options, IntervalKind::StudentT);
+    assert!(s.curves.is_empty() && s.paired.is_empty());
+}
