@@ -24,10 +24,19 @@ impl MeanCi {
         if xs.is_empty() {
             return Self { mean: 0.0, ci95: 0.0 };
         }
-        let n = xs.len() as f64;
-        let mean = xs.iter().sum::<f64>() / n;
-        let var =
-            if xs.len() > 1 { xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
-        Self { mean, ci95: Self::Z95 * var.sqrt() / n.sqrt() }
+        let (mean, sd) = mean_sd(xs);
+        Self { mean, ci95: Self::Z95 * sd / (xs.len() as f64).sqrt() }
     }
+}
+
+/// The mean of `xs` and their sample standard deviation (0 for fewer than two values; both 0 for
+/// none): the one place the workspace's intervals compute them.
+pub(crate) fn mean_sd(xs: &[f64]) -> (f64, f64) {
+    if xs.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let var = if xs.len() > 1 { xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) } else { 0.0 };
+    (mean, var.sqrt())
 }

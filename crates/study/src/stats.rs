@@ -5,6 +5,8 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 
+use crate::interval::mean_sd;
+
 /// How an interval is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum IntervalKind {
@@ -57,14 +59,13 @@ pub struct Interval {
 /// bootstrap's stream (unused by the t interval).
 pub fn interval(xs: &[f64], kind: IntervalKind, seed: u64) -> Interval {
     let units = xs.len();
-    let mean = if units == 0 { 0.0 } else { xs.iter().sum::<f64>() / units as f64 };
+    let (mean, sd) = mean_sd(xs);
     if units < 2 {
         return Interval { mean, bounds: None, units };
     }
     let bounds = match kind {
         IntervalKind::StudentT => {
             let n = units as f64;
-            let sd = (xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
             let t = StudentsT::new(0.0, 1.0, n - 1.0).map_or(f64::NAN, |d| d.inverse_cdf(0.975));
             let half = t * sd / n.sqrt();
             (mean - half, mean + half)

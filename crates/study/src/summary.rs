@@ -3,6 +3,7 @@
 //! test. A truth's sessions that every seed repeats count once.
 
 use evoi_methods::Method;
+use evoi_query::derived_seed;
 
 use crate::stats::{Interval, IntervalKind, SignedRank, interval, signed_rank};
 use crate::{SimulateOptions, SimulatedRound};
@@ -153,9 +154,8 @@ pub fn summarise(rows: &[SimulatedRound], options: &SimulateOptions, kind: Inter
     let rounds = options.session.rounds;
     // Differences within 1e-12 of the largest regret count as ties at 0.
     let zero = 1e-12 * rows.iter().fold(0.0f64, |m, r| m.max(r.regret.abs()));
-    let stream = |slot: usize, round: usize| {
-        options.seed ^ ((slot as u64) << 32 | round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-    };
+    let stream =
+        |slot: usize, round: usize| derived_seed(derived_seed(options.seed, slot as u64), round as u64);
     let curves = methods
         .iter()
         .zip(&options.methods)
