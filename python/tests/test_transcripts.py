@@ -54,7 +54,8 @@ def test_a_python_transcript_resumes_at_the_terminal_and_in_the_browser_server(t
     nxt = session.question()
     text = run_evoi("elicit", ROCK, "--resume", saved, "--transcript", tmp_path / "on.json", stdin="1\nq\n")
     assert "Resumed after 2 answered rounds." in text
-    assert f"== Round 3: EVOI {nxt.evoi:.4f}" in text
+    # Its worth in four significant digits, as the terminal writes it.
+    assert f"== Round 3 ==\nThis question is worth {nxt.evoi:#.4g} to the robot" in text
     on = json.loads((tmp_path / "on.json").read_text())
     assert len(on["rounds"]) == 3 and on["rounds"][2]["query"]["evoi"] == nxt.evoi
     session.answer(0)

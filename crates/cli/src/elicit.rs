@@ -79,9 +79,7 @@ impl<R: BufRead, W: Write> Operator<R, W> {
     }
 }
 
-const NUMBERS: &str = "(EVOI: how much the robot expects its plan to gain from your answer.\n \
-     EPU: what it expects its plan to be worth after the answer.\n \
-     Value without asking: what its plan is worth now. All are expected under its belief.)";
+const NUMBERS: &str = "(Its worth is the EVOI: the gain the robot expects in its plan's value from your answer; the worth after the answer is the EPU. Both are expected under its belief.)";
 
 /// Runs the elicitation loop on `session` until it stops, writing what a person sees to `out`
 /// and the transcript to `file` after every round (and after an undo).
@@ -136,11 +134,12 @@ pub fn elicit<R: BufRead, W: Write>(
         let r = &question.result;
         writeln!(
             out,
-            "\n== Round {}: EVOI {:.4} (EPU {:.4}, value without asking {:.4})",
-            question.round, r.evoi, r.epu, r.value_without_asking
+            "\n== Round {} ==\n{}",
+            question.round,
+            wrap(&question.worth(), style.width.max(40), "")
         )?;
         if !explained {
-            writeln!(out, "{NUMBERS}")?;
+            writeln!(out, "{}", wrap(NUMBERS, style.width.max(40), " "))?;
             let operator =
                 format!("(These numbers are for {}.)", describe_operator(&r.operator, question.kind()));
             writeln!(out, "{}", wrap(&operator, style.width.max(40), " "))?;

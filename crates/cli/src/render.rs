@@ -1,6 +1,7 @@
 //! The query as text for a person: plans drawn along their most likely paths, trajectories
-//! drawn cell by cell on the grid with their steps in order and a legend, wrapped to the
-//! terminal's width and optionally coloured, and beliefs as names with probabilities.
+//! drawn cell by cell on the grid with their steps in order and their moves in words (slips
+//! named), cells marked by feature, a legend, wrapped to the terminal's width and optionally
+//! coloured, and beliefs as names with probabilities.
 
 use evoi_domain::Domain;
 use evoi_grid::{Cell, DrawOptions, render_panels_with};
@@ -10,8 +11,8 @@ use evoi_query::Belief;
 
 use evoi_methods::MethodResult;
 
-use evoi_domain::same_path_notes;
 pub use evoi_domain::{likely_path, state_number};
+use evoi_domain::{move_words, plan_notes, repeat_note};
 
 /// Paths longer than this many states are written as their first states and their last.
 pub const PATH_SHOWN: usize = 40;
@@ -28,9 +29,9 @@ pub fn state_path(mdp: &Mdp, path: &[StateId]) -> String {
     format!("{} -> ... ({} more) -> {last}", head.join(" -> "), path.len() - PATH_SHOWN)
 }
 
-/// [`same_path_notes`] as lines under a drawing.
-fn same_path_note(paths: &[Vec<StateId>]) -> String {
-    same_path_notes(paths).into_iter().map(|n| n + "\n").collect()
+/// [`plan_notes`] as lines under a drawing, wrapped to `width`.
+fn plan_note_lines(mdp: &Mdp, paths: &[Vec<StateId>], width: usize) -> String {
+    plan_notes(mdp, paths).into_iter().map(|n| wrap(&n, width.max(40), "  ") + "\n").collect()
 }
 
 /// How drawings are laid out for the terminal at hand.
@@ -68,21 +69,39 @@ impl Style {
     }
 }
 
-/// What the marks of a drawing mean, entry by entry.
-pub const LEGEND: [&str; 5] = [
+/// What the marks of a drawing mean, entry by entry, but for the cells' own marks
+/// ([`evoi_domain::CellMarks::legend`]), which come between the first two and the rest.
+pub const LEGEND: [&str; 4] = [
     "S start",
     "# the episode ends there",
-    "+ some candidate rewards the cell",
-    "- candidates only penalise it",
-    "1-9 then a-z: the path's steps in order (a cell shows the last step that enters it)",
+    "1-9 then a-z: the path's steps in order",
+    "& a cell the path enters more than once (its steps are listed under the drawing)",
 ];
 
-/// The legend, wrapped to `width` between entries (and within an entry only when it is wider
-/// than a line).
-pub fn legend(width: usize) -> String {
+/// The legend of `drawing`, a drawing of `domain`: the entries of [`LEGEND`] and of the cells'
+/// marks whose mark shows on one of its grid rows (the steps' entry always).
+pub fn legend_entries(domain: &Domain, drawing: &str) -> Vec<String> {
+    let rows: Vec<&str> = drawing.lines().filter(|l| l.starts_with('|')).collect();
+    let shows = |entry: &String| {
+        let mark = entry.chars().next().unwrap_or(' ');
+        entry == LEGEND[2] || rows.iter().any(|r| r.contains(mark))
+    };
+    let own = domain.cell_marks().legend;
+    LEGEND[..2]
+        .iter()
+        .map(|e| e.to_string())
+        .chain(own)
+        .chain(LEGEND[2..].iter().map(|e| e.to_string()))
+        .filter(shows)
+        .collect()
+}
+
+/// `entries` as a legend, wrapped to `width` between entries (and within an entry only when it
+/// is wider than a line).
+pub fn legend(entries: &[String], width: usize) -> String {
     let mut lines: Vec<String> = vec!["Legend:".into()];
-    for (i, entry) in LEGEND.iter().enumerate() {
-        let piece = format!("{entry}{}", if i + 1 == LEGEND.len() { "." } else { ";" });
+    for (i, entry) in entries.iter().enumerate() {
+        let piece = format!("{entry}{}", if i + 1 == entries.len() { "." } else { ";" });
         let last = lines.len() - 1;
         if lines[last].chars().count() + 1 + piece.chars().count() <= width {
             lines[last].push(' ');
@@ -102,8 +121,8 @@ pub fn legend(width: usize) -> String {
     lines.join("\n") + "\n"
 }
 
-/// A drawing with ANSI colours on its grid rows: steps bold cyan, `+` green, `-` red, `S` bold
-/// and `#` dim.
+/// A drawing with ANSI colours on its grid rows: steps (and `&`) bold cyan, `+` green, `-` red,
+/// `S` bold and `#` dim; feature letters as they are.
 pub fn colourise(text: &str) -> String {
     let mut out = String::with_capacity(text.len() * 2);
     for line in text.split_inclusive('\n') {
@@ -117,7 +136,7 @@ pub fn colourise(text: &str) -> String {
                 '-' => Some("31"),
                 'S' => Some("1"),
                 '#' => Some("2"),
-                '0'..='9' | 'a'..='z' | '*' => Some("1;36"),
+                '0'..='9' | 'a'..='z' | '*' | '&' => Some("1;36"),
                 _ => None,
             };
             match code {
@@ -131,8 +150,9 @@ pub fn colourise(text: &str) -> String {
     out
 }
 
-/// A drawing of panels for a person: wrapped, marked by step, with the legend under it and
-/// colours if the style has them.
+/// A drawing of panels for a person: wrapped, marked by step (cells entered more than once
+/// listed), cells marked by feature, with the legend under it and colours if the style has
+/// them.
 pub fn draw(
     domain: &Domain,
     geometry: evoi_grid::Geometry,
@@ -141,28 +161,36 @@ pub fn draw(
     style: &Style,
 ) -> String {
     let mut text = render_panels_with(geometry, &background(domain, geometry, start), panels, &style.draw());
-    text.push_str(&legend(style.width));
+    let entries = legend_entries(domain, &text);
+    text.push_str(&legend(&entries, style.width));
     if style.colour { colourise(&text) } else { text }
 }
 
-/// A plan drawn along its most likely path from the start, under `title`; `None` without a grid.
+/// A plan drawn along its most likely path from the start, under `title`, with a note when
+/// that path repeats itself; `None` without a grid.
 pub fn draw_plan(domain: &Domain, plan: &Policy, title: &str, style: &Style) -> Option<String> {
     let g = domain.geometry()?;
     let mdp = domain.model().mdp();
-    let path: Vec<Cell> = likely_path(mdp, plan).iter().skip(1).map(|&s| g.cell(s)).collect();
+    let states = likely_path(mdp, plan);
+    let path: Vec<Cell> = states.iter().skip(1).map(|&s| g.cell(s)).collect();
     let start = mdp.start_distribution().next().map(|x| x.0);
-    Some(draw(domain, g, start, &[(title.to_string(), path, '*')], style))
+    let mut text = draw(domain, g, start, &[(title.to_string(), path, '*')], style);
+    if let Some(note) = repeat_note("The plan", mdp, &states) {
+        text.push_str(&wrap(&note, style.width.max(40), "  "));
+        text.push('\n');
+    }
+    Some(text)
 }
 
-/// The background of a grid drawing: `S` at the start, `#` on terminal cells, `+` where some
-/// candidate has a positive reward, `-` where all rewards are negative, `.` elsewhere.
+/// The background of a grid drawing: `S` at the start, `#` on terminal cells, elsewhere the
+/// cell's own mark ([`Domain::cell_marks`]: its feature's letter, or `+` / `-`).
 pub(crate) fn background(
     domain: &Domain,
     geometry: evoi_grid::Geometry,
     start: Option<StateId>,
 ) -> impl Fn(Cell) -> char + '_ {
     let cells = geometry.width * geometry.height;
-    let marks = domain.cell_marks();
+    let marks = domain.cell_marks().marks;
     let mdp = domain.model().mdp();
     move |c: Cell| {
         let s = geometry.state(c);
@@ -195,7 +223,7 @@ pub fn render(domain: &Domain, result: &MethodResult, style: &Style) -> String {
                         .collect();
                     let mut text = draw(domain, g, start, &panels, style);
                     text.push_str("Each plan is drawn along its most likely path from S.\n");
-                    text.push_str(&same_path_note(&paths));
+                    text.push_str(&plan_note_lines(mdp, &paths, style.width));
                     text
                 }
                 None => {
@@ -204,7 +232,7 @@ pub fn render(domain: &Domain, result: &MethodResult, style: &Style) -> String {
                         .enumerate()
                         .map(|(j, p)| format!("plan {}: states {}\n", j + 1, state_path(mdp, p)))
                         .collect();
-                    text.push_str(&same_path_note(&paths));
+                    text.push_str(&plan_note_lines(mdp, &paths, style.width));
                     text
                 }
             }
@@ -230,9 +258,7 @@ pub fn render(domain: &Domain, result: &MethodResult, style: &Style) -> String {
             let c = g.cell(q.start);
             text.push_str(&format!("Each option starts at S = ({}, {}) and moves:\n", c.x, c.y));
             for (j, t) in q.trajectories.iter().enumerate() {
-                let moves: Vec<&str> =
-                    t.steps().iter().map(|(a, _)| domain.action_names()[a.index()].as_str()).collect();
-                text.push_str(&format!("  {}: {}\n", j + 1, moves.join(", ")));
+                text.push_str(&format!("  {}: {}\n", j + 1, move_words(domain, t).join(", ")));
             }
             text
         }

@@ -162,8 +162,9 @@ pub fn describe_operator(model: &OperatorModel, kind: QueryKind) -> String {
     }
 }
 
-/// `x` with four significant digits, for a person to read.
-fn significant(x: f64) -> String {
+/// `x` with four significant digits, for a person to read (scientific notation past
+/// 10^15 and below 10^-12).
+pub fn significant(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return x.to_string();
     }

@@ -12,7 +12,7 @@ use evoi_session::{Answered, Reply, Session, SessionError, Transcript, Undone};
 use crate::ServeOptions;
 use crate::api::ApiError;
 use crate::view::{AnsweredView, PlanView, QuestionView, StateView, path_view};
-use evoi_domain::likely_path;
+use evoi_domain::{likely_path, repeat_note};
 
 /// One browser session.
 pub(crate) struct Entry<'a> {
@@ -149,7 +149,8 @@ impl<'a> Entry<'a> {
                 let policy = model.optimal_for(belief).map_err(internal)?.policy;
                 let values = model.values(&policy).map_err(internal)?;
                 let path = likely_path(model.mdp(), &policy);
-                Some(PlanView { path: path_view(domain, &path, Vec::new()), values })
+                let note = repeat_note("The plan", model.mdp(), &path);
+                Some(PlanView { path: path_view(domain, &path, Vec::new()), note, values })
             }
             None => None,
         };

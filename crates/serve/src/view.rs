@@ -9,7 +9,7 @@ use evoi_methods::Asked;
 use evoi_session::Question;
 use serde::Serialize;
 
-use evoi_domain::{likely_path, same_path_notes, start_state};
+use evoi_domain::{likely_path, move_words, plan_notes, start_state};
 use evoi_methods::{QueryKind, describe_operator};
 use evoi_session::AnswerRecord;
 
@@ -81,7 +81,7 @@ pub(crate) struct PathView {
     pub states: Vec<usize>,
     /// Their cells, when the grid is drawn.
     pub cells: Option<Vec<XY>>,
-    /// Moves taken, for trajectory options on a grid.
+    /// Moves taken in words, slips named (`tries north but slips east`), for trajectory options.
     pub moves: Vec<String>,
     /// States left out past [`MAX_PATH_STATES`].
     pub cut: usize,
@@ -108,8 +108,10 @@ pub(crate) struct QuestionView {
     pub effect: &'static str,
     /// Why fewer options are shown than asked for.
     pub fewer_note: Option<String>,
-    /// Notes on plans whose drawn paths coincide.
+    /// Notes on plans whose drawn paths coincide or repeat without an end.
     pub notes: Vec<String>,
+    /// The question's numbers in plain words.
+    pub worth: String,
     /// Expected value of the answer to the robot.
     pub evoi: f64,
     /// Expected utility of selection (plans).
@@ -149,6 +151,8 @@ pub(crate) struct AnsweredView {
 pub(crate) struct PlanView {
     /// Its most likely path.
     pub path: PathView,
+    /// Why that path ends where it does, when it repeats without reaching a terminal state.
+    pub note: Option<String>,
     /// Its value under each candidate.
     pub values: Vec<f64>,
 }
@@ -278,7 +282,7 @@ impl QuestionView {
             Asked::Policies { policies, .. } => {
                 let paths: Vec<Vec<StateId>> = policies.iter().map(|p| likely_path(mdp, p)).collect();
                 let options = paths.iter().map(|p| path_view(domain, p, Vec::new())).collect();
-                ("policy", options, same_path_notes(&paths))
+                ("policy", options, plan_notes(mdp, &paths))
             }
             Asked::Trajectories { query, .. } => {
                 let options = query
@@ -286,18 +290,7 @@ impl QuestionView {
                     .iter()
                     .map(|t| {
                         let states: Vec<StateId> = std::iter::once(query.start).chain(t.states()).collect();
-                        let moves = t
-                            .steps()
-                            .iter()
-                            .map(|(a, _)| {
-                                domain
-                                    .action_names()
-                                    .get(a.index())
-                                    .cloned()
-                                    .unwrap_or_else(|| a.index().to_string())
-                            })
-                            .collect();
-                        path_view(domain, &states, moves)
+                        path_view(domain, &states, move_words(domain, t))
                     })
                     .collect();
                 ("trajectory", options, Vec::new())
@@ -315,6 +308,7 @@ impl QuestionView {
             effect: question.effect(),
             fewer_note: question.fewer_note(),
             notes,
+            worth: question.worth(),
             evoi: r.evoi,
             eus: r.eus,
             epu: r.epu,

@@ -1,7 +1,7 @@
 //! One round's question: the chosen query, each option's score under each candidate, the
 //! question in plain words, and the answers it accepts.
 
-use evoi_methods::{Asked, MethodResult, QueryKind};
+use evoi_methods::{Asked, MethodResult, QueryKind, significant};
 use evoi_query::{Belief, weighted_index};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -99,6 +99,19 @@ impl Question {
             QueryKind::Policy => "Which plan would you rather the robot follow?",
             QueryKind::Trajectory => "Which of these short paths is most like what you would do from here?",
         }
+    }
+
+    /// The question's numbers in plain words, four significant digits each: what it is worth to
+    /// the robot (its EVOI), and what the robot's plan is worth now (the value without asking)
+    /// and is expected to be worth after the answer (the EPU).
+    pub fn worth(&self) -> String {
+        let r = &self.result;
+        format!(
+            "This question is worth {} to the robot: its plan is worth {} now and is expected to be worth {} after your answer.",
+            significant(r.evoi),
+            significant(r.value_without_asking),
+            significant(r.epu)
+        )
     }
 
     /// What an answer does, in one line.

@@ -43,9 +43,14 @@ use evoi_mdp::{DiscreteDistance, StateDistance, StateId};
 use evoi_query::RewardUncertainMdp;
 
 mod lengths;
+mod marks;
 pub use lengths::MAX_PLAN_STEPS;
+pub use marks::{CellMarks, SEVERAL_FEATURES};
 
-pub use paths::{likely_path, same_path_notes, start_state, state_number};
+pub use paths::{
+    likely_path, likely_successor, move_words, plan_notes, repeat_note, repeats_from, same_path_notes,
+    start_state, state_number,
+};
 
 /// What can be wrong with a domain's parts.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -356,47 +361,5 @@ impl Domain {
     /// A state's cell `[x, y]` on the grid (x east, y north from the south-west corner).
     pub fn cell_xy(&self, s: StateId) -> Option<[usize; 2]> {
         self.geometry.map(|g| g.xy(s))
-    }
-
-    /// Per cell of a grid world: `+` where some candidate's value is positive, `-` where some
-    /// is negative and none positive, `.` elsewhere. Costs O(cells + n nnz) time and O(cells)
-    /// memory for candidates of either form.
-    pub fn cell_marks(&self) -> Vec<char> {
-        let Some(cells) = self.cells() else { return Vec::new() };
-        let (mut positive, mut negative) = (vec![false; cells], vec![false; cells]);
-        let mut mark = |values: &mut dyn Iterator<Item = (usize, f64)>| {
-            for (c, v) in values {
-                positive[c] |= v > 0.0;
-                negative[c] |= v < 0.0;
-            }
-        };
-        if let Some((_, weights)) = self.model.rewards().linear_parts() {
-            let mut value = vec![0.0; cells];
-            let touched = || self.features.iter().flat_map(|f| f.cells.iter().copied());
-            for w in weights {
-                for (feature, &wf) in self.features.iter().zip(w) {
-                    for &c in &feature.cells {
-                        value[c] += wf;
-                    }
-                }
-                mark(&mut touched().map(|c| (c, value[c])));
-                touched().for_each(|c| value[c] = 0.0);
-            }
-        } else {
-            for values in &self.cell_values {
-                mark(&mut values.iter().copied().enumerate());
-            }
-        }
-        (0..cells)
-            .map(|c| {
-                if positive[c] {
-                    '+'
-                } else if negative[c] {
-                    '-'
-                } else {
-                    '.'
-                }
-            })
-            .collect()
     }
 }

@@ -1,8 +1,10 @@
 //! Paths as a person reads them: a policy's most likely path from the start, the most likely
-//! start state, states numbered as the user numbered them, and notes on plans whose drawn paths
-//! coincide.
+//! start state, states numbered as the user numbered them, notes on plans whose drawn paths
+//! coincide or repeat, and a trajectory's moves in words, slips included.
 
-use evoi_mdp::{Mdp, Policy, StateId};
+use evoi_mdp::{ActionId, Mdp, Policy, StateId, Trajectory};
+
+use crate::Domain;
 
 /// The most likely path of a policy from the start: the most probable successor at each step
 /// (of equally likely ones, the first listed), until a terminal state, or until it enters a
@@ -15,13 +17,102 @@ pub fn likely_path(mdp: &Mdp, policy: &Policy) -> Vec<StateId> {
         if mdp.is_terminal(s) || (path.len() > 1 && !seen.insert(s)) {
             break;
         }
-        let (succ, probs) = mdp.successors(s, policy.action(s));
-        let best =
-            probs.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0))).map_or(0, |x| x.0);
-        s = StateId::new(succ[best]);
+        s = likely_successor(mdp, s, policy.action(s));
         path.push(s);
     }
     path
+}
+
+/// Where trying `a` in `s` most likely leads: the most probable successor (of equally likely
+/// ones, the first listed; `s` itself when the pair has none).
+pub fn likely_successor(mdp: &Mdp, s: StateId, a: ActionId) -> StateId {
+    let (succ, probs) = mdp.successors(s, a);
+    probs
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
+        .map_or(s, |(i, _)| StateId::new(succ[i]))
+}
+
+/// The step from which a [`likely_path`] repeats itself: `Some(j)` when its last state is not
+/// terminal and is the state of step j (0 for the start), entered again at the last step.
+pub fn repeats_from(mdp: &Mdp, path: &[StateId]) -> Option<usize> {
+    let (&last, before) = path.split_last()?;
+    if mdp.is_terminal(last) {
+        return None;
+    }
+    before.iter().position(|&s| s == last)
+}
+
+/// Notes on plans drawn along their most likely paths (`paths[j]` of plan j + 1, the start
+/// first): pairs that follow the same path ([`same_path_notes`]), then each plan whose path
+/// repeats from a step without reaching a terminal state.
+pub fn plan_notes(mdp: &Mdp, paths: &[Vec<StateId>]) -> Vec<String> {
+    let mut notes = same_path_notes(paths);
+    for (j, path) in paths.iter().enumerate() {
+        notes.extend(repeat_note(&format!("Plan {}", j + 1), mdp, path));
+    }
+    notes
+}
+
+/// `"{label} repeats from step j ..."` for a path that [`repeats_from`] a step.
+pub fn repeat_note(label: &str, mdp: &Mdp, path: &[StateId]) -> Option<String> {
+    let j = repeats_from(mdp, path)?;
+    let from = if j == 0 { "the start".to_string() } else { format!("step {j}") };
+    Some(format!(
+        "{label} repeats from {from} (step {} returns there): along its most likely path it never reaches a terminal state.",
+        path.len() - 1
+    ))
+}
+
+/// A trajectory's moves in words, one per step: the move's name where the step went where
+/// trying it most likely leads ([`likely_successor`]), else `tries north but slips east` (on a
+/// grid, the direction actually moved, `stays put`, or the cell reached; elsewhere, the state
+/// reached).
+pub fn move_words(domain: &Domain, trajectory: &Trajectory) -> Vec<String> {
+    let mdp = domain.model().mdp();
+    let name =
+        |a: ActionId| domain.action_names().get(a.index()).cloned().unwrap_or_else(|| a.index().to_string());
+    let mut at = trajectory.start();
+    let mut words = Vec::with_capacity(trajectory.steps().len());
+    for &(a, next) in trajectory.steps() {
+        let tried = name(a);
+        if next == likely_successor(mdp, at, a) {
+            words.push(tried);
+        } else {
+            let went = match domain.geometry() {
+                Some(g) => {
+                    let (from, to) = (g.cell(at), g.cell(next));
+                    let (dx, dy) = (to.x as i64 - from.x as i64, to.y as i64 - from.y as i64);
+                    match compass(dx, dy) {
+                        Some("") => "stays put".to_string(),
+                        Some(dir) => format!("slips {dir}"),
+                        None => format!("slips to ({}, {})", to.x, to.y),
+                    }
+                }
+                None => format!("reaches state {} instead", domain.state_number(next)),
+            };
+            words.push(format!("tries {tried} but {went}"));
+        }
+        at = next;
+    }
+    words
+}
+
+/// The direction of a move of at most one cell on each axis (`""` for none), y to the north.
+fn compass(dx: i64, dy: i64) -> Option<&'static str> {
+    Some(match (dx, dy) {
+        (0, 0) => "",
+        (0, 1) => "north",
+        (0, -1) => "south",
+        (1, 0) => "east",
+        (-1, 0) => "west",
+        (1, 1) => "north-east",
+        (-1, 1) => "north-west",
+        (1, -1) => "south-east",
+        (-1, -1) => "south-west",
+        _ => return None,
+    })
 }
 
 /// The most likely start state (of equally likely ones, the last listed).

@@ -14,7 +14,9 @@
 
 mod render;
 
-pub use render::{DRAW_LIMIT, DrawOptions, render_panels, render_panels_with, step_mark};
+pub use render::{
+    DRAW_LIMIT, DrawOptions, REPEAT_MARK, REPEATS_LISTED, render_panels, render_panels_with, step_mark,
+};
 
 use evoi_mdp::{ActionId, Criterion, Mdp, MdpBuilder, MdpError, StateDistance, StateId};
 

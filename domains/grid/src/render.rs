@@ -1,6 +1,6 @@
 //! Grids as text: panels side by side, each a path over a background, wrapped onto rows that fit
-//! a width, paths marked with one character or with their step numbers, and large grids drawn as
-//! a window around the paths.
+//! a width, paths marked with one character or with their step numbers (cells entered more than
+//! once listed with every step), and large grids drawn as a window around the paths.
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
@@ -16,8 +16,9 @@ pub struct DrawOptions {
     /// The widest line allowed: panels wrap onto further rows of panels to fit it (one panel per
     /// row at the least, however wide).
     pub width: usize,
-    /// Mark each path cell with the step at which the path last enters it ([`step_mark`]:
-    /// 1-9, then a-z, then `*`) instead of the panel's own character.
+    /// Mark each path cell with the step at which the path enters it ([`step_mark`]: 1-9, then
+    /// a-z, then `*`) instead of the panel's own character; a cell entered more than once with
+    /// [`REPEAT_MARK`], its steps listed under the drawing.
     pub steps: bool,
 }
 
@@ -27,6 +28,12 @@ impl Default for DrawOptions {
         Self { width: usize::MAX, steps: false }
     }
 }
+
+/// The mark of a cell a path enters more than once, when paths are marked by step.
+pub const REPEAT_MARK: char = '&';
+
+/// Most cells entered more than once that are listed per panel.
+pub const REPEATS_LISTED: usize = 8;
 
 /// The mark of step `i` (1-based) of a path: `1`-`9`, then `a`-`z`, then `*`.
 pub fn step_mark(i: usize) -> char {
@@ -64,13 +71,32 @@ pub fn render_panels_with(
     let ys = window(geometry.height, first.map(|c| c.y), cells().map(|c| c.y));
     let w = xs.len();
     let panel_width = (2 * w + 1).max(panels.iter().map(|(t, _, _)| t.chars().count()).max().unwrap_or(0));
+    // The steps (1-based) at which each panel's path enters each of its cells.
+    let entered: Vec<HashMap<Cell, Vec<usize>>> = panels
+        .iter()
+        .map(|(_, path, _)| {
+            let mut steps: HashMap<Cell, Vec<usize>> = HashMap::new();
+            for (i, &c) in path.iter().enumerate() {
+                steps.entry(c).or_default().push(i + 1);
+            }
+            steps
+        })
+        .collect();
     // The mark of each marked cell of each panel.
     let marked: Vec<HashMap<Cell, char>> = panels
         .iter()
-        .map(|(_, path, mark)| {
-            path.iter()
-                .enumerate()
-                .map(|(i, &c)| (c, if options.steps { step_mark(i + 1) } else { *mark }))
+        .zip(&entered)
+        .map(|((_, _, mark), steps)| {
+            steps
+                .iter()
+                .map(|(&c, at)| {
+                    let m = match at.as_slice() {
+                        _ if !options.steps => *mark,
+                        [i] => step_mark(*i),
+                        _ => REPEAT_MARK,
+                    };
+                    (c, m)
+                })
                 .collect()
         })
         .collect();
@@ -101,6 +127,11 @@ pub fn render_panels_with(
             out.push('\n');
         }
     }
+    if options.steps {
+        for ((title, _, _), steps) in panels.iter().zip(&entered) {
+            out.push_str(&repeat_line(title, steps));
+        }
+    }
     if w < geometry.width || ys.len() < geometry.height {
         let _ = writeln!(
             out,
@@ -114,6 +145,30 @@ pub fn render_panels_with(
         );
     }
     out
+}
+
+/// `"{title} enters (x, y) at steps 2 and 5; ..."` for the cells a path enters more than
+/// once (at most [`REPEATS_LISTED`], in the order first entered), or nothing.
+fn repeat_line(title: &str, steps: &HashMap<Cell, Vec<usize>>) -> String {
+    let mut repeated: Vec<(&Cell, &Vec<usize>)> = steps.iter().filter(|(_, at)| at.len() > 1).collect();
+    if repeated.is_empty() {
+        return String::new();
+    }
+    repeated.sort_by_key(|(_, at)| at[0]);
+    let listed: Vec<String> = repeated
+        .iter()
+        .take(REPEATS_LISTED)
+        .filter_map(|(c, at)| {
+            let (last, rest) = at.split_last()?;
+            let rest: Vec<String> = rest.iter().map(usize::to_string).collect();
+            Some(format!("({}, {}) at steps {} and {last}", c.x, c.y, rest.join(", ")))
+        })
+        .collect();
+    let more = match repeated.len().saturating_sub(REPEATS_LISTED) {
+        0 => String::new(),
+        m => format!(" and {m} more cells"),
+    };
+    format!("{REPEAT_MARK} {title} enters {}{more}.\n", listed.join("; "))
 }
 
 /// The drawn range of one axis of `size` cells: all of it up to [`DRAW_LIMIT`]; otherwise the

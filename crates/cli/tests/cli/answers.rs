@@ -231,7 +231,8 @@ fn drawings_have_a_legend_terminal_marks_steps_and_fit_the_width() {
     let coloured = evoi_cli::colourise("title + -\n|S 1 + - #|\n");
     assert!(coloured.starts_with("title + -\n"), "only grid rows are coloured");
     assert!(coloured.contains("\u{1b}[1;36m1\u{1b}[0m") && coloured.contains("\u{1b}[32m+\u{1b}[0m"));
-    assert!(evoi_cli::legend(40).lines().all(|l| l.len() <= 40));
+    let entries: Vec<String> = evoi_cli::LEGEND.iter().map(|e| e.to_string()).collect();
+    assert!(evoi_cli::legend(&entries, 40).lines().all(|l| l.chars().count() <= 40));
 }
 
 #[test]

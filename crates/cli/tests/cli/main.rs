@@ -6,6 +6,7 @@ mod common;
 mod adversarial;
 mod answers;
 mod cli;
+mod drawings;
 mod fuzz_corpus;
 mod round_two;
 mod serve;

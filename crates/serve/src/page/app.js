@@ -207,7 +207,7 @@
         if (grid) fig.appendChild(drawGrid([{ cells: o.cells, colour }], width, name));
         if (grid && o.cut > 0) html('div', { class: 'moves' }, `(${o.cut} more states not drawn)`, fig);
         else html('div', { class: 'states' }, statesText(o), fig);
-        if (o.moves.length > 0) html('div', { class: 'moves' }, `moves (a move may slip): ${o.moves.join(', ')}`, fig);
+        if (o.moves.length > 0) html('div', { class: 'moves' }, `moves: ${o.moves.join(', ')}`, fig);
       }
       const b = html('button', { type: 'button', class: 'answer', id: `answer-${j + 1}`, style: `border-color: ${colour}; color: ${colour}`, title: `key ${j + 1}` }, `I prefer ${name.toLowerCase()}`, buttons);
       b.addEventListener('click', () => answer(j + 1));
@@ -299,6 +299,7 @@
       if (plan.path.cut > 0) html('p', { class: 'quiet' }, `(${plan.path.cut} more states not drawn)`, box);
     }
     else html('p', { class: 'states' }, statesText(plan.path), box);
+    if (plan.note) html('p', { class: 'quiet', id: 'plan-note' }, plan.note, box);
     const table = $('plan-values');
     table.replaceChildren();
     const head = html('tr', {}, null, table);
@@ -339,7 +340,7 @@
       eq.dataset.off = q.about_equal ? '0' : '1';
       eq.title = q.about_equal ? 'The options are about equal to you (key =)' : '"About equal" is off for this session';
       $('evoi-line').dataset.evoi = String(q.evoi);
-      $('evoi-line').textContent = `This question is worth ${q.evoi.toFixed(4)} to the robot: the gain it expects in its plan's value from your answer (its plan is worth ${q.value_without_asking.toFixed(4)} now, ${q.epu.toFixed(4)} expected after).`;
+      $('evoi-line').textContent = q.worth;
     } else {
       $('stopped').textContent = state.stopped ? `Stopped: ${state.stopped}.` : 'No question is open.';
       $('evoi-line').textContent = '';

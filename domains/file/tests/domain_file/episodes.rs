@@ -5,49 +5,7 @@
 use evoi_domain_file::load_str;
 
 /// A new user's garden: episodic, with noise, positive rewards, and a shed to end at.
-const GARDEN: &str = r#"
-name = "garden"
-
-[grid]
-width = 8
-height = 6
-start = [0, 0]
-noise = 0.05
-terminal_cells = [[7, 5]]
-moves = [
-  { name = "north", offset = [0, 1] },
-  { name = "south", offset = [0, -1] },
-  { name = "east", offset = [1, 0] },
-  { name = "west", offset = [-1, 0] },
-]
-
-[features]
-roses = [[1, 3], [2, 3], [1, 4]]
-vegetables = [[5, 1], [6, 1], [5, 2], [6, 2]]
-pond = [[3, 1], [3, 2], [4, 2]]
-lawn = [[0, 1], [0, 2], [0, 3], [1, 1], [1, 2], [2, 1], [2, 2]]
-shed = [[7, 5]]
-
-[[candidates]]
-name = "rose lover"
-weights = { roses = 1.0, pond = -1.0, shed = 2.0 }
-
-[[candidates]]
-name = "veg grower"
-weights = { vegetables = 1.0, pond = -1.0, shed = 2.0 }
-
-[[candidates]]
-name = "lawn keeper"
-weights = { lawn = -0.5, roses = 0.2, shed = 2.0 }
-
-[[candidates]]
-name = "pond fan"
-weights = { pond = 0.8, shed = 2.0 }
-
-[[candidates]]
-name = "hurry"
-weights = { shed = 5.0 }
-"#;
+const GARDEN: &str = include_str!("../../../../tests/data/garden.toml");
 
 #[test]
 fn a_garden_whose_best_plans_take_millions_of_steps_is_refused_naming_where_they_linger() {

@@ -1,7 +1,10 @@
 //! Drawing grids as text: whole grids up to the draw limit, a window around the paths with a
-//! note beyond it, panels wrapped to a width, and steps marked in order.
+//! note beyond it, panels wrapped to a width, and steps marked in order, every step of a cell
+//! entered more than once listed.
 
-use evoi_grid::{Cell, DRAW_LIMIT, DrawOptions, Geometry, render_panels, render_panels_with, step_mark};
+use evoi_grid::{
+    Cell, DRAW_LIMIT, DrawOptions, Geometry, REPEATS_LISTED, render_panels, render_panels_with, step_mark,
+};
 
 #[test]
 fn small_grids_are_drawn_whole_and_large_ones_as_a_window_around_the_paths() {
@@ -69,7 +72,7 @@ fn panels_wrap_to_the_width_and_mark_steps_in_order() {
     // Narrower than one panel: one panel per row all the same.
     let text = render_panels_with(g, &|_| '.', &panels, &DrawOptions { width: 10, steps: false });
     assert_eq!(text.lines().filter(|l| l.starts_with("plan")).count(), 4);
-    // A revisited cell shows the last step that enters it.
+    // A revisited cell is marked `&` and its steps are listed under the drawing.
     let small = Geometry { width: 3, height: 1 };
     let back = vec![Cell::new(1, 0), Cell::new(2, 0), Cell::new(1, 0)];
     let text = render_panels_with(
@@ -78,6 +81,42 @@ fn panels_wrap_to_the_width_and_mark_steps_in_order() {
         &[("p".into(), back, '*')],
         &DrawOptions { width: 80, steps: true },
     );
-    assert_eq!(text.lines().nth(1), Some("|. 3 2|"));
+    assert_eq!(text.lines().nth(1), Some("|. & 2|"), "{text}");
+    assert_eq!(text.lines().nth(2), Some("& p enters (1, 0) at steps 1 and 3."), "{text}");
+    assert_eq!(text.lines().count(), 3, "{text}");
+    // Without step marks, nothing is listed.
+    let plain = render_panels(small, &|_| '.', &[("p".into(), vec![Cell::new(1, 0), Cell::new(1, 0)], '*')]);
+    assert_eq!(plain, "p\n|. * .|\n");
     assert_eq!((step_mark(9), step_mark(10), step_mark(35), step_mark(36)), ('9', 'a', 'z', '*'));
+}
+
+#[test]
+fn every_step_of_a_cell_entered_more_than_once_is_listed_up_to_a_limit() {
+    // A path back and forth along a row: x = 0, 1, 2, 1, 0, 1, 2 visits (1, 0) at steps 2, 4 and 6.
+    let g = Geometry { width: 3, height: 1 };
+    let xs = [0, 1, 2, 1, 0, 1, 2];
+    let path: Vec<Cell> = xs.iter().map(|&x| Cell::new(x, 0)).collect();
+    let text = render_panels_with(
+        g,
+        &|_| '.',
+        &[("plan 1".into(), path, '*')],
+        &DrawOptions { width: 80, steps: true },
+    );
+    assert_eq!(
+        text.lines().nth(2),
+        Some("& plan 1 enters (0, 0) at steps 1 and 5; (1, 0) at steps 2, 4 and 6; (2, 0) at steps 3 and 7."),
+        "{text}"
+    );
+    // A path through more repeated cells than are listed says how many more there are.
+    let wide = Geometry { width: 20, height: 1 };
+    let there: Vec<Cell> = (0..20).chain((0..20).rev()).map(|x| Cell::new(x, 0)).collect();
+    let text = render_panels_with(
+        wide,
+        &|_| '.',
+        &[("p".into(), there, '*')],
+        &DrawOptions { width: 80, steps: true },
+    );
+    let line = text.lines().nth(2).unwrap();
+    assert_eq!(line.matches(" at steps ").count(), REPEATS_LISTED, "{line}");
+    assert!(line.ends_with(&format!(" and {} more cells.", 20 - REPEATS_LISTED)), "{line}");
 }

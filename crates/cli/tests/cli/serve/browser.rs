@@ -111,6 +111,9 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
             .expect("a number")
     };
     assert_eq!(evoi(&mut browser), library.question().expect("open").result.evoi);
+    // The numbers in the library's plain words.
+    let line = browser.eval("document.getElementById('evoi-line').textContent").expect("the line");
+    assert_eq!(line, Value::from(library.question().expect("open").worth()));
     let options = library.question().expect("open").options();
     let drawn = browser.eval("document.querySelectorAll('#options svg polyline').length").expect("paths");
     assert_eq!(drawn, Value::from(options), "one path per option, side by side");
@@ -136,6 +139,12 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
             ))
             .expect("step labels");
         assert_eq!(shown, serde_json::json!(expected), "option {}'s steps", j + 1);
+        // Its moves in the library's words, slips named.
+        let moves = browser
+            .eval(&format!("document.querySelector('#option-{} .moves').textContent", j + 1))
+            .expect("moves");
+        let words = evoi_domain::move_words(&domain, t).join(", ");
+        assert_eq!(moves, Value::from(format!("moves: {words}")), "option {}'s moves", j + 1);
         // Each label, and the start's S, sits in its cell: the cell under its middle.
         let placed = browser
             .eval(&format!(
