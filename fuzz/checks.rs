@@ -78,6 +78,7 @@ pub(crate) fn json_round_trip(data: &[u8]) {
         evoi_upper_bound: Some(get(6)),
         certified_fraction: None,
         steps: None,
+        backend: None,
     };
     let text = serde_json::to_string(&q).expect("serialises");
     let back = serde_json::from_str::<QueryRecord>(&text);

@@ -155,6 +155,7 @@ class Model:
         starts: Optional[str] = None,
         backend: Optional[str] = None,
         time_limit: Optional[float] = None,
+        budget: Optional[float] = None,
     ) -> QueryResult:
         """Chooses a query asking for k options with a method of METHODS, under the belief
         (weights, normalised; default: the prior), as `evoi query` does: at most one option per
@@ -166,7 +167,9 @@ class Model:
         for paths; default "off"). seed: every random draw. length, samples and starts:
         trajectory methods' steps per trajectory (4), sampled queries per start state (20) and
         start states ("auto", "all", "reachable:H", "sample:N[:SEED]"). backend: greedy steps
-        by "auto", "enumeration", "ascent" or "milp"; time_limit: seconds per MILP step."""
+        by "auto", "enumeration", "ascent" or "milp"; time_limit: seconds per MILP step;
+        budget: auto runs the exact enumeration when it is predicted to take at most this many
+        seconds (0.1), else the ascent (`backend` and `backend_reason` say which ran and why)."""
     def score_policies(
         self,
         policies: _ArrayLike,
@@ -242,6 +245,8 @@ class QueryResult:
     """evoi / evoi_upper_bound in [0, 1]: at least this fraction of the best achievable EVOI (1
     when no query is worth asking); never above the true fraction."""
     greedy_bound: Optional[float]
+    backend: Optional[str]
+    backend_reason: Optional[str]
     heuristic: Optional[float]
     statuses: List[str]
     projected: Optional[_IntArray]
@@ -292,6 +297,7 @@ class Session:
         starts: Optional[str] = None,
         backend: Optional[str] = None,
         time_limit: Optional[float] = None,
+        budget: Optional[float] = None,
         rounds: Optional[int] = None,
         min_evoi: Optional[float] = None,
         truth: Optional[int] = None,

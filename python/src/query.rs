@@ -29,6 +29,7 @@ pub(crate) struct SettingsArgs {
     pub(crate) starts: Option<String>,
     pub(crate) backend: Option<String>,
     pub(crate) time_limit: Option<f64>,
+    pub(crate) budget: Option<f64>,
 }
 
 impl SettingsArgs {
@@ -57,6 +58,7 @@ impl SettingsArgs {
                 .map_err(|e: evoi_policy_query::PolicyQueryError| invalid(format!("backend: {e}")))?;
         }
         base.time_limit = self.time_limit.or(base.time_limit);
+        base.budget = self.budget.unwrap_or(base.budget);
         Ok(base)
     }
 }
@@ -120,6 +122,11 @@ pub(crate) struct QueryResult {
     certified_fraction: Option<f64>,
     /// Greedy with every step exact: EUS >= greedy_bound * optimal EUS.
     greedy_bound: Option<f64>,
+    /// Methods that build a greedy query: the backend its steps ran ("enumeration", "ascent"
+    /// or "milp").
+    backend: Option<String>,
+    /// Why that backend ran, in words (with auto's predicted seconds).
+    backend_reason: Option<String>,
     /// Trajectory methods: the heuristic's value at the chosen start state.
     heuristic: Option<f64>,
     /// MILP statuses met on the way.
@@ -180,6 +187,8 @@ impl QueryResult {
             evoi_upper_bound: r.evoi_upper_bound(),
             certified_fraction: r.certified_fraction(),
             greedy_bound: r.greedy_bound,
+            backend: r.backend.as_ref().map(|c| c.backend.name().to_string()),
+            backend_reason: r.backend.as_ref().map(|c| c.reason.clone()),
             heuristic: None,
             statuses: r.statuses.iter().map(|s| s.name().to_string()).collect(),
             projected: r.projected.as_ref().map(|q| policies_array(py, &q.policies, states)).transpose()?,
@@ -290,6 +299,7 @@ impl Model {
             starts: None,
             backend: None,
             time_limit: None,
+            budget: None,
         };
         let options = args.apply(Settings::default())?.validate().map_err(py_err)?;
         let runner = Runner::new(self.model(), Some(self.domain.distance()), options);
@@ -325,7 +335,7 @@ impl Model {
     /// Chooses a query asking for k options with a method of the registry (at most one per
     /// candidate with weight: `fewer_note` says why when the query has fewer).
     #[pyo3(signature = (method, k, belief=None, *, beta=None, about_equal=None, seed=0, length=None, samples=None,
-        starts=None, backend=None, time_limit=None))]
+        starts=None, backend=None, time_limit=None, budget=None))]
     fn query(
         &self,
         py: Python<'_>,
@@ -340,10 +350,11 @@ impl Model {
         starts: Option<String>,
         backend: Option<String>,
         time_limit: Option<f64>,
+        budget: Option<f64>,
     ) -> PyResult<QueryResult> {
         let method = parse_method(method)?;
         let belief = self.belief(belief)?;
-        let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit };
+        let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget };
         let options = args.apply(Settings::default())?.validate().map_err(py_err)?;
         let runner = Runner::new(self.model(), Some(self.domain.distance()), options);
         let result = py.detach(|| runner.run(method, &belief, k, seed)).map_err(py_err)?;

@@ -109,7 +109,8 @@ impl Session {
     /// candidate's reward answers `answer_simulated()`.
     #[new]
     #[pyo3(signature = (model, k=None, method=None, belief=None, *, beta=None, about_equal=None, seed=None,
-        length=None, samples=None, starts=None, backend=None, time_limit=None, rounds=None, min_evoi=None, truth=None))]
+        length=None, samples=None, starts=None, backend=None, time_limit=None, budget=None, rounds=None, min_evoi=None,
+        truth=None))]
     fn new(
         py: Python<'_>,
         model: &Model,
@@ -124,12 +125,13 @@ impl Session {
         starts: Option<String>,
         backend: Option<String>,
         time_limit: Option<f64>,
+        budget: Option<f64>,
         rounds: Option<usize>,
         min_evoi: Option<f64>,
         truth: Option<usize>,
     ) -> PyResult<Self> {
         let base = SessionSettings::new(&model.domain);
-        let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit };
+        let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget };
         let settings = SessionSettings {
             method: method.map(parse_method).transpose()?.unwrap_or(base.method),
             k: k.unwrap_or(base.k),

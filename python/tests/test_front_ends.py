@@ -69,6 +69,8 @@ def test_every_front_end_asks_the_same_question(cli, domain, method, operator):
         fields = ("eus", "epu", "evoi", "value_without_asking", "epu_upper_bound", "fewer_note")
         for field in fields + ("evoi_upper_bound", "certified_fraction"):
             assert getattr(got, field) == printed[field], field
+        backend = printed["backend"] or {}
+        assert (got.backend, got.backend_reason) == (backend.get("ran"), backend.get("reason"))
         assert got.operator == printed["operator"]["description"]
         assert got.about_equal_threshold == printed["operator"]["about_equal_threshold"]
     np.testing.assert_array_equal(np.array(served["responses"]), responses)
@@ -76,6 +78,7 @@ def test_every_front_end_asks_the_same_question(cli, domain, method, operator):
         assert served[field] == printed[field], field
     assert served["operator"] == printed["operator"]["description"]
     assert served["fewer_note"] == printed["fewer_note"]
+    assert (served["backend"], served["backend_reason"]) == (backend.get("ran"), backend.get("reason"))
     # The options themselves.
     if printed["kind"] == "policy":
         np.testing.assert_array_equal(asked.policies, queried.policies)

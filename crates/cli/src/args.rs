@@ -35,8 +35,8 @@ pub(crate) struct MethodArgs {
     #[arg(long, value_parser = parse_about_equal)]
     pub(crate) about_equal: Option<Optional>,
     /// How each greedy step is found (greedy, best-known, and query-projection): auto
-    /// (enumeration while it is cheap, about 16 candidates on the paper's grid; the ascent
-    /// above), enumeration (exact, at most 24 candidates), ascent (local ascent with certified
+    /// (the exact enumeration while it is predicted to take at most --budget seconds, 14
+    /// candidates on the paper's grid by default; the ascent above), enumeration (exact, at most 24 candidates), ascent (local ascent with certified
     /// bounds, any number of candidates) or milp (the paper's MILP started from the ascent's
     /// policy: it certifies or improves each step within --time-limit).
     #[arg(long, value_parser = parse_backend)]
@@ -45,6 +45,11 @@ pub(crate) struct MethodArgs {
     /// the best policy found, never worse than the ascent's.
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) time_limit: Option<f64>,
+    /// `--backend auto`: the most seconds the exact enumeration may be predicted to take for
+    /// auto to run it rather than the ascent (default 0.1; the JSON's `backend` says which ran
+    /// and why).
+    #[arg(long, allow_negative_numbers = true, value_name = "SECONDS")]
+    pub(crate) budget: Option<f64>,
     /// Trajectory methods: the start states scored: `auto` (every state up to 10,000 of them,
     /// else a sample of 1,000), `all`, `reachable:H` (within H steps of the start) or
     /// `sample:N[:SEED]`.
@@ -121,6 +126,7 @@ impl MethodArgs {
         }
         settings.backend = self.backend.unwrap_or(settings.backend);
         settings.time_limit = self.time_limit.or(settings.time_limit);
+        settings.budget = self.budget.unwrap_or(settings.budget);
         settings.starts = self.starts.unwrap_or(settings.starts);
         settings.length = self.length.unwrap_or(settings.length);
         settings.samples = self.samples.unwrap_or(settings.samples);
@@ -133,6 +139,7 @@ impl MethodArgs {
         same("--about-equal", self.about_equal.map(|f| f.0), &saved.about_equal, |f| shown(*f, "off"))?;
         same("--backend", self.backend, &saved.backend, GreedyBackend::to_string)?;
         same("--time-limit", self.time_limit.map(Some), &saved.time_limit, |t| shown(*t, "none"))?;
+        same("--budget", self.budget, &saved.budget, f64::to_string)?;
         same("--starts", self.starts, &saved.starts, StartStates::to_string)?;
         same("--length", self.length, &saved.length, usize::to_string)?;
         same("--samples", self.samples, &saved.samples, usize::to_string)

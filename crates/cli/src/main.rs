@@ -235,6 +235,9 @@ fn run() -> anyhow::Result<()> {
                             (1000.0 * fraction).floor() / 10.0
                         )?;
                     }
+                    if let Some(choice) = &r.backend {
+                        writeln!(out, "Greedy steps by {}: {}.", choice.backend, choice.reason)?;
+                    }
                 }
             }
         }

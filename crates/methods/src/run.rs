@@ -7,8 +7,8 @@ use std::sync::OnceLock;
 use evoi_lp::SolveStatus;
 use evoi_mdp::{Policy, StateDistance};
 use evoi_policy_query::{
-    CandidateSet, GreedyBackend, GreedyOptions, GreedyStep, PolicyQuery, best_known, greedy, optimal,
-    query_iteration, sampling, sampling_pool,
+    BackendChoice, CandidateSet, GreedyBackend, GreedyOptions, GreedyStep, PolicyQuery, best_known, greedy,
+    optimal, query_iteration, sampling, sampling_pool,
 };
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
@@ -127,6 +127,9 @@ pub struct MethodResult {
     pub statuses: Vec<SolveStatus>,
     /// Query projection: the greedy policy query it projected.
     pub projected: Option<PolicyQuery>,
+    /// Methods that build a greedy query (greedy, greedy-milp, greedy-qi, best-known, query
+    /// projection): the backend its steps ran, and why.
+    pub backend: Option<BackendChoice>,
 }
 
 impl MethodResult {
@@ -290,11 +293,11 @@ impl<'a> Runner<'a> {
         seed: u64,
     ) -> Result<MethodResult, MethodError> {
         let (model, greedy_options) = (self.model, &self.options.greedy);
-        let (query, steps) = match method {
-            Method::Optimal => (optimal(model, belief, k)?.query, Vec::new()),
+        let (query, steps, backend) = match method {
+            Method::Optimal => (optimal(model, belief, k)?.query, Vec::new(), None),
             Method::Greedy => {
                 let g = greedy(model, belief, k, greedy_options)?;
-                (g.query, g.steps)
+                (g.query, g.steps, Some(g.choice))
             }
             Method::GreedyMilp => {
                 let options = GreedyOptions {
@@ -303,23 +306,23 @@ impl<'a> Runner<'a> {
                     ..greedy_options.clone()
                 };
                 let g = greedy(model, belief, k, &options)?;
-                (g.query, g.steps)
+                (g.query, g.steps, Some(g.choice))
             }
             Method::GreedyQi => {
                 let g = greedy(model, belief, k, greedy_options)?;
-                (query_iteration(model, belief, &g.query)?, g.steps)
+                (query_iteration(model, belief, &g.query)?, g.steps, Some(g.choice))
             }
             Method::BestKnown => {
                 let b = best_known(model, belief, k, greedy_options)?;
-                (b.query, b.greedy.steps)
+                (b.query, b.greedy.steps, Some(b.greedy.choice))
             }
             Method::Sampling(samples) => {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                (sampling(model, belief, k, samples.get(), &mut rng)?, Vec::new())
+                (sampling(model, belief, k, samples.get(), &mut rng)?, Vec::new(), None)
             }
             Method::SamplingPool(samples) => {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                (sampling_pool(model, belief, k, samples.get(), &mut rng)?, Vec::new())
+                (sampling_pool(model, belief, k, samples.get(), &mut rng)?, Vec::new(), None)
             }
             Method::QueryProjection => return self.trajectory(method, query_projection, belief, k, seed),
             Method::BeliefChange => return self.trajectory(method, belief_change, belief, k, seed),
@@ -352,6 +355,7 @@ impl<'a> Runner<'a> {
             greedy_bound: query.bound,
             statuses: query.statuses,
             projected: None,
+            backend,
         })
     }
 
@@ -370,7 +374,7 @@ impl<'a> Runner<'a> {
             final_query: self.options.final_query,
             greedy: self.options.greedy.clone(),
         };
-        let TrajectoryResult { query, responses, epu, evoi, heuristic, policy_query } =
+        let TrajectoryResult { query, responses, epu, evoi, heuristic, policy_query, backend } =
             run(context, belief, k, &options)?;
         Ok(MethodResult {
             method,
@@ -388,6 +392,7 @@ impl<'a> Runner<'a> {
             greedy_bound: None,
             statuses: Vec::new(),
             projected: policy_query,
+            backend,
         })
     }
 }

@@ -1,13 +1,13 @@
 //! What a user sets for a method, as plain data, checked once: the operator model the robot
 //! assumes (Boltzmann rationality, and an "about equal" answer in each query kind's own units),
 //! the trajectory methods' length, samples and start states, and the greedy backend with the
-//! MILP's time limit. Every front end (the command line, the browser server, Python, the
+//! MILP's time limit and `auto`'s budget for the exact route. Every front end (the command line, the browser server, Python, the
 //! reproduction) fills a [`Settings`] from its own arguments, starting from the library's
 //! defaults, and calls [`Settings::validate`]; transcripts store it as it is.
 
 use std::num::NonZeroUsize;
 
-use evoi_policy_query::{GreedyBackend, GreedyOptions};
+use evoi_policy_query::{DEFAULT_EXACT_BUDGET, ExactBudget, GreedyBackend, GreedyOptions, MAX_EXACT_BUDGET};
 use evoi_query::OperatorModel;
 use evoi_trajectory::{DEFAULT_LENGTH, StartStates, TrajectoryOptions};
 use serde::{Deserialize, Serialize};
@@ -52,6 +52,16 @@ pub struct Settings {
     /// Seconds the MILP may spend on one step (`backend = milp` and `greedy-milp`), in (0,
     /// [`MAX_TIME_LIMIT`]]; `None`: no limit.
     pub time_limit: Option<f64>,
+    /// `backend = auto`: the most seconds the exact enumeration may be predicted to take for
+    /// auto to run it rather than the ascent ([`GreedyBackend::choose`]), in [0,
+    /// [`MAX_EXACT_BUDGET`]]. Default [`DEFAULT_EXACT_BUDGET`] (0.1 s); transcripts written
+    /// before it existed read as the default.
+    #[serde(default = "default_budget")]
+    pub budget: f64,
+}
+
+fn default_budget() -> f64 {
+    DEFAULT_EXACT_BUDGET
 }
 
 /// The "about equal" fraction of sessions a person answers (`evoi elicit`, `evoi serve`,
@@ -68,6 +78,7 @@ impl Default for Settings {
             starts: StartStates::default(),
             backend: GreedyBackend::Auto,
             time_limit: None,
+            budget: DEFAULT_EXACT_BUDGET,
         }
     }
 }
@@ -191,8 +202,14 @@ impl Settings {
         self.backend.check_built()?;
         let length = check_count("length", self.length, MAX_LENGTH)?;
         let samples = check_count("samples", self.samples, MAX_SAMPLES)?;
+        let exact_budget = ExactBudget::new(self.budget).map_err(|_| MethodError::Setting {
+            name: "budget",
+            value: format!("{:?}", self.budget),
+            expected: format!("a number of seconds in [0, {MAX_EXACT_BUDGET:e}]"),
+        })?;
         let mut greedy = GreedyOptions {
             backend: self.backend,
+            exact_budget,
             // The MILP backend certifies or improves the ascent's step; `greedy-milp` is cold.
             warm_start: true,
             ..GreedyOptions::default()

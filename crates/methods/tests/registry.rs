@@ -224,6 +224,7 @@ fn settings_are_checked_once_and_read_back_as_written() {
         starts: "sample:30:4".parse().unwrap(),
         backend: "milp".parse().unwrap(),
         time_limit: Some(2.5),
+        budget: 3.0,
     };
     let json = serde_json::to_string(&set).unwrap();
     assert!(json.contains("\"backend\":\"milp\"") && json.contains("\"starts\":\"sample:30:4\""), "{json}");
@@ -235,9 +236,19 @@ fn settings_are_checked_once_and_read_back_as_written() {
         (Settings { length: 0, ..Settings::default() }, "length"),
         (Settings { samples: 0, ..Settings::default() }, "samples"),
         (Settings { time_limit: Some(0.0), ..Settings::default() }, "time_limit"),
+        (Settings { budget: -1.0, ..Settings::default() }, "budget"),
+        (Settings { budget: f64::INFINITY, ..Settings::default() }, "budget"),
+        (Settings { budget: f64::NAN, ..Settings::default() }, "budget"),
     ] {
         let err = bad.validate().unwrap_err();
         assert!(matches!(err, MethodError::Setting { name: n, .. } if n == name), "{name}: {err}");
     }
     assert!(serde_json::from_str::<Settings>(&json.replace("milp", "fast")).is_err());
+    // Settings written before the budget existed read with the default budget.
+    let old = json.replace(",\"budget\":3.0", "");
+    assert_ne!(old, json);
+    assert_eq!(
+        serde_json::from_str::<Settings>(&old).unwrap(),
+        Settings { budget: Settings::default().budget, ..set }
+    );
 }

@@ -28,6 +28,7 @@ use evoi_query::{
 use crate::ascent::{Search, gain_of};
 use crate::bounds::{StepBounds, cheap_bound, step_bounds, submodular_bound};
 use crate::milp::milp_step;
+use crate::optimal::best_partition;
 use crate::subsets::{SubsetTable, subset_policy};
 use crate::tolerance::{Tolerances, candidate_scales};
 use crate::{PolicyQuery, PolicyQueryError};
@@ -41,7 +42,10 @@ pub const GAIN_TOLERANCE: f64 = 1e-9;
 
 mod options;
 
-pub use options::{AUTO_ENUMERATION_BUDGET, BigM, GreedyBackend, GreedyOptions, UniformBigM};
+pub use options::{
+    BackendChoice, BigM, DEFAULT_EXACT_BUDGET, ExactBudget, GreedyBackend, GreedyOptions, MAX_EXACT_BUDGET,
+    SECONDS_PER_UNIT, UniformBigM,
+};
 
 /// One greedy step.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,10 +77,19 @@ pub struct GreedyQuery {
     pub query: PolicyQuery,
     /// Each step.
     pub steps: Vec<GreedyStep>,
-    /// The backend that was used.
-    pub backend: GreedyBackend,
+    /// The backend that ran, and why.
+    pub choice: BackendChoice,
     /// Exact solves of mean rewards made by the ascent (0 for other backends).
     pub ascent_solves: usize,
+}
+
+/// The most steps of the partition dynamic program ([`exact_bound_work`]) the enumeration
+/// backend spends to make its bound exact (8 x 3^14: n = 14 up to k = 9, n = 15 up to k = 3).
+pub const EXACT_BOUND_WORK: f64 = 4_782_969.0 * 8.0;
+
+/// Steps of the partition dynamic program for n candidates and k options: (k - 1) 3^n.
+pub fn exact_bound_work(n: usize, k: usize) -> f64 {
+    k.saturating_sub(1) as f64 * 3f64.powi(n as i32)
 }
 
 /// eta = 1 - ((k - 1) / k)^k: greedy EUS >= eta * optimal EUS when every step is exact.
@@ -93,13 +106,13 @@ pub fn greedy(
     options: &GreedyOptions,
 ) -> Result<GreedyQuery, PolicyQueryError> {
     check_size(model, belief, k)?;
-    let backend = options.backend.resolve(model, k.get());
-    backend.check_built()?;
-    let table = match backend {
+    let choice = options.backend.choose(model, k.get(), options.exact_budget);
+    choice.backend.check_built()?;
+    let table = match choice.backend {
         GreedyBackend::Enumeration => Some(SubsetTable::build(model, belief)?),
         _ => None,
     };
-    run(model, belief, k, options, backend, table.as_ref())
+    run(model, belief, k, options, choice, table.as_ref())
 }
 
 /// The greedy query from a prebuilt subset table (enumeration backend).
@@ -111,7 +124,8 @@ pub fn greedy_with_table(
 ) -> Result<GreedyQuery, PolicyQueryError> {
     check_size(model, belief, k)?;
     table.check_matches(model, belief)?;
-    run(model, belief, k, &GreedyOptions::default(), GreedyBackend::Enumeration, Some(table))
+    let choice = GreedyBackend::Enumeration.choose(model, k.get(), ExactBudget::default());
+    run(model, belief, k, &GreedyOptions::default(), choice, Some(table))
 }
 
 fn check_size(model: &RewardUncertainMdp, belief: &Belief, k: QuerySize) -> Result<(), PolicyQueryError> {
@@ -148,9 +162,10 @@ fn run(
     belief: &Belief,
     k: QuerySize,
     options: &GreedyOptions,
-    backend: GreedyBackend,
+    choice: BackendChoice,
     table: Option<&SubsetTable>,
 ) -> Result<GreedyQuery, PolicyQueryError> {
+    let backend = choice.backend;
     let n = model.num_candidates();
     let w = belief.probabilities();
     let full = CandidateSet::full(n);
@@ -266,8 +281,16 @@ fn run(
     let exact = s.steps.iter().all(|st| st.relative_gap().is_none_or(|g| g <= GAIN_TOLERANCE))
         || backend == GreedyBackend::Enumeration;
     query.bound = exact.then(|| greedy_bound(s.steps.len()));
-    query.epu_upper_bound = Some(s.query_bound.max(query.epu));
-    Ok(GreedyQuery { query, steps: s.steps, backend, ascent_solves: search.solves })
+    // With the subset table at hand and the partition DP cheap, the bound is the optimal
+    // query's EUS itself: exact.
+    let bound = match table {
+        Some(t) if exact_bound_work(t.num_candidates(), k.get()) <= EXACT_BOUND_WORK => {
+            s.query_bound.min(best_partition(t, k.get()).0)
+        }
+        _ => s.query_bound,
+    };
+    query.epu_upper_bound = Some(bound.max(query.epu));
+    Ok(GreedyQuery { query, steps: s.steps, choice, ascent_solves: search.solves })
 }
 
 /// f(Z) - sum_{r in Z} psi_r b_r for every non-empty Z, by mask - 1.

@@ -52,8 +52,9 @@ pub use bounds::{StepBounds, relative_gap, submodular_bound};
 pub use error::PolicyQueryError;
 pub use evoi_query::CandidateSet;
 pub use greedy::{
-    AUTO_ENUMERATION_BUDGET, BigM, GAIN_TOLERANCE, GreedyBackend, GreedyOptions, GreedyQuery, GreedyStep,
-    UniformBigM, greedy, greedy_bound, greedy_with_table,
+    BackendChoice, BigM, DEFAULT_EXACT_BUDGET, EXACT_BOUND_WORK, ExactBudget, GAIN_TOLERANCE, GreedyBackend,
+    GreedyOptions, GreedyQuery, GreedyStep, MAX_EXACT_BUDGET, SECONDS_PER_UNIT, UniformBigM,
+    exact_bound_work, greedy, greedy_bound, greedy_with_table,
 };
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use milp::relaxed_step_bound;

@@ -19,6 +19,9 @@ pub struct Measurement {
     /// Wall-clock seconds of the method's run (choosing and scoring the query; the candidates'
     /// own optima are solved before the clock starts, once per instance, and shared).
     pub seconds: f64,
+    /// `evoi / evoi_upper_bound` for methods with a bound: at least this fraction of the best
+    /// achievable EVOI is certified.
+    pub certified_fraction: Option<f64>,
 }
 
 /// The instance of a cell's trial.
@@ -55,7 +58,8 @@ pub fn measure(cell: &DataPoint, seed: u64, variants: &[Variant]) -> anyhow::Res
                 .run(variant.method, prior, cell.k, method_seed(seed, cell, variant))
                 .with_context(|| variant.name())?;
             let seconds = start.elapsed().as_secs_f64();
-            Ok(Measurement { variant, evoi: r.evoi, epu: r.epu, eus: r.eus, seconds })
+            let certified_fraction = r.certified_fraction();
+            Ok(Measurement { variant, evoi: r.evoi, epu: r.epu, eus: r.eus, seconds, certified_fraction })
         })
         .collect()
 }

@@ -39,6 +39,30 @@ impl<const D: usize> Serialize for Fixed<D> {
 type Value = Fixed<9>;
 type Seconds = Fixed<6>;
 
+/// A certified fraction as the scaling figure's CSVs write it: 9 decimals, or `-` for a method
+/// without a bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Certified(pub Option<f64>);
+
+impl Serialize for Certified {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self.0 {
+            Some(x) => Value::serialize(&Fixed(x), serializer),
+            None => serializer.serialize_str("-"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Certified {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(deserializer)?;
+        match text.as_str() {
+            "-" => Ok(Self(None)),
+            t => t.parse().map(|x| Self(Some(x))).map_err(serde::de::Error::custom),
+        }
+    }
+}
+
 /// A measurement as the raw CSV stores it.
 pub fn as_stored(m: Measurement) -> Measurement {
     Measurement {
@@ -46,6 +70,7 @@ pub fn as_stored(m: Measurement) -> Measurement {
         epu: Value::stored(m.epu),
         eus: m.eus.map(Value::stored),
         seconds: Seconds::stored(m.seconds),
+        certified_fraction: m.certified_fraction.map(Value::stored),
         variant: m.variant,
     }
 }
@@ -82,7 +107,7 @@ impl CellColumns {
 /// (left out for other cells, which have none). With `new`, from a cell, and `cell_columns`,
 /// to find the cell back.
 macro_rules! figure_record {
-    ($(#[$attr:meta])* $name:ident { $($field:ident: $ty:ty),* $(,)? }) => {
+    ($(#[$attr:meta])* $name:ident { $($(#[$fattr:meta])* $field:ident: $ty:ty),* $(,)? }) => {
         $(#[$attr])*
         struct $name {
             figure: String,
@@ -91,7 +116,7 @@ macro_rules! figure_record {
             n: usize,
             k: usize,
             method: String,
-            $($field: $ty,)*
+            $($(#[$fattr])* $field: $ty,)*
             #[serde(skip_serializing_if = "Option::is_none")]
             series: Option<String>,
             #[serde(skip_serializing_if = "Option::is_none")]
@@ -137,7 +162,17 @@ macro_rules! figure_record {
 figure_record! {
     /// One line of `{stem}_raw.csv`.
     #[derive(Debug, Serialize, Deserialize)]
-    RawRecord { trial: usize, seed: u64, evoi: Value, epu: Value, eus: Option<Value>, seconds: Seconds }
+    RawRecord {
+        trial: usize,
+        seed: u64,
+        evoi: Value,
+        epu: Value,
+        eus: Option<Value>,
+        seconds: Seconds,
+        // The scaling figure's column only (see `certified`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        certified_fraction: Option<Certified>,
+    }
 }
 
 figure_record! {
@@ -149,7 +184,18 @@ figure_record! {
         evoi_ci95: Value,
         seconds_mean: Seconds,
         seconds_ci95: Seconds,
+        // The scaling figure's columns only: the mean and the least certified fraction over
+        // the trials (`-` for a method without a bound).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        certified_fraction_mean: Option<Certified>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        certified_fraction_min: Option<Certified>,
     }
+}
+
+/// The certified-fraction column of a row of `figure`: the scaling figure's only.
+fn certified(figure: Figure, fraction: Option<f64>) -> Option<Certified> {
+    (figure == Figure::Scale).then_some(Certified(fraction))
 }
 
 /// Key of a raw row: which figure, cell, method and trial it measures, on which instance.
@@ -197,6 +243,7 @@ impl Rows {
                 Fixed(m.epu),
                 eus,
                 Fixed(m.seconds),
+                certified(figure, m.certified_fraction),
             )
         });
         write_csv(&dir.join(format!("{}_raw.csv", figure.stem())), records)
@@ -218,6 +265,10 @@ impl Rows {
             let wanted = r.cell_columns();
             let Some(&(_, cell)) = columns.iter().find(|(c, _)| *c == wanted) else { continue };
             let Some(&variant) = figure.methods().iter().find(|v| v.name() == r.method) else { continue };
+            // A scaling row written before the certified fraction was kept is measured again.
+            if figure == Figure::Scale && r.certified_fraction.is_none() {
+                continue;
+            }
             let key = RowKey { figure, cell, variant, trial: r.trial, seed: r.seed };
             let m = Measurement {
                 variant,
@@ -225,6 +276,7 @@ impl Rows {
                 epu: r.epu.0,
                 eus: r.eus.map(|e| e.0),
                 seconds: r.seconds.0,
+                certified_fraction: r.certified_fraction.and_then(|c| c.0),
             };
             self.rows.insert(key, m);
             loaded += 1;
@@ -235,24 +287,33 @@ impl Rows {
     /// Per (cell, method) of a figure, in legend order: trials, mean and 95% interval of EVOI
     /// and seconds over the trials (independent instances).
     pub fn summary(&self, figure: Figure) -> Vec<SummaryRow> {
-        // (method, EVOI samples, seconds samples) per (cell, legend position).
-        type Samples = (Variant, Vec<f64>, Vec<f64>);
+        // (method, EVOI samples, seconds samples, certified fractions) per (cell, legend
+        // position).
+        type Samples = (Variant, Vec<f64>, Vec<f64>, Vec<f64>);
         let mut groups: BTreeMap<(DataPoint, usize), Samples> = BTreeMap::new();
         let order = figure.methods();
         for (k, m) in self.of_figure(figure) {
             let position = order.iter().position(|&x| x == k.variant).unwrap_or(usize::MAX);
-            let e = groups.entry((k.cell, position)).or_insert_with(|| (k.variant, Vec::new(), Vec::new()));
+            let e = groups
+                .entry((k.cell, position))
+                .or_insert_with(|| (k.variant, Vec::new(), Vec::new(), Vec::new()));
             e.1.push(m.evoi);
             e.2.push(m.seconds);
+            e.3.extend(m.certified_fraction);
         }
         groups
             .into_iter()
-            .map(|((cell, _), (variant, evoi, secs))| SummaryRow {
+            .map(|((cell, _), (variant, evoi, secs, certified))| SummaryRow {
                 cell,
                 variant,
                 trials: evoi.len(),
                 evoi: MeanCi::of(&evoi),
                 seconds: MeanCi::of(&secs),
+                // Every trial of a method with a bound has one.
+                certified: (certified.len() == evoi.len() && !certified.is_empty()).then(|| {
+                    let mean = certified.iter().sum::<f64>() / certified.len() as f64;
+                    (mean, certified.iter().copied().fold(f64::INFINITY, f64::min))
+                }),
             })
             .collect()
     }
@@ -266,6 +327,8 @@ pub struct SummaryRow {
     pub trials: usize,
     pub evoi: MeanCi,
     pub seconds: MeanCi,
+    /// The mean and the least certified fraction over the trials, for a method with a bound.
+    pub certified: Option<(f64, f64)>,
 }
 
 /// Writes `{stem}_summary.csv`.
@@ -273,7 +336,9 @@ pub fn write_summary(dir: &Path, figure: Figure, rows: &[SummaryRow]) -> anyhow:
     let records = rows.iter().map(|r| {
         let (evoi, seconds) = (r.evoi, r.seconds);
         let (e, e95, t, t95) = (Fixed(evoi.mean), Fixed(evoi.ci95), Fixed(seconds.mean), Fixed(seconds.ci95));
-        SummaryRecord::new(figure, &r.cell, r.variant, r.trials, e, e95, t, t95)
+        let mean = certified(figure, r.certified.map(|c| c.0));
+        let min = certified(figure, r.certified.map(|c| c.1));
+        SummaryRecord::new(figure, &r.cell, r.variant, r.trials, e, e95, t, t95, mean, min)
     });
     write_csv(&dir.join(format!("{}_summary.csv", figure.stem())), records)
 }

@@ -122,6 +122,10 @@ pub(crate) struct QuestionView {
     pub value_without_asking: f64,
     /// Seconds spent choosing it.
     pub seconds: f64,
+    /// Methods that build a greedy query: the backend its steps ran.
+    pub backend: Option<&'static str>,
+    /// Why that backend ran, in words.
+    pub backend_reason: Option<String>,
     /// Whether "about equal" is an answer.
     pub about_equal: bool,
     /// The options.
@@ -314,6 +318,8 @@ impl QuestionView {
             epu: r.epu,
             value_without_asking: r.value_without_asking,
             seconds: question.seconds,
+            backend: r.backend.as_ref().map(|c| c.backend.name()),
+            backend_reason: r.backend.as_ref().map(|c| c.reason.clone()),
             about_equal: question.allows_no_preference(),
             options,
             scores: question.scores.clone(),

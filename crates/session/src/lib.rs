@@ -40,7 +40,7 @@ mod transcript;
 
 pub use file::TranscriptFile;
 pub use question::{Question, Reply};
-pub use record::{OperatorRecord, OptionRecord, QUERY_SCHEMA, QueryRecord, StepRecord};
+pub use record::{BackendRecord, OperatorRecord, OptionRecord, QUERY_SCHEMA, QueryRecord, StepRecord};
 pub use rules::{Answered, Status, Stop, Undone};
 pub use settings::{DEFAULT_MIN_EVOI, DEFAULT_ROUNDS, MAX_K, MAX_ROUNDS, SessionSettings, default_method};
 pub use transcript::{

@@ -70,6 +70,24 @@ pub struct QueryRecord {
     pub certified_fraction: Option<f64>,
     /// Greedy-based methods: the steps after the first, with their bounds.
     pub steps: Option<Vec<StepRecord>>,
+    /// Methods that build a greedy query: the backend its steps ran, and why (`null` in
+    /// records written before it was kept).
+    #[serde(default)]
+    pub backend: Option<BackendRecord>,
+}
+
+/// The backend a greedy construction ran, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BackendRecord {
+    /// `enumeration`, `ascent` or `milp`.
+    pub ran: String,
+    /// Why, in words.
+    pub reason: String,
+    /// `auto`: the seconds it predicted for the exact enumeration (`null` when it cannot run).
+    pub predicted_enumeration_seconds: Option<f64>,
+    /// `auto`: the seconds it predicted for the ascent.
+    pub predicted_ascent_seconds: Option<f64>,
 }
 
 /// The operator model of a query.
@@ -225,6 +243,12 @@ impl QueryRecord {
             evoi_upper_bound: result.evoi_upper_bound(),
             certified_fraction: result.certified_fraction(),
             steps,
+            backend: result.backend.as_ref().map(|c| BackendRecord {
+                ran: c.backend.name().to_string(),
+                reason: c.reason.clone(),
+                predicted_enumeration_seconds: c.enumeration_seconds,
+                predicted_ascent_seconds: c.ascent_seconds,
+            }),
         })
     }
 }

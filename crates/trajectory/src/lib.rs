@@ -48,7 +48,7 @@ mod starts;
 use std::num::NonZeroUsize;
 
 use evoi_mdp::{MdpError, StateId, Trajectory};
-use evoi_policy_query::{GreedyOptions, PolicyQuery, PolicyQueryError};
+use evoi_policy_query::{BackendChoice, GreedyOptions, PolicyQuery, PolicyQueryError};
 use evoi_query::{QueryError, ResponseModel};
 
 pub use context::{TrajectoryContext, expected_distance};
@@ -165,4 +165,6 @@ pub struct TrajectoryResult {
     pub heuristic: Option<f64>,
     /// For query projection, the greedy policy query it projected.
     pub policy_query: Option<PolicyQuery>,
+    /// For query projection, the backend its greedy query ran, and why.
+    pub backend: Option<BackendChoice>,
 }

@@ -2,7 +2,7 @@
 //! by Disagreement (Eq. 11) and Random, each for a belief on a shared [`TrajectoryContext`].
 
 use evoi_mdp::{StochasticPolicy, sample_trajectory};
-use evoi_policy_query::{PolicyQuery, greedy};
+use evoi_policy_query::{GreedyQuery, greedy};
 use evoi_query::{Belief, OperatorModel, QuerySize};
 use rand::RngExt;
 
@@ -25,10 +25,10 @@ fn run_heuristic<H: Heuristic>(
     belief: &Belief,
     heuristic: &H,
     options: &TrajectoryOptions,
-    policy_query: Option<PolicyQuery>,
+    projected: Option<GreedyQuery>,
 ) -> Result<TrajectoryResult, TrajectoryError> {
     let (query, h) = choose(context, heuristic, options)?;
-    finish(context, belief, query, Some(h), policy_query)
+    finish(context, belief, query, Some(h), projected)
 }
 
 fn finish(
@@ -36,10 +36,14 @@ fn finish(
     belief: &Belief,
     query: TrajectoryQuery,
     heuristic: Option<f64>,
-    policy_query: Option<PolicyQuery>,
+    projected: Option<GreedyQuery>,
 ) -> Result<TrajectoryResult, TrajectoryError> {
     let (responses, epu, evoi) = context.score(belief, &query)?;
-    Ok(TrajectoryResult { query, responses, epu, evoi, heuristic, policy_query })
+    let (policy_query, backend) = match projected {
+        Some(g) => (Some(g.query), Some(g.choice)),
+        None => (None, None),
+    };
+    Ok(TrajectoryResult { query, responses, epu, evoi, heuristic, policy_query, backend })
 }
 
 /// Query Projection (Eq. 8, h^QP): project the greedy policy query for `belief` onto trajectory
@@ -54,7 +58,8 @@ pub fn query_projection(
 ) -> Result<TrajectoryResult, TrajectoryError> {
     check(context, belief, k)?;
     let model = context.model();
-    let policy_query = greedy(model, belief, k, &options.greedy)?.query;
+    let projected = greedy(model, belief, k, &options.greedy)?;
+    let policy_query = &projected.query;
     let values = model.value_matrix(&policy_query.policies)?;
     let target = OperatorModel::noiseless().responses(&values);
     let blocks: Vec<Vec<usize>> = (0..policy_query.policies.len())
@@ -67,7 +72,7 @@ pub fn query_projection(
         .filter(|b| !b.is_empty())
         .collect();
     let heuristic = Projection { blocks, target, belief: belief.clone() };
-    run_heuristic(context, belief, &heuristic, options, Some(policy_query))
+    run_heuristic(context, belief, &heuristic, options, Some(projected))
 }
 
 /// Expected Belief Change (Eq. 10): the state whose sampled queries move the belief most, the

@@ -313,3 +313,40 @@ fn many_candidates_best_known_and_backends() {
     assert!(ok && stdout.contains("No 3-option policy query has EPU above"), "{stdout}");
     std::fs::remove_file(&file).unwrap();
 }
+
+#[test]
+fn auto_says_which_backend_ran_and_why_and_the_budget_moves_it() {
+    // Sixteen sampled candidates on the 12 x 10 grid of four moves: the enumeration of their
+    // 65,535 subsets is predicted at 0.33 s, over the default budget of 0.1 s.
+    let text =
+        std::fs::read_to_string(example("sampled-world.toml")).unwrap().replace("count = 200", "count = 16");
+    let mut file = tempfile::Builder::new().suffix(".toml").tempfile().unwrap();
+    std::io::Write::write_all(&mut file, text.as_bytes()).unwrap();
+    let path = file.path().to_str().unwrap();
+    let json_of = |method: &str, extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["query", path, "--k", "4", "--method", method, "--format", "json"];
+        args.extend_from_slice(extra);
+        let (stdout, stderr, ok) = evoi(&args, "");
+        assert!(ok, "{stderr}");
+        serde_json::from_str(&stdout).unwrap()
+    };
+    let json = |extra: &[&str]| json_of("greedy", extra);
+    let by_default = json(&[]);
+    let backend = &by_default["backend"];
+    assert_eq!(backend["ran"], "ascent", "{backend}");
+    let reason = backend["reason"].as_str().unwrap();
+    assert!(reason.contains("is over the budget of 0.1 s"), "{reason}");
+    assert!(backend["predicted_enumeration_seconds"].as_f64().unwrap() > 0.1, "{backend}");
+    let given = json(&["--budget", "1"]);
+    assert_eq!(given["backend"]["ran"], "enumeration", "{}", given["backend"]);
+    assert!(given["backend"]["reason"].as_str().unwrap().contains("within the budget of 1 s"));
+    // The terminal says it in words, and a bad budget names its flag.
+    let (stdout, _, ok) = evoi(&["query", path, "--k", "4", "--method", "greedy"], "");
+    assert!(ok && stdout.contains("Greedy steps by ascent: auto: the ascent, predicted"), "{stdout}");
+    let (_, stderr, ok) = evoi(&["query", path, "--k", "4", "--budget", "-1"], "");
+    assert!(!ok && stderr.contains("--budget -1"), "{stderr}");
+    // A method with no greedy step has no backend.
+    assert!(json_of("random", &[])["backend"].is_null());
+    // Query projection projects a greedy query: its backend is said too.
+    assert_eq!(json_of("query-projection", &[])["backend"]["ran"], "ascent");
+}

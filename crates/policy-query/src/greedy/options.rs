@@ -6,12 +6,65 @@ use evoi_query::RewardUncertainMdp;
 
 use crate::PolicyQueryError;
 use crate::ascent::Flips;
-use crate::subsets::MAX_ENUMERATED_CANDIDATES;
 
-/// [`GreedyBackend::Auto`] enumerates subsets while that costs at most this many
-/// state-action-pair updates ((2^n - 1) solves of the model's pairs): n = 16 on the paper's
-/// 5 x 30 grid, about half a second.
-pub const AUTO_ENUMERATION_BUDGET: f64 = 65_536.0 * 512.0;
+/// Seconds one unit of predicted work takes: one state-action pair's update in a solve, or
+/// one candidate's evaluation of a solved policy. Measured on 2 cores: the enumeration of the
+/// 65,535 subsets of 16 candidates on the paper's 5 x 30 grid (450 pairs, 30.5 million units)
+/// took 0.24 to 0.33 s, and of 22 candidates on a 120-cell grid of 4 moves (2.1 billion
+/// units) 19 s. Predictions use this constant whatever machine runs them, so that the backend
+/// `auto` picks, and so every result, is the same on every machine.
+pub const SECONDS_PER_UNIT: f64 = 1e-8;
+
+/// [`GreedyBackend::Auto`] runs the exact enumeration when it is predicted to take at most
+/// this many seconds (or no longer than the ascent), unless told otherwise
+/// ([`GreedyOptions::exact_budget`]): n = 14 on the paper's grid (0.08 s predicted), not 15.
+pub const DEFAULT_EXACT_BUDGET: f64 = 0.1;
+
+/// The largest budget for the exact route, in seconds.
+pub const MAX_EXACT_BUDGET: f64 = 1e9;
+
+/// A time budget for `auto`'s exact route, in seconds: a number in [0,
+/// [`MAX_EXACT_BUDGET`]] (0: the enumeration only where the ascent is predicted to be no
+/// faster).
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct ExactBudget(f64);
+
+impl ExactBudget {
+    /// A budget of `seconds`, checked.
+    pub fn new(seconds: f64) -> Result<Self, PolicyQueryError> {
+        if (0.0..=MAX_EXACT_BUDGET).contains(&seconds) {
+            Ok(Self(seconds))
+        } else {
+            Err(PolicyQueryError::BadBudget(seconds))
+        }
+    }
+
+    /// The seconds.
+    pub fn seconds(self) -> f64 {
+        self.0
+    }
+}
+
+impl Default for ExactBudget {
+    /// [`DEFAULT_EXACT_BUDGET`].
+    fn default() -> Self {
+        Self(DEFAULT_EXACT_BUDGET)
+    }
+}
+
+/// Which backend a greedy construction ran, and why, with the seconds `auto` predicted for the
+/// enumeration and the ascent (none when a backend was named, or the enumeration cannot run).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BackendChoice {
+    /// The backend that ran.
+    pub backend: GreedyBackend,
+    /// Predicted seconds of the exact enumeration.
+    pub enumeration_seconds: Option<f64>,
+    /// Predicted seconds of the ascent.
+    pub ascent_seconds: Option<f64>,
+    /// Why, in words.
+    pub reason: String,
+}
 
 /// How each greedy step finds its policy. Named as formats and the command line write it
 /// ([`GreedyBackend::name`], [`std::str::FromStr`]); with the `serde` feature it is written by
@@ -19,11 +72,12 @@ pub const AUTO_ENUMERATION_BUDGET: f64 = 65_536.0 * 512.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize), serde(rename_all = "lowercase"))]
 pub enum GreedyBackend {
-    /// The exact enumeration when its estimated cost is within [`AUTO_ENUMERATION_BUDGET`] or
-    /// below the ascent's, the ascent otherwise. Never the MILP.
+    /// The exact enumeration when its predicted time is within the budget
+    /// ([`GreedyOptions::exact_budget`], [`DEFAULT_EXACT_BUDGET`] by default) or no longer
+    /// than the ascent's, the ascent otherwise ([`GreedyBackend::choose`]). Never the MILP.
     Auto,
     /// Subset enumeration: 2^n - 1 exact solves shared by all steps, then a scan per step.
-    /// Exact; at most [`MAX_ENUMERATED_CANDIDATES`] candidates.
+    /// Exact; at most [`crate::MAX_ENUMERATED_CANDIDATES`] candidates.
     Enumeration,
     /// Local ascent over candidate sets from several starts, with one-flip moves: any n, each
     /// step reported with an upper bound on its best gain.
@@ -55,21 +109,70 @@ impl GreedyBackend {
         Ok(())
     }
 
-    /// The backend `Auto` picks for this model and query size.
-    pub fn resolve(self, model: &RewardUncertainMdp, k: usize) -> Self {
+    /// The backend that runs for this model and query size, and why: this one when it is not
+    /// `Auto`; else the enumeration when the model's candidates can be enumerated
+    /// ([`crate::max_enumerated`]) and its predicted time is within `budget` or no longer than
+    /// the ascent's, the ascent otherwise. Predictions count units of work
+    /// ([`SECONDS_PER_UNIT`] each): (2^n - 1) (pairs + n) for the enumeration (a solve and an
+    /// evaluation per subset), 3 n (k - 1) (pairs + n) for the ascent (its starts and one flip
+    /// pass per step).
+    pub fn choose(self, model: &RewardUncertainMdp, k: usize, budget: ExactBudget) -> BackendChoice {
+        let named = |backend: GreedyBackend| BackendChoice {
+            backend,
+            enumeration_seconds: None,
+            ascent_seconds: None,
+            reason: format!("{backend} was asked for"),
+        };
         if self != Self::Auto {
-            return self;
+            return named(self);
         }
         let n = model.num_candidates();
-        if n > MAX_ENUMERATED_CANDIDATES {
-            return Self::Ascent;
+        let pairs = model.mdp().num_pairs();
+        let per_solve = (pairs + n) as f64 * SECONDS_PER_UNIT;
+        let ascent = 3.0 * n as f64 * k.saturating_sub(1) as f64 * per_solve;
+        let limit = crate::max_enumerated(pairs);
+        if n > limit {
+            return BackendChoice {
+                backend: Self::Ascent,
+                enumeration_seconds: None,
+                ascent_seconds: Some(ascent),
+                reason: format!(
+                    "auto: the ascent, as {n} candidates are more than the {limit} whose subsets are enumerated on a model of {pairs} state-action pairs"
+                ),
+            };
         }
-        let pairs = model.mdp().num_pairs() as f64;
-        let enumeration = ((1u64 << n) - 1) as f64 * (pairs + n as f64);
-        // Starts and one flip pass per step, about 3n solves each.
-        let ascent = 3.0 * n as f64 * k.saturating_sub(1) as f64 * (pairs + n as f64);
-        if enumeration <= AUTO_ENUMERATION_BUDGET.max(ascent) { Self::Enumeration } else { Self::Ascent }
+        let enumeration = ((1u64 << n) - 1) as f64 * per_solve;
+        let (e, a, b) = (significant(enumeration), significant(ascent), significant(budget.seconds()));
+        let (backend, reason) = if enumeration <= budget.seconds() {
+            (
+                Self::Enumeration,
+                format!("auto: the exact enumeration, predicted {e} s, is within the budget of {b} s"),
+            )
+        } else if enumeration <= ascent {
+            (
+                Self::Enumeration,
+                format!("auto: the exact enumeration, predicted {e} s, is no slower than the ascent ({a} s)"),
+            )
+        } else {
+            (
+                Self::Ascent,
+                format!(
+                    "auto: the ascent, predicted {a} s, as the exact enumeration, predicted {e} s, is over the budget of {b} s"
+                ),
+            )
+        };
+        BackendChoice {
+            backend,
+            enumeration_seconds: Some(enumeration),
+            ascent_seconds: Some(ascent),
+            reason,
+        }
     }
+}
+
+/// `x` with three significant digits.
+fn significant(x: f64) -> String {
+    format!("{x:.2e}").parse::<f64>().map_or_else(|_| x.to_string(), |v| v.to_string())
 }
 
 /// How big-M is chosen in the MILP.
@@ -136,6 +239,9 @@ pub struct GreedyOptions {
     pub warm_start: bool,
     /// Ascent backend: how much of the one-flip neighbourhood is searched.
     pub flips: Flips,
+    /// `Auto`: the most seconds the exact enumeration is predicted to take for it to be
+    /// chosen ([`GreedyBackend::choose`]).
+    pub exact_budget: ExactBudget,
 }
 
 impl Default for GreedyOptions {
@@ -146,6 +252,7 @@ impl Default for GreedyOptions {
             big_m: BigM::Tight,
             warm_start: false,
             flips: Flips::default(),
+            exact_budget: ExactBudget::default(),
         }
     }
 }

@@ -45,7 +45,7 @@ fn greedy_is_suboptimal_and_breaks_the_tie_by_epu() {
     let m = instance();
     let k = QuerySize::new(2, 3).unwrap();
     let g = greedy(&m, m.prior(), k, &GreedyOptions::default()).unwrap();
-    assert_eq!(g.backend, GreedyBackend::Enumeration);
+    assert_eq!(g.choice.backend, GreedyBackend::Enumeration);
     assert_eq!(g.query.policies.iter().map(action).collect::<Vec<_>>(), vec![0, 1], "x, then u");
     assert_eq!(g.query.subsets.iter().map(|z| z.to_mask().unwrap()).collect::<Vec<_>>(), vec![0b111, 0b110]);
     assert!(close(g.steps[0].gain, 0.7) && close(g.steps[1].gain, 0.2));
@@ -73,7 +73,7 @@ fn milp_backend_finds_a_step_of_the_same_gain() {
     let k = QuerySize::new(3, 3).unwrap();
     let options = GreedyOptions { backend: GreedyBackend::Milp, ..GreedyOptions::default() };
     let milp = greedy(&m, m.prior(), k, &options).unwrap();
-    assert_eq!(milp.backend, GreedyBackend::Milp);
+    assert_eq!(milp.choice.backend, GreedyBackend::Milp);
     assert!(close(milp.steps[1].gain, 0.2), "{:?}", milp.steps[1]);
     assert!(milp.steps.iter().skip(1).all(|s| s.status == Some(evoi_lp::SolveStatus::Optimal)));
 }

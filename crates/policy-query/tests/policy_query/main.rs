@@ -4,6 +4,7 @@
 mod common;
 
 mod ascent;
+mod auto;
 mod hand_built;
 mod many_candidates;
 mod properties;

@@ -36,7 +36,7 @@ fn ten_thousand_candidates() {
     let m = one_decision(n, 4);
     let k = QuerySize::new(4, n).unwrap();
     let g = greedy(&m, m.prior(), k, &GreedyOptions::default()).unwrap();
-    assert_eq!(g.backend, GreedyBackend::Ascent);
+    assert_eq!(g.choice.backend, GreedyBackend::Ascent);
     // Four actions, each best for a quarter of the candidates: asking all four tells the robot
     // everything, and the bound certifies it.
     assert_eq!(g.query.policies.len(), 4);

@@ -110,7 +110,7 @@ mod tests {
         let grid = Some(Grid { series, width, height: 30 });
         let cell = DataPoint { domain: Domain::RockKinds, grid, setting: None, n, k: 4 };
         let one = |x| MeanCi { mean: x, ci95: 0.0 };
-        SummaryRow { cell, variant, trials: 1, evoi: one(evoi), seconds: one(seconds) }
+        SummaryRow { cell, variant, trials: 1, evoi: one(evoi), seconds: one(seconds), certified: None }
     }
 
     fn world(times: [(usize, f64); 3], ascent: f64) -> Vec<SummaryRow> {

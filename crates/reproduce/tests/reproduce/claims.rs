@@ -94,6 +94,7 @@ fn summaries(w: &World) -> Vec<(Figure, Vec<SummaryRow>)> {
             trials: 40,
             evoi: at(evoi),
             seconds: at(seconds),
+            certified: None,
         });
     }
     by_figure.into_iter().collect()
@@ -186,7 +187,10 @@ fn fewer_trials_only_indicate_and_reporting_rows_say_so() {
     for (method, evoi) in [(Greedy, 1.0), (GreedyMilp, 0.5)] {
         let variant = Variant::of(method);
         let key = RowKey { figure: Figure::Fig3, cell, variant, trial: 0, seed: 1 };
-        rows.rows.insert(key, Measurement { variant, evoi, epu: evoi, eus: Some(evoi), seconds: 0.0 });
+        rows.rows.insert(
+            key,
+            Measurement { variant, evoi, epu: evoi, eus: Some(evoi), seconds: 0.0, certified_fraction: None },
+        );
     }
     let table = claims_table(&summaries(&holding()), &rows, 2, 40).unwrap();
     assert_eq!(verdict(&table, CASES[0].0), "(2 trials: indicative)");

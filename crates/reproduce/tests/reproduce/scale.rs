@@ -20,8 +20,20 @@ fn quick_scaling_figure_writes_its_files_and_resumes() {
     let header = raw.lines().next().unwrap();
     assert_eq!(
         header,
-        "figure,domain,setting,n,k,method,trial,seed,evoi,epu,eus,seconds,series,states,features"
+        "figure,domain,setting,n,k,method,trial,seed,evoi,epu,eus,seconds,certified_fraction,series,states,features"
     );
+    // The certified fraction of the best achievable EVOI: in [0, 1] for the methods with a
+    // bound, `-` for query projection, which has none.
+    for line in raw.lines().skip(1) {
+        let fields: Vec<&str> = line.split(',').collect();
+        let (method, certified) = (fields[5], fields[12]);
+        if method == "query-projection" {
+            assert_eq!(certified, "-", "{line}");
+        } else {
+            let c: f64 = certified.parse().unwrap_or_else(|_| panic!("{line}"));
+            assert!((0.0..=1.0).contains(&c), "{line}");
+        }
+    }
     // Quick points: n in {5, 10, 20, 50} x k in {2, 4}, and three sizes at n = 100, one trial.
     // Methods: ascent, best-known and projection everywhere; enumeration to n = 16; the MILP
     // to n = 10.
@@ -31,6 +43,10 @@ fn quick_scaling_figure_writes_its_files_and_resumes() {
     assert!(raw.contains("\nscale,rock-kinds,-,5,2,greedy-enumeration,0,"), "{raw}");
     assert!(raw.contains(",size,3364,20\n"), "the 58 x 58 grid: {raw}");
     let summary = std::fs::read_to_string(out.join("scale_summary.csv")).unwrap();
+    assert!(
+        summary.starts_with("figure,domain,setting,n,k,method,trials,evoi_mean,evoi_ci95,seconds_mean,seconds_ci95,certified_fraction_mean,certified_fraction_min,series,"),
+        "{summary}"
+    );
     assert_eq!(summary.lines().count() - 1, expected);
     assert!(std::fs::read_to_string(out.join("scale.svg")).unwrap().contains("<svg"));
     let claims = std::fs::read_to_string(out.join("scale_claims.md")).unwrap();
