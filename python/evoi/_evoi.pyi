@@ -169,7 +169,8 @@ class Model:
         start states ("auto", "all", "reachable:H", "sample:N[:SEED]"). backend: greedy steps
         by "auto", "enumeration", "ascent" or "milp"; time_limit: seconds per MILP step;
         budget: auto runs the exact enumeration when it is predicted to take at most this many
-        seconds (0.1), else the ascent (`backend` and `backend_reason` say which ran and why)."""
+        seconds (0.1) or no longer than the ascent, else the ascent (`backend` and
+        `backend_reason` say which ran and why)."""
     def score_policies(
         self,
         policies: _ArrayLike,

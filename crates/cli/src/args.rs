@@ -35,8 +35,9 @@ pub(crate) struct MethodArgs {
     #[arg(long, value_parser = parse_about_equal)]
     pub(crate) about_equal: Option<Optional>,
     /// How each greedy step is found (greedy, best-known, and query-projection): auto
-    /// (the exact enumeration while it is predicted to take at most --budget seconds, 14
-    /// candidates on the paper's grid by default; the ascent above), enumeration (exact, at most 24 candidates), ascent (local ascent with certified
+    /// (the exact enumeration while it is predicted to take at most --budget seconds or no
+    /// longer than the ascent, 14 candidates on the paper's grid by default; the ascent
+    /// above), enumeration (exact, at most 24 candidates), ascent (local ascent with certified
     /// bounds, any number of candidates) or milp (the paper's MILP started from the ascent's
     /// policy: it certifies or improves each step within --time-limit).
     #[arg(long, value_parser = parse_backend)]
@@ -46,8 +47,8 @@ pub(crate) struct MethodArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) time_limit: Option<f64>,
     /// `--backend auto`: the most seconds the exact enumeration may be predicted to take for
-    /// auto to run it rather than the ascent (default 0.1; the JSON's `backend` says which ran
-    /// and why).
+    /// auto to run it rather than the ascent, unless it is no slower (default 0.1; `query`
+    /// says which ran and why, and so does the JSON's `backend`).
     #[arg(long, allow_negative_numbers = true, value_name = "SECONDS")]
     pub(crate) budget: Option<f64>,
     /// Trajectory methods: the start states scored: `auto` (every state up to 10,000 of them,

@@ -10,7 +10,7 @@ use evoi_domain::Domain;
 use evoi_methods::{QueryKind, describe_operator};
 use evoi_session::{Answered, Question, Reply, Session, Status, Stop, Transcript, TranscriptFile, Undone};
 
-use crate::render::{Style, draw_plan, reward_panels, wrap};
+use crate::render::{BELIEF_LISTED, Style, draw_plan, reward_panels, wrap};
 use crate::{format_belief, progress, render};
 
 /// Who answers the questions.
@@ -197,17 +197,42 @@ pub fn elicit<R: BufRead, W: Write>(
     writeln!(out, "\nStopped: {stopped}.\nFinal belief: {}", format_belief(domain, &belief))?;
     let plan = domain.model().optimal_for(&belief)?.policy;
     let values = domain.model().values(&plan)?;
-    writeln!(out, "The plan the robot now follows is worth, under each candidate:")?;
-    for (name, v) in domain.candidate_names().iter().zip(&values) {
-        writeln!(out, "  {name}: {v:.4}")?;
-    }
+    write!(out, "{}", plan_values(domain, &belief, &values))?;
     if let Some(drawing) = draw_plan(domain, &plan, "final plan", style) {
         write!(out, "{drawing}")?;
     }
     Ok(done)
 }
 
-/// Each option's score under each candidate with weight, for the `?` answer.
+/// What the final plan is worth under each candidate, or past [`BELIEF_LISTED`] candidates,
+/// under the most likely ones, with the range over all and the value expected under the
+/// belief.
+fn plan_values(domain: &Domain, belief: &evoi_query::Belief, values: &[f64]) -> String {
+    let names = domain.candidate_names();
+    if names.len() <= BELIEF_LISTED {
+        let mut text = String::from("The plan the robot now follows is worth, under each candidate:\n");
+        for (name, v) in names.iter().zip(values) {
+            text.push_str(&format!("  {name}: {v:.4}\n"));
+        }
+        return text;
+    }
+    let top = belief.summary(BELIEF_LISTED).top;
+    let mut text =
+        format!("The plan the robot now follows is worth, under the {} most likely candidates:\n", top.len());
+    for (r, _) in &top {
+        text.push_str(&format!("  {}: {:.4}\n", names[*r], values[*r]));
+    }
+    let (lo, hi) = values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+    let expected: f64 = belief.probabilities().iter().zip(values).map(|(p, v)| p * v).sum();
+    text.push_str(&format!(
+        "  over all {} candidates: from {lo:.4} to {hi:.4}, {expected:.4} expected under the belief\n",
+        names.len()
+    ));
+    text
+}
+
+/// Each option's score under each candidate with weight (past [`BELIEF_LISTED`] of them, the
+/// most likely), for the `?` answer.
 fn values_table(domain: &Domain, question: &Question) -> String {
     let what = match question.kind() {
         QueryKind::Policy => "the plan's value under the candidate reward; higher is better",
@@ -223,16 +248,24 @@ fn values_table(domain: &Domain, question: &Question) -> String {
         text.push_str(&format!("  {:>10}", format!("option {}", j + 1)));
     }
     text.push('\n');
-    for (r, name) in domain.candidate_names().iter().enumerate() {
-        let p = question.belief.probabilities()[r];
-        if p <= 0.0 {
-            continue;
-        }
+    // Every candidate with weight, or past BELIEF_LISTED of them the most likely.
+    let summary = question.belief.summary(BELIEF_LISTED);
+    let rows: Vec<usize> = if summary.support <= BELIEF_LISTED {
+        question.belief.support().collect()
+    } else {
+        summary.top.iter().map(|(r, _)| *r).collect()
+    };
+    let names = domain.candidate_names();
+    for &r in &rows {
+        let (name, p) = (&names[r], question.belief.probabilities()[r]);
         text.push_str(&format!("  {name:<width$}  {p:>6.3}"));
         for v in &question.scores[r] {
             text.push_str(&format!("  {v:>10.4}"));
         }
         text.push('\n');
+    }
+    if summary.support > rows.len() {
+        text.push_str(&format!("  (the {} most likely of {} with weight)\n", rows.len(), summary.support));
     }
     text
 }

@@ -20,8 +20,8 @@ use evoi_query::Belief;
 pub use elicit::{Action, Answer, MAX_ANSWER_BYTES, Operator, elicit, parse_answer, read_answer};
 pub use json::{SolveCandidateJson, SolveJson, solve_json};
 pub use render::{
-    LEGEND, PATH_SHOWN, REWARD_PANELS, Style, colourise, format_belief, legend, legend_entries, likely_path,
-    render, reward_panels, state_number, state_path,
+    BELIEF_LISTED, LEGEND, PATH_SHOWN, REWARD_PANELS, Style, colourise, format_belief, legend,
+    legend_entries, likely_path, render, reward_panels, state_number, state_path,
 };
 pub use render::{draw as draw_panels, draw_plan};
 pub use study::study_summary;

@@ -236,7 +236,7 @@ fn run() -> anyhow::Result<()> {
                         )?;
                     }
                     if let Some(choice) = &r.backend {
-                        writeln!(out, "Greedy steps by {}: {}.", choice.backend, choice.reason)?;
+                        writeln!(out, "Greedy steps: {}.", choice.reason)?;
                     }
                 }
             }

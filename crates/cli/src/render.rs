@@ -4,7 +4,7 @@
 //! coloured, and beliefs as names with probabilities.
 
 use evoi_domain::Domain;
-use evoi_grid::{Cell, DrawOptions, render_panels_with};
+use evoi_grid::{Cell, DrawOptions, REPEAT_MARK, render_panels_with};
 use evoi_mdp::{Mdp, Policy, StateId};
 use evoi_methods::Asked;
 use evoi_query::Belief;
@@ -78,19 +78,19 @@ pub const LEGEND: [&str; 4] = [
     "& a cell the path enters more than once (its steps are listed under the drawing)",
 ];
 
-/// The legend of `drawing`, a drawing of `domain`: the entries of [`LEGEND`] and of the cells'
-/// marks whose mark shows on one of its grid rows (the steps' entry always).
-pub fn legend_entries(domain: &Domain, drawing: &str) -> Vec<String> {
+/// The legend of `drawing`: the entries of [`LEGEND`] and of the cells' own marks (`own`,
+/// [`evoi_domain::CellMarks::legend`]) whose mark shows on one of its grid rows (the steps'
+/// entry always).
+pub fn legend_entries(own: &[String], drawing: &str) -> Vec<String> {
     let rows: Vec<&str> = drawing.lines().filter(|l| l.starts_with('|')).collect();
     let shows = |entry: &String| {
         let mark = entry.chars().next().unwrap_or(' ');
         entry == LEGEND[2] || rows.iter().any(|r| r.contains(mark))
     };
-    let own = domain.cell_marks().legend;
     LEGEND[..2]
         .iter()
         .map(|e| e.to_string())
-        .chain(own)
+        .chain(own.iter().cloned())
         .chain(LEGEND[2..].iter().map(|e| e.to_string()))
         .filter(shows)
         .collect()
@@ -136,7 +136,8 @@ pub fn colourise(text: &str) -> String {
                 '-' => Some("31"),
                 'S' => Some("1"),
                 '#' => Some("2"),
-                '0'..='9' | 'a'..='z' | '*' | '&' => Some("1;36"),
+                '0'..='9' | 'a'..='z' | '*' => Some("1;36"),
+                c if c == REPEAT_MARK => Some("1;36"),
                 _ => None,
             };
             match code {
@@ -160,8 +161,19 @@ pub fn draw(
     panels: &[(String, Vec<Cell>, char)],
     style: &Style,
 ) -> String {
-    let mut text = render_panels_with(geometry, &background(domain, geometry, start), panels, &style.draw());
-    let entries = legend_entries(domain, &text);
+    let marks = domain.cell_marks();
+    let drawn = render_panels_with(
+        geometry,
+        &background(domain, geometry, start, marks.marks),
+        panels,
+        &style.draw(),
+    );
+    // The lists of cells entered more than once, wrapped like the rest.
+    let mut text: String = drawn
+        .lines()
+        .map(|l| if l.starts_with(REPEAT_MARK) { wrap(l, style.width.max(40), "  ") } else { l.to_string() } + "\n")
+        .collect();
+    let entries = legend_entries(&marks.legend, &text);
     text.push_str(&legend(&entries, style.width));
     if style.colour { colourise(&text) } else { text }
 }
@@ -183,14 +195,14 @@ pub fn draw_plan(domain: &Domain, plan: &Policy, title: &str, style: &Style) -> 
 }
 
 /// The background of a grid drawing: `S` at the start, `#` on terminal cells, elsewhere the
-/// cell's own mark ([`Domain::cell_marks`]: its feature's letter, or `+` / `-`).
+/// cell's own mark (`marks`, [`Domain::cell_marks`]: its feature's letter, or `+` / `-`).
 pub(crate) fn background(
     domain: &Domain,
     geometry: evoi_grid::Geometry,
     start: Option<StateId>,
+    marks: Vec<char>,
 ) -> impl Fn(Cell) -> char + '_ {
     let cells = geometry.width * geometry.height;
-    let marks = domain.cell_marks().marks;
     let mdp = domain.model().mdp();
     move |c: Cell| {
         let s = geometry.state(c);
@@ -332,16 +344,33 @@ pub fn reward_panels(domain: &Domain, style: &Style) -> String {
     text
 }
 
-/// `name: p` for every candidate with positive probability.
+/// Most candidates a belief lists by name; past it, the most likely and a summary.
+pub const BELIEF_LISTED: usize = 12;
+
+/// `name p` for every candidate with positive probability, in the candidates' order; past
+/// [`BELIEF_LISTED`] of them, the most likely first, then how many more have weight, the
+/// effective sample size and the entropy ([`Belief::summary`]).
 pub fn format_belief(domain: &Domain, belief: &Belief) -> String {
-    domain
-        .candidate_names()
-        .iter()
-        .zip(belief.probabilities())
-        .filter(|(_, p)| **p > 0.0)
-        .map(|(n, p)| format!("{n} {p:.3}"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    let names = domain.candidate_names();
+    let s = belief.summary(BELIEF_LISTED);
+    if s.support <= BELIEF_LISTED {
+        return names
+            .iter()
+            .zip(belief.probabilities())
+            .filter(|(_, p)| **p > 0.0)
+            .map(|(n, p)| format!("{n} {p:.3}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+    }
+    let listed: Vec<String> = s.top.iter().map(|&(r, p)| format!("{} {p:.3}", names[r])).collect();
+    format!(
+        "{}, and {} more with weight (effective sample size {:.1} of {} candidates, entropy {:.3} nats)",
+        listed.join(", "),
+        s.support - s.top.len(),
+        s.effective_size,
+        belief.len(),
+        s.entropy
+    )
 }
 
 #[cfg(test)]

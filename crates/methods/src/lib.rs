@@ -30,7 +30,6 @@ pub use method::{Method, QueryKind};
 pub use run::{Asked, Fewer, MethodOptions, MethodResult, Runner};
 pub use settings::{
     MAX_LENGTH, MAX_SAMPLES, MAX_TIME_LIMIT, Operator, SESSION_ABOUT_EQUAL, Settings, describe_operator,
-    significant,
 };
 
 /// What can go wrong when naming or running a method.

@@ -1,14 +1,15 @@
 //! What a user sets for a method, as plain data, checked once: the operator model the robot
 //! assumes (Boltzmann rationality, and an "about equal" answer in each query kind's own units),
 //! the trajectory methods' length, samples and start states, and the greedy backend with the
-//! MILP's time limit and `auto`'s budget for the exact route. Every front end (the command line, the browser server, Python, the
-//! reproduction) fills a [`Settings`] from its own arguments, starting from the library's
-//! defaults, and calls [`Settings::validate`]; transcripts store it as it is.
+//! MILP's time limit and `auto`'s budget for the exact route. Every front end (the command
+//! line, the browser server, Python, the reproduction) fills a [`Settings`] from its own
+//! arguments, starting from the library's defaults, and calls [`Settings::validate`];
+//! transcripts store it as it is.
 
 use std::num::NonZeroUsize;
 
 use evoi_policy_query::{DEFAULT_EXACT_BUDGET, ExactBudget, GreedyBackend, GreedyOptions, MAX_EXACT_BUDGET};
-use evoi_query::OperatorModel;
+use evoi_query::{OperatorModel, significant};
 use evoi_trajectory::{DEFAULT_LENGTH, StartStates, TrajectoryOptions};
 use serde::{Deserialize, Serialize};
 
@@ -55,7 +56,9 @@ pub struct Settings {
     /// `backend = auto`: the most seconds the exact enumeration may be predicted to take for
     /// auto to run it rather than the ascent ([`GreedyBackend::choose`]), in [0,
     /// [`MAX_EXACT_BUDGET`]]. Default [`DEFAULT_EXACT_BUDGET`] (0.1 s); transcripts written
-    /// before it existed read as the default.
+    /// before it existed read as the default (before it, auto enumerated up to about 0.34 s
+    /// of predicted work, so such a session resumed at 15 or 16 candidates on the paper's grid
+    /// may run the ascent where it ran the enumeration).
     #[serde(default = "default_budget")]
     pub budget: f64,
 }
@@ -170,20 +173,6 @@ pub fn describe_operator(model: &OperatorModel, kind: QueryKind) -> String {
             "{who}, or answers \"about equal\" when her two best {between} by at most {}",
             significant(t)
         ),
-    }
-}
-
-/// `x` with four significant digits, for a person to read (scientific notation past
-/// 10^15 and below 10^-12).
-pub fn significant(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return x.to_string();
-    }
-    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 17) as usize;
-    if digits == 0 || x.abs() >= 1e15 || x.abs() < 1e-12 {
-        format!("{x:.3e}")
-    } else {
-        format!("{x:.digits$}")
     }
 }
 

@@ -31,8 +31,9 @@ pub enum PolicyQueryError {
     /// A uniform big-M that is not a finite positive number.
     #[error("big-M = {0:?}: expected a finite number > 0")]
     BadBigM(f64),
-    /// A budget for `auto`'s exact route that is not a number of seconds in [0, 10^9].
-    #[error("budget = {0:?}: expected a number of seconds in [0, 1e9]")]
+    /// A budget for `auto`'s exact route that is not a number of seconds in [0,
+    /// [`crate::MAX_EXACT_BUDGET`]].
+    #[error("budget = {0:?}: expected a number of seconds in [0, {max:e}]", max = crate::MAX_EXACT_BUDGET)]
     BadBudget(f64),
     /// A greedy backend's name that is none of them.
     #[error("unknown greedy backend {name:?}: expected auto, enumeration, ascent or milp")]

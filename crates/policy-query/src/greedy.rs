@@ -44,7 +44,7 @@ mod options;
 
 pub use options::{
     BackendChoice, BigM, DEFAULT_EXACT_BUDGET, ExactBudget, GreedyBackend, GreedyOptions, MAX_EXACT_BUDGET,
-    SECONDS_PER_UNIT, UniformBigM,
+    SECONDS_PER_PARTITION_STEP, SECONDS_PER_UNIT, UniformBigM,
 };
 
 /// One greedy step.
@@ -124,7 +124,10 @@ pub fn greedy_with_table(
 ) -> Result<GreedyQuery, PolicyQueryError> {
     check_size(model, belief, k)?;
     table.check_matches(model, belief)?;
-    let choice = GreedyBackend::Enumeration.choose(model, k.get(), ExactBudget::default());
+    let choice = BackendChoice {
+        reason: "enumeration, from the subset table given".into(),
+        ..GreedyBackend::Enumeration.choose(model, k.get(), ExactBudget::default())
+    };
     run(model, belief, k, &GreedyOptions::default(), choice, Some(table))
 }
 

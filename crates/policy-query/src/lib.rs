@@ -53,15 +53,16 @@ pub use error::PolicyQueryError;
 pub use evoi_query::CandidateSet;
 pub use greedy::{
     BackendChoice, BigM, DEFAULT_EXACT_BUDGET, EXACT_BOUND_WORK, ExactBudget, GAIN_TOLERANCE, GreedyBackend,
-    GreedyOptions, GreedyQuery, GreedyStep, MAX_EXACT_BUDGET, SECONDS_PER_UNIT, UniformBigM,
-    exact_bound_work, greedy, greedy_bound, greedy_with_table,
+    GreedyOptions, GreedyQuery, GreedyStep, MAX_EXACT_BUDGET, SECONDS_PER_PARTITION_STEP, SECONDS_PER_UNIT,
+    UniformBigM, exact_bound_work, greedy, greedy_bound, greedy_with_table,
 };
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use milp::relaxed_step_bound;
 pub use optimal::{MAX_OPTIMAL_CANDIDATES, OptimalQuery, best_partition, optimal, optimal_from_table};
 pub use sampling::{MAX_EXHAUSTIVE_SETS, MAX_SAMPLING_SAMPLES, check_samples, sampling, sampling_pool};
 pub use subsets::{
-    MAX_ENUMERATED_CANDIDATES, MAX_ENUMERATION_WORK, SubsetTable, max_enumerated, subset_policy,
+    MAX_ENUMERATED_CANDIDATES, MAX_ENUMERATION_WORK, SubsetTable, enumeration_work, max_enumerated,
+    subset_policy,
 };
 
 use evoi_lp::SolveStatus;

@@ -16,11 +16,18 @@ pub const MAX_ENUMERATED_CANDIDATES: usize = 24;
 /// moves took 19 s). Above it, fewer candidates are enumerated on that model.
 pub const MAX_ENUMERATION_WORK: f64 = 4_294_967_296.0;
 
+/// The work of the subset table of n candidates on a model of `pairs` state-action pairs, in
+/// units of one pair's update: (2^n - 1) x (pairs + n), one exact solve and one evaluation per
+/// subset (n at most 63).
+pub fn enumeration_work(n: usize, pairs: usize) -> f64 {
+    ((1u64 << n.min(63)) - 1) as f64 * (pairs + n) as f64
+}
+
 /// The most candidates whose subsets may be enumerated on a model of `pairs` state-action
 /// pairs: at most [`MAX_ENUMERATED_CANDIDATES`], and within [`MAX_ENUMERATION_WORK`].
 pub fn max_enumerated(pairs: usize) -> usize {
     (1..=MAX_ENUMERATED_CANDIDATES)
-        .take_while(|&n| ((1u64 << n) - 1) as f64 * (pairs + n) as f64 <= MAX_ENUMERATION_WORK)
+        .take_while(|&n| enumeration_work(n, pairs) <= MAX_ENUMERATION_WORK)
         .last()
         .unwrap_or(0)
 }

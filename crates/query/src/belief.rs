@@ -86,10 +86,49 @@ impl Belief {
         Self::from_weights(weights).ok()
     }
 
+    /// The `top` most likely candidates (ties by index) with the belief's support, effective
+    /// sample size and entropy: a belief over many candidates in a few numbers. O(n + top log
+    /// top) time.
+    pub fn summary(&self, top: usize) -> BeliefSummary {
+        let p = &self.probabilities;
+        let order = |a: &usize, b: &usize| p[*b].total_cmp(&p[*a]).then(a.cmp(b));
+        let mut most: Vec<usize> = self.support().collect();
+        let support = most.len();
+        if top == 0 {
+            most.clear();
+        } else if most.len() > top {
+            most.select_nth_unstable_by(top - 1, order);
+            most.truncate(top);
+        }
+        most.sort_by(order);
+        let squares: f64 = p.iter().map(|x| x * x).sum();
+        let entropy = -p.iter().filter(|x| **x > 0.0).map(|x| x * x.ln()).sum::<f64>();
+        BeliefSummary {
+            top: most.into_iter().map(|r| (r, p[r])).collect(),
+            support,
+            effective_size: 1.0 / squares,
+            entropy: entropy.max(0.0),
+        }
+    }
+
     /// Wraps probabilities known to be valid (crate-internal: posteriors).
     pub(crate) fn from_normalised(probabilities: Vec<f64>) -> Self {
         Self { probabilities }
     }
+}
+
+/// A belief in a few numbers ([`Belief::summary`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeliefSummary {
+    /// The most likely candidates and their probabilities, most likely first.
+    pub top: Vec<(usize, f64)>,
+    /// Candidates with positive probability.
+    pub support: usize,
+    /// The effective sample size 1 / sum_r psi_r^2: n for a uniform belief over n, 1 for a
+    /// certain one.
+    pub effective_size: f64,
+    /// The entropy -sum_r psi_r ln psi_r, in nats: ln n for a uniform belief over n.
+    pub entropy: f64,
 }
 
 fn check_entries(values: &[f64]) -> Result<(), QueryError> {

@@ -30,9 +30,10 @@ mod draw;
 mod error;
 mod metrics;
 mod response;
+mod shown;
 mod uncertain;
 
-pub use belief::{BELIEF_TOLERANCE, Belief};
+pub use belief::{BELIEF_TOLERANCE, Belief, BeliefSummary};
 pub use candidates::CandidateSet;
 pub use draw::{derived_seed, splitmix, weighted_sample_without_replacement};
 pub use error::QueryError;
@@ -41,6 +42,7 @@ pub use metrics::{
     conditional_entropy, epu, eus, eus_noiseless, evoi, posterior, posteriors, response_probabilities,
 };
 pub use response::{OperatorModel, Rationality, ResponseModel, best_option, boltzmann_row};
+pub use shown::significant;
 pub use uncertain::{CandidateOptima, Planner, RewardUncertainMdp, ValueMatrix};
 
 use evoi_mdp::Policy;

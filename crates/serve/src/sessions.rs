@@ -11,7 +11,7 @@ use evoi_session::{Answered, Reply, Session, SessionError, Transcript, Undone};
 
 use crate::ServeOptions;
 use crate::api::ApiError;
-use crate::view::{AnsweredView, PlanView, QuestionView, StateView, path_view};
+use crate::view::{AnsweredView, BeliefSummaryView, PlanView, QuestionView, StateView, path_view};
 use evoi_domain::{likely_path, repeat_note};
 
 /// One browser session.
@@ -162,6 +162,7 @@ impl<'a> Entry<'a> {
             answered: self.session.rounds().len(),
             max_rounds: self.session.settings().rounds,
             belief: belief.probabilities().to_vec(),
+            belief_summary: BeliefSummaryView::of(belief),
             can_undo: self.session.can_undo(),
             question,
             history: self

@@ -150,6 +150,25 @@ pub(crate) struct AnsweredView {
     pub posterior: Vec<f64>,
 }
 
+/// A belief in a few numbers ([`evoi_query::Belief::summary`]).
+#[derive(Debug, Serialize)]
+pub(crate) struct BeliefSummaryView {
+    /// Candidates with positive probability.
+    pub support: usize,
+    /// 1 / sum of squared probabilities.
+    pub effective_size: f64,
+    /// In nats.
+    pub entropy: f64,
+}
+
+impl BeliefSummaryView {
+    /// The summary of `belief`.
+    pub(crate) fn of(belief: &evoi_query::Belief) -> Self {
+        let s = belief.summary(0);
+        Self { support: s.support, effective_size: s.effective_size, entropy: s.entropy }
+    }
+}
+
 /// The plan the robot follows at the end.
 #[derive(Debug, Serialize)]
 pub(crate) struct PlanView {
@@ -178,6 +197,8 @@ pub(crate) struct StateView {
     pub max_rounds: usize,
     /// The current belief.
     pub belief: Vec<f64>,
+    /// The belief in a few numbers: candidates with weight, effective sample size, entropy.
+    pub belief_summary: BeliefSummaryView,
     /// Whether an answer can be taken back.
     pub can_undo: bool,
     /// The open question (while asking).

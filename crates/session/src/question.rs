@@ -1,8 +1,8 @@
 //! One round's question: the chosen query, each option's score under each candidate, the
 //! question in plain words, and the answers it accepts.
 
-use evoi_methods::{Asked, MethodResult, QueryKind, significant};
-use evoi_query::{Belief, weighted_index};
+use evoi_methods::{Asked, MethodResult, QueryKind};
+use evoi_query::{Belief, significant, weighted_index};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

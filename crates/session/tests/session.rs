@@ -140,6 +140,30 @@ fn a_resumed_session_continues_to_the_same_questions_and_final_belief() {
 }
 
 #[test]
+fn a_transcript_written_before_the_budget_and_the_backend_were_kept_still_resumes() {
+    let domain = rock(5, RewardSetting::One, 2);
+    let prior = domain.model().prior().clone();
+    let mut s = Session::new(&domain, settings(Method::Greedy, Some(1.0), None), prior).unwrap();
+    for reply in [Reply::Option(0), Reply::Option(1)] {
+        assert_eq!(s.advance().unwrap(), Status::Asking);
+        s.answer(reply).unwrap();
+    }
+    let mut json: serde_json::Value = serde_json::from_str(&s.transcript().to_json()).unwrap();
+    // As an earlier version wrote it: no `budget` among the settings, no `backend` per query.
+    let options = json["settings"]["options"].as_object_mut().unwrap();
+    assert!(options.remove("budget").is_some(), "{json}");
+    for round in json["rounds"].as_array_mut().unwrap() {
+        assert!(round["query"].as_object_mut().unwrap().remove("backend").is_some(), "{round}");
+    }
+    let old = Transcript::from_json(&json.to_string(), "old.json").unwrap();
+    assert_eq!(old.settings.options.budget, Settings::default().budget);
+    assert!(old.rounds.iter().all(|r| r.query.backend.is_none()));
+    let resumed = Session::resume(&domain, &old).unwrap();
+    assert_eq!(resumed.rounds().len(), 2);
+    assert_eq!(resumed.belief(), s.belief());
+}
+
+#[test]
 fn a_transcript_is_checked_before_a_session_resumes_from_it() {
     let domain = rock(5, RewardSetting::One, 6);
     let mut s =

@@ -1,5 +1,5 @@
-//! What each grid cell shows in a text drawing: the letter of its named feature, or whether the
-//! candidates reward or penalise it, with the legend of those marks.
+//! What each grid cell shows in a text drawing: the letter of its named feature, else whether
+//! the candidates reward or penalise it, with the legend of those marks.
 
 use crate::Domain;
 
@@ -14,7 +14,8 @@ const FEATURE_LETTERS: usize = 25;
 pub struct CellMarks {
     /// One mark per cell, row-major from the south-west corner (empty without a grid).
     pub marks: Vec<char>,
-    /// What the marks mean, one entry per mark (`"P pond"`), in the legend's order.
+    /// What the marks may mean, one entry per mark (`"P pond"`), in the legend's order; a
+    /// drawing lists those it shows.
     pub legend: Vec<String>,
 }
 
@@ -41,27 +42,44 @@ impl Domain {
         Some(taken.split_off(1))
     }
 
-    /// Per cell of a grid world, as a text drawing marks it. With named features (at most 25):
-    /// the feature's letter ([`Domain::feature_letters`]), [`SEVERAL_FEATURES`] on a cell of
-    /// more than one, `.` elsewhere. Otherwise `+` where some candidate's value is positive, `-`
-    /// where some is negative and none positive, `.` elsewhere. Costs O(cells + feature cells)
-    /// with features, else O(cells + n nnz) time, and O(cells) memory.
+    /// Per cell of a grid world, as a text drawing marks it: a cell of a named feature shows
+    /// the feature's letter ([`Domain::feature_letters`]; [`SEVERAL_FEATURES`] on a cell of
+    /// more than one), any other cell its [`Domain::value_marks`] mark; with more than 25
+    /// features, every cell its value mark. Costs O(cells + feature cells) beyond
+    /// [`Domain::value_marks`].
     pub fn cell_marks(&self) -> CellMarks {
-        let Some(cells) = self.cells() else { return CellMarks { marks: Vec::new(), legend: Vec::new() } };
-        if let Some(letters) = self.feature_letters().filter(|l| !l.is_empty()) {
-            let mut marks = vec!['.'; cells];
+        let mut marks = self.value_marks();
+        let mut legend = Vec::new();
+        let letters = self.feature_letters().unwrap_or_default();
+        if !letters.is_empty() {
+            let mut letter_of = vec![None; marks.len()];
             for (f, &letter) in self.features.iter().zip(&letters) {
                 for &c in &f.cells {
-                    marks[c] = if marks[c] == '.' || marks[c] == letter { letter } else { SEVERAL_FEATURES };
+                    letter_of[c] = match letter_of[c] {
+                        None => Some(letter),
+                        Some(l) if l == letter => Some(l),
+                        Some(_) => Some(SEVERAL_FEATURES),
+                    };
                 }
             }
-            let mut legend: Vec<String> =
-                self.features.iter().zip(&letters).map(|(f, l)| format!("{l} {}", f.name)).collect();
-            if marks.contains(&SEVERAL_FEATURES) {
-                legend.push(format!("{SEVERAL_FEATURES} a cell of more than one feature"));
+            for (m, l) in marks.iter_mut().zip(letter_of) {
+                if let Some(l) = l {
+                    *m = l;
+                }
             }
-            return CellMarks { marks, legend };
+            legend.extend(self.features.iter().zip(&letters).map(|(f, l)| format!("{l} {}", f.name)));
+            legend.push(format!("{SEVERAL_FEATURES} a cell of more than one feature"));
         }
+        legend.push("+ some candidate rewards the cell".to_string());
+        legend.push("- candidates only penalise it".to_string());
+        CellMarks { marks, legend }
+    }
+
+    /// Per cell of a grid world: `+` where some candidate's value is positive, `-` where some
+    /// is negative and none positive, `.` elsewhere (empty without a grid). Costs O(cells + n
+    /// nnz) time and O(cells) memory for candidates of either form.
+    pub fn value_marks(&self) -> Vec<char> {
+        let Some(cells) = self.cells() else { return Vec::new() };
         let (mut positive, mut negative) = (vec![false; cells], vec![false; cells]);
         let mut mark = |values: &mut dyn Iterator<Item = (usize, f64)>| {
             for (c, v) in values {
@@ -86,7 +104,7 @@ impl Domain {
                 mark(&mut values.iter().copied().enumerate());
             }
         }
-        let marks = (0..cells)
+        (0..cells)
             .map(|c| {
                 if positive[c] {
                     '+'
@@ -96,11 +114,6 @@ impl Domain {
                     '.'
                 }
             })
-            .collect();
-        let legend = vec![
-            "+ some candidate rewards the cell".to_string(),
-            "- candidates only penalise it".to_string(),
-        ];
-        CellMarks { marks, legend }
+            .collect()
     }
 }

@@ -55,20 +55,24 @@ pub fn plan_notes(mdp: &Mdp, paths: &[Vec<StateId>]) -> Vec<String> {
     notes
 }
 
-/// `"{label} repeats from step j ..."` for a path that [`repeats_from`] a step.
+/// `"{label} repeats from step j ..."` for a path that [`repeats_from`] a step, adding that it
+/// never reaches a terminal state when the model has one.
 pub fn repeat_note(label: &str, mdp: &Mdp, path: &[StateId]) -> Option<String> {
     let j = repeats_from(mdp, path)?;
     let from = if j == 0 { "the start".to_string() } else { format!("step {j}") };
-    Some(format!(
-        "{label} repeats from {from} (step {} returns there): along its most likely path it never reaches a terminal state.",
-        path.len() - 1
-    ))
+    let never = if mdp.states().any(|s| mdp.is_terminal(s)) {
+        ": along its most likely path it never reaches a terminal state"
+    } else {
+        ""
+    };
+    Some(format!("{label} repeats from {from} (step {} returns there){never}.", path.len() - 1))
 }
 
 /// A trajectory's moves in words, one per step: the move's name where the step went where
-/// trying it most likely leads ([`likely_successor`]), else `tries north but slips east` (on a
-/// grid, the direction actually moved, `stays put`, or the cell reached; elsewhere, the state
-/// reached).
+/// trying it most likely leads ([`likely_successor`]) and that is elsewhere, `tries east but
+/// is blocked` on a grid where it most likely leads nowhere, else `tries north but slips east`
+/// (on a grid, the direction actually moved, `stays put`, or the cell reached; elsewhere, the
+/// state reached).
 pub fn move_words(domain: &Domain, trajectory: &Trajectory) -> Vec<String> {
     let mdp = domain.model().mdp();
     let name =
@@ -77,7 +81,13 @@ pub fn move_words(domain: &Domain, trajectory: &Trajectory) -> Vec<String> {
     let mut words = Vec::with_capacity(trajectory.steps().len());
     for &(a, next) in trajectory.steps() {
         let tried = name(a);
-        if next == likely_successor(mdp, at, a) {
+        let likely = likely_successor(mdp, at, a);
+        let stays = domain.geometry().is_some_and(|g| g.cell(next) == g.cell(at));
+        // A move into a wall or the grid's edge (not a move that never goes anywhere, as a
+        // "wait" does).
+        if next == likely && stays && moves_somewhere(domain, a) {
+            words.push(format!("tries {tried} but is blocked"));
+        } else if next == likely {
             words.push(tried);
         } else {
             let went = match domain.geometry() {
@@ -97,6 +107,13 @@ pub fn move_words(domain: &Domain, trajectory: &Trajectory) -> Vec<String> {
         at = next;
     }
     words
+}
+
+/// Whether trying `a` most likely leads to another cell from some state (scanned until one is
+/// found, so at once for a real move).
+fn moves_somewhere(domain: &Domain, a: ActionId) -> bool {
+    let (mdp, Some(g)) = (domain.model().mdp(), domain.geometry()) else { return true };
+    mdp.states().any(|s| !mdp.is_terminal(s) && g.cell(likely_successor(mdp, s, a)) != g.cell(s))
 }
 
 /// The direction of a move of at most one cell on each axis (`""` for none), y to the north.

@@ -166,6 +166,7 @@ fn repeat_line(title: &str, steps: &HashMap<Cell, Vec<usize>>) -> String {
         .collect();
     let more = match repeated.len().saturating_sub(REPEATS_LISTED) {
         0 => String::new(),
+        1 => " and 1 more cell".to_string(),
         m => format!(" and {m} more cells"),
     };
     format!("{REPEAT_MARK} {title} enters {}{more}.\n", listed.join("; "))

@@ -342,11 +342,40 @@ fn auto_says_which_backend_ran_and_why_and_the_budget_moves_it() {
     assert!(given["backend"]["reason"].as_str().unwrap().contains("within the budget of 1 s"));
     // The terminal says it in words, and a bad budget names its flag.
     let (stdout, _, ok) = evoi(&["query", path, "--k", "4", "--method", "greedy"], "");
-    assert!(ok && stdout.contains("Greedy steps by ascent: auto: the ascent, predicted"), "{stdout}");
+    assert!(ok && stdout.contains("Greedy steps: auto: the ascent, predicted"), "{stdout}");
     let (_, stderr, ok) = evoi(&["query", path, "--k", "4", "--budget", "-1"], "");
     assert!(!ok && stderr.contains("--budget -1"), "{stderr}");
     // A method with no greedy step has no backend.
     assert!(json_of("random", &[])["backend"].is_null());
     // Query projection projects a greedy query: its backend is said too.
     assert_eq!(json_of("query-projection", &[])["backend"]["ran"], "ascent");
+}
+
+#[test]
+fn a_belief_over_many_candidates_is_shown_as_its_most_likely_and_a_summary() {
+    // The sampled world's 200 candidates, one round answered by `?` then option 1.
+    let file = example("sampled-world.toml");
+    let (stdout, stderr, ok) = evoi(
+        &["elicit", file.to_str().unwrap(), "--k", "2", "--method", "greedy", "--rounds", "1"],
+        "?\n1\n",
+    );
+    assert!(ok, "{stderr}");
+    let line =
+        stdout.lines().find(|l| l.contains("Answer 1. Belief: ")).unwrap_or_else(|| panic!("{stdout}"));
+    let belief = line.split("Answer 1. Belief: ").nth(1).unwrap_or_default();
+    assert!(belief.contains(" more with weight (effective sample size "), "{belief}");
+    assert!(belief.contains(" of 200 candidates, entropy "), "{belief}");
+    assert_eq!(belief.matches(", ").count(), evoi_cli::BELIEF_LISTED + 1, "{belief}");
+    // The `?` table lists the most likely only, and says so.
+    assert!(
+        stdout.contains(&format!("(the {} most likely of 200 with weight)", evoi_cli::BELIEF_LISTED)),
+        "{stdout}"
+    );
+    // The final plan: its value under the most likely, then over all of them.
+    assert!(
+        stdout.contains("under the 12 most likely candidates:")
+            && stdout.contains("over all 200 candidates: from "),
+        "{stdout}"
+    );
+    assert!(stdout.lines().all(|l| l.chars().count() < 400), "no line lists every candidate");
 }

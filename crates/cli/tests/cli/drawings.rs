@@ -68,6 +68,7 @@ fn every_round_marks_the_pond_cells_as_pond_and_the_legend_says_so() {
             }
         }
         assert!(pond_shown > 0, "{method}: the pond is always under a path?\n{stdout}");
+        assert!(evoi_cli::LEGEND[3].starts_with(evoi_grid::REPEAT_MARK));
         assert!(stdout.contains("This question is worth "), "{stdout}");
     }
 }

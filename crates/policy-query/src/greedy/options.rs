@@ -2,7 +2,7 @@
 //! ascent's neighbourhood.
 
 use evoi_lp::SolverOptions;
-use evoi_query::RewardUncertainMdp;
+use evoi_query::{RewardUncertainMdp, significant};
 
 use crate::PolicyQueryError;
 use crate::ascent::Flips;
@@ -15,9 +15,15 @@ use crate::ascent::Flips;
 /// `auto` picks, and so every result, is the same on every machine.
 pub const SECONDS_PER_UNIT: f64 = 1e-8;
 
+/// Seconds one step of the partition dynamic program takes ([`super::exact_bound_work`]),
+/// measured on 2 cores: the program that makes the enumeration's bound exact took 0.012 s for
+/// 7 x 3^14 steps (n = 14, k = 8).
+pub const SECONDS_PER_PARTITION_STEP: f64 = 5e-10;
+
 /// [`GreedyBackend::Auto`] runs the exact enumeration when it is predicted to take at most
 /// this many seconds (or no longer than the ascent), unless told otherwise
-/// ([`GreedyOptions::exact_budget`]): n = 14 on the paper's grid (0.08 s predicted), not 15.
+/// ([`GreedyOptions::exact_budget`]): n = 14 on the paper's grid (0.08 to 0.09 s predicted at
+/// k = 2 to 8), not 15.
 pub const DEFAULT_EXACT_BUDGET: f64 = 0.1;
 
 /// The largest budget for the exact route, in seconds.
@@ -113,15 +119,16 @@ impl GreedyBackend {
     /// `Auto`; else the enumeration when the model's candidates can be enumerated
     /// ([`crate::max_enumerated`]) and its predicted time is within `budget` or no longer than
     /// the ascent's, the ascent otherwise. Predictions count units of work
-    /// ([`SECONDS_PER_UNIT`] each): (2^n - 1) (pairs + n) for the enumeration (a solve and an
-    /// evaluation per subset), 3 n (k - 1) (pairs + n) for the ascent (its starts and one flip
-    /// pass per step).
+    /// ([`SECONDS_PER_UNIT`] each): [`crate::enumeration_work`] for the enumeration (a solve
+    /// and an evaluation per subset) plus, where it runs, the partition program that makes its
+    /// bound exact ([`SECONDS_PER_PARTITION_STEP`] a step), and 3 n (k - 1) (pairs + n) for the
+    /// ascent (its starts and one flip pass per step).
     pub fn choose(self, model: &RewardUncertainMdp, k: usize, budget: ExactBudget) -> BackendChoice {
         let named = |backend: GreedyBackend| BackendChoice {
             backend,
             enumeration_seconds: None,
             ascent_seconds: None,
-            reason: format!("{backend} was asked for"),
+            reason: format!("{backend}, as asked"),
         };
         if self != Self::Auto {
             return named(self);
@@ -141,8 +148,12 @@ impl GreedyBackend {
                 ),
             };
         }
-        let enumeration = ((1u64 << n) - 1) as f64 * per_solve;
-        let (e, a, b) = (significant(enumeration), significant(ascent), significant(budget.seconds()));
+        let partition = super::exact_bound_work(n, k);
+        let partition =
+            if partition <= super::EXACT_BOUND_WORK { partition * SECONDS_PER_PARTITION_STEP } else { 0.0 };
+        let enumeration = crate::enumeration_work(n, pairs) * SECONDS_PER_UNIT + partition;
+        // The budget as it was given (0.1, not 0.1000).
+        let (e, a, b) = (significant(enumeration), significant(ascent), budget.seconds());
         let (backend, reason) = if enumeration <= budget.seconds() {
             (
                 Self::Enumeration,
@@ -168,11 +179,6 @@ impl GreedyBackend {
             reason,
         }
     }
-}
-
-/// `x` with three significant digits.
-fn significant(x: f64) -> String {
-    format!("{x:.2e}").parse::<f64>().map_or_else(|_| x.to_string(), |v| v.to_string())
 }
 
 /// How big-M is chosen in the MILP.

@@ -3,8 +3,8 @@
 //! and beyond the candidates whose subsets can be enumerated.
 
 use evoi_policy_query::{
-    DEFAULT_EXACT_BUDGET, ExactBudget, GreedyBackend, GreedyOptions, PolicyQueryError, SECONDS_PER_UNIT,
-    greedy, max_enumerated,
+    DEFAULT_EXACT_BUDGET, EXACT_BOUND_WORK, ExactBudget, GreedyBackend, GreedyOptions, PolicyQueryError,
+    SECONDS_PER_PARTITION_STEP, SECONDS_PER_UNIT, enumeration_work, greedy, max_enumerated,
 };
 use evoi_query::QuerySize;
 use evoi_rock::{RewardSetting, RockConfig};
@@ -29,9 +29,17 @@ fn auto_runs_the_enumeration_within_its_budget_and_the_ascent_beyond_it() {
         let m = RockConfig::paper(n, RewardSetting::One).generate(1).unwrap().model;
         let choice = GreedyBackend::Auto.choose(&m, k, budget(seconds));
         assert_eq!(choice.backend, expected, "n = {n}, budget {seconds}: {}", choice.reason);
-        // The predictions are the documented unit counts, whatever machine runs this.
+        // The predictions are the documented unit counts, whatever machine runs this: the
+        // subsets' solves, with the partition program that makes the bound exact where it runs.
         let per_solve = (m.mdp().num_pairs() + n) as f64 * SECONDS_PER_UNIT;
-        assert_eq!(choice.enumeration_seconds, Some(((1u64 << n) - 1) as f64 * per_solve));
+        let steps = (k - 1) as f64 * 3f64.powi(n as i32);
+        let partition = if steps <= EXACT_BOUND_WORK { steps * SECONDS_PER_PARTITION_STEP } else { 0.0 };
+        let pairs = m.mdp().num_pairs();
+        assert_eq!(enumeration_work(n, pairs), ((1u64 << n) - 1) as f64 * (pairs + n) as f64);
+        assert_eq!(
+            choice.enumeration_seconds,
+            Some(enumeration_work(n, pairs) * SECONDS_PER_UNIT + partition)
+        );
         assert_eq!(choice.ascent_seconds, Some(3.0 * n as f64 * (k - 1) as f64 * per_solve));
         let word = if expected == GreedyBackend::Enumeration {
             "auto: the exact enumeration"
@@ -56,7 +64,7 @@ fn a_named_backend_runs_as_named_and_past_the_enumeration_limit_auto_says_why() 
     let named = GreedyBackend::Ascent.choose(&m, 2, ExactBudget::default());
     assert_eq!(
         (named.backend, named.enumeration_seconds, named.reason.as_str()),
-        (GreedyBackend::Ascent, None, "ascent was asked for")
+        (GreedyBackend::Ascent, None, "ascent, as asked")
     );
     let big = RockConfig::scaling(30, RewardSetting::One).generate(2).unwrap().model;
     let limit = max_enumerated(big.mdp().num_pairs());

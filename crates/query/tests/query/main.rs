@@ -3,3 +3,4 @@
 
 mod hand_computed;
 mod properties;
+mod summary;

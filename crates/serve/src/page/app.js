@@ -250,7 +250,8 @@
       });
       el('line', { x1: 0, y1: h - 0.5, x2: w, y2: h - 0.5, stroke: '#999' }, svg);
       order.sort((a, b) => state.belief[b] - state.belief[a] || a - b);
-      html('p', { class: 'quiet' }, `Each column is one of the ${n} candidates; the most likely:`, box);
+      const s = state.belief_summary;
+      html('p', { class: 'quiet', id: 'belief-summary' }, `Each column is one of the ${n} candidates; ${s.support} have weight (effective sample size ${s.effective_size.toFixed(1)}, entropy ${s.entropy.toFixed(3)} nats). The most likely:`, box);
     }
     order.slice(0, n > BELIEF_ROWS ? BELIEF_LISTED : n).forEach((r) => {
       const p = state.belief[r];

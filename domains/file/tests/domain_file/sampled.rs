@@ -104,7 +104,10 @@ fn linear_candidates_give_the_rewards_of_dense_ones() {
         let scale = b.scale().max(1.0);
         assert!(a.values().iter().zip(b.values()).all(|(x, y)| (x - y).abs() <= 1e-13 * scale));
     }
-    assert_eq!(linear.cell_marks(), dense.cell_marks());
+    // Cells marked by the candidates' values are marked alike in either form (the named
+    // features' letters aside).
+    assert_eq!(linear.value_marks(), dense.value_marks());
+    assert!(linear.value_marks().contains(&'+') && linear.value_marks().contains(&'-'));
 }
 
 fn field_error(sampled: &str, field: &str, expected: &str) {

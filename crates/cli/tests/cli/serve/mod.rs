@@ -100,6 +100,10 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
         let shown = &state["question"];
         assert_eq!(shown["round"], round + 1);
         assert_eq!(state["belief"], json!(library.belief().probabilities()), "round {}", round + 1);
+        let summary = library.belief().summary(0);
+        assert_eq!(state["belief_summary"]["support"], json!(summary.support));
+        assert_eq!(state["belief_summary"]["effective_size"], json!(summary.effective_size));
+        assert_eq!(state["belief_summary"]["entropy"], json!(summary.entropy));
         let responses: Vec<Vec<f64>> =
             (0..domain.model().num_candidates()).map(|r| question.result.responses.row(r).to_vec()).collect();
         assert_eq!(rows(&shown["responses"]), responses, "round {}: the question's responses", round + 1);
