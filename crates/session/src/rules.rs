@@ -39,6 +39,7 @@ pub enum Stop {
 impl std::fmt::Display for Stop {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            Stop::AllRounds { rounds: 1 } => write!(f, "asked its one round"),
             Stop::AllRounds { rounds } => write!(f, "asked all {rounds} rounds"),
             Stop::Certain => f.write_str("the belief is certain"),
             Stop::LowEvoi { evoi, min_evoi } if *min_evoi != 0.0 && min_evoi.abs() < 1e-3 => {

@@ -10,6 +10,7 @@
   // most likely are listed by name.
   const BELIEF_ROWS = 20;
   const BELIEF_LISTED = 10;
+  const BELIEF_COLUMNS = 2000;
   const $ = (id) => document.getElementById(id);
   let domain = null;
   let state = null;
@@ -214,6 +215,17 @@
     });
   }
 
+  // The candidates a table lists: every one (with weight, when `weighted`), or past
+  // BELIEF_ROWS candidates the BELIEF_LISTED most likely, and how many with weight are left out.
+  function listedCandidates(weighted) {
+    const all = domain.candidates.map((_, r) => r);
+    if (all.length <= BELIEF_ROWS) return { rows: weighted ? all.filter((r) => state.belief[r] > 0) : all, more: 0 };
+    const withWeight = all.filter((r) => state.belief[r] > 0);
+    withWeight.sort((a, b) => state.belief[b] - state.belief[a] || a - b);
+    const rows = withWeight.slice(0, BELIEF_LISTED);
+    return { rows, more: withWeight.length - rows.length };
+  }
+
   function renderValues(q) {
     const table = $('values-table');
     table.replaceChildren();
@@ -221,15 +233,16 @@
     html('th', {}, 'candidate', head);
     html('th', {}, 'weight', head);
     q.options.forEach((_, j) => html('th', {}, optionName(q.kind, j), head));
-    domain.candidates.forEach((name, r) => {
-      if (!(state.belief[r] > 0)) return;
+    const listed = listedCandidates(true);
+    listed.rows.forEach((r) => {
       const row = html('tr', {}, null, table);
-      html('td', {}, name, row);
+      html('td', {}, domain.candidates[r], row);
       html('td', {}, state.belief[r].toFixed(3), row);
       q.scores[r].forEach((v) => html('td', {}, v.toFixed(4), row));
     });
     const what = q.kind === 'policy' ? "the plan's value under the candidate reward" : "minus the expected distance from the candidate's own path";
-    html('caption', {}, `Higher is better (${what}).`, table);
+    const more = listed.more > 0 ? ` The ${listed.rows.length} most likely candidates; ${listed.more} more have weight.` : '';
+    html('caption', {}, `Higher is better (${what}).${more}`, table);
   }
 
   function renderBelief() {
@@ -238,20 +251,24 @@
     const n = domain.candidates.length;
     const order = domain.candidates.map((_, r) => r);
     if (n > BELIEF_ROWS) {
-      // Every candidate as a column, in the file's order, scaled to the largest weight.
+      // Every candidate as a column, in the file's order, scaled to the largest weight (up to
+      // BELIEF_COLUMNS of them; past that, the summary and the most likely alone).
       const top = state.belief.reduce((m, p) => Math.max(m, p), 0) || 1;
-      const w = 280;
+      const w = n > BELIEF_COLUMNS ? 0 : 280;
       const h = 70;
-      const svg = el('svg', { width: w, height: h, viewBox: `0 0 ${w} ${h}`, role: 'img', 'aria-label': 'the belief over every candidate', id: 'belief-columns' }, box);
-      const step = w / n;
-      state.belief.forEach((p, r) => {
-        const bh = (h - 2) * (p / top);
-        el('rect', { x: r * step, y: h - 1 - bh, width: Math.max(0.6, step * 0.8), height: bh, fill: '#4a7bb7' }, svg);
-      });
-      el('line', { x1: 0, y1: h - 0.5, x2: w, y2: h - 0.5, stroke: '#999' }, svg);
+      if (w > 0) {
+        const svg = el('svg', { width: w, height: h, viewBox: `0 0 ${w} ${h}`, role: 'img', 'aria-label': 'the belief over every candidate', id: 'belief-columns' }, box);
+        const step = w / n;
+        state.belief.forEach((p, r) => {
+          const bh = (h - 2) * (p / top);
+          el('rect', { x: r * step, y: h - 1 - bh, width: Math.max(0.6, step * 0.8), height: bh, fill: '#4a7bb7' }, svg);
+        });
+        el('line', { x1: 0, y1: h - 0.5, x2: w, y2: h - 0.5, stroke: '#999' }, svg);
+      }
       order.sort((a, b) => state.belief[b] - state.belief[a] || a - b);
       const s = state.belief_summary;
-      html('p', { class: 'quiet', id: 'belief-summary' }, `Each column is one of the ${n} candidates; ${s.support} have weight (effective sample size ${s.effective_size.toFixed(1)}, entropy ${s.entropy.toFixed(3)} nats). The most likely:`, box);
+      const what = w > 0 ? `Each column is one of the ${n} candidates; ${s.support}` : `Of the ${n} candidates, ${s.support}`;
+      html('p', { class: 'quiet', id: 'belief-summary' }, `${what} have weight (effective sample size ${s.effective_size.toFixed(1)}, entropy ${s.entropy.toFixed(3)} nats). The most likely:`, box);
     }
     order.slice(0, n > BELIEF_ROWS ? BELIEF_LISTED : n).forEach((r) => {
       const p = state.belief[r];
@@ -307,12 +324,14 @@
     html('th', {}, 'candidate', head);
     html('th', {}, 'belief', head);
     html('th', {}, 'value of the plan', head);
-    domain.candidates.forEach((name, r) => {
+    const listed = listedCandidates(false);
+    listed.rows.forEach((r) => {
       const tr = html('tr', {}, null, table);
-      html('td', {}, name, tr);
+      html('td', {}, domain.candidates[r], tr);
       html('td', {}, state.belief[r].toFixed(3), tr);
       html('td', {}, plan.values[r].toFixed(4), tr);
     });
+    if (listed.more > 0) html('caption', {}, `The ${listed.rows.length} most likely candidates; ${listed.more} more have weight.`, table);
   }
 
   function answerText(a, kind) {
