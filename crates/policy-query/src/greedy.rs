@@ -92,6 +92,12 @@ pub fn exact_bound_work(n: usize, k: usize) -> f64 {
     k.saturating_sub(1) as f64 * 3f64.powi(n as i32)
 }
 
+/// Whether the enumeration backend runs the partition program that makes its bound exact:
+/// [`exact_bound_work`] within [`EXACT_BOUND_WORK`].
+pub fn exact_bound_runs(n: usize, k: usize) -> bool {
+    exact_bound_work(n, k) <= EXACT_BOUND_WORK
+}
+
 /// eta = 1 - ((k - 1) / k)^k: greedy EUS >= eta * optimal EUS when every step is exact.
 pub fn greedy_bound(k: usize) -> f64 {
     let k = k as f64;
@@ -287,7 +293,7 @@ fn run(
     // With the subset table at hand and the partition DP cheap, the bound is the optimal
     // query's EUS itself: exact.
     let bound = match table {
-        Some(t) if exact_bound_work(t.num_candidates(), k.get()) <= EXACT_BOUND_WORK => {
+        Some(t) if exact_bound_runs(t.num_candidates(), k.get()) => {
             s.query_bound.min(best_partition(t, k.get()).0)
         }
         _ => s.query_bound,

@@ -1,19 +1,21 @@
 //! Numbers as a person reads them: four significant digits.
 
-/// `x` with four significant digits, for a person to read: `0.7698`, `12.35`, `1235` (numbers
-/// of 1,000 or more rounded to four significant digits and written without decimals), and in
-/// scientific notation below 10^-12 and from 10^15 on.
+/// `x` with four significant digits, for a person to read: `0.7698`, `12.35`, `1235` for
+/// 1234.56 (numbers of 1,000 or more rounded to four significant digits and written without
+/// decimals), and in scientific notation below 10^-12 and from 10^15 on.
 pub fn significant(x: f64) -> String {
     if x == 0.0 || !x.is_finite() {
         return x.to_string();
     }
-    let magnitude = x.abs().log10().floor() as i32;
     if x.abs() >= 1e15 || x.abs() < 1e-12 {
         return format!("{x:.3e}");
     }
+    // The magnitude after rounding to four significant digits (999.95 is 1000).
+    let rounded: f64 = format!("{x:.3e}").parse().unwrap_or(x);
+    let magnitude = rounded.abs().log10().floor() as i32;
     if magnitude >= 3 {
         let unit = 10f64.powi(magnitude - 3);
-        return format!("{:.0}", (x / unit).round() * unit);
+        return format!("{:.0}", (rounded / unit).round() * unit);
     }
     let digits = (3 - magnitude) as usize;
     format!("{x:.digits$}")
@@ -30,8 +32,11 @@ mod tests {
             (-0.66224, "-0.6622"),
             (12.345, "12.35"),
             (999.94, "999.9"),
-            (1234.5, "1235"),
-            (-1234.5, "-1235"),
+            (999.95, "1000"),
+            (99.996, "100.0"),
+            (9.99996, "10.00"),
+            (1234.56, "1235"),
+            (-1234.56, "-1235"),
             (123_456.0, "123500"),
             (1e6, "1000000"),
             (2e15, "2.000e15"),

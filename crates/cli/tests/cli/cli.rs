@@ -378,4 +378,5 @@ fn a_belief_over_many_candidates_is_shown_as_its_most_likely_and_a_summary() {
         "{stdout}"
     );
     assert!(stdout.lines().all(|l| l.chars().count() < 400), "no line lists every candidate");
+    assert!(stdout.contains("Stopped: asked its one round."), "{stdout}");
 }

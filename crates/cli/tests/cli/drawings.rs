@@ -68,13 +68,14 @@ fn every_round_marks_the_pond_cells_as_pond_and_the_legend_says_so() {
             }
         }
         assert!(pond_shown > 0, "{method}: the pond is always under a path?\n{stdout}");
-        assert!(evoi_cli::LEGEND[3].starts_with(evoi_grid::REPEAT_MARK));
         assert!(stdout.contains("This question is worth "), "{stdout}");
     }
 }
 
 #[test]
 fn plans_that_repeat_say_so_and_list_every_step_of_a_cell_entered_twice() {
+    // The legend's entry for cells entered twice names the grid's mark for them.
+    assert!(evoi_cli::LEGEND[3].starts_with(evoi_grid::REPEAT_MARK));
     let file = garden();
     let (stdout, stderr, ok) =
         evoi_env(&["query", file.path().to_str().unwrap(), "--k", "3"], "", &[("COLUMNS", "80")]);

@@ -15,9 +15,9 @@ use crate::ascent::Flips;
 /// `auto` picks, and so every result, is the same on every machine.
 pub const SECONDS_PER_UNIT: f64 = 1e-8;
 
-/// Seconds one step of the partition dynamic program takes ([`super::exact_bound_work`]),
-/// measured on 2 cores: the program that makes the enumeration's bound exact took 0.012 s for
-/// 7 x 3^14 steps (n = 14, k = 8).
+/// Seconds one step of the partition dynamic program takes ([`super::exact_bound_work`]): the
+/// program that makes the enumeration's bound exact took 0.012 s for 7 x 3^14 steps (n = 14,
+/// k = 8) on 2 cores, 3.6e-10 s a step, rounded up.
 pub const SECONDS_PER_PARTITION_STEP: f64 = 5e-10;
 
 /// [`GreedyBackend::Auto`] runs the exact enumeration when it is predicted to take at most
@@ -148,9 +148,11 @@ impl GreedyBackend {
                 ),
             };
         }
-        let partition = super::exact_bound_work(n, k);
-        let partition =
-            if partition <= super::EXACT_BOUND_WORK { partition * SECONDS_PER_PARTITION_STEP } else { 0.0 };
+        let partition = if super::exact_bound_runs(n, k) {
+            super::exact_bound_work(n, k) * SECONDS_PER_PARTITION_STEP
+        } else {
+            0.0
+        };
         let enumeration = crate::enumeration_work(n, pairs) * SECONDS_PER_UNIT + partition;
         // The budget as it was given (0.1, not 0.1000).
         let (e, a, b) = (significant(enumeration), significant(ascent), budget.seconds());

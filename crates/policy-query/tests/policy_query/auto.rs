@@ -22,6 +22,10 @@ fn auto_runs_the_enumeration_within_its_budget_and_the_ascent_beyond_it() {
         (15, 4, DEFAULT_EXACT_BUDGET, GreedyBackend::Ascent),
         (16, 4, DEFAULT_EXACT_BUDGET, GreedyBackend::Ascent),
         (16, 4, 1.0, GreedyBackend::Enumeration),
+        // The partition program counts: 0.076 s of solves fit 0.08 s, with its 0.017 s they
+        // do not.
+        (14, 8, 0.08, GreedyBackend::Ascent),
+        (14, 8, 0.1, GreedyBackend::Enumeration),
         // No budget: the enumeration only where it is no slower than the ascent.
         (16, 4, 0.0, GreedyBackend::Ascent),
         (3, 2, 0.0, GreedyBackend::Enumeration),

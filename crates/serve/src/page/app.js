@@ -268,7 +268,7 @@
       order.sort((a, b) => state.belief[b] - state.belief[a] || a - b);
       const s = state.belief_summary;
       const what = w > 0 ? `Each column is one of the ${n} candidates; ${s.support}` : `Of the ${n} candidates, ${s.support}`;
-      html('p', { class: 'quiet', id: 'belief-summary' }, `${what} have weight (effective sample size ${s.effective_size.toFixed(1)}, entropy ${s.entropy.toFixed(3)} nats). The most likely:`, box);
+      html('p', { class: 'quiet', id: 'belief-summary' }, `${what} ${s.support === 1 ? 'has' : 'have'} weight (effective sample size ${s.effective_size.toFixed(1)}, entropy ${s.entropy.toFixed(3)} nats). The most likely:`, box);
     }
     order.slice(0, n > BELIEF_ROWS ? BELIEF_LISTED : n).forEach((r) => {
       const p = state.belief[r];
