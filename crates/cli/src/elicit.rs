@@ -10,7 +10,7 @@ use evoi_domain::Domain;
 use evoi_methods::{QueryKind, describe_operator};
 use evoi_session::{Answered, Question, Reply, Session, Status, Stop, Transcript, TranscriptFile, Undone};
 
-use crate::render::{BELIEF_LISTED, Style, draw_plan, reward_panels, wrap};
+use crate::render::{BELIEF_LISTED, Style, draw_plan, listed_candidates, reward_panels, wrap};
 use crate::{format_belief, progress, render};
 
 /// Who answers the questions.
@@ -249,12 +249,7 @@ fn values_table(domain: &Domain, question: &Question) -> String {
     }
     text.push('\n');
     // Every candidate with weight, or past BELIEF_LISTED of them the most likely.
-    let summary = question.belief.summary(BELIEF_LISTED);
-    let rows: Vec<usize> = if summary.support <= BELIEF_LISTED {
-        question.belief.support().collect()
-    } else {
-        summary.top.iter().map(|(r, _)| *r).collect()
-    };
+    let (rows, summary) = listed_candidates(&question.belief);
     let names = domain.candidate_names();
     for &r in &rows {
         let (name, p) = (&names[r], question.belief.probabilities()[r]);

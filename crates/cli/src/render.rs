@@ -347,22 +347,30 @@ pub fn reward_panels(domain: &Domain, style: &Style) -> String {
 /// Most candidates a belief lists by name; past it, the most likely and a summary.
 pub const BELIEF_LISTED: usize = 12;
 
+/// The candidates a person is shown of `belief`: every one with weight, in the candidates'
+/// order, or past [`BELIEF_LISTED`] of them the most likely, most likely first; with the
+/// belief's summary.
+pub(crate) fn listed_candidates(belief: &Belief) -> (Vec<usize>, evoi_query::BeliefSummary) {
+    let s = belief.summary(BELIEF_LISTED);
+    let rows = if s.support <= BELIEF_LISTED {
+        belief.support().collect()
+    } else {
+        s.top.iter().map(|&(r, _)| r).collect()
+    };
+    (rows, s)
+}
+
 /// `name p` for every candidate with positive probability, in the candidates' order; past
 /// [`BELIEF_LISTED`] of them, the most likely first, then how many more have weight, the
 /// effective sample size and the entropy ([`Belief::summary`]).
 pub fn format_belief(domain: &Domain, belief: &Belief) -> String {
     let names = domain.candidate_names();
-    let s = belief.summary(BELIEF_LISTED);
+    let (rows, s) = listed_candidates(belief);
+    let p = belief.probabilities();
+    let listed: Vec<String> = rows.iter().map(|&r| format!("{} {:.3}", names[r], p[r])).collect();
     if s.support <= BELIEF_LISTED {
-        return names
-            .iter()
-            .zip(belief.probabilities())
-            .filter(|(_, p)| **p > 0.0)
-            .map(|(n, p)| format!("{n} {p:.3}"))
-            .collect::<Vec<_>>()
-            .join(", ");
+        return listed.join(", ");
     }
-    let listed: Vec<String> = s.top.iter().map(|&(r, p)| format!("{} {p:.3}", names[r])).collect();
     format!(
         "{}, and {} more with weight (effective sample size {:.1} of {} candidates, entropy {:.3} nats)",
         listed.join(", "),
