@@ -114,6 +114,12 @@ class Model:
     @property
     def num_candidates(self) -> int: ...
     @property
+    def samples_read(self) -> Optional[int]:
+        """Samples a domain file's [samples] read before repeats were merged (None otherwise)."""
+    @property
+    def samples_note(self) -> Optional[str]:
+        """How many samples were read and how many distinct candidates remain."""
+    @property
     def prior(self) -> _FloatArray:
         """The prior belief, (n,)."""
     @property

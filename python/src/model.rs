@@ -179,6 +179,19 @@ impl Model {
         self.model().num_candidates()
     }
 
+    /// How many posterior samples a domain file's `[samples]` read before repeats were merged
+    /// into the candidates (None when the candidates did not come from samples).
+    #[getter]
+    fn samples_read(&self) -> Option<usize> {
+        self.domain.samples_read()
+    }
+
+    /// The sentence saying how many samples were read and how many distinct candidates remain.
+    #[getter]
+    fn samples_note(&self) -> Option<String> {
+        self.domain.samples_note()
+    }
+
     /// The prior belief, (n,).
     #[getter]
     fn prior<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

@@ -226,3 +226,27 @@ def test_a_terminal_states_reward_is_collected_on_arrival_from_arrays_as_from_a_
     # A pair reward on a terminal state, which has no actions, is refused rather than dropped.
     with pytest.raises(evoi.InvalidInputError, match="state 0 is terminal"):
         evoi.Model(p, np.ones((2, 5, 2)), start=2, terminal=[0, 4])
+
+
+def test_samples_saved_by_numpy_load_merged(tmp_path):
+    """[samples] reads what numpy.save writes (float64 C order, float32 Fortran order), merges
+    repeated rows with their probabilities summed, and says how many remain."""
+    rows = np.array([[1.0, -2.0], [0.5, 0.5], [1.0, -2.0], [0.25, 3.0], [1.0, -2.0]])
+    np.save(tmp_path / "w64.npy", rows)
+    np.save(tmp_path / "w32.npy", np.asfortranarray(rows.astype(np.float32)))
+    np.save(tmp_path / "log.npy", np.log(np.array([1.0, 2.0, 1.0, 4.0, 2.0])))
+    grid = (
+        '[grid]\nwidth = 3\nheight = 3\nstart = [0, 0]\nterminal_rows = [2]\noff_grid = "north"\n'
+        'moves = [{ name = "north", offset = [0, 1] }, { name = "east", offset = [1, 1] }]\n'
+        "[features]\nwet = [[1, 1]]\ndry = [[0, 1], [2, 1]]\n"
+    )
+    for weights in ["w64.npy", "w32.npy"]:
+        (tmp_path / "d.toml").write_text(
+            grid + f'[samples]\nweights = "{weights}"\nfeatures = ["wet", "dry"]\nlog_weights = "log.npy"\n'
+        )
+        model = evoi.load_domain(tmp_path / "d.toml")
+        assert model.num_candidates == 3 and model.samples_read == 5
+        assert model.samples_note.startswith("5 samples read; 3 distinct candidates remain")
+        assert model.candidate_names == ["sample 0", "sample 1", "sample 3"]
+        np.testing.assert_allclose(model.prior, [4 / 10, 2 / 10, 4 / 10], rtol=1e-12)
+    assert evoi.load_domain(EXAMPLES / "tabular.toml").samples_read is None

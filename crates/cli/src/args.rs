@@ -236,8 +236,9 @@ fn read_bounded(path: &Path, what: &str) -> anyhow::Result<String> {
 
 /// Loads a domain file, or standard input for `-`.
 pub(crate) fn load_domain(file: &Path) -> anyhow::Result<Domain> {
-    if file.as_os_str() == "-" {
-        return Ok(load_reader(io::stdin(), "<stdin>")?);
+    let domain = if file.as_os_str() == "-" { load_reader(io::stdin(), "<stdin>")? } else { load(file)? };
+    if let Some(note) = domain.samples_note() {
+        eprintln!("evoi: {note}");
     }
-    Ok(load(file)?)
+    Ok(domain)
 }

@@ -173,3 +173,27 @@ pub fn random_acyclic_local<R: Rng>(
     b.terminal(StateId::new(states as u32 - 1)).start(StateId::new(0));
     b.build().expect("random acyclic model is valid")
 }
+
+/// Writes `data` (C order, float64, little-endian) as a `.npy` file of `shape`, as
+/// `numpy.save` does.
+pub fn write_npy(path: &std::path::Path, shape: &[usize], data: &[f64]) -> std::io::Result<()> {
+    let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+    let shape = if dims.len() == 1 { format!("({},)", dims[0]) } else { format!("({})", dims.join(", ")) };
+    let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+    write_npy_raw(path, &format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}"), &bytes)
+}
+
+/// Writes a `.npy` file (version 1.0) of the header dictionary `header`, padded to 64 bytes as
+/// numpy pads it, followed by `data` as it is: for files of any dtype, order or length.
+pub fn write_npy_raw(path: &std::path::Path, header: &str, data: &[u8]) -> std::io::Result<()> {
+    let mut header = header.to_string();
+    while !(10 + header.len() + 1).is_multiple_of(64) {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    bytes.extend(data);
+    std::fs::write(path, bytes)
+}

@@ -162,6 +162,9 @@ pub struct Domain {
     geometry: Option<Geometry>,
     cell_values: Vec<Vec<f64>>,
     features: Vec<CellFeature>,
+    /// Posterior samples read before repeats were merged into the candidates, when the
+    /// candidates came from samples.
+    samples_read: Option<usize>,
 }
 
 /// A name safe to print on a terminal or a page: control characters (newlines, escape codes)
@@ -220,6 +223,7 @@ impl Domain {
             geometry: None,
             cell_values: Vec::new(),
             features: Vec::new(),
+            samples_read: None,
         }
     }
 
@@ -227,6 +231,30 @@ impl Domain {
     pub fn with_name(mut self, name: Option<String>) -> Self {
         self.name = name.map(|n| printable(&n));
         self
+    }
+
+    /// The candidates are the distinct ones of `read` posterior samples (repeats merged, their
+    /// probabilities summed).
+    pub fn with_samples_read(mut self, read: usize) -> Self {
+        self.samples_read = Some(read);
+        self
+    }
+
+    /// How many posterior samples the candidates were merged from, when they came from samples.
+    pub fn samples_read(&self) -> Option<usize> {
+        self.samples_read
+    }
+
+    /// What merging did, in a sentence, when the candidates came from samples: "18 samples
+    /// read; 6 distinct candidates remain (repeated samples merged, their probabilities
+    /// summed)."
+    pub fn samples_note(&self) -> Option<String> {
+        let read = self.samples_read?;
+        let n = self.model.num_candidates();
+        let (s, c) = (if read == 1 { "" } else { "s" }, if n == 1 { "" } else { "s" });
+        Some(format!(
+            "{read} sample{s} read; {n} distinct candidate{c} remain (repeated samples merged, their probabilities summed)."
+        ))
     }
 
     /// The candidates' names: one per candidate, none empty, none repeated.

@@ -70,6 +70,9 @@ pub struct DomainFile {
     /// Candidates drawn from a prior over feature weights, instead of `[[candidates]]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sampled: Option<crate::SampledSection>,
+    /// Candidates read from `.npy` arrays of posterior samples, instead of `[[candidates]]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<crate::SamplesSection>,
     /// Prior probabilities, one per candidate (default: uniform).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub prior: Option<Vec<f64>>,

@@ -111,12 +111,19 @@ impl Validator<'_> {
 
     pub(crate) fn domain(&self, d: &DomainFile) -> Result<Domain, DomainFileError> {
         let drawn;
-        let candidates: &[CandidateSection] = match &d.sampled {
-            Some(s) => {
+        let (mut sample_prior, mut samples_read) = (None, None);
+        let candidates: &[CandidateSection] = match (&d.samples, &d.sampled) {
+            (Some(s), _) => {
+                let read = self.read_samples(d, s)?;
+                (sample_prior, samples_read) = (Some(read.prior), Some(read.read));
+                drawn = read.candidates;
+                &drawn
+            }
+            (None, Some(s)) => {
                 drawn = self.draw(d, s)?;
                 &drawn
             }
-            None => &d.candidates,
+            (None, None) => &d.candidates,
         };
         if candidates.is_empty() {
             return Err(self.field(
@@ -170,6 +177,9 @@ impl Validator<'_> {
             }
         };
         let prior = match &d.prior {
+            None if sample_prior.is_some() => {
+                Belief::new(sample_prior.unwrap_or_default()).map_err(|e| self.model(e))?
+            }
             None => Belief::uniform(n).map_err(|e| self.model(e))?,
             Some(p) => {
                 if p.len() != n {
@@ -213,6 +223,9 @@ impl Validator<'_> {
         }
         if !features.is_empty() {
             domain = domain.with_features(features).map_err(|e| self.model(e))?;
+        }
+        if let Some(read) = samples_read {
+            domain = domain.with_samples_read(read);
         }
         domain.check_plan_lengths().map_err(|e| self.model(e))
     }

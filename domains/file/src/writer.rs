@@ -70,6 +70,7 @@ impl DomainFile {
             features: BTreeMap::new(),
             candidates,
             sampled: None,
+            samples: None,
             prior: Some(prior.to_vec()),
         }
     }

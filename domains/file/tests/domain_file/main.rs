@@ -5,3 +5,4 @@ mod adversarial;
 mod episodes;
 mod files;
 mod sampled;
+mod samples;

@@ -1,0 +1,191 @@
+//! `[samples]`: candidates read from numpy arrays of posterior samples (an (n, d) array of
+//! feature weights and an optional (n,) array of log-weights), with repeated samples merged.
+
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::npy::read_npy;
+use crate::validate::Validator;
+use crate::{CandidateSection, DomainFile, DomainFileError, MAX_SAMPLED, MAX_SAMPLED_WEIGHTS};
+
+/// The most samples `[samples]` reads (before repeats are merged); at most [`MAX_SAMPLED`]
+/// distinct ones remain.
+pub const MAX_SAMPLES_READ: usize = 1_000_000;
+
+/// `[samples]`: one candidate per distinct row of `weights`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SamplesSection {
+    /// A `.npy` file of shape (n, d), float64 or float32: row i is sample i's weight on each of
+    /// `features`. A relative path is read from the domain file's folder.
+    pub weights: String,
+    /// The feature of each column of `weights`, in order: every feature of `[features]` once.
+    pub features: Vec<String>,
+    /// An optional `.npy` file of shape (n,): sample i's prior probability is proportional to
+    /// `exp(log_weights[i])`. Without it, samples are equally likely.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub log_weights: Option<String>,
+    /// Candidate names are `"{name_prefix} {i}"`, i the first row of the candidate's weights
+    /// (default `sample`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name_prefix: Option<String>,
+}
+
+/// The candidates of `[samples]`: each distinct row once, in order of its first row, with
+/// the summed probability of its rows.
+pub(crate) struct ReadSamples {
+    pub(crate) candidates: Vec<CandidateSection>,
+    pub(crate) prior: Vec<f64>,
+    /// Rows read, before merging.
+    pub(crate) read: usize,
+}
+
+impl Validator<'_> {
+    fn sample_path(&self, name: &str) -> PathBuf {
+        let given = Path::new(name);
+        match Path::new(self.file).parent() {
+            Some(dir) if given.is_relative() => dir.join(given),
+            _ => given.to_path_buf(),
+        }
+    }
+
+    /// Reads and merges `[samples]`.
+    pub(crate) fn read_samples(
+        &self,
+        d: &DomainFile,
+        s: &SamplesSection,
+    ) -> Result<ReadSamples, DomainFileError> {
+        for (present, what) in [
+            (!d.candidates.is_empty(), "[[candidates]]"),
+            (d.sampled.is_some(), "[sampled]"),
+            (d.prior.is_some(), "prior (give log_weights)"),
+        ] {
+            if present {
+                return Err(self.field("samples", what, format!("no {what} with [samples]")));
+            }
+        }
+        if d.grid.is_none() {
+            return Err(self.field(
+                "samples",
+                "a tabular model",
+                "[samples] with a [grid] and its [features]",
+            ));
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        for (i, name) in s.features.iter().enumerate() {
+            if !d.features.contains_key(name) {
+                return Err(self.field(
+                    format!("samples.features[{i}]"),
+                    name,
+                    "the name of a feature of [features]",
+                ));
+            }
+            if !seen.insert(name.as_str()) {
+                return Err(self.field(
+                    format!("samples.features[{i}]"),
+                    name,
+                    "a feature not listed before",
+                ));
+            }
+        }
+        if let Some(missing) = d.features.keys().find(|k| !seen.contains(k.as_str())) {
+            return Err(self.field("samples.features", missing, "every feature of [features], once each"));
+        }
+        let prefix = match &s.name_prefix {
+            Some(p) if p.trim().is_empty() => {
+                return Err(self.field("samples.name_prefix", p, "a prefix that is not empty"));
+            }
+            Some(p) => p.clone(),
+            None => "sample".to_string(),
+        };
+        let read = |field: &str, name: &str, max: usize| {
+            let path = self.sample_path(name);
+            read_npy(&path, max).map_err(|e| self.field(field, path.display(), e))
+        };
+        let max = MAX_SAMPLES_READ.saturating_mul(s.features.len().max(1));
+        let w = read("samples.weights", &s.weights, max)?;
+        let (n, cols) = w.shape;
+        if w.one_dimensional || cols != s.features.len() {
+            return Err(self.field(
+                "samples.weights",
+                format!("an array of shape ({n}, {cols})"),
+                format!("an (n, {}) array: one column per feature of samples.features", s.features.len()),
+            ));
+        }
+        if n == 0 || n > MAX_SAMPLES_READ {
+            return Err(self.field(
+                "samples.weights",
+                format!("{n} rows"),
+                format!("1 to {MAX_SAMPLES_READ} samples"),
+            ));
+        }
+        for (j, &x) in w.data.iter().enumerate() {
+            self.reward(&format!("samples.weights[{}][{}]", j / cols, j % cols), x)?;
+        }
+        let log = match &s.log_weights {
+            None => vec![0.0; n],
+            Some(name) => {
+                let l = read("samples.log_weights", name, MAX_SAMPLES_READ)?;
+                if !l.one_dimensional || l.shape.0 != n {
+                    return Err(self.field(
+                        "samples.log_weights",
+                        format!("an array of shape {:?}", l.shape),
+                        format!("an ({n},) array: one log-weight per sample"),
+                    ));
+                }
+                if let Some(i) = l.data.iter().position(|x| !x.is_finite()) {
+                    return Err(self.field(
+                        format!("samples.log_weights[{i}]"),
+                        l.data[i],
+                        "a finite number",
+                    ));
+                }
+                l.data
+            }
+        };
+        let top = log.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mass: Vec<f64> = log.iter().map(|l| (l - top).exp()).collect();
+        let total: f64 = mass.iter().sum();
+        // Merge rows of the same bits (0.0 and -0.0 as one), keeping the first row's place.
+        let key = |i: usize| -> Vec<u64> {
+            w.data[i * cols..(i + 1) * cols].iter().map(|&x| if x == 0.0 { 0 } else { x.to_bits() }).collect()
+        };
+        let mut first: HashMap<Vec<u64>, usize> = HashMap::with_capacity(n);
+        let (mut rows, mut prior) = (Vec::new(), Vec::new());
+        for (i, m) in mass.iter().enumerate() {
+            match first.entry(key(i)) {
+                Entry::Occupied(e) => prior[*e.get()] += m / total,
+                Entry::Vacant(e) => {
+                    e.insert(rows.len());
+                    rows.push(i);
+                    prior.push(m / total);
+                }
+            }
+        }
+        let distinct = rows.len();
+        if distinct as i64 > MAX_SAMPLED || distinct.saturating_mul(cols) > MAX_SAMPLED_WEIGHTS {
+            return Err(self.field(
+                "samples.weights",
+                format!("{distinct} distinct samples of {cols} features"),
+                format!("at most {MAX_SAMPLED} distinct samples and {MAX_SAMPLED_WEIGHTS} weights in all"),
+            ));
+        }
+        let candidates = rows
+            .iter()
+            .map(|&i| CandidateSection {
+                name: Some(format!("{prefix} {i}")),
+                weights: s
+                    .features
+                    .iter()
+                    .cloned()
+                    .zip(w.data[i * cols..(i + 1) * cols].iter().copied())
+                    .collect(),
+                ..CandidateSection::default()
+            })
+            .collect();
+        Ok(ReadSamples { candidates, prior, read: n })
+    }
+}
