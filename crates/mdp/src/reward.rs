@@ -341,6 +341,37 @@ impl RewardSet {
         }
     }
 
+    /// The feature expectations mu = x^T Phi of an occupancy, for the linear form (`None` for
+    /// the dense form): [`RewardSet::values_of_expectations`] of them is
+    /// [`RewardSet::values`] of the occupancy, bit for bit, in d numbers instead of n.
+    pub fn expectations(&self, occupancy: &Occupancy) -> Result<Option<Vec<f64>>, MdpError> {
+        check_len(occupancy.values().len(), self.num_pairs(), "occupancy")?;
+        Ok(match &self.storage {
+            Storage::Dense { .. } => None,
+            Storage::Linear { features, .. } => {
+                Some(features.expectations_at(
+                    occupancy.values().iter().copied().enumerate().filter(|&(_, x)| x != 0.0),
+                ))
+            }
+        })
+    }
+
+    /// V_r = w_r . mu for every candidate, from feature expectations `mu` (the linear form; the
+    /// dense form has none, and gets an error).
+    pub fn values_of_expectations(&self, mu: &[f64]) -> Result<Vec<f64>, MdpError> {
+        match &self.storage {
+            Storage::Dense { .. } => Err(MdpError::Length {
+                what: "feature expectations of a dense reward set",
+                got: mu.len(),
+                expected: 0,
+            }),
+            Storage::Linear { features, weights } => {
+                check_len(mu.len(), features.num_features(), "feature expectations")?;
+                Ok(weights.values(mu))
+            }
+        }
+    }
+
     /// [`RewardSet::values`] summed over the visited pairs only, pair by pair: for a
     /// deterministic policy at most one pair per state is visited, so this reads a fraction of
     /// the rewards. The sums run in another order, so the result may differ from

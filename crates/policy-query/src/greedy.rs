@@ -25,6 +25,8 @@ use evoi_query::{
     ValueMatrix, epu,
 };
 
+use rayon::prelude::*;
+
 use crate::ascent::{Search, gain_of};
 use crate::bounds::{StepBounds, cheap_bound, step_bounds, submodular_bound};
 use crate::milp::milp_step;
@@ -380,7 +382,10 @@ fn ascent_step(
     // query's policies so far, and the policy of the LP bound.
     let optima = s.optima.expect("the ascent solves the optima");
     let starts: Vec<CandidateSet> = (0..optima.distinct_policies().len())
-        .map(|i| search.gaining(optima.values_of_distinct(i), best))
+        .into_par_iter()
+        .map(|i| Ok(search.gaining(&optima.values_of_distinct(i)?, best)))
+        .collect::<Result<Vec<_>, PolicyQueryError>>()?
+        .into_iter()
         .chain(s.columns.iter().map(|c| search.gaining(c, best)))
         .chain(std::iter::once(search.gaining(lp_values, best)))
         .collect();

@@ -54,10 +54,21 @@ impl Clone for SolveCount {
 /// Below this many candidate-pair products, [`CandidateOptima`] are solved on the calling thread.
 const PARALLEL_WORK: usize = 1 << 16;
 
+/// How [`CandidateOptima`] keeps the values of its distinct optima.
+#[derive(Debug, Clone)]
+enum DistinctValues {
+    /// `t[i * n + r]` = V_r of the distinct optimum i: 8 n d bytes for d distinct optima.
+    Table(Vec<f64>),
+    /// Linear rewards: each optimum's feature expectations (`expectations[i * f..]`, f
+    /// features), its values recomputed as W mu when asked for.
+    Linear { rewards: RewardSet, expectations: Vec<f64> },
+}
+
 /// Each candidate's own optimal policy, the range of its value over all policies, and the value
 /// of every distinct candidate optimum under every candidate. Built once per model
 /// ([`RewardUncertainMdp::candidate_optima`]): 2n exact solves and one evaluation per distinct
-/// optimum, in parallel; the value table takes 8 n d bytes for d distinct optima.
+/// optimum, in parallel. Dense rewards keep a value table of 8 n d bytes for d distinct optima;
+/// linear rewards keep d feature expectations per optimum and recompute values when asked.
 #[derive(Debug, Clone)]
 pub struct CandidateOptima {
     n: usize,
@@ -67,8 +78,8 @@ pub struct CandidateOptima {
     optimum: Vec<usize>,
     max: Vec<f64>,
     min: Vec<f64>,
-    /// `values[i * n + r]` = V_r of the distinct optimum i.
-    values: Vec<f64>,
+    /// V_r of each distinct optimum, for every r.
+    values: DistinctValues,
     /// `steps[i]`: the distinct optimum i's expected steps from the start.
     steps: Vec<f64>,
 }
@@ -100,7 +111,7 @@ impl CandidateOptima {
             optimum: Vec::with_capacity(n),
             max: Vec::with_capacity(n),
             min: Vec::with_capacity(n),
-            values: Vec::new(),
+            values: DistinctValues::Table(Vec::new()),
             steps: Vec::new(),
         };
         for (policy, max, min) in solved {
@@ -113,9 +124,14 @@ impl CandidateOptima {
             out.max.push(max);
             out.min.push(min);
         }
+        // Linear rewards keep each optimum's d feature expectations, not its n values.
         let evaluate = |x: &mut Occupancy, policy: &Policy| -> Result<(Vec<f64>, f64), QueryError> {
             occupancy_into(&model.mdp, policy, x)?;
-            Ok((model.rewards.values(x)?, x.values().iter().sum()))
+            let values = match model.rewards.expectations(x)? {
+                Some(mu) => mu,
+                None => model.rewards.values(x)?,
+            };
+            Ok((values, x.values().iter().sum()))
         };
         let rows = if parallel {
             out.distinct.par_iter().map_init(Occupancy::empty, evaluate).collect::<Result<Vec<_>, _>>()?
@@ -123,17 +139,28 @@ impl CandidateOptima {
             let mut x = Occupancy::empty();
             out.distinct.iter().map(|p| evaluate(&mut x, p)).collect::<Result<Vec<_>, _>>()?
         };
-        out.values = Vec::with_capacity(rows.len() * n);
+        let linear = model.rewards.linear_parts().is_some();
+        let mut table = Vec::with_capacity(rows.len() * rows.first().map_or(0, |r| r.0.len()));
         for (values, steps) in rows {
-            out.values.extend(values);
+            table.extend(values);
             out.steps.push(steps);
         }
+        out.values = if linear {
+            DistinctValues::Linear { rewards: model.rewards.clone(), expectations: table }
+        } else {
+            DistinctValues::Table(table)
+        };
         Ok(out)
     }
 
     /// pi*_r: the policy optimal for candidate r alone (ties to the lowest action).
     pub fn policy(&self, r: usize) -> &Policy {
         &self.distinct[self.optimum[r]]
+    }
+
+    /// The index in [`CandidateOptima::distinct_policies`] of candidate r's optimal policy.
+    pub fn distinct_of(&self, r: usize) -> usize {
+        self.optimum[r]
     }
 
     /// The distinct optimal policies, in order of the first candidate they are optimal for.
@@ -165,9 +192,17 @@ impl CandidateOptima {
         })
     }
 
-    /// V_r of the distinct optimum `i` ([`CandidateOptima::distinct_policies`]) for every r.
-    pub fn values_of_distinct(&self, i: usize) -> &[f64] {
-        &self.values[i * self.n..(i + 1) * self.n]
+    /// V_r of the distinct optimum `i` ([`CandidateOptima::distinct_policies`]) for every r:
+    /// read from the table, or for linear rewards computed from its feature expectations (the
+    /// same bits as [`RewardUncertainMdp::values`] of the policy).
+    pub fn values_of_distinct(&self, i: usize) -> Result<std::borrow::Cow<'_, [f64]>, QueryError> {
+        Ok(match &self.values {
+            DistinctValues::Table(t) => std::borrow::Cow::Borrowed(&t[i * self.n..(i + 1) * self.n]),
+            DistinctValues::Linear { rewards, expectations } => {
+                let d = expectations.len() / self.distinct.len().max(1);
+                std::borrow::Cow::Owned(rewards.values_of_expectations(&expectations[i * d..(i + 1) * d])?)
+            }
+        })
     }
 
     /// The scale of the candidates' values: max over r of |V*_r| and |min_r|, the unit of every

@@ -28,13 +28,17 @@ pub struct TrajectoryContext<'a> {
     model: &'a RewardUncertainMdp,
     distance: &'a (dyn StateDistance + Sync),
     optimal: Vec<&'a Policy>,
+    /// The distinct optimal policies, and each candidate's index among them.
+    distinct: &'a [Policy],
+    distinct_of: Vec<usize>,
     length: usize,
     operator: OperatorModel,
     /// States with room for `length` steps.
     eligible: Vec<StateId>,
     /// The start states scored, among `eligible`.
     starts: Vec<StateId>,
-    /// Per state, its marginals under every candidate, once computed (and within the budget).
+    /// Per state, its marginals under every distinct optimal policy, once computed (and within
+    /// the budget).
     cache: Vec<OnceLock<Vec<StepMarginals>>>,
     /// Entries the cache holds.
     cached: AtomicUsize,
@@ -63,6 +67,7 @@ impl<'a> TrajectoryContext<'a> {
         }
         let optima = model.candidate_optima()?;
         let optimal = (0..model.num_candidates()).map(|r| optima.policy(r)).collect();
+        let distinct_of = (0..model.num_candidates()).map(|r| optima.distinct_of(r)).collect();
         let mdp = model.mdp();
         let steps = steps_to_terminal(mdp);
         let eligible: Vec<StateId> = mdp.states().filter(|s| steps[s.index()] >= length).collect();
@@ -73,6 +78,8 @@ impl<'a> TrajectoryContext<'a> {
             model,
             distance,
             optimal,
+            distinct: optima.distinct_policies(),
+            distinct_of,
             length,
             operator,
             eligible,
@@ -129,49 +136,60 @@ impl<'a> TrajectoryContext<'a> {
         &self.starts
     }
 
-    /// Per candidate, the distribution of the state at each step from `start`.
-    pub fn marginals(&self, start: StateId) -> Result<Cow<'_, [StepMarginals]>, TrajectoryError> {
+    /// Per candidate, the distribution of the state at each step from `start`: computed once
+    /// per distinct optimal policy, shared by the candidates whose optimum it is.
+    pub fn marginals(&self, start: StateId) -> Result<Marginals<'_>, TrajectoryError> {
         let compute = || -> Result<Vec<StepMarginals>, TrajectoryError> {
-            self.optimal
+            self.distinct
                 .iter()
-                .map(|p| Ok(state_marginals(self.model.mdp(), *p, start, self.length)?))
+                .map(|p| Ok(state_marginals(self.model.mdp(), p, start, self.length)?))
                 .collect()
         };
+        let shared = |distinct| Marginals { distinct, of: &self.distinct_of };
         let Some(slot) = self.cache.get(start.index()) else {
-            return Ok(Cow::Owned(compute()?));
+            return Ok(shared(Cow::Owned(compute()?)));
         };
         if let Some(m) = slot.get() {
-            return Ok(Cow::Borrowed(m));
+            return Ok(shared(Cow::Borrowed(m)));
         }
         let built = compute()?;
         let entries: usize = built.iter().flatten().map(Vec::len).sum();
         let before = self.cached.fetch_add(entries, Ordering::Relaxed);
         if before + entries > MARGINAL_CACHE_ENTRIES {
             self.cached.fetch_sub(entries, Ordering::Relaxed);
-            return Ok(Cow::Owned(built));
+            return Ok(shared(Cow::Owned(built)));
         }
-        Ok(Cow::Borrowed(slot.get_or_init(|| built)))
+        Ok(shared(Cow::Borrowed(slot.get_or_init(|| built))))
     }
 
-    /// E[d(u, u*)] for every candidate (rows) and option (columns), given the marginals.
-    pub fn expected_distances(&self, marginals: &[StepMarginals], options: &[Trajectory]) -> Vec<Vec<f64>> {
+    /// E[d(u, u*)] for every distinct optimal policy (rows) and option (columns).
+    fn distinct_distances(&self, marginals: &Marginals<'_>, options: &[Trajectory]) -> Vec<Vec<f64>> {
         marginals
+            .distinct
             .iter()
             .map(|m| options.iter().map(|u| expected_distance(self.distance, m, u)).collect())
             .collect()
+    }
+
+    /// E[d(u, u*)] for every candidate (rows) and option (columns), given the marginals: one
+    /// computation per distinct optimal policy.
+    pub fn expected_distances(&self, marginals: &Marginals<'_>, options: &[Trajectory]) -> Vec<Vec<f64>> {
+        let distinct = self.distinct_distances(marginals, options);
+        marginals.of.iter().map(|&i| distinct[i].clone()).collect()
     }
 
     /// P(answer j | candidate r) under the context's operator model, for a trajectory query whose
     /// start has these marginals.
     pub fn responses(
         &self,
-        marginals: &[StepMarginals],
+        marginals: &Marginals<'_>,
         options: &[Trajectory],
     ) -> Result<ResponseModel, TrajectoryError> {
         let k = options.len();
+        let distinct = self.distinct_distances(marginals, options);
         let mut scores = Vec::with_capacity(marginals.len() * k);
-        for row in self.expected_distances(marginals, options) {
-            scores.extend(row.iter().map(|d| -d));
+        for &i in marginals.of {
+            scores.extend(distinct[i].iter().map(|d| -d));
         }
         Ok(self.operator.responses_from_scores(marginals.len(), k, &scores)?)
     }
@@ -186,6 +204,31 @@ impl<'a> TrajectoryContext<'a> {
         let responses = self.responses(&marginals, &query.trajectories)?;
         let e = epu(self.model, belief, &responses)?;
         Ok((responses, e, e - self.model.best_value(belief)?))
+    }
+}
+
+/// Every candidate's step marginals from one start state ([`TrajectoryContext::marginals`]),
+/// stored once per distinct optimal policy.
+#[derive(Debug, Clone)]
+pub struct Marginals<'c> {
+    distinct: Cow<'c, [StepMarginals]>,
+    of: &'c [usize],
+}
+
+impl Marginals<'_> {
+    /// Candidate r's marginals: the state distribution at each step under its optimal policy.
+    pub fn of(&self, r: usize) -> &StepMarginals {
+        &self.distinct[self.of[r]]
+    }
+
+    /// The number of candidates.
+    pub fn len(&self) -> usize {
+        self.of.len()
+    }
+
+    /// Whether there are no candidates (never, for a context of a model).
+    pub fn is_empty(&self) -> bool {
+        self.of.is_empty()
     }
 }
 

@@ -51,7 +51,7 @@ use evoi_mdp::{MdpError, StateId, Trajectory};
 use evoi_policy_query::{BackendChoice, GreedyOptions, PolicyQuery, PolicyQueryError};
 use evoi_query::{QueryError, ResponseModel};
 
-pub use context::{TrajectoryContext, expected_distance};
+pub use context::{Marginals, TrajectoryContext, expected_distance};
 pub use methods::{belief_change, disagreement, query_projection, random_query};
 pub use starts::{AUTO_ALL, AUTO_SAMPLE, MAX_START_COUNT, StartStates};
 

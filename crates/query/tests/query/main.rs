@@ -2,5 +2,6 @@
 //! so that the suite links fewer executables.
 
 mod hand_computed;
+mod optima;
 mod properties;
 mod summary;

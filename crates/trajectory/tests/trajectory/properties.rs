@@ -91,7 +91,7 @@ fn expected_distances_match_enumeration_and_monte_carlo() {
             let u =
                 sample_trajectory(model.mdp(), context.optimal_policies()[(r + 1) % 5], start, 4, &mut rng)
                     .unwrap();
-            let exact = expected_distance(g, &marginals[r], &u);
+            let exact = expected_distance(g, marginals.of(r), &u);
             let paths = trajectory_distribution(model.mdp(), policy, start, 4, 81).unwrap();
             let enumerated: f64 = paths.iter().map(|(t, p)| p * g.trajectory_distance(&u, t)).sum();
             assert!((exact - enumerated).abs() < 1e-12, "{exact} vs {enumerated}");
