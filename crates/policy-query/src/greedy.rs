@@ -100,6 +100,11 @@ pub fn exact_bound_runs(n: usize, k: usize) -> bool {
     exact_bound_work(n, k) <= EXACT_BOUND_WORK
 }
 
+/// The most candidate optima an ascent step climbs from: past it, the ones with the most room
+/// over the query so far (the sum of psi_r (V*_r - b_r) over the candidates whose optimum it
+/// is; ties to the first). A model with at most this many distinct optima climbs from all.
+pub const MAX_ASCENT_STARTS: usize = 256;
+
 /// eta = 1 - ((k - 1) / k)^k: greedy EUS >= eta * optimal EUS when every step is exact.
 pub fn greedy_bound(k: usize) -> f64 {
     let k = k as f64;
@@ -378,13 +383,28 @@ fn ascent_step(
     bounds: StepBounds,
     options: &GreedyOptions,
 ) -> Result<Option<GreedyStep>, PolicyQueryError> {
-    // Starts: every candidate's own optimum, the belief's optimum (the first column), the
-    // query's policies so far, and the policy of the LP bound.
+    // Starts: the candidates' own optima (past MAX_ASCENT_STARTS distinct ones, those with the
+    // most room: sum over the candidates whose optimum it is of psi_r (V*_r - b_r), in time
+    // linear in n), the belief's optimum (the first column), the query's policies so far, and
+    // the policy of the LP bound.
     let optima = s.optima.expect("the ascent solves the optima");
-    let starts: Vec<CandidateSet> = (0..optima.distinct_policies().len())
+    let distinct = optima.distinct_policies().len();
+    let mut chosen: Vec<usize> = (0..distinct).collect();
+    if distinct > MAX_ASCENT_STARTS {
+        let w = s.belief.probabilities();
+        let mut room = vec![0.0; distinct];
+        for r in 0..w.len() {
+            room[optima.distinct_of(r)] += w[r] * (s.max_values[r] - best[r]).max(0.0);
+        }
+        chosen.sort_by(|&a, &b| room[b].total_cmp(&room[a]).then(a.cmp(&b)));
+        chosen.truncate(MAX_ASCENT_STARTS);
+        chosen.sort_unstable();
+    }
+    let own: Vec<CandidateSet> = chosen
         .into_par_iter()
         .map(|i| Ok(search.gaining(&optima.values_of_distinct(i)?, best)))
-        .collect::<Result<Vec<_>, PolicyQueryError>>()?
+        .collect::<Result<Vec<_>, PolicyQueryError>>()?;
+    let starts: Vec<CandidateSet> = own
         .into_iter()
         .chain(s.columns.iter().map(|c| search.gaining(c, best)))
         .chain(std::iter::once(search.gaining(lp_values, best)))

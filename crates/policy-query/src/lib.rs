@@ -53,8 +53,9 @@ pub use error::PolicyQueryError;
 pub use evoi_query::CandidateSet;
 pub use greedy::{
     BackendChoice, BigM, DEFAULT_EXACT_BUDGET, EXACT_BOUND_WORK, ExactBudget, GAIN_TOLERANCE, GreedyBackend,
-    GreedyOptions, GreedyQuery, GreedyStep, MAX_EXACT_BUDGET, SECONDS_PER_PARTITION_STEP, SECONDS_PER_UNIT,
-    UniformBigM, exact_bound_runs, exact_bound_work, greedy, greedy_bound, greedy_with_table,
+    GreedyOptions, GreedyQuery, GreedyStep, MAX_ASCENT_STARTS, MAX_EXACT_BUDGET, SECONDS_PER_PARTITION_STEP,
+    SECONDS_PER_UNIT, UniformBigM, exact_bound_runs, exact_bound_work, greedy, greedy_bound,
+    greedy_with_table,
 };
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use milp::relaxed_step_bound;

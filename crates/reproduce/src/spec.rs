@@ -358,11 +358,12 @@ impl DataPoint {
     }
 }
 
-/// The scaling figure's points: n in 5..=1000 at k = 2, 4, 8 on 5 x 30, and grids of 150 to
+/// The scaling figure's points: n in 5..=10,000 at k = 2, 4, 8 on 5 x 30, and grids of 150 to
 /// 10^6 state-action pairs at n = 100, k = 4. `quick` keeps n <= 50, k <= 4 and grids up to
 /// 10^4 pairs.
 fn scale_cells(quick: bool) -> Vec<DataPoint> {
-    let ns: &[usize] = if quick { &[5, 10, 20, 50] } else { &[5, 10, 16, 20, 30, 50, 100, 300, 1000] };
+    let ns: &[usize] =
+        if quick { &[5, 10, 20, 50] } else { &[5, 10, 16, 20, 30, 50, 100, 300, 1000, 10_000] };
     let ks: &[usize] = if quick { &[2, 4] } else { &[2, 4, 8] };
     let grids: &[(usize, usize)] = if quick {
         &[(5, 10), (18, 19), (58, 58)]
