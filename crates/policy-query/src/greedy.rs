@@ -384,8 +384,8 @@ fn ascent_step(
     options: &GreedyOptions,
 ) -> Result<Option<GreedyStep>, PolicyQueryError> {
     // Starts: the candidates' own optima (past MAX_ASCENT_STARTS distinct ones, those with the
-    // most room: sum over the candidates whose optimum it is of psi_r (V*_r - b_r), in time
-    // linear in n), the belief's optimum (the first column), the query's policies so far, and
+    // most room: sum over the candidates whose optimum it is of psi_r (V*_r - b_r), in
+    // O(n + D log D) for D distinct optima), the belief's optimum (the first column), the query's policies so far, and
     // the policy of the LP bound.
     let optima = s.optima.expect("the ascent solves the optima");
     let distinct = optima.distinct_policies().len();

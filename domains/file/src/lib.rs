@@ -49,7 +49,7 @@ pub use evoi_domain::{CellFeature, Domain};
 
 pub use features::{MAX_FEATURE_CELLS, MAX_FEATURE_WORK, MAX_FEATURES};
 pub use sampled::{DirichletGroup, MAX_SAMPLED, MAX_SAMPLED_WEIGHTS, SampledSection, WeightDistribution};
-pub use samples::{MAX_SAMPLES_READ, SamplesSection};
+pub use samples::{MAX_SAMPLES_READ, MAX_SAMPLES_READ_WEIGHTS, SamplesSection};
 pub use schema::{
     CandidateSection, CellValue, CriterionFields, DomainFile, GridSection, MoveSection, Outcome, PairValue,
     TabularSection, TransitionSection,

@@ -14,10 +14,19 @@ pub(crate) struct NpyArray {
     pub(crate) data: Vec<f64>,
 }
 
-/// Reads `path`, refusing arrays of more than `max_values` numbers before reading their data.
-/// The error is a sentence for a person.
+impl NpyArray {
+    /// The shape as numpy writes it: `(5,)` or `(5, 3)`.
+    pub(crate) fn shape_text(&self) -> String {
+        if self.one_dimensional { format!("({},)", self.shape.0) } else { format!("{:?}", self.shape) }
+    }
+}
+
+/// Reads `path`, refusing arrays of more than `max_values` numbers, or whose file is shorter or
+/// longer than its header says, before allocating for their data. The error is a sentence for
+/// a person.
 pub(crate) fn read_npy(path: &Path, max_values: usize) -> Result<NpyArray, String> {
     let file = std::fs::File::open(path).map_err(|e| format!("cannot read: {e}"))?;
+    let file_len = file.metadata().map_err(|e| format!("cannot read: {e}"))?.len();
     let mut reader = std::io::BufReader::new(file);
     let mut magic = [0u8; 8];
     reader
@@ -70,32 +79,39 @@ pub(crate) fn read_npy(path: &Path, max_values: usize) -> Result<NpyArray, Strin
         .checked_mul(cols)
         .filter(|&c| c <= max_values)
         .ok_or_else(|| format!("an array of {rows} x {cols} numbers, more than the {max_values} allowed"))?;
-    let mut bytes = vec![0u8; count * width];
-    reader
-        .read_exact(&mut bytes)
-        .map_err(|_| format!("the header promises {count} numbers, but the file ends before them"))?;
-    let mut extra = [0u8; 1];
-    if reader.read(&mut extra).map_err(|e| format!("cannot read: {e}"))? != 0 {
+    // The data's length is known before any of it is read: a short or long file is refused
+    // without allocating what its header claims.
+    let offset = magic.len() as u64 + if magic[6] == 1 { 2 } else { 4 } + header_len as u64;
+    let expected = (count as u64).saturating_mul(width as u64);
+    if file_len.saturating_sub(offset) < expected {
+        return Err(format!("the header promises {count} numbers, but the file ends before them"));
+    }
+    if file_len - offset > expected {
         return Err(format!("the file holds more than the {count} numbers its header gives"));
     }
-    let values = bytes.chunks_exact(width).map(|b| match (width, big_endian) {
-        (8, false) => f64::from_le_bytes(b.try_into().expect("8 bytes")),
-        (8, true) => f64::from_be_bytes(b.try_into().expect("8 bytes")),
-        (_, false) => f32::from_le_bytes(b.try_into().expect("4 bytes")) as f64,
-        (_, true) => f32::from_be_bytes(b.try_into().expect("4 bytes")) as f64,
-    });
-    let data = if fortran && cols > 1 {
-        let column_major: Vec<f64> = values.collect();
-        let mut data = vec![0.0; count];
+    let mut data = Vec::with_capacity(count);
+    let mut chunk = vec![0u8; width * 8192];
+    while data.len() < count {
+        let take = (count - data.len()).min(8192) * width;
+        reader
+            .read_exact(&mut chunk[..take])
+            .map_err(|_| format!("the header promises {count} numbers, but the file ends before them"))?;
+        data.extend(chunk[..take].chunks_exact(width).map(|b| match (width, big_endian) {
+            (8, false) => f64::from_le_bytes(b.try_into().expect("8 bytes")),
+            (8, true) => f64::from_be_bytes(b.try_into().expect("8 bytes")),
+            (_, false) => f32::from_le_bytes(b.try_into().expect("4 bytes")) as f64,
+            (_, true) => f32::from_be_bytes(b.try_into().expect("4 bytes")) as f64,
+        }));
+    }
+    if fortran && rows > 1 && cols > 1 {
+        let column_major = std::mem::take(&mut data);
+        data = vec![0.0; count];
         for c in 0..cols {
             for r in 0..rows {
                 data[r * cols + c] = column_major[c * rows + r];
             }
         }
-        data
-    } else {
-        values.collect()
-    };
+    }
     Ok(NpyArray { shape: (rows, cols), one_dimensional, data })
 }
 
@@ -164,6 +180,21 @@ mod tests {
     }
 
     #[test]
+    fn reads_version_2_headers_and_big_endian_numbers() {
+        let header = "{'descr': '>f8', 'fortran_order': False, 'shape': (3,), }\n";
+        let mut bytes = b"\x93NUMPY\x02\x00".to_vec();
+        bytes.extend((header.len() as u32).to_le_bytes());
+        bytes.extend(header.as_bytes());
+        bytes.extend([1.5f64, -2.0, 1e300].iter().flat_map(|v| v.to_be_bytes()));
+        let dir = std::env::temp_dir().join(format!("evoi-npy-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("v2.npy");
+        std::fs::write(&path, bytes).unwrap();
+        let a = read_npy(&path, 100).unwrap();
+        assert_eq!((a.shape_text(), a.data.as_slice()), ("(3,)".to_string(), &[1.5, -2.0, 1e300][..]));
+    }
+
+    #[test]
     fn refuses_what_it_cannot_read_with_a_reason() {
         let cases = [
             (
@@ -201,6 +232,20 @@ mod tests {
             let err = read_npy(&write(name, header, &data), 100).unwrap_err();
             assert!(err.contains(expected), "{name}: {err}");
         }
+        // A header promising far more than the file holds is refused before anything that size
+        // is allocated; a zero-size Fortran array of a huge second dimension reads at once.
+        let claims = write(
+            "claims.npy",
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (1000000, 1000), }",
+            &f8(&[1.0]),
+        );
+        assert!(read_npy(&claims, usize::MAX).unwrap_err().contains("ends before"));
+        let empty = write(
+            "empty.npy",
+            "{'descr': '<f8', 'fortran_order': True, 'shape': (0, 18446744073709551615), }",
+            &[],
+        );
+        assert_eq!(read_npy(&empty, 100).unwrap().data, Vec::<f64>::new());
         let path = std::env::temp_dir().join(format!("evoi-npy-{}/text.npy", std::process::id()));
         std::fs::write(&path, "not numpy").unwrap();
         assert!(read_npy(&path, 100).unwrap_err().contains("not a .npy file"));

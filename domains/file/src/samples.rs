@@ -8,12 +8,15 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::npy::read_npy;
-use crate::validate::Validator;
-use crate::{CandidateSection, DomainFile, DomainFileError, MAX_SAMPLED, MAX_SAMPLED_WEIGHTS};
+use crate::validate::{MAX_REWARD, Validator};
+use crate::{CandidateSection, DomainFile, DomainFileError, MAX_FEATURES, MAX_SAMPLED, MAX_SAMPLED_WEIGHTS};
 
 /// The most samples `[samples]` reads (before repeats are merged); at most [`MAX_SAMPLED`]
 /// distinct ones remain.
 pub const MAX_SAMPLES_READ: usize = 1_000_000;
+
+/// The most weights (samples x features) `[samples]` reads: 10^8, 800 MB while they are held.
+pub const MAX_SAMPLES_READ_WEIGHTS: usize = 100_000_000;
 
 /// `[samples]`: one candidate per distinct row of `weights`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -74,6 +77,13 @@ impl Validator<'_> {
                 "[samples] with a [grid] and its [features]",
             ));
         }
+        if s.features.is_empty() || s.features.len() > MAX_FEATURES {
+            return Err(self.field(
+                "samples.features",
+                format!("{} features", s.features.len()),
+                format!("1 to {MAX_FEATURES} features, the columns of samples.weights"),
+            ));
+        }
         let mut seen = std::collections::BTreeSet::new();
         for (i, name) in s.features.iter().enumerate() {
             if !d.features.contains_key(name) {
@@ -105,13 +115,13 @@ impl Validator<'_> {
             let path = self.sample_path(name);
             read_npy(&path, max).map_err(|e| self.field(field, path.display(), e))
         };
-        let max = MAX_SAMPLES_READ.saturating_mul(s.features.len().max(1));
+        let max = MAX_SAMPLES_READ.saturating_mul(s.features.len()).min(MAX_SAMPLES_READ_WEIGHTS);
         let w = read("samples.weights", &s.weights, max)?;
         let (n, cols) = w.shape;
         if w.one_dimensional || cols != s.features.len() {
             return Err(self.field(
                 "samples.weights",
-                format!("an array of shape ({n}, {cols})"),
+                format!("an array of shape {}", w.shape_text()),
                 format!("an (n, {}) array: one column per feature of samples.features", s.features.len()),
             ));
         }
@@ -122,8 +132,9 @@ impl Validator<'_> {
                 format!("1 to {MAX_SAMPLES_READ} samples"),
             ));
         }
-        for (j, &x) in w.data.iter().enumerate() {
-            self.reward(&format!("samples.weights[{}][{}]", j / cols, j % cols), x)?;
+        // The field of a bad weight is named only when there is one.
+        if let Some(j) = w.data.iter().position(|x| !(x.is_finite() && x.abs() <= MAX_REWARD)) {
+            self.reward(&format!("samples.weights[{}][{}]", j / cols, j % cols), w.data[j])?;
         }
         let log = match &s.log_weights {
             None => vec![0.0; n],
@@ -132,7 +143,7 @@ impl Validator<'_> {
                 if !l.one_dimensional || l.shape.0 != n {
                     return Err(self.field(
                         "samples.log_weights",
-                        format!("an array of shape {:?}", l.shape),
+                        format!("an array of shape {}", l.shape_text()),
                         format!("an ({n},) array: one log-weight per sample"),
                     ));
                 }
@@ -155,23 +166,24 @@ impl Validator<'_> {
         };
         let mut first: HashMap<Vec<u64>, usize> = HashMap::with_capacity(n);
         let (mut rows, mut prior) = (Vec::new(), Vec::new());
+        let most = (MAX_SAMPLED as usize).min(MAX_SAMPLED_WEIGHTS / cols);
         for (i, m) in mass.iter().enumerate() {
             match first.entry(key(i)) {
                 Entry::Occupied(e) => prior[*e.get()] += m / total,
                 Entry::Vacant(e) => {
+                    // Refused as soon as one distinct sample too many is met.
+                    if rows.len() == most {
+                        return Err(self.field(
+                            "samples.weights",
+                            format!("more than {most} distinct samples of {cols} features (row {i})"),
+                            format!("at most {MAX_SAMPLED} distinct samples and {MAX_SAMPLED_WEIGHTS} weights in all"),
+                        ));
+                    }
                     e.insert(rows.len());
                     rows.push(i);
                     prior.push(m / total);
                 }
             }
-        }
-        let distinct = rows.len();
-        if distinct as i64 > MAX_SAMPLED || distinct.saturating_mul(cols) > MAX_SAMPLED_WEIGHTS {
-            return Err(self.field(
-                "samples.weights",
-                format!("{distinct} distinct samples of {cols} features"),
-                format!("at most {MAX_SAMPLED} distinct samples and {MAX_SAMPLED_WEIGHTS} weights in all"),
-            ));
         }
         let candidates = rows
             .iter()

@@ -37,7 +37,7 @@ fn close(a: f64, b: f64) -> bool {
 #[test]
 fn repeats_merge_with_their_weights_summed_in_order_of_first_row() {
     let dir = folder("merge");
-    // Rows 0, 2 and 5 repeat; so do 1 and 4 (with -0.0 for 0.0).
+    // Rows 0, 2 and 5 repeat (row 5 with -0.0 for 0.0); so do 1 and 4.
     let rows = [
         [1.0, 0.0, 2.0],
         [0.5, 0.5, 0.5],
@@ -124,6 +124,7 @@ fn bad_samples_are_field_errors() {
     write_npy(&dir.join("two.npy"), &[2, 2], &[1.0, 2.0, 3.0, 4.0]).unwrap();
     write_npy(&dir.join("log3.npy"), &[3], &[0.0, 0.0, 0.0]).unwrap();
     write_npy(&dir.join("nan.npy"), &[2, 3], &[1.0, f64::NAN, 3.0, 4.0, 5.0, 6.0]).unwrap();
+    write_npy(&dir.join("flat.npy"), &[6], &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]).unwrap();
     let cases = [
         ("log_weights = \"log3.npy\"\n", "samples.log_weights", "one log-weight per sample"),
         ("log_weights = \"missing.npy\"\n", "samples.log_weights", "cannot read"),
@@ -146,6 +147,8 @@ fn bad_samples_are_field_errors() {
     };
     assert!(replaced("weights.npy", "two.npy").contains("one column per feature"));
     assert!(replaced("weights.npy", "nan.npy").contains("samples.weights[0][1]"));
+    assert!(replaced("weights.npy", "flat.npy").contains("an array of shape (6,)"));
+    assert!(replaced("[\"c\", \"a\", \"b\"]", "[]").contains("1 to 1024 features"));
     assert!(
         replaced("[\"c\", \"a\", \"b\"]", "[\"c\", \"a\", \"a\"]").contains("a feature not listed before")
     );
