@@ -6,3 +6,4 @@ mod episodes;
 mod files;
 mod sampled;
 mod samples;
+mod words;
