@@ -142,10 +142,15 @@ fn shape(header: &str) -> Option<Vec<usize>> {
 mod tests {
     use super::*;
 
-    fn write(name: &str, header: &str, data: &[u8]) -> std::path::PathBuf {
+    /// `name` in this test process's folder.
+    fn at(name: &str) -> std::path::PathBuf {
         let dir = std::env::temp_dir().join(format!("evoi-npy-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join(name);
+        dir.join(name)
+    }
+
+    fn write(name: &str, header: &str, data: &[u8]) -> std::path::PathBuf {
+        let path = at(name);
         evoi_testkit::write_npy_raw(&path, header, data).unwrap();
         path
     }
@@ -186,9 +191,7 @@ mod tests {
         bytes.extend((header.len() as u32).to_le_bytes());
         bytes.extend(header.as_bytes());
         bytes.extend([1.5f64, -2.0, 1e300].iter().flat_map(|v| v.to_be_bytes()));
-        let dir = std::env::temp_dir().join(format!("evoi-npy-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("v2.npy");
+        let path = at("v2.npy");
         std::fs::write(&path, bytes).unwrap();
         let a = read_npy(&path, 100).unwrap();
         assert_eq!((a.shape_text(), a.data.as_slice()), ("(3,)".to_string(), &[1.5, -2.0, 1e300][..]));
@@ -246,7 +249,7 @@ mod tests {
             &[],
         );
         assert_eq!(read_npy(&empty, 100).unwrap().data, Vec::<f64>::new());
-        let path = std::env::temp_dir().join(format!("evoi-npy-{}/text.npy", std::process::id()));
+        let path = at("text.npy");
         std::fs::write(&path, "not numpy").unwrap();
         assert!(read_npy(&path, 100).unwrap_err().contains("not a .npy file"));
     }

@@ -1,6 +1,7 @@
 //! `[samples]`: candidates read from numpy arrays of posterior samples (an (n, d) array of
 //! feature weights and an optional (n,) array of log-weights), with repeated samples merged.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
 use std::path::{Path, PathBuf};
@@ -37,16 +38,28 @@ pub struct SamplesSection {
     pub name_prefix: Option<String>,
 }
 
-/// The candidates of `[samples]`: each distinct row once, in order of its first row, with
-/// the summed probability of its rows.
-pub(crate) struct ReadSamples {
-    pub(crate) candidates: Vec<CandidateSection>,
-    pub(crate) prior: Vec<f64>,
-    /// Rows read, before merging.
-    pub(crate) read: usize,
+/// The candidates a file gives: its `[[candidates]]`, those `[sampled]` draws, or those
+/// `[samples]` reads (each distinct row once, in order of its first row, with the summed
+/// probability of its rows as the prior, and the number of rows read).
+pub(crate) struct Given<'a> {
+    pub(crate) candidates: Cow<'a, [CandidateSection]>,
+    pub(crate) prior: Option<Vec<f64>>,
+    /// Rows read, before merging (`[samples]` only).
+    pub(crate) read: Option<usize>,
 }
 
 impl Validator<'_> {
+    /// The candidates of `d`, from whichever section gives them.
+    pub(crate) fn given<'a>(&self, d: &'a DomainFile) -> Result<Given<'a>, DomainFileError> {
+        match (&d.samples, &d.sampled) {
+            (Some(s), _) => self.read_samples(d, s),
+            (None, Some(s)) => {
+                Ok(Given { candidates: Cow::Owned(self.draw(d, s)?), prior: None, read: None })
+            }
+            (None, None) => Ok(Given { candidates: Cow::Borrowed(&d.candidates), prior: None, read: None }),
+        }
+    }
+
     fn sample_path(&self, name: &str) -> PathBuf {
         let given = Path::new(name);
         match Path::new(self.file).parent() {
@@ -56,11 +69,7 @@ impl Validator<'_> {
     }
 
     /// Reads and merges `[samples]`.
-    pub(crate) fn read_samples(
-        &self,
-        d: &DomainFile,
-        s: &SamplesSection,
-    ) -> Result<ReadSamples, DomainFileError> {
+    fn read_samples<'a>(&self, d: &DomainFile, s: &SamplesSection) -> Result<Given<'a>, DomainFileError> {
         for (present, what) in [
             (!d.candidates.is_empty(), "[[candidates]]"),
             (d.sampled.is_some(), "[sampled]"),
@@ -198,6 +207,6 @@ impl Validator<'_> {
                 ..CandidateSection::default()
             })
             .collect();
-        Ok(ReadSamples { candidates, prior, read: n })
+        Ok(Given { candidates: Cow::Owned(candidates), prior: Some(prior), read: Some(n) })
     }
 }

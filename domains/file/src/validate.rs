@@ -110,21 +110,8 @@ impl Validator<'_> {
     }
 
     pub(crate) fn domain(&self, d: &DomainFile) -> Result<Domain, DomainFileError> {
-        let drawn;
-        let (mut sample_prior, mut samples_read) = (None, None);
-        let candidates: &[CandidateSection] = match (&d.samples, &d.sampled) {
-            (Some(s), _) => {
-                let read = self.read_samples(d, s)?;
-                (sample_prior, samples_read) = (Some(read.prior), Some(read.read));
-                drawn = read.candidates;
-                &drawn
-            }
-            (None, Some(s)) => {
-                drawn = self.draw(d, s)?;
-                &drawn
-            }
-            (None, None) => &d.candidates,
-        };
+        let given = self.given(d)?;
+        let candidates: &[CandidateSection] = &given.candidates;
         if candidates.is_empty() {
             return Err(self.field(
                 "candidates",
@@ -176,12 +163,10 @@ impl Validator<'_> {
                 return Err(self.field("grid, tabular", "neither", "exactly one of [grid] and [tabular]"));
             }
         };
-        let prior = match &d.prior {
-            None if sample_prior.is_some() => {
-                Belief::new(sample_prior.unwrap_or_default()).map_err(|e| self.model(e))?
-            }
-            None => Belief::uniform(n).map_err(|e| self.model(e))?,
-            Some(p) => {
+        let prior = match (&d.prior, given.prior) {
+            (None, Some(p)) => Belief::new(p).map_err(|e| self.model(e))?,
+            (None, None) => Belief::uniform(n).map_err(|e| self.model(e))?,
+            (Some(p), _) => {
                 if p.len() != n {
                     return Err(self.field("prior", p, format!("{n} probabilities, one per candidate")));
                 }
@@ -224,7 +209,7 @@ impl Validator<'_> {
         if !features.is_empty() {
             domain = domain.with_features(features).map_err(|e| self.model(e))?;
         }
-        if let Some(read) = samples_read {
+        if let Some(read) = given.read {
             domain = domain.with_samples_read(read);
         }
         domain.check_plan_lengths().map_err(|e| self.model(e))
