@@ -105,6 +105,32 @@ pub fn policy_values(
     Ok(rewards.values_at(visited))
 }
 
+/// The feature expectations mu of a deterministic policy under linear rewards (`None` for a dense
+/// reward set): [`RewardSet::values_of_expectations`] of them is [`policy_values`], bit for
+/// bit, kept in d numbers rather than n.
+pub fn policy_expectations(
+    mdp: &Mdp,
+    policy: &crate::Policy,
+    rewards: &RewardSet,
+    visits: &mut Vec<f64>,
+) -> Result<Option<Vec<f64>>, MdpError> {
+    check_len(rewards.num_pairs(), mdp.num_pairs(), "reward set")?;
+    if rewards.linear_parts().is_none() {
+        return Ok(None);
+    }
+    let Some(order) = mdp.topological_order() else {
+        return rewards.expectations(&occupancy(mdp, policy)?);
+    };
+    let policy_ref = PolicyRef::from(policy);
+    policy_ref.check(mdp)?;
+    acyclic_visits(mdp, policy_ref, order, visits);
+    let visited = mdp
+        .states()
+        .filter(|&s| !mdp.is_terminal(s) && visits[s.index()] != 0.0)
+        .map(|s| (mdp.pair(s, policy.action(s)), visits[s.index()] * 1.0));
+    Ok(rewards.expectations_at(visited))
+}
+
 /// The (discounted) expected visits of every state under `policy` on an acyclic model, by one
 /// forward pass in the topological `order`, into `visits`.
 fn acyclic_visits(mdp: &Mdp, policy: PolicyRef<'_>, order: &[u32], visits: &mut Vec<f64>) {

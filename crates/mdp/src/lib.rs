@@ -36,7 +36,8 @@ mod trajectory;
 pub use dp::{Solution, TIE_TOLERANCE, greedy_policy, lowest_near_max, solve, solve_into};
 pub use error::MdpError;
 pub use evaluate::{
-    MAX_CYCLIC_STATES, Occupancy, evaluate, occupancy, occupancy_into, policy_values, state_values,
+    MAX_CYCLIC_STATES, Occupancy, evaluate, occupancy, occupancy_into, policy_expectations, policy_values,
+    state_values,
 };
 pub use features::{Features, MAX_WEIGHTS};
 pub use ids::{ActionId, StateId};

@@ -382,6 +382,15 @@ impl RewardSet {
         Ok(self.values_at(occupancy.values().iter().copied().enumerate().filter(|&(_, x)| x != 0.0)))
     }
 
+    /// The feature expectations over `(pair, x)` in the order given, as [`RewardSet::values_at`]
+    /// forms them (`None` for the dense form).
+    pub(crate) fn expectations_at(&self, visited: impl Iterator<Item = (usize, f64)>) -> Option<Vec<f64>> {
+        match &self.storage {
+            Storage::Dense { .. } => None,
+            Storage::Linear { features, .. } => Some(features.expectations_at(visited)),
+        }
+    }
+
     /// sum over `(pair, x)` of x r_j(pair) for every j, in the order given (pairs in range).
     pub(crate) fn values_at(&self, visited: impl Iterator<Item = (usize, f64)>) -> Vec<f64> {
         let n = self.len();

@@ -6,13 +6,14 @@
 //! g(pi') >= sum_{r in Z} psi_r (V_r^pi' - b_r) >= sum_{r in Z} psi_r (V_r^pi - b_r) = g(pi),
 //! so the alternation Z -> pi_Z -> Z(pi_Z) never lowers the gain and stops where
 //! Z(pi_Z) = Z (a fixed point). One move costs one exact solve and one evaluation of all n
-//! candidates; the values of pi_Z are kept per Z, so later steps and other climbs that meet
-//! the same set pay nothing.
+//! candidates. The memo keeps pi_Z per Z in compact form (its d feature expectations under
+//! linear rewards, its n values otherwise), and within a step each Z's move (Z(pi_Z) and the
+//! gain), so that later steps and other climbs that meet the same set solve nothing.
 
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
-use evoi_mdp::policy_values;
+use evoi_mdp::{policy_expectations, policy_values};
 use evoi_query::{Belief, CandidateSet, Planner, RewardUncertainMdp};
 use rayon::prelude::*;
 
@@ -31,7 +32,9 @@ pub(crate) struct Search<'a> {
     planner: Planner<'a>,
     /// Buffer of state visits.
     visits: Vec<f64>,
-    memo: HashMap<CandidateSet, Arc<[f64]>>,
+    memo: HashMap<CandidateSet, Kept>,
+    /// Within the current step (one baseline b): each set's move, Z(pi_Z) and g(pi_Z).
+    moves: HashMap<CandidateSet, Move>,
     /// Exact solves done.
     pub(crate) solves: usize,
 }
@@ -46,36 +49,46 @@ impl<'a> Search<'a> {
             planner: Planner::new(model),
             visits: Vec::new(),
             memo: HashMap::new(),
+            moves: HashMap::new(),
             solves: 0,
         }
     }
 
     /// V_r of pi_Z (the exact policy of Z's psi-weighted mean reward) for every r.
     pub(crate) fn values(&mut self, z: &CandidateSet) -> Result<Arc<[f64]>, PolicyQueryError> {
-        if let Some(v) = self.memo.get(z) {
-            return Ok(Arc::clone(v));
+        if let Some(kept) = self.memo.get(z) {
+            return kept.values(self.model);
         }
-        self.planner.solve(&z.mask_weights(&self.weights))?;
-        let (mdp, rewards) = (self.model.mdp(), self.model.rewards());
-        let values: Arc<[f64]> =
-            policy_values(mdp, &self.planner.solution().policy, rewards, &mut self.visits)?.into();
+        let (kept, values) = evaluate(self.model, &mut self.planner, &mut self.visits, z, &self.weights)?;
         self.solves += 1;
-        self.memo.insert(z.clone(), Arc::clone(&values));
+        self.memo.insert(z.clone(), kept);
         Ok(values)
     }
 
-    /// Climbs from each of `sets` on its own, in parallel, and keeps the values of every set
-    /// met, so that the climbs [`Search::step`] then follows in order find them solved. Each
-    /// set's values depend only on the set, so the results do not depend on the thread count;
-    /// a speculative climb may solve a few sets the ordered climbs stop short of.
+    /// Z's move against the baseline `best` of the current step: Z(pi_Z) and g(pi_Z).
+    fn step_move(&mut self, z: &CandidateSet, best: &[f64]) -> Result<Move, PolicyQueryError> {
+        if let Some(m) = self.moves.get(z) {
+            return Ok(m.clone());
+        }
+        let values = self.values(z)?;
+        let m = (self.gaining(&values, best), self.gain(&values, best));
+        self.moves.insert(z.clone(), m.clone());
+        Ok(m)
+    }
+
+    /// Climbs from each of `sets` on its own, in parallel, and keeps what the memo keeps of
+    /// every set met and its move, so that the climbs [`Search::step`] then follows in order
+    /// find them solved. Each set's values depend only on the set, so the results do not depend
+    /// on the thread count; a speculative climb may solve a few sets the ordered climbs stop
+    /// short of. A climb holds one set's n values at a time.
     fn prefetch(&mut self, sets: &[CandidateSet], best: &[f64]) -> Result<(), PolicyQueryError> {
-        let mut missing: Vec<&CandidateSet> = sets.iter().filter(|z| !self.memo.contains_key(*z)).collect();
+        let mut missing: Vec<&CandidateSet> = sets.iter().filter(|z| !self.moves.contains_key(*z)).collect();
         missing.sort();
         missing.dedup();
         if missing.len() < 2 {
             return Ok(());
         }
-        let (model, weights, memo) = (self.model, &self.weights, &self.memo);
+        let (model, weights, memo, moves) = (self.model, &self.weights, &self.memo, &self.moves);
         let solved = missing
             .par_iter()
             .map_init(
@@ -86,18 +99,27 @@ impl<'a> Search<'a> {
                     let mut seen: HashSet<CandidateSet> = HashSet::new();
                     let mut z = (*z).clone();
                     while path.len() < SPECULATIVE_MOVES && seen.insert(z.clone()) {
-                        let values = match memo.get(&z) {
-                            Some(v) => Arc::clone(v),
-                            None => {
-                                planner.solve(&z.mask_weights(weights))?;
-                                let policy = &planner.solution().policy;
-                                let v: Arc<[f64]> =
-                                    policy_values(model.mdp(), policy, model.rewards(), x)?.into();
-                                path.push((z.clone(), Arc::clone(&v)));
-                                v
+                        let next = match (moves.get(&z), memo.get(&z)) {
+                            (Some((next, _)), _) => next.clone(),
+                            (None, Some(kept)) => {
+                                let values = kept.values(model)?;
+                                let m = (
+                                    gaining(weights, &values, best, &self.tol),
+                                    gain_of(&values, best, weights),
+                                );
+                                path.push((z.clone(), None, m.clone()));
+                                m.0
+                            }
+                            (None, None) => {
+                                let (kept, values) = evaluate(model, planner, x, &z, weights)?;
+                                let m = (
+                                    gaining(weights, &values, best, &self.tol),
+                                    gain_of(&values, best, weights),
+                                );
+                                path.push((z.clone(), Some(kept), m.clone()));
+                                m.0
                             }
                         };
-                        let next = gaining(weights, &values, best, &self.tol);
                         if next == z || next.is_empty() {
                             break;
                         }
@@ -107,9 +129,14 @@ impl<'a> Search<'a> {
                 },
             )
             .collect::<Result<Vec<_>, _>>()?;
-        for (z, values) in solved.into_iter().flatten() {
-            self.solves += 1;
-            self.memo.entry(z).or_insert(values);
+        for (z, kept, m) in solved.into_iter().flatten() {
+            if let Some(kept) = kept
+                && !self.memo.contains_key(&z)
+            {
+                self.solves += 1;
+                self.memo.insert(z.clone(), kept);
+            }
+            self.moves.entry(z).or_insert(m);
         }
         Ok(())
     }
@@ -133,10 +160,9 @@ impl<'a> Search<'a> {
         visited: &mut HashSet<CandidateSet>,
     ) -> Result<Option<(CandidateSet, f64)>, PolicyQueryError> {
         loop {
-            let values = self.values(&z)?;
-            let next = self.gaining(&values, best);
+            let (next, gain) = self.step_move(&z, best)?;
             if next == z {
-                return Ok(Some((z, self.gain(&values, best))));
+                return Ok(Some((z, gain)));
             }
             if next.is_empty() || !visited.insert(next.clone()) {
                 return Ok(None);
@@ -162,6 +188,7 @@ impl<'a> Search<'a> {
         let gain_tol = self.tol.gain(upper);
         let mut visited = HashSet::new();
         let mut points: Vec<(CandidateSet, f64)> = Vec::new();
+        self.moves.clear();
         self.prefetch(&starts, best)?;
         for z in starts {
             if z.is_empty() || !visited.insert(z.clone()) {
@@ -215,8 +242,54 @@ impl<'a> Search<'a> {
 /// Flipped sets solved together (in parallel) before their climbs are followed in order.
 const FLIP_BATCH: usize = 16;
 
-/// A set and the values of its policy under every candidate.
-type Solved = (CandidateSet, Arc<[f64]>);
+/// A set's move against a step's baseline: Z(pi_Z) and g(pi_Z).
+type Move = (CandidateSet, f64);
+
+/// A set a speculative climb met, what the memo keeps of it when the climb solved it, and its
+/// move.
+type Solved = (CandidateSet, Option<Kept>, Move);
+
+/// What the memo keeps of pi_Z: 8d bytes under linear rewards, 8n otherwise.
+#[derive(Debug)]
+enum Kept {
+    /// Its feature expectations mu; its values are W mu.
+    Expectations(Box<[f64]>),
+    /// Its value under every candidate (dense rewards).
+    Values(Arc<[f64]>),
+}
+
+impl Kept {
+    /// V_r of the policy for every r: the same bits as when it was solved.
+    fn values(&self, model: &RewardUncertainMdp) -> Result<Arc<[f64]>, PolicyQueryError> {
+        Ok(match self {
+            Kept::Expectations(mu) => model.rewards().values_of_expectations(mu)?.into(),
+            Kept::Values(v) => Arc::clone(v),
+        })
+    }
+}
+
+/// Solves pi_Z (the exact policy of Z's psi-weighted mean reward) and evaluates it: what the
+/// memo keeps of it, and its values.
+fn evaluate(
+    model: &RewardUncertainMdp,
+    planner: &mut Planner<'_>,
+    visits: &mut Vec<f64>,
+    z: &CandidateSet,
+    weights: &[f64],
+) -> Result<(Kept, Arc<[f64]>), PolicyQueryError> {
+    planner.solve(&z.mask_weights(weights))?;
+    let (mdp, rewards, policy) = (model.mdp(), model.rewards(), &planner.solution().policy);
+    Ok(match policy_expectations(mdp, policy, rewards, visits)? {
+        Some(mu) => {
+            let values = rewards.values_of_expectations(&mu)?.into();
+            (Kept::Expectations(mu.into()), values)
+        }
+        None => {
+            let values: Arc<[f64]> = policy_values(mdp, policy, rewards, visits)?.into();
+            (Kept::Values(Arc::clone(&values)), values)
+        }
+    })
+}
 
 /// A speculative climb ([`Search::prefetch`]) solves at most this many sets.
 const SPECULATIVE_MOVES: usize = 64;

@@ -54,6 +54,9 @@ impl Clone for SolveCount {
 /// Below this many candidate-pair products, [`CandidateOptima`] are solved on the calling thread.
 const PARALLEL_WORK: usize = 1 << 16;
 
+/// Candidates whose optima [`CandidateOptima`] solves before merging them into the distinct ones.
+const SOLVE_BLOCK: usize = 4096;
+
 /// How [`CandidateOptima`] keeps the values of its distinct optima.
 #[derive(Debug, Clone)]
 enum DistinctValues {
@@ -95,16 +98,6 @@ impl CandidateOptima {
         // Small models are solved on this thread: handing them to the pool costs more than the
         // solves (results are the same either way).
         let parallel = n * model.mdp.num_pairs() >= PARALLEL_WORK;
-        let solved = if parallel {
-            (0..n)
-                .into_par_iter()
-                .map_init(|| Planner::new(model), |planner, r| solve(planner, r))
-                .collect::<Result<Vec<_>, _>>()?
-        } else {
-            let mut planner = Planner::new(model);
-            (0..n).map(|r| solve(&mut planner, r)).collect::<Result<Vec<_>, _>>()?
-        };
-        let mut index: std::collections::HashMap<Policy, usize> = std::collections::HashMap::new();
         let mut out = Self {
             n,
             distinct: Vec::new(),
@@ -114,16 +107,33 @@ impl CandidateOptima {
             values: DistinctValues::Table(Vec::new()),
             steps: Vec::new(),
         };
-        for (policy, max, min) in solved {
-            let next = out.distinct.len();
-            let i = *index.entry(policy.clone()).or_insert(next);
-            if i == next {
-                out.distinct.push(policy);
+        // Solved a block at a time and merged in candidate order, so that only one block's
+        // policies are held beside the distinct ones (not n policies at 10^6 candidates). Each
+        // distinct policy is held once: in `index` while solving, then moved to `distinct`.
+        let mut index: std::collections::HashMap<Policy, usize> = std::collections::HashMap::new();
+        let mut planner = Planner::new(model);
+        for block in (0..n).step_by(SOLVE_BLOCK) {
+            let block = block..(block + SOLVE_BLOCK).min(n);
+            let solved = if parallel {
+                block
+                    .into_par_iter()
+                    .map_init(|| Planner::new(model), |planner, r| solve(planner, r))
+                    .collect::<Result<Vec<_>, _>>()?
+            } else {
+                block.map(|r| solve(&mut planner, r)).collect::<Result<Vec<_>, _>>()?
+            };
+            for (policy, max, min) in solved {
+                let next = index.len();
+                out.optimum.push(*index.entry(policy).or_insert(next));
+                out.max.push(max);
+                out.min.push(min);
             }
-            out.optimum.push(i);
-            out.max.push(max);
-            out.min.push(min);
         }
+        let mut distinct: Vec<Option<Policy>> = vec![None; index.len()];
+        for (policy, i) in index {
+            distinct[i] = Some(policy);
+        }
+        out.distinct = distinct.into_iter().flatten().collect();
         // Linear rewards keep each optimum's d feature expectations, not its n values.
         let evaluate = |x: &mut Occupancy, policy: &Policy| -> Result<(Vec<f64>, f64), QueryError> {
             occupancy_into(&model.mdp, policy, x)?;

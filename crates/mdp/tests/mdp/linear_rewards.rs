@@ -95,6 +95,16 @@ proptest! {
             let direct = evoi_mdp::policy_values(&mdp, &policy, set, &mut visits).unwrap();
             let through = set.values_sparse(&x).unwrap();
             prop_assert_eq!(direct.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), through.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+            // The d feature expectations give the same bits through W mu (linear only).
+            match evoi_mdp::policy_expectations(&mdp, &policy, set, &mut visits).unwrap() {
+                Some(mu) => {
+                    prop_assert!(std::ptr::eq(set, &linear));
+                    prop_assert_eq!(mu.len(), d);
+                    let again = set.values_of_expectations(&mu).unwrap();
+                    prop_assert_eq!(direct.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), again.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+                }
+                None => prop_assert!(std::ptr::eq(set, &dense)),
+            }
         }
         for x in [occupancy(&mdp, &policy).unwrap(), occupancy(&mdp, &StochasticPolicy::uniform(&mdp)).unwrap()] {
             let mass: f64 = x.values().iter().map(|v| v.abs()).sum::<f64>().max(1.0);
