@@ -90,10 +90,16 @@ pub struct CandidateOptima {
 impl CandidateOptima {
     fn build(model: &RewardUncertainMdp) -> Result<Self, QueryError> {
         let n = model.num_candidates();
-        let solve = |planner: &mut Planner<'_>, r: usize| -> Result<(Policy, f64, f64), QueryError> {
+        // Each policy's hash is computed with its solve, on the pool.
+        let solve = |planner: &mut Planner<'_>, r: usize| -> Result<(Policy, u64, f64, f64), QueryError> {
             let min = -planner.solve_one(r, -1.0)?;
             let max = planner.solve_one(r, 1.0)?;
-            Ok((planner.solution().policy.clone(), max, min))
+            let policy = planner.solution().policy.clone();
+            let hash = std::hash::BuildHasher::hash_one(
+                &std::hash::BuildHasherDefault::<std::hash::DefaultHasher>::default(),
+                &policy,
+            );
+            Ok((policy, hash, max, min))
         };
         // Small models are solved on this thread: handing them to the pool costs more than the
         // solves (results are the same either way).
@@ -108,9 +114,9 @@ impl CandidateOptima {
             steps: Vec::new(),
         };
         // Solved a block at a time and merged in candidate order, so that only one block's
-        // policies are held beside the distinct ones (not n policies at 10^6 candidates). Each
-        // distinct policy is held once: in `index` while solving, then moved to `distinct`.
-        let mut index: std::collections::HashMap<Policy, usize> = std::collections::HashMap::new();
+        // policies are held beside the distinct ones (not n policies at 10^6 candidates).
+        // `index`: the distinct policies of each hash.
+        let mut index: std::collections::HashMap<u64, Vec<usize>> = std::collections::HashMap::new();
         let mut planner = Planner::new(model);
         for block in (0..n).step_by(SOLVE_BLOCK) {
             let block = block..(block + SOLVE_BLOCK).min(n);
@@ -122,18 +128,21 @@ impl CandidateOptima {
             } else {
                 block.map(|r| solve(&mut planner, r)).collect::<Result<Vec<_>, _>>()?
             };
-            for (policy, max, min) in solved {
-                let next = index.len();
-                out.optimum.push(*index.entry(policy).or_insert(next));
+            for (policy, hash, max, min) in solved {
+                let same = index.entry(hash).or_default();
+                let i = match same.iter().find(|&&i| out.distinct[i] == policy) {
+                    Some(&i) => i,
+                    None => {
+                        same.push(out.distinct.len());
+                        out.distinct.push(policy);
+                        out.distinct.len() - 1
+                    }
+                };
+                out.optimum.push(i);
                 out.max.push(max);
                 out.min.push(min);
             }
         }
-        let mut distinct: Vec<Option<Policy>> = vec![None; index.len()];
-        for (policy, i) in index {
-            distinct[i] = Some(policy);
-        }
-        out.distinct = distinct.into_iter().flatten().collect();
         // Linear rewards keep each optimum's d feature expectations, not its n values.
         let evaluate = |x: &mut Occupancy, policy: &Policy| -> Result<(Vec<f64>, f64), QueryError> {
             occupancy_into(&model.mdp, policy, x)?;
