@@ -12,11 +12,12 @@ use crate::validate::{MAX_REWARD, Validator};
 use crate::{CandidateSection, DomainFile, DomainFileError};
 
 /// The most candidates `[sampled]` may draw.
-pub const MAX_SAMPLED: i64 = 100_000;
+pub const MAX_SAMPLED: i64 = 1_000_000;
 
-/// The most weights (candidates x features) `[sampled]` may draw: 10^7 (about 1 GB while the
-/// drawn candidates are held as named weights).
-pub const MAX_SAMPLED_WEIGHTS: usize = 10_000_000;
+/// The most weights (candidates x features) `[sampled]` may draw: 2 x 10^7, such as 10^6
+/// candidates of 20 features (about 2.8 GB and 13 s to load, while the drawn candidates are held
+/// as named weights).
+pub const MAX_SAMPLED_WEIGHTS: usize = 20_000_000;
 
 /// `[sampled]`: `count` candidates whose weights are drawn, feature by feature, from `weights`
 /// and `dirichlet`.

@@ -3,7 +3,9 @@
 
 use std::path::PathBuf;
 
-use evoi_domain_file::{DomainFile, DomainFileError, load, load_str, to_toml};
+use evoi_domain_file::{
+    DomainFile, DomainFileError, MAX_SAMPLED, MAX_SAMPLED_WEIGHTS, load, load_str, to_toml,
+};
 
 fn example() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/domains/sampled-world.toml")
@@ -127,7 +129,8 @@ fn bad_sampled_sections_are_field_errors() {
     field_error(&GOOD.replace("sd = 0.5", "sd = -0.5"), "sampled.weights.a.sd", "standard deviation >= 0");
     field_error(&GOOD.replace("high = 2.0", "high = -2.0"), "sampled.weights.b.high", ">= low");
     field_error(&GOOD.replace("count = 4", "count = 0"), "sampled.count", "1..=");
-    field_error(&GOOD.replace("count = 4", "count = 100001"), "sampled.count", "1..=100000");
+    let past = format!("count = {}", MAX_SAMPLED + 1);
+    field_error(&GOOD.replace("count = 4", &past), "sampled.count", &format!("1..={MAX_SAMPLED}"));
     field_error(&GOOD.replace("c = {", "d = {"), "sampled.weights.d", "feature of [features]");
     field_error(
         &GOOD.replace("c = { distribution = \"fixed\", value = 0.25 }\n", ""),
@@ -197,19 +200,21 @@ fn sampled_candidates_need_a_grid() {
 
 #[test]
 fn more_weights_than_the_budget_are_refused_before_drawing() {
-    // 101 features x 100,000 candidates: past 10^7 weights.
+    // One feature more than the most candidates may have: past the weights' budget.
+    let features = MAX_SAMPLED_WEIGHTS / MAX_SAMPLED as usize + 1;
     let mut text = String::from(
         "[grid]\nwidth = 4\nheight = 4\nstart = [0, 0]\nterminal_rows = [3]\noff_grid = \"north\"\n\
          moves = [{ name = \"north\", offset = [0, 1] }]\n[features]\n",
     );
-    for f in 0..101 {
+    for f in 0..features {
         text.push_str(&format!("f{f} = [[1, 1]]\n"));
     }
-    text.push_str("[sampled]\ncount = 100000\nseed = 1\n");
+    text.push_str(&format!("[sampled]\ncount = {MAX_SAMPLED}\nseed = 1\n"));
     match load_str(&text, "big.toml") {
         Err(DomainFileError::Field { field, expected, .. }) => {
             assert_eq!(field, "sampled.count");
-            assert!(expected.contains("10100000"), "{expected}");
+            let weights = (features * MAX_SAMPLED as usize).to_string();
+            assert!(expected.contains(&weights), "{expected}");
         }
         other => panic!("{other:?}"),
     }
