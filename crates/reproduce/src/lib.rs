@@ -26,7 +26,7 @@ use rayon::prelude::*;
 
 use manifest::{Made, Manifest};
 use output::{RowKey, Rows, SummaryRow};
-use spec::{DataPoint, FULL_TRIALS, Figure, Method, Protocols, Variant, instance_seed};
+use spec::{DataPoint, Extent, FULL_TRIALS, Figure, Method, Protocols, Variant, instance_seed};
 
 /// Options of `reproduce-figures`.
 #[derive(Debug, clap::Args)]
@@ -49,6 +49,10 @@ pub struct Args {
     /// every figure and method; the scaling figure's small points, 1 trial each.
     #[arg(long)]
     quick: bool,
+    /// The scaling figure also at n = 10^6 candidates (greedy by the ascent and best-known, k =
+    /// 2, 4, 8; about 10 minutes a trial). Resumes the rows of an earlier run in --out.
+    #[arg(long, conflicts_with = "quick")]
+    full: bool,
     /// Regenerate the quick configuration of the paper's figures and compare it with the
     /// committed copy in tests/golden/, every column but the timings.
     #[arg(long)]
@@ -141,6 +145,16 @@ fn skipped(skip: &[String]) -> anyhow::Result<impl Fn(&Variant) -> bool + '_> {
     Ok(move |v: &Variant| skip.iter().any(|s| *s == v.name() || *s == v.method.name()))
 }
 
+impl Args {
+    fn extent(&self) -> Extent {
+        match (self.quick, self.full) {
+            (true, _) => Extent::Quick,
+            (false, false) => Extent::Standard,
+            (false, true) => Extent::Full,
+        }
+    }
+}
+
 fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
     let figures: BTreeSet<Figure> = args.figures.iter().copied().collect();
     let trials = |f: Figure| args.trials.unwrap_or(f.default_trials(args.quick));
@@ -181,10 +195,10 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
     let mut written = vec![manifest_path];
 
     let cells: BTreeMap<Figure, BTreeSet<DataPoint>> =
-        figures.iter().map(|&f| (f, f.cells(args.protocol, args.quick).into_iter().collect())).collect();
+        figures.iter().map(|&f| (f, f.cells(args.protocol, args.extent()).into_iter().collect())).collect();
     let mut previous = Rows::default();
     for &f in &resumed {
-        previous.load_raw(out, f, &f.cells(args.protocol, args.quick))?;
+        previous.load_raw(out, f, &f.cells(args.protocol, args.extent()))?;
     }
     let mut rows = Rows::default();
     // (instance seed, methods still to run, timed alone) per (cell, trial).
@@ -354,6 +368,7 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
         seed: args.seed,
         threads: args.threads,
         quick: true,
+        full: false,
         check: false,
         out: Some(scratch.path().to_path_buf()),
         protocol: Protocols::Paper,

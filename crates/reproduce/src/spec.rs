@@ -102,19 +102,21 @@ impl Figure {
     }
 
     /// Whether `variant` runs at `cell` within the figure's time: every method of the paper's
-    /// figures everywhere; in the scaling figure, enumeration of 2^n subsets up to n = 16 and
-    /// the cold MILP up to n = 10.
+    /// figures everywhere; in the scaling figure, enumeration of 2^n subsets up to n = 16, the
+    /// cold MILP up to n = 10 and query projection up to n = 10,000 (about two minutes a query
+    /// at 10^5 distinct optima).
     pub fn runs(self, cell: &DataPoint, variant: Variant) -> bool {
         match (self, variant.method, variant.backend) {
             (Figure::Scale, Method::Greedy, GreedyBackend::Enumeration) => cell.n <= 16,
             (Figure::Scale, Method::GreedyMilp, _) => cell.n <= 10,
+            (Figure::Scale, Method::QueryProjection, _) => cell.n <= 10_000,
             _ => true,
         }
     }
 
-    /// Its cells in the order of its CSVs, the rock cells under each of `protocols`; `quick`
-    /// keeps the scaling figure's small points (n <= 50, k <= 4, grids up to 10^4 pairs).
-    pub fn cells(self, protocols: Protocols, quick: bool) -> Vec<DataPoint> {
+    /// Its cells in the order of its CSVs, the rock cells under each of `protocols`, as many as
+    /// `extent` says.
+    pub fn cells(self, protocols: Protocols, extent: Extent) -> Vec<DataPoint> {
         let rock = |n, k| {
             protocols.rock_domains().iter().flat_map(move |&domain| {
                 RewardSetting::ALL.map(|s| DataPoint { domain, grid: None, setting: Some(s), n, k })
@@ -129,7 +131,7 @@ impl Figure {
             Figure::Fig7 => (2..=4)
                 .map(|k| DataPoint { domain: Domain::Driving, grid: None, setting: None, n: 5, k })
                 .collect(),
-            Figure::Scale => scale_cells(quick),
+            Figure::Scale => scale_cells(extent),
         }
     }
 }
@@ -358,12 +360,27 @@ impl DataPoint {
     }
 }
 
-/// The scaling figure's points: n in 5..=10,000 at k = 2, 4, 8 on 5 x 30, and grids of 150 to
-/// 10^6 state-action pairs at n = 100, k = 4. `quick` keeps n <= 50, k <= 4 and grids up to
-/// 10^4 pairs.
-fn scale_cells(quick: bool) -> Vec<DataPoint> {
-    let ns: &[usize] =
-        if quick { &[5, 10, 20, 50] } else { &[5, 10, 16, 20, 30, 50, 100, 300, 1000, 10_000] };
+/// How much of a figure a run computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extent {
+    /// CI's configuration: the scaling figure's small points only (n <= 50, k <= 4, grids up
+    /// to 10^4 pairs).
+    Quick,
+    /// Every point of the committed figures.
+    Standard,
+    /// The standard points and the scaling figure's n = 10^6.
+    Full,
+}
+
+/// The scaling figure's points: n in 5..=100,000 at k = 2, 4, 8 on 5 x 30 (and 10^6 in a full
+/// run), and grids of 150 to 10^6 state-action pairs at n = 100, k = 4.
+fn scale_cells(extent: Extent) -> Vec<DataPoint> {
+    let quick = extent == Extent::Quick;
+    let ns: &[usize] = match extent {
+        Extent::Quick => &[5, 10, 20, 50],
+        Extent::Standard => &[5, 10, 16, 20, 30, 50, 100, 300, 1000, 10_000, 100_000],
+        Extent::Full => &[5, 10, 16, 20, 30, 50, 100, 300, 1000, 10_000, 100_000, 1_000_000],
+    };
     let ks: &[usize] = if quick { &[2, 4] } else { &[2, 4, 8] };
     let grids: &[(usize, usize)] = if quick {
         &[(5, 10), (18, 19), (58, 58)]

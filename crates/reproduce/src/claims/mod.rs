@@ -96,7 +96,7 @@ impl<'a> View<'a> {
     /// The spec's cells of `figure` under this view's rock protocol, in the order of its CSVs.
     pub(crate) fn cells(&self, figure: Figure) -> Vec<DataPoint> {
         figure
-            .cells(Protocols::Both, false)
+            .cells(Protocols::Both, crate::spec::Extent::Standard)
             .into_iter()
             .filter(|c| c.domain.rock_protocol().is_none() || Some(c.domain) == self.rock)
             .collect()

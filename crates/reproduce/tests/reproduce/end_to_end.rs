@@ -52,7 +52,10 @@ fn figure_7_end_to_end_is_deterministic_and_resumes() {
         assert_eq!(diff, None, "{file}: one thread and two differ");
     }
     let raw = std::fs::read_to_string(one.join("fig7_raw.csv")).unwrap();
-    let (cells, methods) = (Figure::Fig7.cells(Protocols::Paper, false), Figure::Fig7.methods());
+    let (cells, methods) = (
+        Figure::Fig7.cells(Protocols::Paper, evoi_reproduce::spec::Extent::Standard),
+        Figure::Fig7.methods(),
+    );
     let expected_rows = cells.len() * methods.len() * 2;
     assert_eq!(raw.lines().count(), 1 + expected_rows, "header and one row per cell, method and trial");
     for m in methods {
