@@ -2,7 +2,7 @@
 //!
 //! - `cargo xtask reproduce-figures [ARGS]`: the paper's figures (`evoi-reproduce ARGS`);
 //! - `cargo xtask test`: the test suite (with Chromium for the browser test, installed if
-//!   missing), the Python package's tests (pytest, in `target/python-venv`) and the figures'
+//!   missing, and GNU parallel for the cluster docs' test, unpacked if missing), the Python package's tests (pytest, in `target/python-venv`) and the figures'
 //!   regression check;
 //! - `cargo xtask clippy`: the lints (clippy on the workspace, clippy on the libraries without
 //!   the HiGHS features, and rustdoc with warnings as errors), with the same tools;
@@ -12,6 +12,7 @@
 //! libclang, and runs everything in the one `dev` profile (its `test` twin for the tests), so HiGHS compiles once.
 
 mod browser;
+mod parallel;
 mod python;
 mod tools;
 
@@ -97,7 +98,11 @@ fn run(args: &[String]) -> Result<(), String> {
             reproduce(&extra, &env, "dev")
         }
         "test" => {
-            let env = tools::ensure(&root, install)?;
+            let mut env = tools::ensure(&root, install)?;
+            // GNU parallel, for the test of docs/CLUSTER.md's parallel lines.
+            if let Some(parallel) = parallel::ensure(&root, install) {
+                env.push(("EVOI_PARALLEL".into(), parallel));
+            }
             // Chromium (for the browser test) installs while the tests compile.
             let chromium = browser::ensure_in_background(&root, install);
             cargo(&root, &env, &["test", "--workspace", "--no-run"])?;

@@ -63,6 +63,17 @@ pub(crate) enum Command {
         /// candidates when no seed changes a method's sessions, else the sessions.
         #[arg(long, default_value = "t")]
         interval: evoi_study::IntervalKind,
+        /// Run shard I of N only (`2/3`): the sessions whose index in the study's order (method,
+        /// truth, seed) is I - 1 modulo N; writes their rows, every bit kept, to
+        /// `--out/shard-I-of-N.csv` for `--merge`, and no summary.
+        #[arg(long, conflicts_with = "merge")]
+        shard: Option<evoi_study::Shard>,
+        /// Merge the shards in these folders (or files) instead of running: with the same file
+        /// and options as the shards, writes into --out the files one unsharded run writes,
+        /// byte for byte. Refuses shards of another model or options, and a shard or session
+        /// missing or given twice.
+        #[arg(long, num_args = 1.., value_name = "DIR")]
+        merge: Vec<PathBuf>,
         #[command(flatten)]
         method_args: MethodArgs,
     },

@@ -49,6 +49,8 @@ fn run() -> anyhow::Result<()> {
             threads,
             out: dir,
             interval,
+            shard,
+            merge,
             method_args,
         } => {
             let domain = load_domain(&file)?;
@@ -76,14 +78,28 @@ fn run() -> anyhow::Result<()> {
                 .iter()
                 .map(|&kind| Ok((kind, runner.operator_model(kind)?)))
                 .collect::<anyhow::Result<Vec<_>>>()?;
-            let bar = indicatif::ProgressBar::new(options.sessions().min(u64::MAX.into()) as u64);
+            let sessions = shard.map_or(options.sessions(), |s| s.share(options.sessions()));
+            let bar = indicatif::ProgressBar::new(sessions.min(u64::MAX.into()) as u64);
             bar.set_style(indicatif::ProgressStyle::with_template(
                 "{bar:40} {pos}/{len} sessions, eta {eta}",
             )?);
             let threads =
                 threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()));
+            let key = evoi_study::study_key(domain.model().digest(), &options);
+            if let Some(shard) = shard {
+                let rows = evoi_study::simulate_shard(&domain, &options, shard, threads, &|| bar.inc(1))?;
+                bar.finish_and_clear();
+                let path = evoi_study::write_shard(&dir, shard, &evoi_study::shard_csv(shard, &key, &rows))?;
+                let sessions = rows.iter().filter(|(_, r)| r.round == 0).count();
+                writeln!(out, "Shard {shard}: {sessions} sessions; wrote {}", path.display())?;
+                return Ok(());
+            }
             check_study_dir(&dir)?;
-            let rows = simulate(&domain, &options, threads, &|| bar.inc(1))?;
+            let rows = if merge.is_empty() {
+                simulate(&domain, &options, threads, &|| bar.inc(1))?
+            } else {
+                evoi_study::merge_shards(&merge, &key, &options)?
+            };
             bar.finish_and_clear();
             let title =
                 format!("{}: regret against answers (k = {k})", domain.name().unwrap_or("simulated users"));

@@ -26,6 +26,7 @@ mod interval;
 mod output;
 mod plot;
 mod run;
+mod shard;
 mod stats;
 mod summary;
 
@@ -35,7 +36,10 @@ pub use output::{
     write_study,
 };
 pub use plot::{PALETTE, to_svg};
-pub use run::{MAX_ROWS, MAX_SESSIONS, MAX_THREADS, SimulateOptions, SimulatedRound, simulate};
+pub use run::{
+    MAX_ROWS, MAX_SESSIONS, MAX_THREADS, SimulateOptions, SimulatedRound, simulate, simulate_shard,
+};
+pub use shard::{MAX_SHARDS, SHARD_HEADER, Shard, merge_shards, shard_csv, study_key, write_shard};
 pub use stats::{
     BOOTSTRAP_RESAMPLES, EXACT_RANKS, Interval, IntervalKind, SignedRank, interval, signed_rank,
 };

@@ -6,7 +6,7 @@ use evoi_methods::Method;
 use evoi_session::{Session, SessionSettings, Status};
 use rayon::prelude::*;
 
-use crate::StudyError;
+use crate::{Shard, StudyError};
 
 /// What a study runs.
 #[derive(Debug, Clone)]
@@ -67,6 +67,29 @@ pub fn simulate(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<SimulatedRound>, StudyError> {
+    let rows = run_sessions(domain, options, None, threads, progress)?;
+    Ok(rows.into_iter().map(|(_, r)| r).collect())
+}
+
+/// [`simulate`] for the sessions of one shard only: their rows, each with its session's index
+/// in the whole study's order, the same rows as the whole study has for them.
+pub fn simulate_shard(
+    domain: &Domain,
+    options: &SimulateOptions,
+    shard: Shard,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<(usize, SimulatedRound)>, StudyError> {
+    run_sessions(domain, options, Some(shard), threads, progress)
+}
+
+fn run_sessions(
+    domain: &Domain,
+    options: &SimulateOptions,
+    shard: Option<Shard>,
+    threads: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<(usize, SimulatedRound)>, StudyError> {
     let n = domain.model().num_candidates();
     if let Some(&t) = options.truths.iter().find(|&&t| t >= n) {
         return Err(StudyError::Options(format!(
@@ -100,34 +123,37 @@ pub fn simulate(
         .num_threads(threads)
         .build()
         .map_err(|e| StudyError::Options(format!("{threads} threads: {e}")))?;
-    pool.install(|| run(domain, options, progress))
+    let jobs: Vec<(usize, (Method, usize, u64))> = sessions_of(options)
+        .into_iter()
+        .enumerate()
+        .filter(|&(j, _)| shard.is_none_or(|s| s.includes(j)))
+        .collect();
+    pool.install(|| {
+        let runs: Vec<Vec<(usize, SimulatedRound)>> = jobs
+            .par_iter()
+            .map(|&(job, (method, truth, seed))| {
+                let rows = one_session(domain, options, method, truth, seed);
+                progress();
+                rows.map(|rows| rows.into_iter().map(|r| (job, r)).collect())
+                    .map_err(|error| StudyError::Session { method, truth, seed, error: Box::new(error) })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(runs.into_iter().flatten().collect())
+    })
 }
 
-fn run(
-    domain: &Domain,
-    options: &SimulateOptions,
-    progress: &(dyn Fn() + Sync),
-) -> Result<Vec<SimulatedRound>, StudyError> {
-    let jobs: Vec<(Method, usize, u64)> = options
+/// The study's sessions in its fixed order: (method, true candidate, seed) for each method, then
+/// each truth, then seeds --seed, --seed + 1, ...
+pub(crate) fn sessions_of(options: &SimulateOptions) -> Vec<(Method, usize, u64)> {
+    options
         .methods
         .iter()
         .flat_map(|&method| {
-            options
-                .truths
-                .iter()
-                .flat_map(move |&truth| (0..options.seeds as u64).map(move |s| (method, truth, s)))
+            options.truths.iter().flat_map(move |&truth| {
+                (0..options.seeds as u64).map(move |s| (method, truth, options.seed.wrapping_add(s)))
+            })
         })
-        .collect();
-    let runs: Vec<Vec<SimulatedRound>> = jobs
-        .par_iter()
-        .map(|&(method, truth, s)| {
-            let seed = options.seed.wrapping_add(s);
-            let rows = one_session(domain, options, method, truth, seed);
-            progress();
-            rows.map_err(|error| StudyError::Session { method, truth, seed, error: Box::new(error) })
-        })
-        .collect::<Result<_, _>>()?;
-    Ok(runs.into_iter().flatten().collect())
+        .collect()
 }
 
 fn one_session(

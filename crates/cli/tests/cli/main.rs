@@ -10,3 +10,4 @@ mod drawings;
 mod fuzz_corpus;
 mod round_two;
 mod serve;
+mod shards;
