@@ -15,6 +15,7 @@ pub mod output;
 pub mod plot;
 mod scale_plot;
 mod seeds;
+mod shards;
 pub mod spec;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -76,6 +77,16 @@ pub struct Args {
     /// earlier run of other code or another seed is never resumed in any case).
     #[arg(long)]
     fresh: bool,
+    /// Run shard I of N only (`2/3`): the (cell, trial) units whose place among all of them,
+    /// in the order of the raw CSVs, is I - 1 modulo N; writes their raw rows and the manifest
+    /// into --out (one folder per shard), and no summary, plot or claims.
+    #[arg(long, conflicts_with_all = ["merge", "check"])]
+    shard: Option<evoi_study::Shard>,
+    /// Gather the shards in these folders (run with the same options, sources and seed) into
+    /// --out: the files of one unsharded run, every column but the timings byte for byte (the
+    /// timings are the shards'). Refuses a folder of another run, a unit in two shards or in none.
+    #[arg(long, num_args = 1.., value_name = "DIR", conflicts_with = "check")]
+    merge: Vec<PathBuf>,
 }
 
 const REGENERATE_GOLDEN: &str = "cargo xtask reproduce-figures --quick --fresh --out tests/golden";
@@ -173,7 +184,8 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
         if !raw.exists() {
             continue;
         }
-        match (args.fresh, current.mismatch(manifest.figures.get(&f))) {
+        // A merge replaces the output folder's rows by the shards'.
+        match (args.fresh || !args.merge.is_empty(), current.mismatch(manifest.figures.get(&f))) {
             (false, None) => {
                 resumed.insert(f);
             }
@@ -200,12 +212,19 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
     for &f in &resumed {
         previous.load_raw(out, f, &f.cells(args.protocol, args.extent()))?;
     }
+    if !args.merge.is_empty() {
+        previous = shards::load_shards(&args.merge, &cells, &current)?;
+    }
+    let in_shard = args.shard.map(|s| shards::shard_units(&cells, trials, s));
     let mut rows = Rows::default();
     // (instance seed, methods still to run, timed alone) per (cell, trial).
     let mut wanted: BTreeMap<(DataPoint, usize), (u64, BTreeSet<Variant>, bool)> = BTreeMap::new();
     for (&f, figure_cells) in &cells {
         for &cell in figure_cells {
             for trial in 0..trials(f) {
+                if in_shard.as_ref().is_some_and(|units| !units.contains(&(cell, trial))) {
+                    continue;
+                }
                 let seed = instance_seed(args.seed, &cell, trial);
                 for &variant in f.methods().iter().filter(|v| !is_skipped(v) && f.runs(&cell, **v)) {
                     let key = RowKey { figure: f, cell, variant, trial, seed };
@@ -222,6 +241,13 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
                 }
             }
         }
+    }
+    if let Some(((cell, trial), _)) = wanted.iter().next().filter(|_| !args.merge.is_empty()) {
+        bail!(
+            "--merge: {} trial cells are in none of the shards (the first: {cell:?}, trial {trial}); \
+             run the missing shards, with the same options",
+            wanted.len()
+        );
     }
     // Which figures each (cell, method) feeds.
     let feeds = |cell: &DataPoint, variant: Variant| -> Vec<Figure> {
@@ -282,6 +308,15 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
         }
     }
     bar.finish_and_clear();
+    if let Some(shard) = args.shard {
+        // A shard's rows alone: summaries, plots and claims come from the merge.
+        for &f in &figures {
+            rows.write_raw(out, f)?;
+            written.push(out.join(format!("{}_raw.csv", f.stem())));
+        }
+        eprintln!("reproduce-figures: shard {shard}: merge the shards' folders with --merge");
+        return Ok(Produced { summaries: Vec::new(), paper_trials: None, written });
+    }
     let mut summaries = Vec::new();
     for &f in &figures {
         rows.write_raw(out, f)?;
@@ -374,6 +409,8 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
         protocol: Protocols::Paper,
         skip: Vec::new(),
         fresh: true,
+        shard: None,
+        merge: Vec::new(),
     };
     produce(&quick, root, scratch.path())?;
     let mut problems = Vec::new();

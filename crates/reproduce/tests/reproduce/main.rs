@@ -4,6 +4,7 @@
 mod claims;
 mod end_to_end;
 mod scale;
+mod shards;
 
 use std::path::{Path, PathBuf};
 
