@@ -31,6 +31,7 @@ from ._evoi import (
     posterior,
     rock,
 )
+from .gym import as_gymnasium_policy, from_gymnasium, from_seals
 
 __all__ = [
     "MAX_ARRAY_ELEMENTS",
@@ -45,7 +46,10 @@ __all__ = [
     "SolverError",
     "UNAVAILABLE_METHODS",
     "__version__",
+    "as_gymnasium_policy",
     "driving",
+    "from_gymnasium",
+    "from_seals",
     "load_domain",
     "parse_domain",
     "posterior",

@@ -30,8 +30,10 @@ pub(crate) fn test(root: &Path, env: &Env) -> Result<(), String> {
         }
         c
     };
-    // scipy, for the test of scipy.sparse transitions.
-    run(&mut pip(&["numpy", "pytest", "scipy"]), "pip install numpy pytest scipy")?;
+    // scipy, for the test of scipy.sparse transitions; gymnasium and seals, for the tests of
+    // from_gymnasium and from_seals.
+    let packages = ["numpy", "pytest", "scipy", "gymnasium>=1.0", "seals>=0.2.1"];
+    run(&mut pip(&packages), &format!("pip install {}", packages.join(" ")))?;
     // The version does not change between builds: reinstall what was just built.
     run(&mut pip(&["--force-reinstall", "--no-deps", "./python"]), "pip install ./python")?;
     let mut pytest = Command::new(&python);
