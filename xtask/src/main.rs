@@ -6,7 +6,8 @@
 //!   regression check;
 //! - `cargo xtask clippy`: the lints (clippy on the workspace, clippy on the libraries without
 //!   the HiGHS features, and rustdoc with warnings as errors), with the same tools;
-//! - `cargo xtask bench [ARGS]`: `cargo bench ARGS` (criterion), with the same tools.
+//! - `cargo xtask bench [ARGS]`: `cargo bench ARGS` (criterion), with the same tools;
+//! - `cargo xtask wheel`: the Python package's abi3 wheel, into `target/wheels`.
 //!
 //! It depends on no crate that builds HiGHS, so it compiles on a machine without cmake or
 //! libclang, and runs everything in the one `dev` profile (its `test` twin for the tests), so HiGHS compiles once.
@@ -27,11 +28,15 @@ tasks:
                             (ARGS: see `cargo xtask reproduce-figures --help`)
   test                      cargo test --workspace, the Python package's pytest (in a venv,
                             target/python-venv), then reproduce-figures --check (installs
-                            Chromium for the browser test when root and missing)
+                            Chromium for the browser test and GNU parallel for the cluster
+                            docs' test when missing)
   clippy                    cargo clippy --workspace --all-targets -- -D warnings, clippy on
                             the libraries without the HiGHS features, and cargo doc --no-deps
                             --workspace with RUSTDOCFLAGS=-D warnings
   bench [ARGS]              cargo bench ARGS (for example: bench -p evoi-policy-query)
+  wheel                     the Python package's abi3 wheel, into target/wheels (`test`
+                            also installs it into a fresh venv without Rust and runs the
+                            quickstart there)
 
 Each task first makes sure cmake and libclang (needed to build HiGHS) can be found, and
 installs what is missing into target/build-tools (PyPI wheels with pip, or Debian's packages
@@ -142,6 +147,17 @@ fn run(args: &[String]) -> Result<(), String> {
             let mut docs = env.clone();
             docs.push(("RUSTDOCFLAGS".into(), "-D warnings".into()));
             cargo(&root, &docs, &["doc", "--no-deps", "--workspace"])
+        }
+        "wheel" => {
+            let env = tools::ensure(&root, install)?;
+            let wheel = python::wheel(&root, &env)?;
+            let size = wheel.metadata().map(|m| m.len()).unwrap_or(0);
+            println!(
+                "{} ({:.1} MB): pip install it into any Python >= 3.9 on this platform",
+                wheel.display(),
+                size as f64 / 1e6
+            );
+            Ok(())
         }
         "bench" => {
             let env = tools::ensure(&root, install)?;
