@@ -55,6 +55,7 @@ def _candidates(
     transitions: np.ndarray,
     own: np.ndarray,
     terminal: np.ndarray,
+    on_arrival: bool,
     rewards: Any,
     features: Any,
     weights: Any,
@@ -62,7 +63,9 @@ def _candidates(
     names: Optional[Sequence[str]],
 ) -> Dict[str, Any]:
     """Model's candidate arguments: rewards or features with weights as given, else the
-    environment's own reward `own` (S, A) and, for each named perturbation, `own` plus it."""
+    environment's own reward `own` (S, A) and, for each named perturbation, `own` plus it. A
+    perturbation per state (S,) is paid when the environment pays its own rewards: on arriving
+    at the state (`on_arrival`, gymnasium), or at each step spent in it (seals)."""
     given = [x is not None for x in (rewards, features, perturbations)]
     if sum(given) > 1:
         raise InvalidInputError("give rewards, features with weights, or perturbations (one of them)")
@@ -78,8 +81,7 @@ def _candidates(
     for label, p in (perturbations or {}).items():
         p = np.asarray(p, dtype=np.float64)
         if p.shape == (s,):
-            # A state's number is collected on arriving there, as the environment's rewards are.
-            p = transitions @ p
+            p = transitions @ p if on_arrival else np.repeat(p[:, None], a, axis=1)
         elif p.shape != (s, a):
             raise InvalidInputError(
                 f"perturbation {label!r}: shape {p.shape}; expected ({s},) per state or ({s}, {a}) per state and action"
@@ -116,7 +118,8 @@ def from_gymnasium(
     `rewards` ((n, S) or (n, S, A), as for Model), or `features` with `weights`, or by default
     the environment's own reward, the expected r of each (s, a) (named "env"), and for each of
     `perturbations` (name -> (S,) collected on arriving at a state, or (S, A)) that reward plus
-    it. The criterion is the environment's episode as gymnasium runs it: undiscounted, with its
+    it (an (S,) one paid on arriving at the state, as gymnasium pays rewards). The criterion is
+    the environment's episode as gymnasium runs it: undiscounted, with its
     time limit (`max_episode_steps`) as a finite horizon, so that a policy's value is its mean
     return; `horizon` gives another length and `gamma` a discount instead (some policies never
     end an episode, so an undiscounted model needs a horizon). FrozenLake, CliffWalking and Taxi keep their action names, and FrozenLake and
@@ -129,42 +132,50 @@ def from_gymnasium(
             f"{type(u).__name__} has no tabular model P[s][a] = [(p, next, reward, done), ...]; "
             "from_gymnasium takes environments such as FrozenLake, CliffWalking and Taxi"
         )
+    start = np.asarray(getattr(u, "initial_state_distrib", None), dtype=np.float64)
     s_count = len(table)
-    a_count = len(table[0])
+    if start.shape != (s_count,):
+        raise InvalidInputError(f"{type(u).__name__}: no initial_state_distrib of {s_count} states")
+    try:
+        a_count = len(table[0])
+        rows = [[[(float(p), int(nxt), float(r), bool(done)) for p, nxt, r, done in table[s][a]] for a in range(a_count)] for s in range(s_count)]
+    except (KeyError, IndexError, TypeError, ValueError) as e:
+        raise InvalidInputError(
+            f"{type(u).__name__}.P: expected P[s][a] = [(p, next, reward, done), ...] for s < {s_count} and every action ({e!r})"
+        ) from e
     transitions = np.zeros((s_count, a_count, s_count))
     own = np.zeros((s_count, a_count))
-    ends = np.zeros(s_count, dtype=bool)
     for s in range(s_count):
         if len(table[s]) != a_count:
             raise InvalidInputError(f"state {s} has {len(table[s])} actions, state 0 has {a_count}")
         for a in range(a_count):
-            for p, nxt, r, done in table[s][a]:
-                transitions[s, a, int(nxt)] += p
+            for p, nxt, r, _ in rows[s][a]:
+                if not 0 <= nxt < s_count:
+                    raise InvalidInputError(f"P[{s}][{a}] leads to state {nxt}, not one of the {s_count}")
+                transitions[s, a, nxt] += p
                 own[s, a] += p * r
-                if p > 0 and done:
-                    ends[int(nxt)] = True
-    terminal = ends
-    start = np.asarray(getattr(u, "initial_state_distrib", None), dtype=np.float64)
-    if start.shape != (s_count,):
-        raise InvalidInputError(f"{type(u).__name__}: no initial_state_distrib of {s_count} states")
-    # Where the episode can go: from the start, through states it does not end in. There, an
-    # episode must end by the state reached, not by the transition taken.
-    reached = start > 0
-    frontier = list(np.nonzero(reached)[0])
+    # Where the episode goes, from the start: a state is terminal when a transition taken there
+    # ends the episode on arriving in it, and the episode must end by the state reached, not by
+    # the transition taken (a state both ends it and does not is refused).
+    terminal = np.zeros(s_count, dtype=bool)
+    goes_on = start > 0
+    frontier = list(np.nonzero(goes_on)[0])
     while frontier:
         s = frontier.pop()
-        if terminal[s]:
-            continue
         for a in range(a_count):
-            for p, nxt, _, done in table[s][a]:
-                nxt = int(nxt)
-                if p > 0 and terminal[nxt] and not done:
+            for p, nxt, _, done in rows[s][a]:
+                if p <= 0 or (terminal if done else goes_on)[nxt]:
+                    continue
+                if (goes_on if done else terminal)[nxt]:
                     raise InvalidInputError(
                         f"state {nxt} ends the episode when reached by some transitions and not others "
-                        f"(not from state {s} by action {a}): evoi needs states that end the episode"
+                        f"(from state {s} by action {a} it {'ends' if done else 'does not end'} it): "
+                        "evoi needs states that end the episode"
                     )
-                if p > 0 and not reached[nxt]:
-                    reached[nxt] = True
+                if done:
+                    terminal[nxt] = True
+                else:
+                    goes_on[nxt] = True
                     frontier.append(nxt)
     if gamma is None and horizon is None:
         horizon = getattr(getattr(env, "spec", None), "max_episode_steps", None)
@@ -174,7 +185,7 @@ def from_gymnasium(
                 "episodes: give horizon= (the episodes' length) or gamma= (a discount)"
             )
     actions, grid = _GYMNASIUM.get(type(u).__name__, (None, None))
-    args = _candidates(transitions, own, terminal, rewards, features, weights, perturbations, names)
+    args = _candidates(transitions, own, terminal, True, rewards, features, weights, perturbations, names)
     return Model(
         transitions,
         start=start,
@@ -211,7 +222,8 @@ def from_seals(
     and ends no episode early, so the model has that finite horizon (or `horizon`, or `gamma`
     for a discounted one) and no terminal states; the candidates are as for
     `from_gymnasium`, "env" being the expected reward of each (s, a). The planner sees the
-    state, also where the environment shows only an observation of it."""
+    state, also where the environment shows only an observation of it. An (S,) perturbation is
+    paid at each step spent in the state, as seals pays an (S,) reward."""
     env = _make(env, make, "seals")
     u = getattr(env, "unwrapped", env)
     missing = [a for a in ("transition_matrix", "reward_matrix", "initial_state_dist") if not hasattr(u, a)]
@@ -239,7 +251,7 @@ def from_seals(
             )
     actions, grid = _SEALS.get(type(u).__name__, (None, None))
     no_terminal = np.zeros(s_count, dtype=bool)
-    args = _candidates(transitions, own, no_terminal, rewards, features, weights, perturbations, names)
+    args = _candidates(transitions, own, no_terminal, False, rewards, features, weights, perturbations, names)
     return Model(
         transitions,
         start=np.asarray(u.initial_state_dist, dtype=np.float64),
@@ -269,6 +281,8 @@ def as_gymnasium_policy(policy: Any, model: Model, env: Any = None) -> Callable[
     def state_of(obs: Any) -> int:
         o = np.asarray(obs)
         if o.ndim == 0:
+            if not (np.issubdtype(o.dtype, np.integer) and 0 <= int(o) < states):
+                raise InvalidInputError(f"the observation {obs!r} is not a state (0 to {states - 1})")
             return int(o)
         if observations is None:
             raise InvalidInputError("an observation vector: pass env= to look it up in its observation_matrix")
@@ -281,7 +295,7 @@ def as_gymnasium_policy(policy: Any, model: Model, env: Any = None) -> Callable[
         return lambda obs: int(actions[state_of(obs)])
 
     def act(obs: Any, t: int) -> int:
-        if not 0 <= t < horizon:
+        if not (isinstance(t, (int, np.integer)) and 0 <= t < horizon):
             raise InvalidInputError(f"step {t}: the model decides at steps 0 to {horizon - 1}")
         return int(actions[t * states + state_of(obs)])
 

@@ -21,6 +21,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=1000)
     episodes = parser.parse_args().episodes
+    if episodes < 2:
+        parser.error("--episodes: at least 2, for a standard error")
 
     env = gym.make("FrozenLake-v1", map_name="8x8")
     model = evoi.from_gymnasium(env)

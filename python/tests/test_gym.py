@@ -131,15 +131,27 @@ def test_a_policy_acts_in_its_environment():
     model = evoi.from_seals(env)
     policy, _ = model.solve()
     act = evoi.as_gymnasium_policy(policy, model, env=env)
+    states = env.unwrapped.transition_matrix.shape[0]
+    observations = env.unwrapped.observation_matrix
+    # At step t in state s, the action of the unrolled state t * S + s, by index or by the
+    # state's observation vector.
+    for t in range(model.horizon):
+        for s in range(states):
+            assert act(s, t) == policy[t * states + s] == act(observations[s], t)
     obs, _ = env.reset(seed=0)
     for t in range(model.horizon):
-        action = act(obs, t)
-        assert 0 <= action < model.num_actions
-        obs, _, terminated, truncated, _ = env.step(action)
+        obs, _, terminated, truncated, _ = env.step(act(obs, t))
         if terminated or truncated:
             break
-    with pytest.raises(evoi.InvalidInputError, match="steps 0 to"):
-        act(obs, model.horizon)
+    for bad_t in [model.horizon, -1, 1.5]:
+        with pytest.raises(evoi.InvalidInputError, match="steps 0 to"):
+            act(0, bad_t)
+    for bad_obs in [states, -1, 2.0]:
+        with pytest.raises(evoi.InvalidInputError, match="not a state"):
+            act(bad_obs, 0)
+    lake = evoi.from_gymnasium("FrozenLake-v1", make={"map_name": "8x8"}, gamma=0.95)
+    stationary = evoi.as_gymnasium_policy(lake.solve()[0], lake)
+    assert [stationary(s) for s in range(64)] == list(lake.solve()[0])
 
 
 def test_what_cannot_be_read_is_refused():
@@ -159,8 +171,9 @@ def test_without_the_package_the_function_says_what_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "gymnasium", None)
     with pytest.raises(ImportError, match=r"pip install 'evoi\[gym\]'"):
         evoi.from_gymnasium("FrozenLake-v1")
+    monkeypatch.setitem(sys.modules, "gymnasium", gym)
     monkeypatch.setitem(sys.modules, "seals", None)
-    with pytest.raises(ImportError, match="pip install"):
+    with pytest.raises(ImportError, match=r"needs the seals package: pip install 'evoi\[seals\]'"):
         evoi.from_seals("seals/CliffWorld7x4-v0")
 
 

@@ -12,7 +12,7 @@ use crate::tools;
 /// The executable the test runs: on the PATH (`None`: the test finds it there itself), or the
 /// one unpacked under `target/build-tools`, fetched now if `install` allows.
 pub(crate) fn ensure(root: &Path, install: bool) -> Option<PathBuf> {
-    if tools::has("parallel") {
+    if is_gnu(Path::new("parallel")) {
         return None;
     }
     let dir = tools::tools_dir(root).join("parallel");
@@ -28,7 +28,7 @@ pub(crate) fn ensure(root: &Path, install: bool) -> Option<PathBuf> {
             .map_err(|e| e.to_string())
             .and_then(|()| tools::apt_install(&["parallel"], Some(&log)));
         match installed {
-            Ok(()) if tools::has("parallel") => return None,
+            Ok(()) if is_gnu(Path::new("parallel")) => return None,
             Ok(()) => eprintln!("xtask: apt-get installed parallel, but it is not on the PATH"),
             Err(e) => eprintln!("xtask: installing parallel: {e}"),
         }
@@ -45,6 +45,14 @@ pub(crate) fn ensure(root: &Path, install: bool) -> Option<PathBuf> {
         if unpacked.is_file() { Ok(unpacked) } else { Err("the package holds no usr/bin/parallel".into()) }
     });
     fetched.map_err(|e| eprintln!("xtask: fetching GNU parallel: {e}")).ok()
+}
+
+/// Whether `program` is GNU parallel (moreutils has a `parallel` of other options).
+fn is_gnu(program: &Path) -> bool {
+    Command::new(program)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains("GNU parallel"))
 }
 
 /// `apt-get download parallel` in `dir`, then `dpkg-deb -x` of it there.

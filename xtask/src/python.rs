@@ -18,7 +18,7 @@ pub(crate) fn test(root: &Path, env: &Env) -> Result<(), String> {
     let venv = root.join("target").join("python-venv");
     let python = venv.join("bin").join("python");
     if !python.exists() {
-        let system = if crate::tools::has("python3") { "python3" } else { "python" };
+        let system = crate::tools::system_python();
         run(Command::new(system).args(["-m", "venv"]).arg(&venv), "creating target/python-venv")?;
     }
     let pip = |args: &[&str]| {
@@ -33,7 +33,7 @@ pub(crate) fn test(root: &Path, env: &Env) -> Result<(), String> {
     };
     // scipy, for the test of scipy.sparse transitions; gymnasium and seals, for the tests of
     // from_gymnasium and from_seals.
-    let packages = ["numpy", "pytest", "scipy", "gymnasium>=1.0", "seals>=0.2.1"];
+    let packages = ["numpy", "pytest", "scipy", "gymnasium>=1.1", "seals>=0.2.1"];
     run(&mut pip(&packages), &format!("pip install {}", packages.join(" ")))?;
     // The wheel users install; the version does not change between builds, so reinstall it.
     let wheel = wheel(root, env)?;
@@ -50,7 +50,7 @@ pub(crate) fn test(root: &Path, env: &Env) -> Result<(), String> {
 /// backend, maturin, in the shared dev profile) and returns its path.
 pub(crate) fn wheel(root: &Path, env: &Env) -> Result<PathBuf, String> {
     let dir = root.join("target").join("wheels");
-    let system = if crate::tools::has("python3") { "python3" } else { "python" };
+    let system = crate::tools::system_python();
     let mut c = Command::new(system);
     c.current_dir(root)
         .args(["-m", "pip", "wheel", "--quiet", "--disable-pip-version-check", "--no-input", "--no-deps"])
@@ -80,7 +80,7 @@ fn check_wheel(root: &Path, wheel: &Path) -> Result<(), String> {
     let scratch = root.join("target").join("wheel-check");
     let _ = std::fs::remove_dir_all(&scratch);
     let venv = scratch.join("venv");
-    let system = if crate::tools::has("python3") { "python3" } else { "python" };
+    let system = crate::tools::system_python();
     // The PATH without a folder that holds cargo or rustc: the wheel needs no Rust.
     let path = std::env::var_os("PATH").unwrap_or_default();
     let rustless: Vec<PathBuf> = std::env::split_paths(&path)
@@ -92,7 +92,13 @@ fn check_wheel(root: &Path, wheel: &Path) -> Result<(), String> {
         c.env("PATH", &rustless).env_remove("CARGO").env_remove("RUSTC").env_remove("CARGO_HOME");
         c
     };
-    run(bare(Path::new(system)).args(["-m", "venv"]).arg(&venv), "python3 -m venv")?;
+    // The interpreter itself, found on the whole PATH (a shim such as pyenv's needs it).
+    let real = Command::new(system)
+        .args(["-c", "import sys; print(sys.executable)"])
+        .output()
+        .map_err(|e| format!("{system}: {e}"))?;
+    let real = PathBuf::from(String::from_utf8_lossy(&real.stdout).trim());
+    run(bare(&real).args(["-m", "venv"]).arg(&venv), "python3 -m venv")?;
     let python = venv.join("bin").join("python");
     let start = std::time::Instant::now();
     run(

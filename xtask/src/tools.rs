@@ -192,7 +192,7 @@ fn find_libclang(dir: &Path) -> Option<Found> {
 }
 
 fn pip_install(dir: &Path, missing: &[&str]) -> bool {
-    let python = if has("python3") { "python3" } else { "python" };
+    let python = system_python();
     let status = Command::new(python)
         // Installing into a folder of the checkout as root is what is meant here.
         .env("PIP_ROOT_USER_ACTION", "ignore")
@@ -225,6 +225,11 @@ pub(crate) fn apt_install(packages: &[&str], log: Option<&Path>) -> Result<(), S
     let mut install = vec!["install", "-y", "-qq", "--no-install-recommends"];
     install.extend_from_slice(packages);
     run(&install)
+}
+
+/// The machine's Python: `python3`, else `python`.
+pub(crate) fn system_python() -> &'static str {
+    if has("python3") { "python3" } else { "python" }
 }
 
 pub(crate) fn has(program: &str) -> bool {

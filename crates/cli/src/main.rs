@@ -98,7 +98,7 @@ fn run() -> anyhow::Result<()> {
             let rows = if merge.is_empty() {
                 simulate(&domain, &options, threads, &|| bar.inc(1))?
             } else {
-                evoi_study::merge_shards(&merge, &key, &options)?
+                evoi_study::merge_shards(&merge, &key, &options, domain.model().num_candidates())?
             };
             bar.finish_and_clear();
             let title =

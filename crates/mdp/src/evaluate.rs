@@ -91,18 +91,10 @@ pub fn policy_values(
     visits: &mut Vec<f64>,
 ) -> Result<Vec<f64>, MdpError> {
     check_len(rewards.num_pairs(), mdp.num_pairs(), "reward set")?;
-    let Some(order) = mdp.topological_order() else {
-        return rewards.values_sparse(&occupancy(mdp, policy)?);
-    };
-    let policy_ref = PolicyRef::from(policy);
-    policy_ref.check(mdp)?;
-    acyclic_visits(mdp, policy_ref, order, visits);
-    // x(s, pi(s)) = visits(s) x probability 1, as `occupancy_into` writes it.
-    let visited = mdp
-        .states()
-        .filter(|&s| !mdp.is_terminal(s) && visits[s.index()] != 0.0)
-        .map(|s| (mdp.pair(s, policy.action(s)), visits[s.index()] * 1.0));
-    Ok(rewards.values_at(visited))
+    match visited_pairs(mdp, policy, visits)? {
+        Some(visited) => Ok(rewards.values_at(visited)),
+        None => rewards.values_sparse(&occupancy(mdp, policy)?),
+    }
 }
 
 /// The feature expectations mu of a deterministic policy under linear rewards (`None` for a dense
@@ -118,17 +110,30 @@ pub fn policy_expectations(
     if rewards.linear_parts().is_none() {
         return Ok(None);
     }
-    let Some(order) = mdp.topological_order() else {
-        return rewards.expectations(&occupancy(mdp, policy)?);
-    };
+    match visited_pairs(mdp, policy, visits)? {
+        Some(visited) => Ok(rewards.expectations_at(visited)),
+        None => rewards.expectations(&occupancy(mdp, policy)?),
+    }
+}
+
+/// On an acyclic model, the pairs a deterministic policy visits with their visits, in state
+/// order, from one forward pass into `visits` (x(s, pi(s)) = visits(s) x probability 1, as
+/// `occupancy_into` writes it); `None` on a cyclic model.
+fn visited_pairs<'a>(
+    mdp: &'a Mdp,
+    policy: &'a crate::Policy,
+    visits: &'a mut Vec<f64>,
+) -> Result<Option<impl Iterator<Item = (usize, f64)> + 'a>, MdpError> {
+    let Some(order) = mdp.topological_order() else { return Ok(None) };
     let policy_ref = PolicyRef::from(policy);
     policy_ref.check(mdp)?;
     acyclic_visits(mdp, policy_ref, order, visits);
-    let visited = mdp
-        .states()
-        .filter(|&s| !mdp.is_terminal(s) && visits[s.index()] != 0.0)
-        .map(|s| (mdp.pair(s, policy.action(s)), visits[s.index()] * 1.0));
-    Ok(rewards.expectations_at(visited))
+    let visits: &'a [f64] = visits;
+    Ok(Some(
+        mdp.states()
+            .filter(move |&s| !mdp.is_terminal(s) && visits[s.index()] != 0.0)
+            .map(move |s| (mdp.pair(s, policy.action(s)), visits[s.index()] * 1.0)),
+    ))
 }
 
 /// The (discounted) expected visits of every state under `policy` on an acyclic model, by one

@@ -173,10 +173,36 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
         bail!("--trials must be at least 1");
     }
     let is_skipped = skipped(&args.skip)?;
+    let current = Made::current(root, args.seed)?;
+    let cells: BTreeMap<Figure, BTreeSet<DataPoint>> =
+        figures.iter().map(|&f| (f, f.cells(args.protocol, args.extent()).into_iter().collect())).collect();
+    let in_shard = args.shard.map(|s| shards::shard_units(&cells, trials, s));
+    // Every row the run needs (a shard's: those of its units), in the order of the CSVs.
+    let mut keys: Vec<(RowKey, bool)> = Vec::new();
+    for (&f, figure_cells) in &cells {
+        for &cell in figure_cells {
+            for trial in (0..trials(f)).filter(|&t| in_shard.as_ref().is_none_or(|u| u.contains(&(cell, t))))
+            {
+                let seed = instance_seed(args.seed, &cell, trial);
+                for &variant in f.methods().iter().filter(|v| !is_skipped(v) && f.runs(&cell, **v)) {
+                    keys.push((RowKey { figure: f, cell, variant, trial, seed }, f.timed_alone()));
+                }
+            }
+        }
+    }
+    // Checked before anything in --out is touched: a merge's shards hold every row once, and a
+    // shard's folder holds no other unit's rows (which its files would drop).
+    let merged = if args.merge.is_empty() {
+        None
+    } else {
+        Some(shards::load_shards(out, &args.merge, &cells, &current, keys.iter().map(|(k, _)| k))?)
+    };
+    if let Some(units) = &in_shard {
+        shards::check_shard_folder(out, &cells, units)?;
+    }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
 
     // A figure's rows of an earlier run are resumed only under the same sources and seed.
-    let current = Made::current(root, args.seed)?;
     let mut manifest = Manifest::read(out);
     let mut resumed = BTreeSet::new();
     for &f in &figures {
@@ -185,7 +211,7 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
             continue;
         }
         // A merge replaces the output folder's rows by the shards'.
-        match (args.fresh || !args.merge.is_empty(), current.mismatch(manifest.figures.get(&f))) {
+        match (args.fresh || merged.is_some(), current.mismatch(manifest.figures.get(&f))) {
             (false, None) => {
                 resumed.insert(f);
             }
@@ -206,48 +232,24 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
     output::write_atomic(&manifest_path, manifest.to_text(root).as_bytes())?;
     let mut written = vec![manifest_path];
 
-    let cells: BTreeMap<Figure, BTreeSet<DataPoint>> =
-        figures.iter().map(|&f| (f, f.cells(args.protocol, args.extent()).into_iter().collect())).collect();
-    let mut previous = Rows::default();
+    let mut previous = merged.unwrap_or_default();
     for &f in &resumed {
         previous.load_raw(out, f, &f.cells(args.protocol, args.extent()))?;
     }
-    if !args.merge.is_empty() {
-        previous = shards::load_shards(&args.merge, &cells, &current)?;
-    }
-    let in_shard = args.shard.map(|s| shards::shard_units(&cells, trials, s));
     let mut rows = Rows::default();
     // (instance seed, methods still to run, timed alone) per (cell, trial).
     let mut wanted: BTreeMap<(DataPoint, usize), (u64, BTreeSet<Variant>, bool)> = BTreeMap::new();
-    for (&f, figure_cells) in &cells {
-        for &cell in figure_cells {
-            for trial in 0..trials(f) {
-                if in_shard.as_ref().is_some_and(|units| !units.contains(&(cell, trial))) {
-                    continue;
-                }
-                let seed = instance_seed(args.seed, &cell, trial);
-                for &variant in f.methods().iter().filter(|v| !is_skipped(v) && f.runs(&cell, **v)) {
-                    let key = RowKey { figure: f, cell, variant, trial, seed };
-                    match previous.rows.get(&key) {
-                        Some(m) => {
-                            rows.rows.insert(key, m.clone());
-                        }
-                        None => {
-                            let entry = wanted.entry((cell, trial)).or_insert((seed, BTreeSet::new(), false));
-                            entry.1.insert(variant);
-                            entry.2 |= f.timed_alone();
-                        }
-                    }
-                }
+    for (key, alone) in keys {
+        match previous.rows.get(&key) {
+            Some(m) => {
+                rows.rows.insert(key, m.clone());
+            }
+            None => {
+                let entry = wanted.entry((key.cell, key.trial)).or_insert((key.seed, BTreeSet::new(), false));
+                entry.1.insert(key.variant);
+                entry.2 |= alone;
             }
         }
-    }
-    if let Some(((cell, trial), _)) = wanted.iter().next().filter(|_| !args.merge.is_empty()) {
-        bail!(
-            "--merge: {} trial cells are in none of the shards (the first: {cell:?}, trial {trial}); \
-             run the missing shards, with the same options",
-            wanted.len()
-        );
     }
     // Which figures each (cell, method) feeds.
     let feeds = |cell: &DataPoint, variant: Variant| -> Vec<Figure> {

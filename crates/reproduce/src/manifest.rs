@@ -109,13 +109,8 @@ pub fn source_hash(root: &Path) -> anyhow::Result<String> {
     files.push(root.join("Cargo.lock"));
     files.retain(|f| f.is_file());
     files.sort();
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bytes: &[u8]| {
-        for &b in bytes {
-            hash ^= u64::from(b);
-            hash = hash.wrapping_mul(0x0100_0000_01b3);
-        }
-    };
+    let mut hash = evoi_io::Fnv1a::default();
+    let mut eat = |bytes: &[u8]| hash.write(bytes);
     for f in &files {
         let relative = f.strip_prefix(root).unwrap_or(f);
         eat(relative.to_string_lossy().as_bytes());
@@ -123,7 +118,7 @@ pub fn source_hash(root: &Path) -> anyhow::Result<String> {
         eat(&std::fs::read(f).with_context(|| format!("reading {}", f.display()))?);
         eat(&[0]);
     }
-    Ok(format!("{hash:016x} ({} files)", files.len()))
+    Ok(format!("{:016x} ({} files)", hash.finish(), files.len()))
 }
 
 fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> anyhow::Result<()> {

@@ -2,13 +2,13 @@
 //! shards' raw rows gathered into the files of one run.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 use evoi_study::Shard;
 
 use crate::manifest::{Made, Manifest};
-use crate::output::Rows;
+use crate::output::{RowKey, Rows};
 use crate::spec::{DataPoint, Figure};
 
 /// The (cell, trial) units of `shard`: those whose place among every unit of the run's figures,
@@ -27,13 +27,20 @@ pub(crate) fn shard_units(
     all.into_iter().enumerate().filter(|&(i, _)| shard.includes(i)).map(|(_, u)| u).collect()
 }
 
-/// The raw rows of the shards in `dirs` for `figures`, each folder's manifest checked against
-/// the current sources and seed. Fails on a folder of another run and on a row two shards hold.
-pub(crate) fn load_shards(
+/// The raw rows of the shards in `dirs`, each folder's manifest checked against the current
+/// sources and seed, and every one of `needed` among them. Fails on `out` among `dirs`, on a
+/// folder of another run, on a row two shards hold and on a row none holds.
+pub(crate) fn load_shards<'k>(
+    out: &Path,
     dirs: &[PathBuf],
     cells: &BTreeMap<Figure, BTreeSet<DataPoint>>,
     current: &Made,
+    needed: impl Iterator<Item = &'k RowKey>,
 ) -> anyhow::Result<Rows> {
+    let same = |a: &Path, b: &Path| matches!((a.canonicalize(), b.canonicalize()), (Ok(a), Ok(b)) if a == b);
+    if let Some(dir) = dirs.iter().find(|d| same(d, out)) {
+        bail!("--merge: {} is also --out: merge into a folder of its own", dir.display());
+    }
     let mut all = Rows::default();
     for dir in dirs {
         let manifest = Manifest::read(dir);
@@ -56,5 +63,40 @@ pub(crate) fn load_shards(
             }
         }
     }
+    let missing: Vec<&RowKey> = needed.filter(|k| !all.rows.contains_key(k)).collect();
+    if let Some(first) = missing.first() {
+        bail!(
+            "--merge: {} rows are in none of the shards (the first: figure {}, {:?}, trial {}, {}); \
+             run the missing shards, with the same options",
+            missing.len(),
+            first.figure,
+            first.cell,
+            first.trial,
+            first.variant
+        );
+    }
     Ok(all)
+}
+
+/// Fails if `out` holds raw rows of units that are not among `units`: a shard writes its own
+/// rows only, so it would drop them.
+pub(crate) fn check_shard_folder(
+    out: &Path,
+    cells: &BTreeMap<Figure, BTreeSet<DataPoint>>,
+    units: &BTreeSet<(DataPoint, usize)>,
+) -> anyhow::Result<()> {
+    for (&f, figure_cells) in cells {
+        let mut rows = Rows::default();
+        rows.load_raw(out, f, &figure_cells.iter().copied().collect::<Vec<_>>())?;
+        if let Some(key) = rows.rows.keys().find(|k| !units.contains(&(k.cell, k.trial))) {
+            bail!(
+                "--shard: {} holds rows of other units (figure {f}, {:?} trial {}: an unsharded run's or \
+                 another shard's), which this shard's files would drop: give each shard a folder of its own",
+                out.display(),
+                key.cell,
+                key.trial
+            );
+        }
+    }
+    Ok(())
 }

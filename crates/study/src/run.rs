@@ -30,6 +30,35 @@ impl SimulateOptions {
     pub fn sessions(&self) -> u128 {
         self.methods.len() as u128 * self.truths.len() as u128 * self.seeds as u128
     }
+
+    /// Checks, before anything is allocated, that the options describe a study of a model of
+    /// `n` candidates within the size limits, run on `threads` threads.
+    pub(crate) fn check(&self, n: usize, threads: usize) -> Result<(), StudyError> {
+        if let Some(&t) = self.truths.iter().find(|&&t| t >= n) {
+            return Err(StudyError::Options(format!(
+                "candidate {t} is the truth, but the domain has {n} candidates (0-based)"
+            )));
+        }
+        if self.methods.is_empty() || self.truths.is_empty() || self.seeds == 0 || self.session.rounds == 0 {
+            return Err(StudyError::Options(
+                "a study needs at least one method, one truth, one seed and one round".into(),
+            ));
+        }
+        let sessions = self.sessions();
+        if sessions > MAX_SESSIONS as u128 || !(1..=MAX_THREADS).contains(&threads) {
+            return Err(StudyError::Options(format!(
+                "{sessions} sessions on {threads} threads: at most {MAX_SESSIONS} sessions, 1 to {MAX_THREADS} threads"
+            )));
+        }
+        let rows = sessions * (self.session.rounds as u128 + 1);
+        if rows > MAX_ROWS as u128 {
+            return Err(StudyError::Options(format!(
+                "{sessions} sessions of {} rounds make {rows} rows: at most {MAX_ROWS} (fewer seeds, truths, methods or rounds)",
+                self.session.rounds
+            )));
+        }
+        Ok(())
+    }
 }
 
 /// One row of the study's CSV: after `round` answers (0: before any question).
@@ -90,34 +119,7 @@ fn run_sessions(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(usize, SimulatedRound)>, StudyError> {
-    let n = domain.model().num_candidates();
-    if let Some(&t) = options.truths.iter().find(|&&t| t >= n) {
-        return Err(StudyError::Options(format!(
-            "candidate {t} is the truth, but the domain has {n} candidates (0-based)"
-        )));
-    }
-    if options.methods.is_empty()
-        || options.truths.is_empty()
-        || options.seeds == 0
-        || options.session.rounds == 0
-    {
-        return Err(StudyError::Options(
-            "a study needs at least one method, one truth, one seed and one round".into(),
-        ));
-    }
-    let sessions = options.sessions();
-    if sessions > MAX_SESSIONS as u128 || !(1..=MAX_THREADS).contains(&threads) {
-        return Err(StudyError::Options(format!(
-            "{sessions} sessions on {threads} threads: at most {MAX_SESSIONS} sessions, 1 to {MAX_THREADS} threads"
-        )));
-    }
-    let rows = sessions * (options.session.rounds as u128 + 1);
-    if rows > MAX_ROWS as u128 {
-        return Err(StudyError::Options(format!(
-            "{sessions} sessions of {} rounds make {rows} rows: at most {MAX_ROWS} (fewer seeds, truths, methods or rounds)",
-            options.session.rounds
-        )));
-    }
+    options.check(domain.model().num_candidates(), threads)?;
     domain.model().candidate_optima().map_err(evoi_session::SessionError::from)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

@@ -85,15 +85,18 @@ const SHARD_MAGIC: &str = "# evoi simulate shard";
 /// columns, numbers with every bit (Rust's shortest round-trip form).
 pub const SHARD_HEADER: &str = "job,method,truth,seed,round,regret,belief_on_truth";
 
-/// What a shard and the merge must agree on: the model's fingerprint and every option of the
-/// study (threads aside, which change no row).
+/// What a shard and the merge must agree on: evoi's version, the model's fingerprint, and a
+/// fingerprint of every option of the study (threads aside, which change no row). Two builds of
+/// one version look the same to it.
 pub fn study_key(model_digest: &str, options: &SimulateOptions) -> String {
-    format!("model {model_digest}; {options:?}")
+    let mut h = evoi_io::Fnv1a::default();
+    h.write(format!("{options:?}").as_bytes());
+    format!("evoi {}; model {model_digest}; options {:016x}", env!("CARGO_PKG_VERSION"), h.finish())
 }
 
 /// A shard's file: its identity, the study's key, and its sessions' rows with their indices.
 pub fn shard_csv(shard: Shard, key: &str, rows: &[(usize, SimulatedRound)]) -> String {
-    let mut out = format!("{SHARD_MAGIC} {shard}\n# study: {}\n{SHARD_HEADER}\n", key.replace('\n', " "));
+    let mut out = format!("{SHARD_MAGIC} {shard}\n# study: {key}\n{SHARD_HEADER}\n");
     for (job, r) in rows {
         let _ = writeln!(
             out,
@@ -133,7 +136,9 @@ pub fn merge_shards(
     dirs: &[PathBuf],
     key: &str,
     options: &SimulateOptions,
+    candidates: usize,
 ) -> Result<Vec<SimulatedRound>, StudyError> {
+    options.check(candidates, 1)?;
     let sessions = sessions_of(options);
     let mut files = Vec::new();
     for dir in dirs {
@@ -193,11 +198,11 @@ fn header<'t>(path: &Path, text: &'t str, key: &str) -> Result<(Shard, std::str:
         .trim()
         .parse()?;
     let theirs = lines.next().and_then(|l| l.strip_prefix("# study: ")).unwrap_or("");
-    if theirs != key.replace('\n', " ") {
+    if theirs != key {
         return Err(bad(
             path,
             format!(
-                "a shard of another study (another model or other options); this one is\n  {theirs}\nand the merge's is\n  {key}"
+                "a shard of another study (another evoi, model or options): its {theirs}, the merge's {key}"
             ),
         ));
     }

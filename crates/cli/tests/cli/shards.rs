@@ -108,6 +108,21 @@ fn three_shards_merge_to_the_files_of_one_run() {
         !ok && stderr.contains("shard-1-of-3.csv") && stderr.contains("not the session its index names"),
         "{stderr}"
     );
+    // A merge of a study past the size limits is refused before anything is allocated.
+    let huge = [
+        "simulate",
+        file.to_str().unwrap(),
+        "--k",
+        "2",
+        "--seeds",
+        "100000000000",
+        "--out",
+        other.to_str().unwrap(),
+        "--merge",
+        dir,
+    ];
+    let (_, stderr, ok) = evoi(&huge, "");
+    assert!(!ok && stderr.contains("at most") && !stderr.contains("panicked"), "{stderr}");
     // A bad shard argument, and a file in the way that is not a shard.
     let (_, stderr, ok) = simulate(&other, &["--shard", "4/3"]);
     assert!(!ok && stderr.contains("1 <= I <= N"), "{stderr}");

@@ -1,7 +1,8 @@
 //! `--shard I/N` and `--merge`: a quick run of a paper figure (7) and the scaling figure in three
 //! shards, merged, gives the files of one unsharded run (every column but the timings), made of
-//! the shards' rows byte for byte; a merge refuses a missing shard, a shard given twice and a
-//! shard of another seed.
+//! the shards' rows byte for byte; a merge refuses a missing shard, a shard given twice, a
+//! shard of another seed and its own output among the shards, touching nothing when it fails;
+//! a shard refuses a folder holding other units' rows.
 
 use std::path::Path;
 
@@ -58,6 +59,21 @@ fn three_shards_merge_to_the_files_of_one_run() {
     let other = base.join("other");
     let message = merge_fails(&other, &[&shards[0], &shards[2]], &[]);
     assert!(message.contains("in none of the shards"), "{message}");
+    // A merge that fails touches nothing in --out: the run there keeps every file.
+    let before = std::fs::read(merged.join("fig7_raw.csv")).unwrap();
+    let message = merge_fails(&merged, &[&shards[0], &shards[2]], &[]);
+    assert!(message.contains("in none of the shards"), "{message}");
+    assert_eq!(std::fs::read(merged.join("fig7_raw.csv")).unwrap(), before);
+    let message = merge_fails(&shards[0], &[&shards[0], &shards[1], &shards[2]], &[]);
+    assert!(message.contains("is also --out"), "{message}");
+    // A shard into the folder of an unsharded run would drop its other rows: refused.
+    let mut argv = vec!["t", "--out", one.to_str().unwrap()];
+    argv.extend_from_slice(&FIGURES);
+    argv.extend_from_slice(&["--shard", "1/3"]);
+    let cli = <super::Cli as clap::Parser>::parse_from(argv);
+    let message = format!("{:#}", evoi_reproduce::run(cli.args, &super::root()).unwrap_err());
+    assert!(message.contains("holds rows of other units"), "{message}");
+    assert!(one.join("fig7_summary.csv").exists());
     let message = merge_fails(&other, &[&shards[0], &shards[1], &shards[2], &shards[1]], &[]);
     assert!(message.contains("is in two shards"), "{message}");
     let message = merge_fails(&other, &[&shards[0], &shards[1], &shards[2]], &["--seed", "7"]);
