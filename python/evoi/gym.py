@@ -95,6 +95,36 @@ def _candidates(
     return {"rewards": stacked, "names": labels}
 
 
+def _model(
+    env: Any,
+    known: Dict[str, Any],
+    transitions: np.ndarray,
+    start: np.ndarray,
+    terminal: np.ndarray,
+    given: Dict[str, Any],
+    prior: Any,
+    gamma: Optional[float],
+    horizon: Optional[int],
+    name: Optional[str],
+) -> Model:
+    """The Model of an environment's tables, with the action names and grid `known` gives for
+    its type, named by its id."""
+    u = getattr(env, "unwrapped", env)
+    actions, grid = known.get(type(u).__name__, (None, None))
+    return Model(
+        transitions,
+        start=start,
+        terminal=terminal,
+        gamma=gamma,
+        horizon=horizon,
+        prior=prior,
+        actions=actions or [f"action {a}" for a in range(transitions.shape[1])],
+        grid=grid(u) if grid else None,
+        name=name or getattr(getattr(env, "spec", None), "id", None) or type(u).__name__,
+        **given,
+    )
+
+
 def from_gymnasium(
     env: Any,
     *,
@@ -184,20 +214,8 @@ def from_gymnasium(
                 f"{type(u).__name__} has no time limit (max_episode_steps) and some policies never end its "
                 "episodes: give horizon= (the episodes' length) or gamma= (a discount)"
             )
-    actions, grid = _GYMNASIUM.get(type(u).__name__, (None, None))
-    args = _candidates(transitions, own, terminal, True, rewards, features, weights, perturbations, names)
-    return Model(
-        transitions,
-        start=start,
-        terminal=terminal,
-        gamma=gamma,
-        horizon=horizon,
-        prior=prior,
-        actions=actions or [f"action {a}" for a in range(a_count)],
-        grid=grid(u) if grid else None,
-        name=name or getattr(getattr(env, "spec", None), "id", None) or type(u).__name__,
-        **args,
-    )
+    given = _candidates(transitions, own, terminal, True, rewards, features, weights, perturbations, names)
+    return _model(env, _GYMNASIUM, transitions, start, terminal, given, prior, gamma, horizon, name)
 
 
 def from_seals(
@@ -249,20 +267,10 @@ def from_seals(
             raise InvalidInputError(
                 f"{type(u).__name__} has no horizon and its episodes never end: give horizon= or gamma="
             )
-    actions, grid = _SEALS.get(type(u).__name__, (None, None))
     no_terminal = np.zeros(s_count, dtype=bool)
-    args = _candidates(transitions, own, no_terminal, False, rewards, features, weights, perturbations, names)
-    return Model(
-        transitions,
-        start=np.asarray(u.initial_state_dist, dtype=np.float64),
-        gamma=gamma,
-        horizon=horizon,
-        prior=prior,
-        actions=actions or [f"action {a}" for a in range(a_count)],
-        grid=grid(u) if grid else None,
-        name=name or getattr(getattr(env, "spec", None), "id", None) or type(u).__name__,
-        **args,
-    )
+    given = _candidates(transitions, own, no_terminal, False, rewards, features, weights, perturbations, names)
+    start = np.asarray(u.initial_state_dist, dtype=np.float64)
+    return _model(env, _SEALS, transitions, start, no_terminal, given, prior, gamma, horizon, name)
 
 
 def as_gymnasium_policy(policy: Any, model: Model, env: Any = None) -> Callable[..., int]:

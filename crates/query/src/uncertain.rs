@@ -117,7 +117,8 @@ impl CandidateOptima {
         // policies are held beside the distinct ones (not n policies at 10^6 candidates).
         // `index`: the distinct policies of each hash.
         let mut index: std::collections::HashMap<u64, Vec<usize>> = std::collections::HashMap::new();
-        let mut planner = Planner::new(model);
+        // The calling thread's planner, made on the first block it solves.
+        let mut planner: Option<Planner<'_>> = None;
         for block in (0..n).step_by(SOLVE_BLOCK) {
             let block = block..(block + SOLVE_BLOCK).min(n);
             let solved = if parallel {
@@ -126,7 +127,8 @@ impl CandidateOptima {
                     .map_init(|| Planner::new(model), |planner, r| solve(planner, r))
                     .collect::<Result<Vec<_>, _>>()?
             } else {
-                block.map(|r| solve(&mut planner, r)).collect::<Result<Vec<_>, _>>()?
+                let planner = planner.get_or_insert_with(|| Planner::new(model));
+                block.map(|r| solve(planner, r)).collect::<Result<Vec<_>, _>>()?
             };
             for (policy, hash, max, min) in solved {
                 let same = index.entry(hash).or_default();

@@ -12,25 +12,19 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// `evoi simulate` on the rock example with a Boltzmann operator (so seeds matter), plus `extra`.
-fn simulate(out: &Path, extra: &[&str]) -> (String, String, bool) {
+/// The arguments of a study of the rock example with a Boltzmann operator (so seeds matter), of
+/// `rounds` rounds, into `out`.
+fn study(out: &Path, rounds: &str) -> Vec<String> {
     let file = example("rock-collection.toml");
-    let mut args = vec![
-        "simulate",
-        file.to_str().unwrap(),
-        "--k",
-        "2",
-        "--methods",
-        "greedy,random",
-        "--seeds",
-        "2",
-        "--rounds",
-        "2",
-        "--beta",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ];
+    let args = ["simulate", file.to_str().unwrap(), "--k", "2", "--methods", "greedy,random", "--seeds", "2"];
+    let more = ["--rounds", rounds, "--beta", "2", "--out", out.to_str().unwrap()];
+    args.iter().chain(&more).map(|s| s.to_string()).collect()
+}
+
+/// `evoi simulate` of the 2-round study, plus `extra`.
+fn simulate(out: &Path, extra: &[&str]) -> (String, String, bool) {
+    let args = study(out, "2");
+    let mut args: Vec<&str> = args.iter().map(String::as_str).collect();
     args.extend_from_slice(extra);
     evoi(&args, "")
 }
@@ -62,28 +56,9 @@ fn three_shards_merge_to_the_files_of_one_run() {
 
     // Shards of other options are refused, naming the file.
     let other = scratch("other");
-    let file = example("rock-collection.toml");
-    let (_, stderr, ok) = evoi(
-        &[
-            "simulate",
-            file.to_str().unwrap(),
-            "--k",
-            "2",
-            "--methods",
-            "greedy,random",
-            "--seeds",
-            "2",
-            "--rounds",
-            "3",
-            "--beta",
-            "2",
-            "--out",
-            other.to_str().unwrap(),
-            "--merge",
-            dir,
-        ],
-        "",
-    );
+    let mut three = study(&other, "3");
+    three.extend(["--merge".to_string(), dir.to_string()]);
+    let (_, stderr, ok) = evoi(&three.iter().map(String::as_str).collect::<Vec<_>>(), "");
     assert!(!ok && stderr.contains("a shard of another study"), "{stderr}");
     // A shard missing, or given twice.
     let two = scratch("two");
@@ -109,6 +84,7 @@ fn three_shards_merge_to_the_files_of_one_run() {
         "{stderr}"
     );
     // A merge of a study past the size limits is refused before anything is allocated.
+    let file = example("rock-collection.toml");
     let huge = [
         "simulate",
         file.to_str().unwrap(),
