@@ -36,13 +36,13 @@ pub(crate) enum Command {
         #[arg(long, short)]
         k: usize,
         /// The methods compared, comma-separated (names as for `query`).
-        #[arg(long, value_delimiter = ',', default_value = "greedy,random")]
+        #[arg(long, value_delimiter = ',', default_values_t = evoi_study::DEFAULT_METHODS)]
         methods: Vec<Method>,
         /// Rounds per session.
         #[arg(long)]
         rounds: Option<usize>,
         /// Sessions per method and true candidate, with seeds --seed, --seed + 1, ...
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = evoi_study::DEFAULT_SEEDS)]
         seeds: usize,
         /// The first seed.
         #[arg(long, default_value_t = 0)]

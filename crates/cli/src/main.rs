@@ -14,9 +14,9 @@ use clap::CommandFactory as _;
 use evoi_cli::{
     Operator, Style, choose, elicit, flag_error, likely_path, render, reward_panels, runner, state_path,
 };
-use evoi_methods::{Method, QueryKind, Settings, describe_operator};
-use evoi_session::{QueryRecord, Session, SessionSettings, TranscriptFile};
-use evoi_study::{SimulateOptions, check_study_dir, simulate, summarise, to_csv, to_svg, write_study};
+use evoi_methods::{QueryKind, Settings, describe_operator};
+use evoi_session::{QueryRecord, Session, TranscriptFile};
+use evoi_study::{SimulateOptions, StudyFiles, check_study_dir, simulate, summarise};
 
 /// Prints an error as its message and causes, one line; a stack backtrace only when
 /// `EVOI_BACKTRACE` is set (not whenever `RUST_BACKTRACE` is, as many machines have it).
@@ -55,19 +55,13 @@ fn run() -> anyhow::Result<()> {
         } => {
             let domain = load_domain(&file)?;
             let n = domain.model().num_candidates();
-            let truths = match operator.as_str() {
-                "all" => (0..n).collect(),
-                other => vec![parse_candidate(other, "all")?],
-            };
-            let base = SessionSettings::with_method(Method::Greedy);
-            // Simulated operators always pick an option unless --about-equal says otherwise.
-            let session = SessionSettings {
-                k,
-                rounds: rounds.unwrap_or(base.rounds),
-                options: method_args.apply(Settings::default()),
-                ..base
-            };
-            let options = SimulateOptions { session, methods: methods.clone(), seeds, seed, truths };
+            let mut options = SimulateOptions::defaults(k, method_args.apply(Settings::default()), n);
+            if operator != "all" {
+                options.truths = vec![parse_candidate(&operator, "all")?];
+            }
+            options.session.rounds = rounds.unwrap_or(options.session.rounds);
+            options.methods.clone_from(&methods);
+            (options.seeds, options.seed) = (seeds, seed);
             let runner = evoi_cli::runner(&domain, options.session.options.validate().map_err(flag_error)?);
             // One line per kind of question the methods ask: "about equal" is in each kind's units.
             let kinds: Vec<QueryKind> = [QueryKind::Policy, QueryKind::Trajectory]
@@ -101,10 +95,8 @@ fn run() -> anyhow::Result<()> {
                 evoi_study::merge_shards(&merge, &key, &options, domain.model().num_candidates())?
             };
             bar.finish_and_clear();
-            let title =
-                format!("{}: regret against answers (k = {k})", domain.name().unwrap_or("simulated users"));
             let summary = summarise(&rows, &options, interval);
-            write_study(&dir, &to_csv(&rows)?, &summary, &to_svg(&summary, &title)?)?;
+            StudyFiles::new(&rows, &summary, domain.name(), k)?.write(&dir)?;
             for (kind, operator) in &operators {
                 let what = match kind {
                     QueryKind::Policy => "plans",

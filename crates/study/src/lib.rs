@@ -32,14 +32,17 @@ mod summary;
 
 pub use interval::MeanCi;
 pub use output::{
-    PAIRED_HEADER, SIMULATE_HEADER, SUMMARY_HEADER, check_study_dir, paired_csv, summary_csv, to_csv,
-    write_study,
+    PAIRED_HEADER, SIMULATE_HEADER, SUMMARY_HEADER, StudyFiles, check_study_dir, paired_csv, summary_csv,
+    to_csv,
 };
 pub use plot::{PALETTE, to_svg};
 pub use run::{
-    MAX_ROWS, MAX_SESSIONS, MAX_THREADS, SimulateOptions, SimulatedRound, simulate, simulate_shard,
+    DEFAULT_METHODS, DEFAULT_SEEDS, MAX_ROWS, MAX_SESSIONS, MAX_THREADS, SimulateOptions, SimulatedRound,
+    simulate, simulate_shard,
 };
-pub use shard::{MAX_SHARDS, SHARD_HEADER, Shard, merge_shards, shard_csv, study_key, write_shard};
+pub use shard::{
+    MAX_SHARDS, SHARD_HEADER, Shard, merge_shard_texts, merge_shards, shard_csv, study_key, write_shard,
+};
 pub use stats::{
     BOOTSTRAP_RESAMPLES, EXACT_RANKS, Interval, IntervalKind, SignedRank, interval, signed_rank,
 };

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::{SimulatedRound, StudyError, Summary};
+use crate::{SimulatedRound, StudyError, Summary, to_svg};
 
 /// The CSV header.
 pub const SIMULATE_HEADER: &str = "method,truth,seed,round,regret,belief_on_truth";
@@ -115,18 +115,52 @@ pub fn check_study_dir(dir: &Path) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// Writes a study's four files into `dir` (checked again, all before any is written), replacing
-/// only files an earlier `evoi simulate` wrote: the rows, the summary's curves and paired
-/// comparisons, and the plot.
-pub fn write_study(dir: &Path, rows: &str, summary: &Summary, svg: &str) -> Result<(), StudyError> {
-    std::fs::create_dir_all(dir)
-        .map_err(|e| StudyError::Write { path: dir.display().to_string(), message: e.to_string() })?;
-    check_study_dir(dir)?;
-    let (curves, paired) = (summary_csv(summary), paired_csv(summary));
-    for ((name, _), text) in STUDY_FILES.iter().zip([rows, &curves, &paired, svg]) {
-        let path = dir.join(name);
-        evoi_io::write_atomic(&path, text.as_bytes())
-            .map_err(|e| StudyError::Write { path: path.display().to_string(), message: e.to_string() })?;
+/// A study's four files as text: the rows, the summary's curves and paired comparisons, and
+/// the plot. Every front end writes these, so a study reads the same from each.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StudyFiles {
+    /// `simulate.csv`: the rows.
+    pub rows: String,
+    /// `simulate-summary.csv`: mean regret per method and round with its interval.
+    pub summary: String,
+    /// `simulate-paired.csv`: every two methods' paired difference and signed-rank test.
+    pub paired: String,
+    /// `simulate.svg`: regret against rounds.
+    pub svg: String,
+}
+
+impl StudyFiles {
+    /// The files of a study of questions of `k` options on the domain `name`, from its rows
+    /// and their summary.
+    pub fn new(
+        rows: &[SimulatedRound],
+        summary: &Summary,
+        name: Option<&str>,
+        k: usize,
+    ) -> Result<Self, StudyError> {
+        let title = format!("{}: regret against answers (k = {k})", name.unwrap_or("simulated users"));
+        Ok(Self {
+            rows: to_csv(rows)?,
+            summary: summary_csv(summary),
+            paired: paired_csv(summary),
+            svg: to_svg(summary, &title)?,
+        })
     }
-    Ok(())
+
+    /// Writes the four files into `dir` (checked again, all before any is written), replacing
+    /// only files an earlier `evoi simulate` wrote.
+    pub fn write(&self, dir: &Path) -> Result<(), StudyError> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| StudyError::Write { path: dir.display().to_string(), message: e.to_string() })?;
+        check_study_dir(dir)?;
+        for ((name, _), text) in STUDY_FILES.iter().zip([&self.rows, &self.summary, &self.paired, &self.svg])
+        {
+            let path = dir.join(name);
+            evoi_io::write_atomic(&path, text.as_bytes()).map_err(|e| StudyError::Write {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+        }
+        Ok(())
+    }
 }

@@ -2,7 +2,7 @@
 //! size, with rows in a fixed order whatever the threads.
 
 use evoi_domain::Domain;
-use evoi_methods::Method;
+use evoi_methods::{Method, Settings};
 use evoi_session::{Session, SessionSettings, Status};
 use rayon::prelude::*;
 
@@ -25,7 +25,27 @@ pub struct SimulateOptions {
     pub truths: Vec<usize>,
 }
 
+/// The methods a study compares unless told otherwise.
+pub const DEFAULT_METHODS: [Method; 2] = [Method::Greedy, Method::Random];
+/// Seeds per (method, true candidate) unless told otherwise.
+pub const DEFAULT_SEEDS: usize = 10;
+
 impl SimulateOptions {
+    /// The study every front end runs unless told otherwise, with questions of `k` options on a
+    /// model of `candidates` candidates: the [`DEFAULT_METHODS`], every candidate the truth in
+    /// turn, [`DEFAULT_SEEDS`] seeds from 0, a session's default rounds, and the method settings
+    /// `options`. Simulated operators pick an option unless `options` enables "about equal".
+    pub fn defaults(k: usize, options: Settings, candidates: usize) -> Self {
+        let base = SessionSettings::with_method(Method::Greedy);
+        Self {
+            session: SessionSettings { k, options, ..base },
+            methods: DEFAULT_METHODS.to_vec(),
+            seeds: DEFAULT_SEEDS,
+            seed: 0,
+            truths: (0..candidates).collect(),
+        }
+    }
+
     /// The sessions the study runs: methods x truths x seeds.
     pub fn sessions(&self) -> u128 {
         self.methods.len() as u128 * self.truths.len() as u128 * self.seeds as u128

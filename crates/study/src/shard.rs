@@ -139,7 +139,6 @@ pub fn merge_shards(
     candidates: usize,
 ) -> Result<Vec<SimulatedRound>, StudyError> {
     options.check(candidates, 1)?;
-    let sessions = sessions_of(options);
     let mut files = Vec::new();
     for dir in dirs {
         if dir.is_dir() {
@@ -159,19 +158,38 @@ pub fn merge_shards(
     if files.is_empty() {
         return Err(StudyError::Options(format!("--merge: no shard-I-of-N.csv files in {dirs:?}")));
     }
-    let mut shards: Vec<(Shard, PathBuf)> = Vec::new();
+    let texts = files
+        .iter()
+        .map(|path| {
+            Ok((path.display().to_string(), std::fs::read_to_string(path).map_err(|e| io_error(path, e))?))
+        })
+        .collect::<Result<Vec<_>, StudyError>>()?;
+    let texts: Vec<(&str, &str)> = texts.iter().map(|(l, t)| (l.as_str(), t.as_str())).collect();
+    merge_shard_texts(&texts, key, options, candidates)
+}
+
+/// [`merge_shards`] of shard files already read: `(label, text)` pairs, the label (a path, or
+/// any name) naming the shard in errors.
+pub fn merge_shard_texts(
+    shards_given: &[(&str, &str)],
+    key: &str,
+    options: &SimulateOptions,
+    candidates: usize,
+) -> Result<Vec<SimulatedRound>, StudyError> {
+    options.check(candidates, 1)?;
+    if shards_given.is_empty() {
+        return Err(StudyError::Options("--merge: no shards given".into()));
+    }
+    let sessions = sessions_of(options);
+    let mut shards: Vec<(Shard, &str)> = Vec::new();
     let mut jobs: Vec<Option<Vec<SimulatedRound>>> = vec![None; sessions.len()];
-    for path in &files {
-        let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
-        let (shard, rows) = header(path, &text, key)?;
+    for &(label, text) in shards_given {
+        let (shard, rows) = header(label, text, key)?;
         if let Some((other, first)) = shards.iter().find(|(s, _)| s.count != shard.count || *s == shard) {
-            return Err(bad(
-                path,
-                format!("shard {shard}, but {} is shard {other} of the same study", first.display()),
-            ));
+            return Err(bad(label, format!("shard {shard}, but {first} is shard {other} of the same study")));
         }
-        read_rows(path, rows, shard, (&sessions, options.session.rounds), &mut jobs)?;
-        shards.push((shard, path.clone()));
+        read_rows(label, rows, shard, (&sessions, options.session.rounds), &mut jobs)?;
+        shards.push((shard, label));
     }
     let n = shards[0].0.count;
     if shards.len() != n {
@@ -189,7 +207,7 @@ pub fn merge_shards(
 }
 
 /// A shard file's shard and its rows' lines, checking that it belongs to the study `key`.
-fn header<'t>(path: &Path, text: &'t str, key: &str) -> Result<(Shard, std::str::Lines<'t>), StudyError> {
+fn header<'t>(path: &str, text: &'t str, key: &str) -> Result<(Shard, std::str::Lines<'t>), StudyError> {
     let mut lines = text.lines();
     let shard: Shard = lines
         .next()
@@ -214,7 +232,7 @@ fn header<'t>(path: &Path, text: &'t str, key: &str) -> Result<(Shard, std::str:
 
 /// Reads a shard's rows into `jobs`: each session of the shard whole, under its own index.
 fn read_rows(
-    path: &Path,
+    path: &str,
     lines: std::str::Lines<'_>,
     shard: Shard,
     (sessions, rounds): (&[(Method, usize, u64)], usize),
@@ -255,8 +273,8 @@ fn read_rows(
     Ok(())
 }
 
-fn bad(path: &Path, message: String) -> StudyError {
-    StudyError::Options(format!("--merge: {}: {message}", path.display()))
+fn bad(label: &str, message: String) -> StudyError {
+    StudyError::Options(format!("--merge: {label}: {message}"))
 }
 
 fn io_error(path: &Path, e: std::io::Error) -> StudyError {
