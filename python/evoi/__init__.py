@@ -23,6 +23,7 @@ from ._evoi import (
     Score,
     Session,
     SolverError,
+    Study,
     UNAVAILABLE_METHODS,
     __version__,
     driving,
@@ -32,6 +33,7 @@ from ._evoi import (
     rock,
 )
 from .gym import as_gymnasium_policy, from_gymnasium, from_seals
+from .studies import study
 
 __all__ = [
     "MAX_ARRAY_ELEMENTS",
@@ -44,6 +46,7 @@ __all__ = [
     "Score",
     "Session",
     "SolverError",
+    "Study",
     "UNAVAILABLE_METHODS",
     "__version__",
     "as_gymnasium_policy",
@@ -54,4 +57,5 @@ __all__ = [
     "parse_domain",
     "posterior",
     "rock",
+    "study",
 ]

@@ -19,6 +19,7 @@ __all__ = [
     "QueryResult",
     "Score",
     "Session",
+    "Study",
     "load_domain",
     "parse_domain",
     "rock",
@@ -413,3 +414,52 @@ def driving(
 def posterior(belief: _ArrayLike, responses: _ArrayLike, answer: int) -> Optional[_FloatArray]:
     """Bayes' rule (Eq. 4): the belief after answer `answer` (a column of responses (n, m)), or
     None when no candidate with weight gives it."""
+
+@final
+class Study:
+    """A simulated-user study's results: the four files `evoi simulate --out DIR` writes, as
+    text, byte for byte (made by `evoi.study`)."""
+
+    rows: str
+    """simulate.csv: one row per method, truth, seed and round (regret, belief on the truth)."""
+    summary: str
+    """simulate-summary.csv: mean regret per method and round with its 95% interval, and what
+    the interval is over (the independent units and how many)."""
+    paired: str
+    """simulate-paired.csv: every two methods' paired regret difference per round, its interval
+    and Wilcoxon signed-rank test."""
+    svg: str
+    """simulate.svg: regret against rounds."""
+    sessions: int
+    """The sessions run: methods x truths x seeds."""
+    key: str
+    """What the shards of this study share (evoi's version, the model's fingerprint and the
+    options'); merging refuses a shard of another study."""
+    def save(self, path: Union[str, PathLike[str]]) -> None:
+        """Writes the four files into the folder `path`, replacing only files an earlier study
+        wrote there."""
+
+def _study(
+    model: Model,
+    k: int,
+    methods: Optional[List[str]] = None,
+    *,
+    rounds: Optional[int] = None,
+    seeds: Optional[int] = None,
+    seed: Optional[int] = None,
+    truths: Optional[List[int]] = None,
+    beta: Optional[float] = None,
+    about_equal: Union[float, Literal["off"], None] = None,
+    length: Optional[int] = None,
+    samples: Optional[int] = None,
+    starts: Optional[str] = None,
+    backend: Optional[str] = None,
+    time_limit: Optional[float] = None,
+    budget: Optional[float] = None,
+    interval: Optional[str] = None,
+    threads: Optional[int] = None,
+    shard: Optional[Tuple[int, int]] = None,
+    merge: Optional[List[str]] = None,
+) -> Any:
+    """The engine of `evoi.study`: the study whole (a Study); with shard=(i, n), the text of
+    shard i of n's file; with merge=[texts], the Study merged from every shard's text."""

@@ -160,6 +160,15 @@ impl Classify for DrivingError {
     }
 }
 
+impl Classify for evoi_study::StudyError {
+    fn kind(&self) -> Kind {
+        match self {
+            evoi_study::StudyError::Session { error, .. } => error.kind(),
+            _ => Kind::Input,
+        }
+    }
+}
+
 impl Classify for DomainError {
     fn kind(&self) -> Kind {
         Kind::Input

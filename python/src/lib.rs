@@ -1,5 +1,6 @@
 //! The `evoi` Python module (`evoi._evoi`): models from numpy arrays, domain files and the
-//! generators; every method of the registry; the query math; and elicitation sessions.
+//! generators; every method of the registry; the query math; elicitation sessions; and
+//! simulated-user studies, whole or in shards.
 //!
 //! Every long computation releases the GIL. Errors are `EvoiError` subclasses (see `error`).
 
@@ -10,6 +11,7 @@ mod error;
 mod model;
 mod query;
 mod session;
+mod study;
 
 use evoi_methods::Method;
 use pyo3::prelude::*;
@@ -36,10 +38,12 @@ fn _evoi(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<query::QueryResult>()?;
     m.add_class::<query::Score>()?;
     m.add_class::<session::Session>()?;
+    m.add_class::<study::Study>()?;
     m.add_function(wrap_pyfunction!(domains::load_domain, m)?)?;
     m.add_function(wrap_pyfunction!(domains::parse_domain, m)?)?;
     m.add_function(wrap_pyfunction!(domains::rock, m)?)?;
     m.add_function(wrap_pyfunction!(domains::driving, m)?)?;
     m.add_function(wrap_pyfunction!(query::posterior, m)?)?;
+    m.add_function(wrap_pyfunction!(study::run_study, m)?)?;
     Ok(())
 }

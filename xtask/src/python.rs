@@ -32,8 +32,8 @@ pub(crate) fn test(root: &Path, env: &Env) -> Result<(), String> {
         c
     };
     // scipy, for the test of scipy.sparse transitions; gymnasium and seals, for the tests of
-    // from_gymnasium and from_seals.
-    let packages = ["numpy", "pytest", "scipy", "gymnasium>=1.1", "seals>=0.2.1"];
+    // from_gymnasium and from_seals; dask's distributed, for the test of studies run as its tasks.
+    let packages = ["numpy", "pytest", "scipy", "gymnasium>=1.1", "seals>=0.2.1", "distributed"];
     run(&mut pip(&packages), &format!("pip install {}", packages.join(" ")))?;
     // The wheel users install; the version does not change between builds, so reinstall it.
     let wheel = wheel(root, env)?;
