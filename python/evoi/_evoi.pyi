@@ -75,7 +75,12 @@ class Model:
             or (n, S, A) rewards of state-action pairs (zero on terminal states).
         features: instead of rewards, features (S, A, d) or (S, d) (per state, collected as
             state rewards are), with
-        weights: (n, d), one weight vector per candidate (r_j = features @ w_j).
+        weights: (n, d), one weight vector per candidate (r_j = features @ w_j). Repeated
+            rows (posterior samples that repeat) become one candidate, in the order of their
+            first row, with their prior probabilities summed, as a domain file's [samples] are;
+            `samples_read` and `samples_note` then say how many rows were read and how many
+            distinct candidates remain, `prior` and `names` are per row given, and a merged
+            candidate keeps its first row's name ("candidate i" by default, i that row).
         start: a start state (default 0) or a distribution (S,) over states.
         terminal: the terminal states, as indices or a boolean mask (S,).
         gamma: discounted with this factor in (0, 1] (default: episodic, undiscounted until a
@@ -116,7 +121,8 @@ class Model:
     def num_candidates(self) -> int: ...
     @property
     def samples_read(self) -> Optional[int]:
-        """Samples a domain file's [samples] read before repeats were merged (None otherwise)."""
+        """Rows read before repeats were merged (a domain file's [samples], or weights given with
+        repeated rows; None otherwise)."""
     @property
     def samples_note(self) -> Optional[str]:
         """How many samples were read and how many distinct candidates remain."""

@@ -36,7 +36,8 @@ pub(crate) enum Layout {
 /// not read. rewards: (n, S) state rewards, collected on occupying a non-terminal state and on
 /// arriving at a terminal one (which has no actions), as in domain files; or (n, S, A)
 /// state-action rewards (zero on terminal states); or features (S, A, d) or (S, d) (collected
-/// as state rewards are) with weights (n, d). start: a state (default 0) or a distribution
+/// as state rewards are) with weights (n, d), repeated rows merged into one candidate (their
+/// prior probabilities summed, `samples_note` saying so), as a domain file's samples are. start: a state (default 0) or a distribution
 /// (S,). terminal: states or a mask (S,). gamma: discounted; horizon: H decisions, states
 /// unrolled to t * S + s; neither: episodic. prior: (n,) summing to 1 (default uniform).
 /// names: the candidates' names (unique); actions: the actions' names. grid: (width,
@@ -119,6 +120,35 @@ impl Model {
         let rewards = rewards.map(|r| floats(r, "rewards")).transpose()?;
         let features = features.map(|f| floats(f, "features")).transpose()?;
         let weights = weights.map(|w| floats(w, "weights")).transpose()?;
+        let prior = prior.map(|p| belief_from(p, "prior")).transpose()?;
+        // Repeated weight vectors (posterior samples) are merged, their probabilities summed, as
+        // a domain file's [samples] merges them: (the rows kept, the rows given).
+        let (weights, prior, merged) = match (weights, prior) {
+            (Some(w), p) if w.shape.len() == 2 && w.shape[1] >= 1 && w.shape[0] >= 1 => {
+                let (rows, d) = (w.shape[0], w.shape[1]);
+                let mass = match &p {
+                    Some(b) if b.len() != rows => {
+                        return Err(invalid(format!(
+                            "prior: {} probabilities for {rows} rows of weights, expected one per row",
+                            b.len()
+                        )));
+                    }
+                    Some(b) => b.probabilities().to_vec(),
+                    None => vec![1.0 / rows as f64; rows],
+                };
+                let (kept, summed) = evoi_domain::merge_repeated_rows(&w.data, d, &mass, usize::MAX)
+                    .map_err(|i| invalid(format!("weights: row {i}")))?;
+                if kept.len() == rows {
+                    (Some(w), p, None)
+                } else {
+                    let data =
+                        kept.iter().flat_map(|&i| w.data[i * d..(i + 1) * d].iter().copied()).collect();
+                    let w = crate::arrays::Array { shape: vec![kept.len(), d], data };
+                    (Some(w), Some(Belief::new(summed).map_err(py_err)?), Some((kept, rows)))
+                }
+            }
+            (w, p) => (w, p, None),
+        };
         let states = rewards
             .as_ref()
             .and_then(|r| r.shape.get(1).copied())
@@ -140,13 +170,24 @@ impl Model {
         })?;
         let n = set.len();
         let prior = match prior {
-            Some(p) => belief_from(p, "prior")?,
+            Some(p) => p,
             None => Belief::uniform(n).map_err(py_err)?,
         };
         let model = RewardUncertainMdp::from_set(mdp, set, prior).map_err(py_err)?;
         let mut domain = Domain::new(model).with_name(name);
+        let names = match (&merged, names) {
+            (Some((_, rows)), Some(names)) if names.len() != *rows => {
+                return Err(invalid(format!("names: {} names for {rows} rows of weights", names.len())));
+            }
+            (Some((kept, _)), Some(names)) => Some(kept.iter().map(|&i| names[i].clone()).collect()),
+            (Some((kept, _)), None) => Some(kept.iter().map(|i| format!("candidate {i}")).collect()),
+            (None, names) => names,
+        };
         if let Some(names) = names {
             domain = domain.with_candidate_names(names).map_err(|e| invalid(format!("names: {e}")))?;
+        }
+        if let Some((_, rows)) = merged {
+            domain = domain.with_samples_read(rows);
         }
         if let Some(actions) = actions {
             domain = domain.with_action_names(actions).map_err(|e| invalid(format!("actions: {e}")))?;

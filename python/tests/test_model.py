@@ -250,3 +250,41 @@ def test_samples_saved_by_numpy_load_merged(tmp_path):
         assert model.candidate_names == ["sample 0", "sample 1", "sample 3"]
         np.testing.assert_allclose(model.prior, [4 / 10, 2 / 10, 4 / 10], rtol=1e-12)
     assert evoi.load_domain(EXAMPLES / "tabular.toml").samples_read is None
+
+
+def test_repeated_weight_rows_merge_and_change_no_number():
+    """Weights given with every row repeated 3 times (as MCMC samples repeat) give one
+    candidate per distinct row, with the summed prior, and the same query, EVOI and posterior
+    as the distinct rows given once."""
+    rng = np.random.default_rng(5)
+    s, a, d, n = 6, 2, 3, 7
+    p = rng.random((s, a, s))
+    p /= p.sum(axis=2, keepdims=True)
+    features = rng.normal(size=(s, d))
+    weights = rng.normal(size=(n, d))
+    prior = rng.random(n)
+    prior /= prior.sum()
+    once = evoi.Model(p, features=features, weights=weights, prior=prior, gamma=0.9)
+    order = np.concatenate([np.arange(n)] * 3)  # rows 0..n-1, then again twice
+    thrice = evoi.Model(p, features=features, weights=weights[order], prior=prior[order] / 3, gamma=0.9)
+    assert once.samples_read is None and thrice.samples_read == 3 * n
+    assert thrice.num_candidates == n
+    assert thrice.samples_note.startswith(f"{3 * n} samples read; {n} distinct candidates remain")
+    assert thrice.candidate_names == [f"candidate {i}" for i in range(n)]
+    np.testing.assert_allclose(thrice.prior, prior, rtol=1e-12)
+    for method in ["greedy", "optimal"]:
+        q1, q3 = once.query(method, k=3), thrice.query(method, k=3)
+        assert q1.subsets == q3.subsets
+        np.testing.assert_array_equal(q1.policies, q3.policies)
+        assert q3.evoi == pytest.approx(q1.evoi, rel=1e-12)
+        np.testing.assert_allclose(
+            evoi.posterior(thrice.prior, q3.responses, 0), evoi.posterior(once.prior, q1.responses, 0), rtol=1e-12
+        )
+    # Names are given per row; a merged candidate keeps its first row's.
+    named = evoi.Model(p, features=features, weights=weights[[0, 1, 0]], names=["a", "b", "c"], gamma=0.9)
+    assert named.candidate_names == ["a", "b"]
+    np.testing.assert_allclose(named.prior, [2 / 3, 1 / 3], rtol=1e-12)
+    with pytest.raises(evoi.InvalidInputError, match="2 names for 3 rows"):
+        evoi.Model(p, features=features, weights=weights[[0, 1, 0]], names=["a", "b"], gamma=0.9)
+    with pytest.raises(evoi.InvalidInputError, match="prior: 2 probabilities for 3 rows"):
+        evoi.Model(p, features=features, weights=weights[[0, 1, 0]], prior=[0.5, 0.5], gamma=0.9)

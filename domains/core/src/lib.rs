@@ -44,8 +44,10 @@ use evoi_query::RewardUncertainMdp;
 
 mod lengths;
 mod marks;
+mod repeats;
 pub use lengths::MAX_PLAN_STEPS;
 pub use marks::{CellMarks, SEVERAL_FEATURES};
+pub use repeats::merge_repeated_rows;
 
 pub use paths::{
     likely_path, likely_successor, move_words, plan_notes, repeat_note, repeats_from, same_path_notes,

@@ -2,8 +2,6 @@
 //! feature weights and an optional (n,) array of log-weights), with repeated samples merged.
 
 use std::borrow::Cow;
-use std::collections::HashMap;
-use std::collections::hash_map::Entry;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -169,31 +167,15 @@ impl Validator<'_> {
         let top = log.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let mass: Vec<f64> = log.iter().map(|l| (l - top).exp()).collect();
         let total: f64 = mass.iter().sum();
-        // Merge rows of the same bits (0.0 and -0.0 as one), keeping the first row's place.
-        let key = |i: usize| -> Vec<u64> {
-            w.data[i * cols..(i + 1) * cols].iter().map(|&x| if x == 0.0 { 0 } else { x.to_bits() }).collect()
-        };
-        let mut first: HashMap<Vec<u64>, usize> = HashMap::with_capacity(n);
-        let (mut rows, mut prior) = (Vec::new(), Vec::new());
         let most = (MAX_SAMPLED as usize).min(MAX_SAMPLED_WEIGHTS / cols);
-        for (i, m) in mass.iter().enumerate() {
-            match first.entry(key(i)) {
-                Entry::Occupied(e) => prior[*e.get()] += m / total,
-                Entry::Vacant(e) => {
-                    // Refused as soon as one distinct sample too many is met.
-                    if rows.len() == most {
-                        return Err(self.field(
-                            "samples.weights",
-                            format!("more than {most} distinct samples of {cols} features (row {i})"),
-                            format!("at most {MAX_SAMPLED} distinct samples and {MAX_SAMPLED_WEIGHTS} weights in all"),
-                        ));
-                    }
-                    e.insert(rows.len());
-                    rows.push(i);
-                    prior.push(m / total);
-                }
-            }
-        }
+        let share: Vec<f64> = mass.iter().map(|m| m / total).collect();
+        let (rows, prior) = evoi_domain::merge_repeated_rows(&w.data, cols, &share, most).map_err(|i| {
+            self.field(
+                "samples.weights",
+                format!("more than {most} distinct samples of {cols} features (row {i})"),
+                format!("at most {MAX_SAMPLED} distinct samples and {MAX_SAMPLED_WEIGHTS} weights in all"),
+            )
+        })?;
         let candidates = rows
             .iter()
             .map(|&i| CandidateSection {
