@@ -53,34 +53,6 @@ impl Study {
     }
 }
 
-/// The study's options from Python's keywords, over the library's defaults (those of `evoi
-/// simulate`).
-#[allow(clippy::too_many_arguments)]
-fn options(
-    model: &Model,
-    k: usize,
-    methods: Option<Vec<String>>,
-    rounds: Option<usize>,
-    seeds: Option<usize>,
-    seed: Option<u64>,
-    truths: Option<Vec<usize>>,
-    args: SettingsArgs,
-) -> PyResult<SimulateOptions> {
-    let mut options =
-        SimulateOptions::defaults(k, args.apply(Settings::default())?, model.model().num_candidates());
-    if let Some(methods) = methods {
-        options.methods = methods.iter().map(|m| parse_method(m)).collect::<PyResult<_>>()?;
-    }
-    options.session.rounds = rounds.unwrap_or(options.session.rounds);
-    options.seeds = seeds.unwrap_or(options.seeds);
-    options.seed = seed.unwrap_or(options.seed);
-    if let Some(truths) = truths {
-        options.truths = truths;
-    }
-    options.session.options.validate().map_err(py_err)?;
-    Ok(options)
-}
-
 /// The study of `model` (see `evoi.study`): whole; with `shard=(i, n)`, shard i of n only, as
 /// the text of the file `evoi simulate --shard i/n` writes; with `merge=[texts]`, the study
 /// merged from all its shards' texts.
@@ -112,7 +84,17 @@ pub(crate) fn run_study<'py>(
     merge: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget };
-    let options = options(model, k, methods, rounds, seeds, seed, truths, args)?;
+    // Python's keywords over the library's defaults (those of `evoi simulate`).
+    let mut options =
+        SimulateOptions::defaults(k, args.apply(Settings::default())?, model.model().num_candidates());
+    if let Some(methods) = methods {
+        options.methods = methods.iter().map(|m| parse_method(m)).collect::<PyResult<_>>()?;
+    }
+    options.session.rounds = rounds.unwrap_or(options.session.rounds);
+    options.seeds = seeds.unwrap_or(options.seeds);
+    options.seed = seed.unwrap_or(options.seed);
+    options.truths = truths.unwrap_or(options.truths);
+    options.session.options.validate().map_err(py_err)?;
     let kind: IntervalKind =
         interval.unwrap_or("t").parse().map_err(|e: String| invalid(format!("interval: {e}")))?;
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()));
