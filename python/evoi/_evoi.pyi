@@ -75,12 +75,12 @@ class Model:
             or (n, S, A) rewards of state-action pairs (zero on terminal states).
         features: instead of rewards, features (S, A, d) or (S, d) (per state, collected as
             state rewards are), with
-        weights: (n, d), one weight vector per candidate (r_j = features @ w_j). Repeated
-            rows (posterior samples that repeat) become one candidate, in the order of their
-            first row, with their prior probabilities summed, as a domain file's [samples] are;
-            `samples_read` and `samples_note` then say how many rows were read and how many
-            distinct candidates remain, `prior` and `names` are per row given, and a merged
-            candidate keeps its first row's name ("candidate i" by default, i that row).
+        weights: (n, d), one weight vector per candidate (r_j = features @ w_j). Without
+            `names`, repeated rows (posterior samples that repeat) become one candidate, in the
+            order of their first row, with their prior probabilities summed, as a domain file's
+            [samples] are: `samples_read` and `samples_note` then say how many rows were read
+            and how many distinct candidates remain, `prior` is per row given, and a merged
+            candidate is named "candidate i", i its first row. Named rows are kept as given.
         start: a start state (default 0) or a distribution (S,) over states.
         terminal: the terminal states, as indices or a boolean mask (S,).
         gamma: discounted with this factor in (0, 1] (default: episodic, undiscounted until a
@@ -466,6 +466,8 @@ def _study(
     threads: Optional[int] = None,
     shard: Optional[Tuple[int, int]] = None,
     merge: Optional[List[str]] = None,
+    check: bool = False,
 ) -> Any:
     """The engine of `evoi.study`: the study whole (a Study); with shard=(i, n), the text of
-    shard i of n's file; with merge=[texts], the Study merged from every shard's text."""
+    shard i of n's file; with merge=[texts], the Study merged from every shard's text; with
+    check=True, None once the options (and shard) are checked."""

@@ -8,6 +8,7 @@ one process writes. Each task builds the model itself, from the domain file's pa
 function given, so a model is never pickled; the merge refuses shards of another model.
 """
 
+import operator
 import os
 from typing import Any, Callable, Iterable, Optional, Union
 
@@ -43,9 +44,12 @@ def study(
     method's questions of `k` options, over `seeds` seeds per method and truth.
 
     model: a `Model`; a domain file's path; or a function of no arguments that returns the
-    model (such as `functools.partial(evoi.rock, candidates=10, seed=3)` or a lambda calling
-    `evoi.from_gymnasium`). With a `client`, a `Model` is refused: every task builds the model
-    from its path or function (the path must be readable where the tasks run).
+    model (such as `functools.partial(evoi.rock, candidates=10, seed=3)`; a lambda calling
+    `evoi.from_gymnasium` with Dask or Ray, which send functions with cloudpickle, but not with
+    a process pool, whose pickle refuses lambdas). With a `client`, a `Model` is refused: every
+    task builds the model from its path or function, and so does this process, which checks
+    the study before sending any task and merges the shards (the path must be readable both
+    here and where the tasks run).
 
     Left out, the options are `evoi simulate`'s: methods greedy and random, 10 seeds from 0,
     every candidate the truth in turn, a session's default rounds, the noiseless operator
@@ -54,13 +58,15 @@ def study(
     task with one); no result depends on it.
 
     client: runs the study as `tasks` tasks (default: 4 per Dask worker thread, or per executor
-    worker) through `client.submit(function, *args)` and each future's `result()`:
+    worker; pass `tasks` on a cluster that adds workers later, which has none to count yet) through `client.submit(function, *args)` and each future's `result()`:
     a Dask `distributed.Client` or a `concurrent.futures` executor. The results are those of
     one process, byte for byte.
 
     Returns a `Study`: the text of the files `evoi simulate --out` writes (`rows`, `summary`,
     `paired`, `svg`), and `save(path)` to write them.
     """
+    if isinstance(methods, str):
+        methods = methods.split(",")  # as the command line's --methods
     options = dict(
         methods=None if methods is None else list(methods),
         rounds=rounds,
@@ -77,6 +83,8 @@ def study(
         budget=budget,
     )
     if client is None:
+        if tasks is not None:
+            raise ValueError("tasks: the study is split into tasks only with a client")
         return _evoi._study(_built(model), k, interval=interval, threads=threads, **options)
     if isinstance(model, Model):
         raise TypeError(
@@ -86,11 +94,15 @@ def study(
         )
     if not (isinstance(model, (str, os.PathLike)) or callable(model)):
         raise _not_a_source(model)
-    n = _task_count(client) if tasks is None else tasks
-    if not isinstance(n, int) or n < 1:
+    n = _task_count(client) if tasks is None else operator.index(tasks)
+    if n < 1:
         raise ValueError(f"tasks: {n!r}, expected a positive integer")
-    futures = [client.submit(_shard, model, k, options, threads or 1, (i, n)) for i in range(1, n + 1)]
-    here = _built(model)  # while the tasks run
+    threads = 1 if threads is None else threads
+    # The merge runs here, so the model is built here too: first, so that a model or options
+    # that cannot run fail once, before any task is sent.
+    here = _built(model)
+    _evoi._study(here, k, interval=interval, threads=threads, shard=(1, n), check=True, **options)
+    futures = [client.submit(_shard, model, k, options, threads, (i, n)) for i in range(1, n + 1)]
     texts = [f.result() for f in futures]
     return _evoi._study(here, k, interval=interval, merge=texts, **options)
 

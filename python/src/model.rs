@@ -36,8 +36,9 @@ pub(crate) enum Layout {
 /// not read. rewards: (n, S) state rewards, collected on occupying a non-terminal state and on
 /// arriving at a terminal one (which has no actions), as in domain files; or (n, S, A)
 /// state-action rewards (zero on terminal states); or features (S, A, d) or (S, d) (collected
-/// as state rewards are) with weights (n, d), repeated rows merged into one candidate (their
-/// prior probabilities summed, `samples_note` saying so), as a domain file's samples are. start: a state (default 0) or a distribution
+/// as state rewards are) with weights (n, d); without names, repeated rows are merged into one
+/// candidate (their prior probabilities summed, `samples_note` saying so), as a domain file's
+/// samples are. start: a state (default 0) or a distribution
 /// (S,). terminal: states or a mask (S,). gamma: discounted; horizon: H decisions, states
 /// unrolled to t * S + s; neither: episodic. prior: (n,) summing to 1 (default uniform).
 /// names: the candidates' names (unique); actions: the actions' names. grid: (width,
@@ -123,8 +124,18 @@ impl Model {
         let prior = prior.map(|p| belief_from(p, "prior")).transpose()?;
         // Repeated weight vectors (posterior samples) are merged, their probabilities summed, as
         // a domain file's [samples] merges them: (the rows kept, the rows given).
+        // Only rows the model can take (finite, one weight per feature) and that are not named:
+        // named rows are candidates as given, and errors name the rows as given.
+        let d = features.as_ref().and_then(|f| f.shape.last().copied());
+        let mergeable = |w: &crate::arrays::Array<f64>| {
+            names.is_none()
+                && w.shape.len() == 2
+                && w.shape[0] >= 1
+                && Some(w.shape[1]) == d
+                && w.data.iter().all(|x| x.is_finite())
+        };
         let (weights, prior, merged) = match (weights, prior) {
-            (Some(w), p) if w.shape.len() == 2 && w.shape[1] >= 1 && w.shape[0] >= 1 => {
+            (Some(w), p) if mergeable(&w) => {
                 let (rows, d) = (w.shape[0], w.shape[1]);
                 let mass = match &p {
                     Some(b) if b.len() != rows => {
@@ -175,13 +186,9 @@ impl Model {
         };
         let model = RewardUncertainMdp::from_set(mdp, set, prior).map_err(py_err)?;
         let mut domain = Domain::new(model).with_name(name);
-        let names = match (&merged, names) {
-            (Some((_, rows)), Some(names)) if names.len() != *rows => {
-                return Err(invalid(format!("names: {} names for {rows} rows of weights", names.len())));
-            }
-            (Some((kept, _)), Some(names)) => Some(kept.iter().map(|&i| names[i].clone()).collect()),
-            (Some((kept, _)), None) => Some(kept.iter().map(|i| format!("candidate {i}")).collect()),
-            (None, names) => names,
+        let names = match &merged {
+            Some((kept, _)) => Some(kept.iter().map(|i| format!("candidate {i}")).collect()),
+            None => names,
         };
         if let Some(names) = names {
             domain = domain.with_candidate_names(names).map_err(|e| invalid(format!("names: {e}")))?;

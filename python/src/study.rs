@@ -55,11 +55,12 @@ impl Study {
 
 /// The study of `model` (see `evoi.study`): whole; with `shard=(i, n)`, shard i of n only, as
 /// the text of the file `evoi simulate --shard i/n` writes; with `merge=[texts]`, the study
-/// merged from all its shards' texts.
+/// merged from all its shards' texts; with `check=True`, only checks the options (and the
+/// shard) and returns None.
 #[pyfunction]
 #[pyo3(name = "_study", signature = (model, k, methods=None, *, rounds=None, seeds=None, seed=None, truths=None,
     beta=None, about_equal=None, length=None, samples=None, starts=None, backend=None, time_limit=None,
-    budget=None, interval=None, threads=None, shard=None, merge=None))]
+    budget=None, interval=None, threads=None, shard=None, merge=None, check=false))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_study<'py>(
     py: Python<'py>,
@@ -82,6 +83,7 @@ pub(crate) fn run_study<'py>(
     threads: Option<usize>,
     shard: Option<(usize, usize)>,
     merge: Option<Vec<String>>,
+    check: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget };
     // Python's keywords over the library's defaults (those of `evoi simulate`).
@@ -100,8 +102,15 @@ pub(crate) fn run_study<'py>(
     let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |t| t.get()));
     let domain = &model.domain;
     let key = evoi_study::study_key(domain.model().digest(), &options);
-    if let Some((i, n)) = shard {
-        let shard = Shard::new(i, n).map_err(py_err)?;
+    if shard.is_some() && merge.is_some() {
+        return Err(invalid("shard and merge: one or the other"));
+    }
+    let shard = shard.map(|(i, n)| Shard::new(i, n)).transpose().map_err(py_err)?;
+    if check {
+        options.check(domain.model().num_candidates(), threads).map_err(py_err)?;
+        return Ok(py.None().into_bound(py));
+    }
+    if let Some(shard) = shard {
         let rows = py
             .detach(|| evoi_study::simulate_shard(domain, &options, shard, threads, &|| ()))
             .map_err(py_err)?;

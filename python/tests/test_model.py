@@ -280,11 +280,13 @@ def test_repeated_weight_rows_merge_and_change_no_number():
         np.testing.assert_allclose(
             evoi.posterior(thrice.prior, q3.responses, 0), evoi.posterior(once.prior, q1.responses, 0), rtol=1e-12
         )
-    # Names are given per row; a merged candidate keeps its first row's.
+    # Named rows are candidates as given, repeats and all.
     named = evoi.Model(p, features=features, weights=weights[[0, 1, 0]], names=["a", "b", "c"], gamma=0.9)
-    assert named.candidate_names == ["a", "b"]
-    np.testing.assert_allclose(named.prior, [2 / 3, 1 / 3], rtol=1e-12)
-    with pytest.raises(evoi.InvalidInputError, match="2 names for 3 rows"):
-        evoi.Model(p, features=features, weights=weights[[0, 1, 0]], names=["a", "b"], gamma=0.9)
+    assert named.candidate_names == ["a", "b", "c"] and named.samples_read is None
+    # A bad weight is named by its row as given, not as merged.
+    bad = weights[[0, 1, 0, 2]].copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(evoi.InvalidInputError, match="weight 1 of candidate 3: NaN"):
+        evoi.Model(p, features=features, weights=bad, gamma=0.9)
     with pytest.raises(evoi.InvalidInputError, match="prior: 2 probabilities for 3 rows"):
         evoi.Model(p, features=features, weights=weights[[0, 1, 0]], prior=[0.5, 0.5], gamma=0.9)

@@ -95,6 +95,41 @@ def test_a_shard_of_another_model_or_a_missing_one_is_refused():
         evoi.study(str(ROCK), 2, client=Inline(), tasks=0)
 
 
+class Recording(Inline):
+    """An inline client that counts the tasks sent to it."""
+
+    def __init__(self):
+        super().__init__()
+        self.sent = 0
+
+    def submit(self, function, model, *args):
+        self.sent += 1
+        return super().submit(function, model, *args)
+
+
+def test_options_are_checked_here_before_any_task_is_sent(single):
+    for bad, match in [
+        (dict(OPTIONS, methods=["greedy", "greedy"]), "method greedy is named twice"),
+        (dict(OPTIONS, truths=[0, 0]), "candidate 0 is named twice as the truth"),
+        (dict(OPTIONS, seeds=0), "at least one method, one truth, one seed"),
+        (dict(OPTIONS, methods=["no-such-method"]), "no-such-method"),
+    ]:
+        client = Recording()
+        with pytest.raises(evoi.InvalidInputError, match=match):
+            evoi.study(str(ROCK), 2, client=client, tasks=2, **bad)
+        assert client.sent == 0, bad
+        with pytest.raises(evoi.InvalidInputError, match=match):
+            evoi.study(str(ROCK), 2, **bad)
+    with pytest.raises(evoi.InvalidInputError, match="shard 1/2000000"):
+        evoi.study(str(ROCK), 2, client=Recording(), tasks=2_000_000, **OPTIONS)
+    with pytest.raises(ValueError, match="only with a client"):
+        evoi.study(str(ROCK), 2, tasks=2, **OPTIONS)
+    # The command line's comma-separated methods, and a numpy integer of tasks, are taken.
+    np = pytest.importorskip("numpy")
+    comma = dict(OPTIONS, methods="greedy,random")
+    assert texts(evoi.study(str(ROCK), 2, client=Inline(), tasks=np.int64(2), **comma)) == texts(single)
+
+
 def test_a_process_pool_runs_a_generator_built_model():
     rock = functools.partial(evoi.rock, candidates=4, seed=7)
     context = multiprocessing.get_context("spawn")

@@ -52,8 +52,19 @@ impl SimulateOptions {
     }
 
     /// Checks, before anything is allocated, that the options describe a study of a model of
-    /// `n` candidates within the size limits, run on `threads` threads.
-    pub(crate) fn check(&self, n: usize, threads: usize) -> Result<(), StudyError> {
+    /// `n` candidates within the size limits, run on `threads` threads. A method or truth named
+    /// twice is refused: its sessions would count twice as independent units.
+    pub fn check(&self, n: usize, threads: usize) -> Result<(), StudyError> {
+        let mut methods = self.methods.clone();
+        methods.sort_by_key(|m| m.name());
+        if let Some(w) = methods.windows(2).find(|w| w[0] == w[1]) {
+            return Err(StudyError::Options(format!("method {} is named twice", w[0].name())));
+        }
+        let mut truths = self.truths.clone();
+        truths.sort_unstable();
+        if let Some(w) = truths.windows(2).find(|w| w[0] == w[1]) {
+            return Err(StudyError::Options(format!("candidate {} is named twice as the truth", w[0])));
+        }
         if let Some(&t) = self.truths.iter().find(|&&t| t >= n) {
             return Err(StudyError::Options(format!(
                 "candidate {t} is the truth, but the domain has {n} candidates (0-based)"

@@ -158,14 +158,11 @@ pub fn merge_shards(
     if files.is_empty() {
         return Err(StudyError::Options(format!("--merge: no shard-I-of-N.csv files in {dirs:?}")));
     }
-    let texts = files
-        .iter()
-        .map(|path| {
-            Ok((path.display().to_string(), std::fs::read_to_string(path).map_err(|e| io_error(path, e))?))
-        })
-        .collect::<Result<Vec<_>, StudyError>>()?;
-    let texts: Vec<(&str, &str)> = texts.iter().map(|(l, t)| (l.as_str(), t.as_str())).collect();
-    merge_shard_texts(&texts, key, options, candidates)
+    // One file read at a time: only its text is held beside the rows parsed so far.
+    let texts = files.iter().map(|path| {
+        Ok((path.display().to_string(), std::fs::read_to_string(path).map_err(|e| io_error(path, e))?))
+    });
+    merge(texts, key, options)
 }
 
 /// [`merge_shards`] of shard files already read: `(label, text)` pairs, the label (a path, or
@@ -177,21 +174,33 @@ pub fn merge_shard_texts(
     candidates: usize,
 ) -> Result<Vec<SimulatedRound>, StudyError> {
     options.check(candidates, 1)?;
-    if shards_given.is_empty() {
-        return Err(StudyError::Options("--merge: no shards given".into()));
-    }
+    merge(shards_given.iter().map(|&(label, text)| Ok((label.to_string(), text))), key, options)
+}
+
+/// The merge of the shards whose `(label, text)` `texts` yields in turn, for checked `options`.
+fn merge<T: AsRef<str>>(
+    texts: impl Iterator<Item = Result<(String, T), StudyError>>,
+    key: &str,
+    options: &SimulateOptions,
+) -> Result<Vec<SimulatedRound>, StudyError> {
     let sessions = sessions_of(options);
-    let mut shards: Vec<(Shard, &str)> = Vec::new();
+    let mut shards: Vec<(Shard, String)> = Vec::new();
     let mut jobs: Vec<Option<Vec<SimulatedRound>>> = vec![None; sessions.len()];
-    for &(label, text) in shards_given {
-        let (shard, rows) = header(label, text, key)?;
+    for item in texts {
+        let (label, text) = item?;
+        let (shard, rows) = header(&label, text.as_ref(), key)?;
         if let Some((other, first)) = shards.iter().find(|(s, _)| s.count != shard.count || *s == shard) {
-            return Err(bad(label, format!("shard {shard}, but {first} is shard {other} of the same study")));
+            return Err(bad(
+                &label,
+                format!("shard {shard}, but {first} is shard {other} of the same study"),
+            ));
         }
-        read_rows(label, rows, shard, (&sessions, options.session.rounds), &mut jobs)?;
+        read_rows(&label, rows, shard, (&sessions, options.session.rounds), &mut jobs)?;
         shards.push((shard, label));
     }
-    let n = shards[0].0.count;
+    let Some(n) = shards.first().map(|(s, _)| s.count) else {
+        return Err(StudyError::Options("--merge: no shards given".into()));
+    };
     if shards.len() != n {
         let have: Vec<usize> = shards.iter().map(|(s, _)| s.number()).collect();
         let missing: Vec<usize> = (1..=n).filter(|i| !have.contains(i)).collect();
