@@ -163,7 +163,10 @@ impl Classify for DrivingError {
 impl Classify for evoi_study::StudyError {
     fn kind(&self) -> Kind {
         match self {
-            evoi_study::StudyError::Session { error, .. } => error.kind(),
+            evoi_study::StudyError::Session { error, .. } | evoi_study::StudyError::Model(error) => {
+                error.kind()
+            }
+            evoi_study::StudyError::TooLarge(_) => Kind::Limit,
             _ => Kind::Input,
         }
     }

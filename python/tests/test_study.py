@@ -122,6 +122,8 @@ def test_options_are_checked_here_before_any_task_is_sent(single):
             evoi.study(str(ROCK), 2, **bad)
     with pytest.raises(evoi.InvalidInputError, match="shard 1/2000000"):
         evoi.study(str(ROCK), 2, client=Recording(), tasks=2_000_000, **OPTIONS)
+    with pytest.raises(evoi.LimitError, match="at most 10000000"):
+        evoi.study(str(ROCK), 2, client=Recording(), tasks=2, **dict(OPTIONS, seeds=10**6))
     with pytest.raises(ValueError, match="only with a client"):
         evoi.study(str(ROCK), 2, tasks=2, **OPTIONS)
     # The command line's comma-separated methods, and a numpy integer of tasks, are taken.

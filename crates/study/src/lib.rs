@@ -54,9 +54,15 @@ use evoi_methods::Method;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum StudyError {
-    /// Options that describe no study, or too large a one.
+    /// Options that describe no study.
     #[error("{0}")]
     Options(String),
+    /// A study past the size limits ([`MAX_SESSIONS`], [`MAX_ROWS`], [`MAX_THREADS`]).
+    #[error("{0}")]
+    TooLarge(String),
+    /// The model's candidates could not be solved before the sessions.
+    #[error("{0}")]
+    Model(Box<evoi_session::SessionError>),
     /// A session failed.
     #[error("{method}, candidate {truth}, seed {seed}: {error}")]
     Session {
@@ -90,6 +96,6 @@ pub enum StudyError {
 
 impl From<evoi_session::SessionError> for StudyError {
     fn from(e: evoi_session::SessionError) -> Self {
-        StudyError::Options(e.to_string())
+        StudyError::Model(Box::new(e))
     }
 }

@@ -77,13 +77,13 @@ impl SimulateOptions {
         }
         let sessions = self.sessions();
         if sessions > MAX_SESSIONS as u128 || !(1..=MAX_THREADS).contains(&threads) {
-            return Err(StudyError::Options(format!(
+            return Err(StudyError::TooLarge(format!(
                 "{sessions} sessions on {threads} threads: at most {MAX_SESSIONS} sessions, 1 to {MAX_THREADS} threads"
             )));
         }
         let rows = sessions * (self.session.rounds as u128 + 1);
         if rows > MAX_ROWS as u128 {
-            return Err(StudyError::Options(format!(
+            return Err(StudyError::TooLarge(format!(
                 "{sessions} sessions of {} rounds make {rows} rows: at most {MAX_ROWS} (fewer seeds, truths, methods or rounds)",
                 self.session.rounds
             )));
