@@ -29,6 +29,7 @@ mod digest;
 mod draw;
 mod error;
 mod metrics;
+mod optima;
 mod response;
 mod shown;
 mod uncertain;
@@ -41,9 +42,10 @@ pub use evoi_mdp::weighted_index;
 pub use metrics::{
     conditional_entropy, epu, eus, eus_noiseless, evoi, posterior, posteriors, response_probabilities,
 };
+pub use optima::CandidateOptima;
 pub use response::{OperatorModel, Rationality, ResponseModel, best_option, boltzmann_row};
 pub use shown::significant;
-pub use uncertain::{CandidateOptima, Planner, RewardUncertainMdp, ValueMatrix};
+pub use uncertain::{Planner, RewardUncertainMdp, ValueMatrix};
 
 use evoi_mdp::Policy;
 

@@ -1,0 +1,196 @@
+//! Each candidate's own optimum, solved once per model: the distinct optimal policies, each
+//! candidate's value range, and the values of every distinct optimum.
+
+use rayon::prelude::*;
+
+use evoi_mdp::{Occupancy, Policy, RewardSet, occupancy_into};
+
+use crate::{Planner, QueryError, RewardUncertainMdp};
+
+/// Below this many candidate-pair products, [`CandidateOptima`] are solved on the calling thread.
+const PARALLEL_WORK: usize = 1 << 16;
+
+/// Candidates whose optima [`CandidateOptima`] solves before merging them into the distinct ones.
+const SOLVE_BLOCK: usize = 4096;
+
+/// How [`CandidateOptima`] keeps the values of its distinct optima.
+#[derive(Debug, Clone)]
+enum DistinctValues {
+    /// `t[i * n + r]` = V_r of the distinct optimum i: 8 n d bytes for d distinct optima.
+    Table(Vec<f64>),
+    /// Linear rewards: each optimum's feature expectations (`expectations[i * f..]`, f
+    /// features), its values recomputed as W mu when asked for.
+    Linear { rewards: RewardSet, expectations: Vec<f64> },
+}
+
+/// Each candidate's own optimal policy, the range of its value over all policies, and the value
+/// of every distinct candidate optimum under every candidate. Built once per model
+/// ([`RewardUncertainMdp::candidate_optima`]): 2n exact solves and one evaluation per distinct
+/// optimum, in parallel. Dense rewards keep a value table of 8 n d bytes for d distinct optima;
+/// linear rewards keep d feature expectations per optimum and recompute values when asked.
+#[derive(Debug, Clone)]
+pub struct CandidateOptima {
+    n: usize,
+    /// The distinct optimal policies, in order of their first candidate.
+    distinct: Vec<Policy>,
+    /// `optimum[r]`: the index in `distinct` of candidate r's optimal policy.
+    optimum: Vec<usize>,
+    max: Vec<f64>,
+    min: Vec<f64>,
+    /// V_r of each distinct optimum, for every r.
+    values: DistinctValues,
+    /// `steps[i]`: the distinct optimum i's expected steps from the start.
+    steps: Vec<f64>,
+}
+
+impl CandidateOptima {
+    pub(crate) fn build(model: &RewardUncertainMdp) -> Result<Self, QueryError> {
+        let n = model.num_candidates();
+        // Each policy's hash is computed with its solve, on the pool.
+        let solve = |planner: &mut Planner<'_>, r: usize| -> Result<(Policy, u64, f64, f64), QueryError> {
+            let min = -planner.solve_one(r, -1.0)?;
+            let max = planner.solve_one(r, 1.0)?;
+            let policy = planner.solution().policy.clone();
+            let hash = std::hash::BuildHasher::hash_one(
+                &std::hash::BuildHasherDefault::<std::hash::DefaultHasher>::default(),
+                &policy,
+            );
+            Ok((policy, hash, max, min))
+        };
+        // Small models are solved on this thread: handing them to the pool costs more than the
+        // solves (results are the same either way).
+        let parallel = n * model.mdp().num_pairs() >= PARALLEL_WORK;
+        let mut out = Self {
+            n,
+            distinct: Vec::new(),
+            optimum: Vec::with_capacity(n),
+            max: Vec::with_capacity(n),
+            min: Vec::with_capacity(n),
+            values: DistinctValues::Table(Vec::new()),
+            steps: Vec::new(),
+        };
+        // Solved a block at a time and merged in candidate order, so that only one block's
+        // policies are held beside the distinct ones (not n policies at 10^6 candidates).
+        // `index`: the distinct policies of each hash.
+        let mut index: std::collections::HashMap<u64, Vec<usize>> = std::collections::HashMap::new();
+        // The calling thread's planner, made on the first block it solves.
+        let mut planner: Option<Planner<'_>> = None;
+        for block in (0..n).step_by(SOLVE_BLOCK) {
+            let block = block..(block + SOLVE_BLOCK).min(n);
+            let solved = if parallel {
+                block
+                    .into_par_iter()
+                    .map_init(|| Planner::new(model), |planner, r| solve(planner, r))
+                    .collect::<Result<Vec<_>, _>>()?
+            } else {
+                let planner = planner.get_or_insert_with(|| Planner::new(model));
+                block.map(|r| solve(planner, r)).collect::<Result<Vec<_>, _>>()?
+            };
+            for (policy, hash, max, min) in solved {
+                let same = index.entry(hash).or_default();
+                let i = match same.iter().find(|&&i| out.distinct[i] == policy) {
+                    Some(&i) => i,
+                    None => {
+                        same.push(out.distinct.len());
+                        out.distinct.push(policy);
+                        out.distinct.len() - 1
+                    }
+                };
+                out.optimum.push(i);
+                out.max.push(max);
+                out.min.push(min);
+            }
+        }
+        // Linear rewards keep each optimum's d feature expectations, not its n values.
+        let evaluate = |x: &mut Occupancy, policy: &Policy| -> Result<(Vec<f64>, f64), QueryError> {
+            occupancy_into(model.mdp(), policy, x)?;
+            let values = match model.rewards().expectations(x)? {
+                Some(mu) => mu,
+                None => model.rewards().values(x)?,
+            };
+            Ok((values, x.values().iter().sum()))
+        };
+        let rows = if parallel {
+            out.distinct.par_iter().map_init(Occupancy::empty, evaluate).collect::<Result<Vec<_>, _>>()?
+        } else {
+            let mut x = Occupancy::empty();
+            out.distinct.iter().map(|p| evaluate(&mut x, p)).collect::<Result<Vec<_>, _>>()?
+        };
+        let linear = model.rewards().linear_parts().is_some();
+        let mut table = Vec::with_capacity(rows.len() * rows.first().map_or(0, |r| r.0.len()));
+        for (values, steps) in rows {
+            table.extend(values);
+            out.steps.push(steps);
+        }
+        out.values = if linear {
+            DistinctValues::Linear { rewards: model.rewards().clone(), expectations: table }
+        } else {
+            DistinctValues::Table(table)
+        };
+        Ok(out)
+    }
+
+    /// pi*_r: the policy optimal for candidate r alone (ties to the lowest action).
+    pub fn policy(&self, r: usize) -> &Policy {
+        &self.distinct[self.optimum[r]]
+    }
+
+    /// The index in [`CandidateOptima::distinct_policies`] of candidate r's optimal policy.
+    pub fn distinct_of(&self, r: usize) -> usize {
+        self.optimum[r]
+    }
+
+    /// The distinct optimal policies, in order of the first candidate they are optimal for.
+    pub fn distinct_policies(&self) -> &[Policy] {
+        &self.distinct
+    }
+
+    /// V*_r = max over policies of V_r^pi, for every r.
+    pub fn max_values(&self) -> &[f64] {
+        &self.max
+    }
+
+    /// min over policies of V_r^pi, for every r.
+    pub fn min_values(&self) -> &[f64] {
+        &self.min
+    }
+
+    /// The expected number of steps of the distinct optimum `i` from the start distribution
+    /// (its occupancy's total: discounted for a discounted model).
+    pub fn expected_steps(&self, i: usize) -> f64 {
+        self.steps[i]
+    }
+
+    /// The candidate whose optimum takes the most expected steps (the first such), with them.
+    pub fn longest_optimum(&self) -> (usize, f64) {
+        (0..self.n).fold((0, f64::NEG_INFINITY), |best, r| {
+            let steps = self.steps[self.optimum[r]];
+            if steps > best.1 { (r, steps) } else { best }
+        })
+    }
+
+    /// V_r of the distinct optimum `i` ([`CandidateOptima::distinct_policies`]) for every r:
+    /// read from the table, or for linear rewards computed from its feature expectations (the
+    /// same bits as [`RewardUncertainMdp::values`] of the policy).
+    pub fn values_of_distinct(&self, i: usize) -> Result<std::borrow::Cow<'_, [f64]>, QueryError> {
+        Ok(match &self.values {
+            DistinctValues::Table(t) => std::borrow::Cow::Borrowed(&t[i * self.n..(i + 1) * self.n]),
+            DistinctValues::Linear { rewards, expectations } => {
+                let d = expectations.len() / self.distinct.len().max(1);
+                std::borrow::Cow::Owned(rewards.values_of_expectations(&expectations[i * d..(i + 1) * d])?)
+            }
+        })
+    }
+
+    /// The scale of the candidates' values: max over r of |V*_r| and |min_r|, the unit of every
+    /// relative tolerance on values (0 only when every candidate's reward is 0).
+    pub fn value_scale(&self) -> f64 {
+        self.max.iter().chain(&self.min).fold(0.0_f64, |m, v| m.max(v.abs()))
+    }
+
+    /// `x`, or 0 when it is within rounding of 0 (1e-12 of the value scale): how a quantity
+    /// that exact arithmetic keeps at or above 0 (a regret, an EVOI) is shown to a person.
+    pub fn shown(&self, x: f64) -> f64 {
+        if x.abs() <= 1e-12 * self.value_scale() { 0.0 } else { x }
+    }
+}
