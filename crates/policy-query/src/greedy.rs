@@ -29,6 +29,7 @@ use rayon::prelude::*;
 
 use crate::ascent::{Search, gain_of};
 use crate::bounds::{StepBounds, cheap_bound, step_bounds, submodular_bound};
+use crate::dual::table_dual_bound;
 use crate::milp::milp_step;
 use crate::optimal::best_partition;
 use crate::subsets::{SubsetTable, subset_policy};
@@ -189,15 +190,7 @@ fn run(
     // every candidate's optimum and range.
     let optima = if table.is_some() { None } else { Some(model.candidate_optima()?) };
     let (max_values, scales) = match (table, optima) {
-        (Some(t), _) => {
-            let mut scales = vec![0.0_f64; n];
-            for z in t.sets() {
-                for (m, v) in scales.iter_mut().zip(t.values_of_mask(z.to_mask().unwrap_or(0))) {
-                    *m = m.max(v.abs());
-                }
-            }
-            ((0..n).map(|r| t.values_of_mask(1 << r)[r]).collect::<Vec<f64>>(), scales)
-        }
+        (Some(t), _) => t.ranges(),
         (None, Some(o)) => (o.max_values().to_vec(), candidate_scales(o)),
         (None, None) => unreachable!("optima are solved when there is no table"),
     };
@@ -234,7 +227,7 @@ fn run(
         let best = best_values(&s.columns, n);
         let (bounds, lp_policy, scores) = match (table, s.optima) {
             (Some(t), _) => {
-                let scores = enumeration_scores(t, &best);
+                let scores = t.scores(&best);
                 let top = scores.iter().copied().fold(0.0, f64::max);
                 let cheap = cheap_bound(w, &s.max_values, &best);
                 (StepBounds { cheap, lp: None, milp: None, exact: Some(top) }, None, scores)
@@ -298,27 +291,17 @@ fn run(
         || backend == GreedyBackend::Enumeration;
     query.bound = exact.then(|| greedy_bound(s.steps.len()));
     // With the subset table at hand and the partition DP cheap, the bound is the optimal
-    // query's EUS itself: exact.
+    // query's EUS itself: exact. Past the DP's budget, the set-partition dual priced by the
+    // table (`dual.rs`).
     let bound = match table {
         Some(t) if exact_bound_runs(t.num_candidates(), k.get()) => {
             s.query_bound.min(best_partition(t, k.get()).0)
         }
-        _ => s.query_bound,
+        Some(t) => s.query_bound.min(table_dual_bound(t, k, &s.columns)?),
+        None => s.query_bound,
     };
     query.epu_upper_bound = Some(bound.max(query.epu));
     Ok(GreedyQuery { query, steps: s.steps, choice, ascent_solves: search.solves })
-}
-
-/// f(Z) - sum_{r in Z} psi_r b_r for every non-empty Z, by mask - 1.
-fn enumeration_scores(table: &SubsetTable, best: &[f64]) -> Vec<f64> {
-    let n = table.num_candidates();
-    let w = table.weights();
-    (1..=table.full_mask())
-        .map(|z| {
-            table.f_all()[z as usize]
-                - (0..n).filter(|r| z >> r & 1 == 1).map(|r| w[r] * best[r]).sum::<f64>()
-        })
-        .collect()
 }
 
 fn enumeration_step(

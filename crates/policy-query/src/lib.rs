@@ -37,6 +37,7 @@
 mod ascent;
 mod best_known;
 mod bounds;
+mod dual;
 mod error;
 mod greedy;
 mod iteration;
@@ -49,6 +50,7 @@ mod tolerance;
 pub use ascent::{Flips, local_ascent};
 pub use best_known::{BestKnownQuery, best_known};
 pub use bounds::{StepBounds, relative_gap, submodular_bound};
+pub use dual::table_dual_bound;
 pub use error::PolicyQueryError;
 pub use evoi_query::CandidateSet;
 pub use greedy::{

@@ -179,6 +179,33 @@ impl SubsetTable {
         &self.f
     }
 
+    /// f(Z) - sum_{r in Z} psi_r b_r for every non-empty Z (by mask - 1), against the baseline
+    /// `best`: the gain of pi_Z's block over b. In O(2^n): each sum is that of Z without its
+    /// highest member plus that member's term (so the terms add in increasing order of r, as
+    /// a plain sum over Z would add them).
+    pub(crate) fn scores(&self, best: &[f64]) -> Vec<f64> {
+        let w = &self.weights;
+        let full = self.full_mask() as usize;
+        let mut sums = vec![0.0; full + 1];
+        for z in 1..=full {
+            let high = z.ilog2() as usize;
+            sums[z] = sums[z ^ 1 << high] + w[high] * best[high];
+        }
+        (1..=full).map(|z| self.f[z] - sums[z]).collect()
+    }
+
+    /// V*_r (the singletons' values) and each candidate's value scale (max over the table's
+    /// policies of |V_r|).
+    pub(crate) fn ranges(&self) -> (Vec<f64>, Vec<f64>) {
+        let mut scales = vec![0.0_f64; self.n];
+        for z in 1..=self.full_mask() {
+            for (m, v) in scales.iter_mut().zip(self.values_of_mask(z)) {
+                *m = m.max(v.abs());
+            }
+        }
+        ((0..self.n).map(|r| self.values_of_mask(1 << r)[r]).collect(), scales)
+    }
+
     /// The set of a table mask.
     pub(crate) fn set_of(&self, mask: u64) -> CandidateSet {
         CandidateSet::from_fn(self.n, |r| mask >> r & 1 == 1)

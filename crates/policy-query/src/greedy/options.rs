@@ -122,7 +122,9 @@ impl GreedyBackend {
     /// ([`SECONDS_PER_UNIT`] each): [`crate::enumeration_work`] for the enumeration (a solve
     /// and an evaluation per subset) plus, where it runs, the partition program that makes its
     /// bound exact ([`SECONDS_PER_PARTITION_STEP`] a step), and 3 n (k - 1) (pairs + n) for the
-    /// ascent (its starts and one flip pass per step).
+    /// ascent (its starts and one flip pass per step). Past the partition program's budget the
+    /// enumeration's bound is the set-partition dual ([`crate::table_dual_bound`]), not counted:
+    /// it took 0.05 to 0.13 s at n = 20 on the paper's grid, where the table took 4 s.
     pub fn choose(self, model: &RewardUncertainMdp, k: usize, budget: ExactBudget) -> BackendChoice {
         let named = |backend: GreedyBackend| BackendChoice {
             backend,

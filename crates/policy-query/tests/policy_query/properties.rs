@@ -1,8 +1,10 @@
 //! Cross-checks on seeded random instances: the MILP against subset enumeration, the partition
-//! DP against brute force, the greedy bound, and the order optimal >= greedy-qi >= greedy.
+//! DP against brute force, the greedy bound, the set-partition dual bound, and the order
+//! optimal >= greedy-qi >= greedy.
 
 use evoi_policy_query::{
-    GreedyBackend, GreedyOptions, SubsetTable, greedy, greedy_bound, optimal, query_iteration, sampling,
+    GreedyBackend, GreedyOptions, SubsetTable, best_partition, greedy, greedy_bound, optimal,
+    query_iteration, sampling, table_dual_bound,
 };
 use evoi_query::{QuerySize, RewardUncertainMdp, ValueMatrix, eus_noiseless};
 use proptest::prelude::*;
@@ -64,6 +66,32 @@ proptest! {
         prop_assert!((opt.eus - best).abs() < 1e-9 * best.abs().max(1.0), "DP {} vs brute force {}", opt.eus, best);
         prop_assert!((opt.query.eus - opt.eus).abs() < 1e-9 * best.abs().max(1.0));
         prop_assert!((opt.query.epu - opt.query.eus).abs() < 1e-9 * best.abs().max(1.0), "EPU = EUS at the optimum");
+    }
+
+    #[test]
+    fn the_table_dual_bound_lies_between_the_optimum_and_the_submodular_bound(seed in any::<u64>()) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = rng.random_range(2..=8);
+        let states = rng.random_range(4..16);
+        let model = random_model(&mut rng, n, states);
+        let k = QuerySize::new(rng.random_range(2..=4usize).min(n), n).unwrap();
+        let table = SubsetTable::build(&model, model.prior()).unwrap();
+        let optimum = best_partition(&table, k.get()).0;
+        let g = greedy(&model, model.prior(), k, &GreedyOptions { backend: GreedyBackend::Enumeration, ..Default::default() }).unwrap();
+        let columns: Vec<Vec<f64>> = g.query.policies.iter().map(|p| model.values(p).unwrap()).collect();
+        // The submodular bound at the greedy query, from its exact step gain U (brute force
+        // over the table's sets, each pi_Z's gain over the query's best values).
+        let w = table.weights();
+        let best: Vec<f64> = (0..n).map(|r| columns.iter().map(|c| c[r]).fold(f64::NEG_INFINITY, f64::max)).collect();
+        let gain = |v: &[f64]| -> f64 { (0..n).map(|r| w[r] * (v[r] - best[r]).max(0.0)).sum() };
+        let step = table.sets().map(|z| gain(table.values(&z).unwrap())).fold(0.0, f64::max);
+        let submodular = g.query.eus + k.get() as f64 * step;
+        let dual = table_dual_bound(&table, k, &columns).unwrap();
+        let tol = 1e-9 * optimum.abs().max(submodular.abs()).max(1.0);
+        prop_assert!(dual >= optimum - tol, "dual {} below the optimum {}", dual, optimum);
+        prop_assert!(dual <= submodular + tol, "dual {} above the submodular bound {}", dual, submodular);
+        // From no query at all the bound still holds.
+        prop_assert!(table_dual_bound(&table, k, &[]).unwrap() >= optimum - tol);
     }
 
     #[test]
