@@ -500,7 +500,7 @@ impl Model {
         let m = self.model();
         let r = index(r, m.num_candidates(), "candidate")?;
         let optima = py.detach(|| m.candidate_optima()).map_err(py_err)?;
-        Ok(policy_array(py, optima.policy(r)))
+        Ok(policy_array(py, &optima.policy(r)))
     }
 }
 

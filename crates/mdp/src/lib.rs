@@ -29,6 +29,7 @@ mod features;
 mod ids;
 mod lp;
 mod model;
+mod pack;
 mod policy;
 mod reward;
 mod trajectory;
@@ -47,6 +48,7 @@ pub use lp::{OccupancyColumns, policy_from_occupancy};
 pub use model::{
     Criterion, HorizonLayout, MAX_PAIRS, MAX_TRANSITIONS, Mdp, MdpBuilder, PROBABILITY_TOLERANCE, check_size,
 };
+pub use pack::PolicyPack;
 pub use policy::{Policy, PolicyRef, StochasticPolicy};
 pub use reward::{MAX_REWARD, MAX_REWARD_ENTRIES, Reward, RewardSet, arrival_values, check_reward_size};
 pub use trajectory::{

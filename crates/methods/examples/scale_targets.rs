@@ -49,7 +49,7 @@ fn main() {
         });
         timed("values of a policy under all candidates", || model.values(&policy).expect("values"));
         timed("candidate optima", || model.candidate_optima().map(|_| ()).expect("optima"));
-        println!("  distinct optima {}", model.candidate_optima().expect("optima").distinct_policies().len());
+        println!("  distinct optima {}", model.candidate_optima().expect("optima").num_distinct());
         let runner = Runner::new(model, Some(&inst.geometry), MethodOptions::default());
         let k = 4;
         let r = timed("greedy k = 4", || runner.run(Method::Greedy, model.prior(), k, 0).expect("greedy"));

@@ -371,7 +371,7 @@ fn ascent_step(
     // O(n + D log D) for D distinct optima), the belief's optimum (the first column), the query's policies so far, and
     // the policy of the LP bound.
     let optima = s.optima.expect("the ascent solves the optima");
-    let distinct = optima.distinct_policies().len();
+    let distinct = optima.num_distinct();
     let mut chosen: Vec<usize> = (0..distinct).collect();
     if distinct > MAX_ASCENT_STARTS {
         let w = s.belief.probabilities();

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use evoi_mdp::{Occupancy, Policy, RewardSet, occupancy_into};
+use evoi_mdp::{Occupancy, Policy, PolicyPack, RewardSet, occupancy_into};
 
 use crate::{Planner, QueryError, RewardUncertainMdp};
 
@@ -28,11 +28,13 @@ enum DistinctValues {
 /// ([`RewardUncertainMdp::candidate_optima`]): 2n exact solves and one evaluation per distinct
 /// optimum, in parallel. Dense rewards keep a value table of 8 n d bytes for d distinct optima;
 /// linear rewards keep d feature expectations per optimum and recompute values when asked.
+/// The distinct policies are kept packed ([`PolicyPack`]: 2 bits a state for 4 actions) and
+/// unpacked when asked for.
 #[derive(Debug, Clone)]
 pub struct CandidateOptima {
     n: usize,
     /// The distinct optimal policies, in order of their first candidate.
-    distinct: Vec<Policy>,
+    distinct: PolicyPack,
     /// `optimum[r]`: the index in `distinct` of candidate r's optimal policy.
     optimum: Vec<usize>,
     max: Vec<f64>,
@@ -47,22 +49,23 @@ impl CandidateOptima {
     pub(crate) fn build(model: &RewardUncertainMdp) -> Result<Self, QueryError> {
         let n = model.num_candidates();
         // Each policy's hash is computed with its solve, on the pool.
-        let solve = |planner: &mut Planner<'_>, r: usize| -> Result<(Policy, u64, f64, f64), QueryError> {
+        let pack = PolicyPack::new(model.mdp());
+        let solve = |planner: &mut Planner<'_>, r: usize| -> Result<(Vec<u64>, u64, f64, f64), QueryError> {
             let min = -planner.solve_one(r, -1.0)?;
             let max = planner.solve_one(r, 1.0)?;
-            let policy = planner.solution().policy.clone();
+            let words = pack.pack(&planner.solution().policy)?;
             let hash = std::hash::BuildHasher::hash_one(
                 &std::hash::BuildHasherDefault::<std::hash::DefaultHasher>::default(),
-                &policy,
+                &words,
             );
-            Ok((policy, hash, max, min))
+            Ok((words, hash, max, min))
         };
         // Small models are solved on this thread: handing them to the pool costs more than the
         // solves (results are the same either way).
         let parallel = n * model.mdp().num_pairs() >= PARALLEL_WORK;
         let mut out = Self {
             n,
-            distinct: Vec::new(),
+            distinct: pack.clone(),
             optimum: Vec::with_capacity(n),
             max: Vec::with_capacity(n),
             min: Vec::with_capacity(n),
@@ -86,14 +89,14 @@ impl CandidateOptima {
                 let planner = planner.get_or_insert_with(|| Planner::new(model));
                 block.map(|r| solve(planner, r)).collect::<Result<Vec<_>, _>>()?
             };
-            for (policy, hash, max, min) in solved {
+            for (words, hash, max, min) in solved {
                 let same = index.entry(hash).or_default();
-                let i = match same.iter().find(|&&i| out.distinct[i] == policy) {
+                let i = match same.iter().find(|&&i| out.distinct.packed(i) == words.as_slice()) {
                     Some(&i) => i,
                     None => {
-                        same.push(out.distinct.len());
-                        out.distinct.push(policy);
-                        out.distinct.len() - 1
+                        let i = out.distinct.push_packed(&words)?;
+                        same.push(i);
+                        i
                     }
                 };
                 out.optimum.push(i);
@@ -102,19 +105,23 @@ impl CandidateOptima {
             }
         }
         // Linear rewards keep each optimum's d feature expectations, not its n values.
-        let evaluate = |x: &mut Occupancy, policy: &Policy| -> Result<(Vec<f64>, f64), QueryError> {
-            occupancy_into(model.mdp(), policy, x)?;
+        let evaluate = |x: &mut Occupancy, i: usize| -> Result<(Vec<f64>, f64), QueryError> {
+            occupancy_into(model.mdp(), &out.distinct.get(i), x)?;
             let values = match model.rewards().expectations(x)? {
                 Some(mu) => mu,
                 None => model.rewards().values(x)?,
             };
             Ok((values, x.values().iter().sum()))
         };
+        let distinct = out.distinct.len();
         let rows = if parallel {
-            out.distinct.par_iter().map_init(Occupancy::empty, evaluate).collect::<Result<Vec<_>, _>>()?
+            (0..distinct)
+                .into_par_iter()
+                .map_init(Occupancy::empty, evaluate)
+                .collect::<Result<Vec<_>, _>>()?
         } else {
             let mut x = Occupancy::empty();
-            out.distinct.iter().map(|p| evaluate(&mut x, p)).collect::<Result<Vec<_>, _>>()?
+            (0..distinct).map(|i| evaluate(&mut x, i)).collect::<Result<Vec<_>, _>>()?
         };
         let linear = model.rewards().linear_parts().is_some();
         let mut table = Vec::with_capacity(rows.len() * rows.first().map_or(0, |r| r.0.len()));
@@ -130,19 +137,26 @@ impl CandidateOptima {
         Ok(out)
     }
 
-    /// pi*_r: the policy optimal for candidate r alone (ties to the lowest action).
-    pub fn policy(&self, r: usize) -> &Policy {
-        &self.distinct[self.optimum[r]]
+    /// pi*_r: the policy optimal for candidate r alone (ties to the lowest action), unpacked.
+    pub fn policy(&self, r: usize) -> Policy {
+        self.distinct.get(self.optimum[r])
     }
 
-    /// The index in [`CandidateOptima::distinct_policies`] of candidate r's optimal policy.
+    /// The index among the distinct optima ([`CandidateOptima::distinct_policy`]) of
+    /// candidate r's optimal policy.
     pub fn distinct_of(&self, r: usize) -> usize {
         self.optimum[r]
     }
 
-    /// The distinct optimal policies, in order of the first candidate they are optimal for.
-    pub fn distinct_policies(&self) -> &[Policy] {
-        &self.distinct
+    /// The number of distinct optimal policies.
+    pub fn num_distinct(&self) -> usize {
+        self.distinct.len()
+    }
+
+    /// The distinct optimal policy `i`, in order of the first candidate it is optimal for,
+    /// unpacked (panics for i past [`CandidateOptima::num_distinct`], as a slice index).
+    pub fn distinct_policy(&self, i: usize) -> Policy {
+        self.distinct.get(i)
     }
 
     /// V*_r = max over policies of V_r^pi, for every r.
@@ -169,7 +183,7 @@ impl CandidateOptima {
         })
     }
 
-    /// V_r of the distinct optimum `i` ([`CandidateOptima::distinct_policies`]) for every r:
+    /// V_r of the distinct optimum `i` ([`CandidateOptima::distinct_policy`]) for every r:
     /// read from the table, or for linear rewards computed from its feature expectations (the
     /// same bits as [`RewardUncertainMdp::values`] of the policy).
     pub fn values_of_distinct(&self, i: usize) -> Result<std::borrow::Cow<'_, [f64]>, QueryError> {

@@ -27,9 +27,9 @@ const MARGINAL_CACHE_ENTRIES: usize = 1 << 24;
 pub struct TrajectoryContext<'a> {
     model: &'a RewardUncertainMdp,
     distance: &'a (dyn StateDistance + Sync),
-    optimal: Vec<&'a Policy>,
-    /// The distinct optimal policies, and each candidate's index among them.
-    distinct: &'a [Policy],
+    /// The distinct optimal policies (unpacked from the model's candidate optima), and each
+    /// candidate's index among them.
+    distinct: Vec<Policy>,
     distinct_of: Vec<usize>,
     length: usize,
     operator: OperatorModel,
@@ -66,7 +66,7 @@ impl<'a> TrajectoryContext<'a> {
             return Err(TrajectoryError::Zero { what: "trajectory length" });
         }
         let optima = model.candidate_optima()?;
-        let optimal = (0..model.num_candidates()).map(|r| optima.policy(r)).collect();
+        let distinct = (0..optima.num_distinct()).map(|i| optima.distinct_policy(i)).collect();
         let distinct_of = (0..model.num_candidates()).map(|r| optima.distinct_of(r)).collect();
         let mdp = model.mdp();
         let steps = steps_to_terminal(mdp);
@@ -77,8 +77,7 @@ impl<'a> TrajectoryContext<'a> {
         Ok(Self {
             model,
             distance,
-            optimal,
-            distinct: optima.distinct_policies(),
+            distinct,
             distinct_of,
             length,
             operator,
@@ -125,9 +124,10 @@ impl<'a> TrajectoryContext<'a> {
         self.operator
     }
 
-    /// The candidates' optimal policies.
-    pub fn optimal_policies(&self) -> &[&'a Policy] {
-        &self.optimal
+    /// The candidates' optimal policies, one per candidate (each held once per distinct
+    /// policy).
+    pub fn optimal_policies(&self) -> Vec<&Policy> {
+        self.distinct_of.iter().map(|&i| &self.distinct[i]).collect()
     }
 
     /// The start states scored: among the states with at least `length` steps to every

@@ -31,7 +31,7 @@ impl Domain {
             return Ok(self);
         }
         let policy = optima.policy(r);
-        let Ok(x) = occupancy(mdp, policy) else { return Ok(self) };
+        let Ok(x) = occupancy(mdp, &policy) else { return Ok(self) };
         let pair =
             (0..x.values().len()).fold(0, |best, p| if x.values()[p] > x.values()[best] { p } else { best });
         // States are u32-indexed: a pair's state fits.

@@ -4,5 +4,6 @@
 mod backward_induction;
 mod hand_computed;
 mod linear_rewards;
+mod pack;
 mod properties;
 mod validation;

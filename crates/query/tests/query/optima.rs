@@ -2,7 +2,7 @@
 //! recomputed when asked for, and must be the same bits as evaluating each optimum directly.
 
 use evoi_mdp::{Features, RewardSet};
-use evoi_query::{Belief, RewardUncertainMdp};
+use evoi_query::{Belief, Planner, RewardUncertainMdp};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -24,12 +24,17 @@ proptest! {
         let rewards = RewardSet::linear(&mdp, features, &weights).unwrap();
         let model = RewardUncertainMdp::from_set(mdp, rewards, Belief::uniform(n).unwrap()).unwrap();
         let optima = model.candidate_optima().unwrap();
-        for (i, policy) in optima.distinct_policies().iter().enumerate() {
+        for i in 0..optima.num_distinct() {
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            prop_assert_eq!(bits(&optima.values_of_distinct(i).unwrap()), bits(&model.values(policy).unwrap()));
+            let policy = optima.distinct_policy(i);
+            prop_assert_eq!(bits(&optima.values_of_distinct(i).unwrap()), bits(&model.values(&policy).unwrap()));
         }
+        let mut planner = Planner::new(&model);
         for r in 0..n {
-            prop_assert_eq!(optima.policy(r), &optima.distinct_policies()[optima.distinct_of(r)]);
+            prop_assert_eq!(optima.policy(r), optima.distinct_policy(optima.distinct_of(r)));
+            // The policy unpacked is the one candidate r's own solve gives.
+            planner.solve_one(r, 1.0).unwrap();
+            prop_assert_eq!(&optima.policy(r), &planner.solution().policy);
         }
     }
 }
