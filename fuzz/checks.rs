@@ -77,6 +77,7 @@ pub(crate) fn json_round_trip(data: &[u8]) {
         relative_gap: None,
         evoi_upper_bound: Some(get(6)),
         certified_fraction: None,
+        criterion_value: Some(get(7)),
         steps: None,
         backend: None,
     };

@@ -120,6 +120,8 @@ pub(crate) struct QueryResult {
     /// evoi / evoi_upper_bound: the certified fraction of the best achievable EVOI (1 when no
     /// query is worth asking); never above the true fraction.
     certified_fraction: Option<f64>,
+    /// Criterion methods: the criterion's value of the query (information in nats).
+    criterion_value: Option<f64>,
     /// Greedy with every step exact: EUS >= greedy_bound * optimal EUS.
     greedy_bound: Option<f64>,
     /// Methods that build a greedy query: the backend its steps ran ("enumeration", "ascent"
@@ -186,6 +188,7 @@ impl QueryResult {
             relative_gap: r.relative_gap(),
             evoi_upper_bound: r.evoi_upper_bound(),
             certified_fraction: r.certified_fraction(),
+            criterion_value: r.criterion_value,
             greedy_bound: r.greedy_bound,
             backend: r.backend.as_ref().map(|c| c.backend.name().to_string()),
             backend_reason: r.backend.as_ref().map(|c| c.reason.clone()),

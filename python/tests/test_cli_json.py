@@ -44,6 +44,7 @@ def test_query_equals_cli_json(cli, file, method):
         "relative_gap",
         "evoi_upper_bound",
         "certified_fraction",
+        "criterion_value",
     ):
         assert getattr(got, field) == expected[field], field
     np.testing.assert_array_equal(expected["belief"], model.prior)

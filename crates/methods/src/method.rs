@@ -36,6 +36,18 @@ pub enum Method {
     Disagreement,
     /// `random`: a random trajectory query.
     Random,
+    /// `info-gain`: the policy query greedy in the information the answer carries about the
+    /// candidate ([`evoi_policy_query::Criterion::InformationGain`]).
+    InfoGain,
+    /// `volume-removal`: greedy in the belief mass an answer removes.
+    VolumeRemoval,
+    /// `max-regret`: candidate optima whose pairs' weighted regrets sum highest.
+    MaxRegret,
+    /// `thompson`: the optima of candidates drawn from the belief.
+    Thompson,
+    /// `idrl`: greedy in the information about the return difference of the two policies most
+    /// likely optimal.
+    Idrl,
 }
 
 /// Whether a method asks about policies or trajectories (written `policy` or `trajectory`).
@@ -60,7 +72,7 @@ impl Method {
 
     /// The methods listed in help texts, Python's `METHODS` and the tests: every method with a
     /// fixed name, and `sampling-N` and `sampling-pool-N` for N = 10 and 50.
-    pub const LISTED: [Method; 13] = [
+    pub const LISTED: [Method; 18] = [
         Method::Optimal,
         Method::Greedy,
         Method::GreedyMilp,
@@ -74,11 +86,16 @@ impl Method {
         Method::BeliefChange,
         Method::Disagreement,
         Method::Random,
+        Method::InfoGain,
+        Method::VolumeRemoval,
+        Method::MaxRegret,
+        Method::Thompson,
+        Method::Idrl,
     ];
 
     /// The methods whose name is fixed ([`FromStr`] reads them by it; `sampling-N` and
     /// `sampling-pool-N` are read by their prefix).
-    pub const FIXED: [Method; 9] = [
+    pub const FIXED: [Method; 14] = [
         Method::Optimal,
         Method::Greedy,
         Method::GreedyMilp,
@@ -88,11 +105,17 @@ impl Method {
         Method::BeliefChange,
         Method::Disagreement,
         Method::Random,
+        Method::InfoGain,
+        Method::VolumeRemoval,
+        Method::MaxRegret,
+        Method::Thompson,
+        Method::Idrl,
     ];
 
     /// The names accepted by [`FromStr`], for help texts.
     pub const NAMES: &'static str = "optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N (N >= 1, \
-         for example sampling-50), sampling-pool-N, query-projection, belief-change, disagreement, random";
+         for example sampling-50), sampling-pool-N, query-projection, belief-change, disagreement, random, info-gain, volume-removal, \
+         max-regret, thompson, idrl";
 
     /// The authors' Sampling baseline with 1 to [`evoi_policy_query::MAX_SAMPLING_SAMPLES`] partitions.
     pub fn sampling(samples: usize) -> Result<Self, MethodError> {
@@ -126,7 +149,26 @@ impl Method {
             Method::BeliefChange => "belief-change",
             Method::Disagreement => "disagreement",
             Method::Random => "random",
+            Method::InfoGain => "info-gain",
+            Method::VolumeRemoval => "volume-removal",
+            Method::MaxRegret => "max-regret",
+            Method::Thompson => "thompson",
+            Method::Idrl => "idrl",
         }
+    }
+
+    /// The criterion a criterion method chooses by (none for the EVOI-based methods and the
+    /// baselines).
+    pub fn criterion(&self) -> Option<evoi_policy_query::Criterion> {
+        use evoi_policy_query::Criterion;
+        Some(match self {
+            Method::InfoGain => Criterion::InformationGain,
+            Method::VolumeRemoval => Criterion::VolumeRemoval,
+            Method::MaxRegret => Criterion::MaxRegret,
+            Method::Thompson => Criterion::Thompson,
+            Method::Idrl => Criterion::ReturnDifference,
+            _ => return None,
+        })
     }
 
     /// Whether it asks about policies or trajectories.

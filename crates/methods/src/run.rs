@@ -7,8 +7,8 @@ use std::sync::OnceLock;
 use evoi_lp::SolveStatus;
 use evoi_mdp::{Policy, StateDistance};
 use evoi_policy_query::{
-    BackendChoice, CandidateSet, GreedyBackend, GreedyOptions, GreedyStep, PolicyQuery, best_known, greedy,
-    optimal, query_iteration, sampling, sampling_pool,
+    BackendChoice, CandidateSet, GreedyBackend, GreedyOptions, GreedyStep, PolicyQuery, best_known,
+    criterion_query, greedy, optimal, query_iteration, sampling, sampling_pool,
 };
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
@@ -130,6 +130,9 @@ pub struct MethodResult {
     /// Methods that build a greedy query (greedy, greedy-milp, greedy-qi, best-known, query
     /// projection): the backend its steps ran, and why.
     pub backend: Option<BackendChoice>,
+    /// Criterion methods (info-gain, volume-removal, max-regret, idrl): the criterion's value
+    /// of the query, under the operator model it was chosen for (information in nats).
+    pub criterion_value: Option<f64>,
 }
 
 impl MethodResult {
@@ -328,6 +331,13 @@ impl<'a> Runner<'a> {
             Method::BeliefChange => return self.trajectory(method, belief_change, belief, k, seed),
             Method::Disagreement => return self.trajectory(method, disagreement, belief, k, seed),
             Method::Random => return self.trajectory(method, random_query, belief, k, seed),
+            Method::InfoGain
+            | Method::VolumeRemoval
+            | Method::MaxRegret
+            | Method::Thompson
+            | Method::Idrl => {
+                return self.criterion(method, belief, k, seed);
+            }
         };
         let query = query.distinct(model, belief)?;
         let operator = self.operator_model(QueryKind::Policy)?;
@@ -356,6 +366,42 @@ impl<'a> Runner<'a> {
             statuses: query.statuses,
             projected: None,
             backend,
+            criterion_value: None,
+        })
+    }
+
+    /// A criterion method's query, scored as every policy query is.
+    fn criterion(
+        &self,
+        method: Method,
+        belief: &Belief,
+        k: QuerySize,
+        seed: u64,
+    ) -> Result<MethodResult, MethodError> {
+        let criterion = method.criterion().ok_or_else(|| MethodError::Unknown { name: method.name() })?;
+        let operator = self.operator_model(QueryKind::Policy)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let c = criterion_query(self.model, belief, k, criterion, operator, &self.options.greedy, &mut rng)?;
+        let query = c.query.distinct(self.model, belief)?;
+        let s = score_policy_query(self.model, belief, &query.policies, operator)?;
+        Ok(MethodResult {
+            method,
+            seed,
+            asked_for: k.get(),
+            fewer: None,
+            operator,
+            value_without_asking: self.model.best_value(belief)?,
+            asked: Asked::Policies { policies: query.policies, subsets: query.subsets, steps: Vec::new() },
+            responses: s.responses,
+            eus: Some(s.eus),
+            epu: s.epu,
+            evoi: s.evoi,
+            epu_upper_bound: None,
+            greedy_bound: None,
+            statuses: Vec::new(),
+            projected: None,
+            backend: None,
+            criterion_value: c.value,
         })
     }
 
@@ -393,6 +439,7 @@ impl<'a> Runner<'a> {
             statuses: Vec::new(),
             projected: policy_query,
             backend,
+            criterion_value: None,
         })
     }
 }

@@ -37,6 +37,7 @@
 mod ascent;
 mod best_known;
 mod bounds;
+mod criteria;
 mod dual;
 mod error;
 mod greedy;
@@ -50,6 +51,7 @@ mod tolerance;
 pub use ascent::{Flips, local_ascent};
 pub use best_known::{BestKnownQuery, best_known};
 pub use bounds::{StepBounds, relative_gap, submodular_bound};
+pub use criteria::{Criterion, CriterionQuery, MAX_CRITERION_POOL, criterion_query};
 pub use dual::table_dual_bound;
 pub use error::PolicyQueryError;
 pub use evoi_query::CandidateSet;

@@ -25,6 +25,7 @@
 
 mod belief;
 mod candidates;
+mod criteria;
 mod digest;
 mod draw;
 mod error;
@@ -36,6 +37,7 @@ mod uncertain;
 
 pub use belief::{BELIEF_TOLERANCE, Belief, BeliefSummary};
 pub use candidates::CandidateSet;
+pub use criteria::{information_about, information_gain, volume_removal};
 pub use draw::{derived_seed, splitmix, weighted_sample_without_replacement};
 pub use error::QueryError;
 pub use evoi_mdp::weighted_index;

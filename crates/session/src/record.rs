@@ -68,6 +68,10 @@ pub struct QueryRecord {
     /// `evoi / evoi_upper_bound`: the certified fraction of the best achievable EVOI this
     /// query gets (1 when no query is worth asking).
     pub certified_fraction: Option<f64>,
+    /// Criterion methods (info-gain, volume-removal, max-regret, idrl): the criterion's value
+    /// of the query under the operator it was chosen for (`null` in records written before).
+    #[serde(default)]
+    pub criterion_value: Option<f64>,
     /// Greedy-based methods: the steps after the first, with their bounds.
     pub steps: Option<Vec<StepRecord>>,
     /// Methods that build a greedy query: the backend its steps ran, and why (`null` in
@@ -242,6 +246,7 @@ impl QueryRecord {
             relative_gap: result.relative_gap(),
             evoi_upper_bound: result.evoi_upper_bound(),
             certified_fraction: result.certified_fraction(),
+            criterion_value: result.criterion_value,
             steps,
             backend: result.backend.as_ref().map(|c| BackendRecord {
                 ran: c.backend.name().to_string(),

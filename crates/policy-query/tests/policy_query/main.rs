@@ -5,6 +5,7 @@ mod common;
 
 mod ascent;
 mod auto;
+mod criteria;
 mod hand_built;
 mod many_candidates;
 mod properties;

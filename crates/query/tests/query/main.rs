@@ -1,6 +1,7 @@
 //! The integration tests of `crates/query`, in one test binary (each module was a test file),
 //! so that the suite links fewer executables.
 
+mod criteria;
 mod hand_computed;
 mod optima;
 mod properties;
