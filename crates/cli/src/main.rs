@@ -14,7 +14,8 @@ use clap::CommandFactory as _;
 use evoi_cli::{
     Operator, Style, choose, elicit, flag_error, likely_path, render, reward_panels, runner, state_path,
 };
-use evoi_methods::{Method, QueryKind, Settings, describe_operator};
+use evoi_methods::{QueryKind, Settings, describe_operator};
+use evoi_policy_query::Criterion;
 use evoi_session::{QueryRecord, Session, TranscriptFile};
 use evoi_study::{SimulateOptions, StudyFiles, check_study_dir, simulate, summarise};
 
@@ -247,7 +248,11 @@ fn run() -> anyhow::Result<()> {
                         writeln!(out, "Greedy steps: {}.", choice.reason)?;
                     }
                     if let Some(value) = r.criterion_value {
-                        let unit = if r.method == Method::VolumeRemoval { "of belief mass" } else { "nats" };
+                        let unit = match r.method.criterion() {
+                            Some(Criterion::VolumeRemoval) => "of belief mass",
+                            Some(Criterion::MaxRegret) => "in units of value",
+                            _ => "nats",
+                        };
                         writeln!(
                             out,
                             "Its {} criterion is {value:.6} {unit} (the EVOI above is exact).",

@@ -48,6 +48,13 @@ pub enum Method {
     /// `idrl`: greedy in the information about the return difference of the two policies most
     /// likely optimal.
     Idrl,
+    /// `info-gain-paths`: the trajectory query of the most information about the candidate
+    /// (the Belief Change protocol with information gain as its heuristic).
+    InfoGainPaths,
+    /// `volume-removal-paths`: the trajectory query of the most belief mass removed.
+    VolumeRemovalPaths,
+    /// `idrl-paths`: the trajectory query of the most information about the return difference.
+    IdrlPaths,
 }
 
 /// Whether a method asks about policies or trajectories (written `policy` or `trajectory`).
@@ -72,7 +79,7 @@ impl Method {
 
     /// The methods listed in help texts, Python's `METHODS` and the tests: every method with a
     /// fixed name, and `sampling-N` and `sampling-pool-N` for N = 10 and 50.
-    pub const LISTED: [Method; 18] = [
+    pub const LISTED: [Method; 21] = [
         Method::Optimal,
         Method::Greedy,
         Method::GreedyMilp,
@@ -91,11 +98,14 @@ impl Method {
         Method::MaxRegret,
         Method::Thompson,
         Method::Idrl,
+        Method::InfoGainPaths,
+        Method::VolumeRemovalPaths,
+        Method::IdrlPaths,
     ];
 
     /// The methods whose name is fixed ([`FromStr`] reads them by it; `sampling-N` and
     /// `sampling-pool-N` are read by their prefix).
-    pub const FIXED: [Method; 14] = [
+    pub const FIXED: [Method; 17] = [
         Method::Optimal,
         Method::Greedy,
         Method::GreedyMilp,
@@ -110,12 +120,15 @@ impl Method {
         Method::MaxRegret,
         Method::Thompson,
         Method::Idrl,
+        Method::InfoGainPaths,
+        Method::VolumeRemovalPaths,
+        Method::IdrlPaths,
     ];
 
     /// The names accepted by [`FromStr`], for help texts.
     pub const NAMES: &'static str = "optimal, greedy, greedy-milp, greedy-qi, best-known, sampling-N (N >= 1, \
          for example sampling-50), sampling-pool-N, query-projection, belief-change, disagreement, random, info-gain, volume-removal, \
-         max-regret, thompson, idrl";
+         max-regret, thompson, idrl, info-gain-paths, volume-removal-paths, idrl-paths";
 
     /// The authors' Sampling baseline with 1 to [`evoi_policy_query::MAX_SAMPLING_SAMPLES`] partitions.
     pub fn sampling(samples: usize) -> Result<Self, MethodError> {
@@ -154,6 +167,9 @@ impl Method {
             Method::MaxRegret => "max-regret",
             Method::Thompson => "thompson",
             Method::Idrl => "idrl",
+            Method::InfoGainPaths => "info-gain-paths",
+            Method::VolumeRemovalPaths => "volume-removal-paths",
+            Method::IdrlPaths => "idrl-paths",
         }
     }
 
@@ -162,11 +178,11 @@ impl Method {
     pub fn criterion(&self) -> Option<evoi_policy_query::Criterion> {
         use evoi_policy_query::Criterion;
         Some(match self {
-            Method::InfoGain => Criterion::InformationGain,
-            Method::VolumeRemoval => Criterion::VolumeRemoval,
+            Method::InfoGain | Method::InfoGainPaths => Criterion::InformationGain,
+            Method::VolumeRemoval | Method::VolumeRemovalPaths => Criterion::VolumeRemoval,
             Method::MaxRegret => Criterion::MaxRegret,
             Method::Thompson => Criterion::Thompson,
-            Method::Idrl => Criterion::ReturnDifference,
+            Method::Idrl | Method::IdrlPaths => Criterion::ReturnDifference,
             _ => return None,
         })
     }
@@ -174,9 +190,13 @@ impl Method {
     /// Whether it asks about policies or trajectories.
     pub fn kind(&self) -> QueryKind {
         match self {
-            Method::QueryProjection | Method::BeliefChange | Method::Disagreement | Method::Random => {
-                QueryKind::Trajectory
-            }
+            Method::QueryProjection
+            | Method::BeliefChange
+            | Method::Disagreement
+            | Method::Random
+            | Method::InfoGainPaths
+            | Method::VolumeRemovalPaths
+            | Method::IdrlPaths => QueryKind::Trajectory,
             _ => QueryKind::Policy,
         }
     }

@@ -7,13 +7,14 @@ use std::sync::OnceLock;
 use evoi_lp::SolveStatus;
 use evoi_mdp::{Policy, StateDistance};
 use evoi_policy_query::{
-    BackendChoice, CandidateSet, GreedyBackend, GreedyOptions, GreedyStep, PolicyQuery, best_known,
-    criterion_query, greedy, optimal, query_iteration, sampling, sampling_pool,
+    BackendChoice, CandidateSet, GreedyBackend, GreedyOptions, GreedyStep, PolicyQuery, ResponseCriterion,
+    best_known, criterion_query, greedy, optimal, query_iteration, sampling, sampling_pool,
 };
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
     DEFAULT_LENGTH, FinalQuery, StartStates, TrajectoryContext, TrajectoryOptions, TrajectoryQuery,
-    TrajectoryResult, belief_change, disagreement, query_projection, random_query,
+    TrajectoryResult, belief_change, disagreement, idrl_paths, info_gain_paths, query_projection,
+    random_query, volume_removal_paths,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -338,6 +339,11 @@ impl<'a> Runner<'a> {
             | Method::Idrl => {
                 return self.criterion(method, belief, k, seed);
             }
+            Method::InfoGainPaths => return self.trajectory(method, info_gain_paths, belief, k, seed),
+            Method::VolumeRemovalPaths => {
+                return self.trajectory(method, volume_removal_paths, belief, k, seed);
+            }
+            Method::IdrlPaths => return self.trajectory(method, idrl_paths, belief, k, seed),
         };
         let query = query.distinct(model, belief)?;
         let operator = self.operator_model(QueryKind::Policy)?;
@@ -422,6 +428,13 @@ impl<'a> Runner<'a> {
         };
         let TrajectoryResult { query, responses, epu, evoi, heuristic, policy_query, backend } =
             run(context, belief, k, &options)?;
+        // A criterion method's value is the asked query's (the heuristic is its state's mean).
+        let criterion_value = match method.criterion() {
+            Some(c) => ResponseCriterion::new(c, self.model, belief)?
+                .map(|s| s.value(belief, &responses))
+                .transpose()?,
+            None => None,
+        };
         Ok(MethodResult {
             method,
             seed,
@@ -439,7 +452,7 @@ impl<'a> Runner<'a> {
             statuses: Vec::new(),
             projected: policy_query,
             backend,
-            criterion_value: None,
+            criterion_value,
         })
     }
 }

@@ -15,8 +15,8 @@
 
 use evoi_mdp::Policy;
 use evoi_query::{
-    Belief, CandidateOptima, CandidateSet, OperatorModel, QuerySize, RewardUncertainMdp, ValueMatrix,
-    information_about, information_gain, volume_removal, weighted_index,
+    Belief, CandidateOptima, CandidateSet, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp,
+    ValueMatrix, information_about, information_gain, volume_removal, weighted_index,
 };
 use rand::Rng;
 
@@ -42,6 +42,19 @@ pub enum Criterion {
     ReturnDifference,
 }
 
+impl Criterion {
+    /// Its name, as its policy-query method is called.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Criterion::InformationGain => "info-gain",
+            Criterion::VolumeRemoval => "volume-removal",
+            Criterion::MaxRegret => "max-regret",
+            Criterion::Thompson => "thompson",
+            Criterion::ReturnDifference => "idrl",
+        }
+    }
+}
+
 /// A criterion's query and its value (none for Thompson sampling, which has no objective).
 #[derive(Debug, Clone)]
 pub struct CriterionQuery {
@@ -49,6 +62,41 @@ pub struct CriterionQuery {
     pub query: PolicyQuery,
     /// The criterion's value of the query under the operator model it was chosen for.
     pub value: Option<f64>,
+}
+
+/// The value of a query's responses by a criterion that is a function of them: information
+/// gain, volume removal, or IDRL's information about the return difference (whose candidate
+/// groups it computes once, on creation).
+#[derive(Debug, Clone)]
+pub struct ResponseCriterion {
+    criterion: Criterion,
+    groups: Option<Vec<usize>>,
+}
+
+impl ResponseCriterion {
+    /// The scorer of `criterion` for `belief` on `model`; `None` for max-regret and Thompson
+    /// sampling, whose value is not a function of the responses.
+    pub fn new(
+        criterion: Criterion,
+        model: &RewardUncertainMdp,
+        belief: &Belief,
+    ) -> Result<Option<Self>, PolicyQueryError> {
+        let groups = match criterion {
+            Criterion::InformationGain | Criterion::VolumeRemoval => None,
+            Criterion::ReturnDifference => Some(return_difference_groups(model.candidate_optima()?, belief)?),
+            Criterion::MaxRegret | Criterion::Thompson => return Ok(None),
+        };
+        Ok(Some(Self { criterion, groups }))
+    }
+
+    /// The criterion's value of these responses under `belief`.
+    pub fn value(&self, belief: &Belief, responses: &ResponseModel) -> Result<f64, PolicyQueryError> {
+        Ok(match (&self.groups, self.criterion) {
+            (Some(g), _) => information_about(belief, responses, g)?,
+            (None, Criterion::VolumeRemoval) => volume_removal(belief, responses)?,
+            _ => information_gain(belief, responses)?,
+        })
+    }
 }
 
 /// One pool policy: its values under every candidate, the policy and its subset.
@@ -76,18 +124,12 @@ pub fn criterion_query<R: Rng + ?Sized>(
         Criterion::Thompson => (thompson(optima, belief, k.get(), rng)?, None),
         _ => {
             let pool = pool(model, belief, k, greedy_options)?;
-            let group = match criterion {
-                Criterion::ReturnDifference => Some(return_difference_groups(optima, belief)?),
-                _ => None,
-            };
+            let scorer = ResponseCriterion::new(criterion, model, belief)?
+                .ok_or(PolicyQueryError::NotOfResponses { criterion: criterion.name() })?;
             let score = |chosen: &[&Entry]| -> Result<f64, PolicyQueryError> {
                 let columns: Vec<Vec<f64>> = chosen.iter().map(|e| e.values.clone()).collect();
                 let responses = operator.responses(&ValueMatrix::from_columns(belief.len(), &columns)?);
-                Ok(match (&group, criterion) {
-                    (Some(g), _) => information_about(belief, &responses, g)?,
-                    (None, Criterion::VolumeRemoval) => volume_removal(belief, &responses)?,
-                    _ => information_gain(belief, &responses)?,
-                })
+                scorer.value(belief, &responses)
             };
             let mut chosen: Vec<usize> = vec![0];
             while chosen.len() < k.get() {

@@ -52,6 +52,13 @@ pub enum PolicyQueryError {
         feature: &'static str,
     },
     /// A sample count of zero.
+    /// A criterion that is not a function of the answers' probabilities (max-regret, Thompson
+    /// sampling) asked to score responses.
+    #[error("{criterion} is not a function of the answers' probabilities, so it cannot score this query")]
+    NotOfResponses {
+        /// The criterion's name.
+        criterion: &'static str,
+    },
     #[error("sampling needs at least one sample")]
     NoSamples,
     /// More samples than [`crate::MAX_SAMPLING_SAMPLES`].

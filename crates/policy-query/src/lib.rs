@@ -51,7 +51,7 @@ mod tolerance;
 pub use ascent::{Flips, local_ascent};
 pub use best_known::{BestKnownQuery, best_known};
 pub use bounds::{StepBounds, relative_gap, submodular_bound};
-pub use criteria::{Criterion, CriterionQuery, MAX_CRITERION_POOL, criterion_query};
+pub use criteria::{Criterion, CriterionQuery, MAX_CRITERION_POOL, ResponseCriterion, criterion_query};
 pub use dual::table_dual_bound;
 pub use error::PolicyQueryError;
 pub use evoi_query::CandidateSet;

@@ -2,6 +2,7 @@
 //! search that scores every start state with one of them.
 
 use evoi_mdp::{StateId, Trajectory, sample_trajectory};
+use evoi_policy_query::ResponseCriterion;
 use evoi_query::{
     Belief, ResponseModel, conditional_entropy, posteriors, weighted_sample_without_replacement,
 };
@@ -121,6 +122,25 @@ impl Heuristic for Disagreement {
             }
         }
         Ok(total)
+    }
+}
+
+/// A criterion of the responses (information gain, volume removal, IDRL's information about
+/// the return difference) as the heuristic, U(s) drawn as for Belief Change.
+pub(crate) struct ByCriterion(pub(crate) ByBelief, pub(crate) ResponseCriterion);
+
+impl Heuristic for ByCriterion {
+    const MINIMISE: bool = false;
+    fn draw_candidates(&self, rng: &mut ChaCha8Rng) -> Vec<usize> {
+        self.0.draw(rng)
+    }
+    fn score(
+        &self,
+        _: &TrajectoryContext<'_>,
+        _: &[Trajectory],
+        responses: &ResponseModel,
+    ) -> Result<f64, TrajectoryError> {
+        Ok(self.1.value(&self.0.belief, responses)?)
     }
 }
 

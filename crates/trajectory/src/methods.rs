@@ -1,12 +1,15 @@
-//! The four trajectory methods: Query Projection (Eq. 8), Expected Belief Change (Eq. 10), Query
-//! by Disagreement (Eq. 11) and Random, each for a belief on a shared [`TrajectoryContext`].
+//! The trajectory methods: Query Projection (Eq. 8), Expected Belief Change (Eq. 10), Query by
+//! Disagreement (Eq. 11), Random, and three criteria of the responses (information gain,
+//! volume removal, IDRL), each for a belief on a shared [`TrajectoryContext`].
 
 use evoi_mdp::{StochasticPolicy, sample_trajectory};
-use evoi_policy_query::{GreedyQuery, greedy};
+use evoi_policy_query::{Criterion, GreedyQuery, ResponseCriterion, greedy};
 use evoi_query::{Belief, OperatorModel, QuerySize};
 use rand::RngExt;
 
-use crate::heuristics::{BeliefChange, ByBelief, Disagreement, Heuristic, Projection, choose, stream};
+use crate::heuristics::{
+    BeliefChange, ByBelief, ByCriterion, Disagreement, Heuristic, Projection, choose, stream,
+};
 use crate::{TrajectoryContext, TrajectoryError, TrajectoryOptions, TrajectoryQuery, TrajectoryResult};
 
 /// The query's size and belief, and a start state to ask at: checked before any work, so that a
@@ -86,6 +89,54 @@ pub fn belief_change(
     check(context, belief, k)?;
     let heuristic = BeliefChange(ByBelief { k: k.get(), belief: belief.clone() });
     run_heuristic(context, belief, &heuristic, options, None)
+}
+
+/// A criterion of the responses for trajectory queries: the Belief Change protocol (k
+/// candidates drawn from the belief per sample, each start state scored by its samples' mean)
+/// with the criterion as the heuristic.
+fn criterion_paths(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    k: QuerySize,
+    options: &TrajectoryOptions,
+    criterion: Criterion,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    check(context, belief, k)?;
+    let scorer = ResponseCriterion::new(criterion, context.model(), belief)?
+        .ok_or(evoi_policy_query::PolicyQueryError::NotOfResponses { criterion: criterion.name() })?;
+    let heuristic = ByCriterion(ByBelief { k: k.get(), belief: belief.clone() }, scorer);
+    run_heuristic(context, belief, &heuristic, options, None)
+}
+
+/// Information gain for trajectory queries ([`Criterion::InformationGain`]).
+pub fn info_gain_paths(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    k: QuerySize,
+    options: &TrajectoryOptions,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    criterion_paths(context, belief, k, options, Criterion::InformationGain)
+}
+
+/// Volume removal for trajectory queries ([`Criterion::VolumeRemoval`]).
+pub fn volume_removal_paths(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    k: QuerySize,
+    options: &TrajectoryOptions,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    criterion_paths(context, belief, k, options, Criterion::VolumeRemoval)
+}
+
+/// IDRL's information about the return difference for trajectory queries
+/// ([`Criterion::ReturnDifference`]).
+pub fn idrl_paths(
+    context: &TrajectoryContext<'_>,
+    belief: &Belief,
+    k: QuerySize,
+    options: &TrajectoryOptions,
+) -> Result<TrajectoryResult, TrajectoryError> {
+    criterion_paths(context, belief, k, options, Criterion::ReturnDifference)
 }
 
 /// Query by Disagreement (Eq. 11): the state where the candidates' trajectories lie farthest
