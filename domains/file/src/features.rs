@@ -1,13 +1,14 @@
-//! Grid features: the named cell sets of `[features]`, each candidate's weights over them, and
-//! candidates given by weights alone as a linear reward set (a sparse feature matrix).
+//! Features: a grid's named cell sets (`[features]`) and a tabular model's named pair values
+//! (`[tabular.features]`), each candidate's weights over them, and candidates given by weights
+//! alone as a linear reward set (a sparse feature matrix).
 
 use evoi_grid::Geometry;
-use evoi_mdp::{Features, Mdp, RewardSet};
+use evoi_mdp::{Features, Mdp, RewardSet, StateId};
 
 use evoi_domain::{CellFeature, printable};
 
 use crate::validate::Validator;
-use crate::{CandidateSection, DomainFile, DomainFileError};
+use crate::{CandidateSection, DomainFile, DomainFileError, TabularSection};
 
 /// The most features `[features]` may name.
 pub const MAX_FEATURES: usize = 1024;
@@ -47,18 +48,17 @@ impl Validator<'_> {
             .collect()
     }
 
-    /// Each candidate's weights, one per feature in name order (0 where not given).
+    /// Each candidate's weights, one per feature of `names` (in name order; 0 where not given).
     pub(crate) fn candidate_weights(
         &self,
         candidates: &[CandidateSection],
-        features: &[CellFeature],
         names: &[&str],
     ) -> Result<Vec<Vec<f64>>, DomainFileError> {
         candidates
             .iter()
             .enumerate()
             .map(|(i, c)| {
-                let mut w = vec![0.0; features.len()];
+                let mut w = vec![0.0; names.len()];
                 for (name, &v) in &c.weights {
                     let f = names.iter().position(|n| *n == name.as_str()).ok_or_else(|| {
                         self.field(
@@ -100,7 +100,7 @@ impl Validator<'_> {
                 ));
             }
         }
-        let weights = self.candidate_weights(candidates, features, names)?;
+        let weights = self.candidate_weights(candidates, names)?;
         // Feature f's column is its cells' indicator (a cell listed twice counts twice, as in
         // the dense form), collected as state rewards are.
         let entries: Vec<(usize, usize, f64)> = features
@@ -110,6 +110,57 @@ impl Validator<'_> {
             .collect();
         let phi = Features::from_states(mdp, features.len(), mdp.horizon().is_some(), &entries)
             .map_err(|e| self.model(e))?;
+        RewardSet::linear(mdp, phi, &weights).map_err(|e| self.model(e))
+    }
+
+    /// A tabular model's candidates given by weights over `[tabular.features]`, in the linear
+    /// form: feature f's column holds its listed pairs' values (a pair listed twice adds up),
+    /// collected on taking the action. Terminal states take no action, so list no pairs.
+    pub(crate) fn tabular_linear_rewards(
+        &self,
+        mdp: &Mdp,
+        t: &TabularSection,
+        candidates: &[CandidateSection],
+    ) -> Result<RewardSet, DomainFileError> {
+        let listed: usize = t.features.values().map(Vec::len).sum();
+        if t.features.len() > MAX_FEATURES || listed > MAX_FEATURE_CELLS {
+            return Err(self.field(
+                "tabular.features",
+                format!("{} features of {listed} pairs in all", t.features.len()),
+                format!("at most {MAX_FEATURES} features and {MAX_FEATURE_CELLS} listed pairs in all"),
+            ));
+        }
+        for (i, c) in candidates.iter().enumerate() {
+            if !c.cells.is_empty() {
+                return Err(self.field(
+                    format!("candidates[{i}]"),
+                    "cells",
+                    "weights in a tabular model with features",
+                ));
+            }
+        }
+        let horizon = mdp.horizon();
+        let states = horizon.map_or(mdp.num_states(), |h| h.base_states);
+        let actions = mdp.num_actions();
+        let mut entries = Vec::with_capacity(listed);
+        for (f, (name, pairs)) in t.features.iter().enumerate() {
+            for (j, p) in pairs.iter().enumerate() {
+                let at = format!("tabular.features.{name}[{j}]");
+                let s = self.index(&format!("{at}.state"), p.state, states)?;
+                let a = self.index(&format!("{at}.action"), p.action, actions)?;
+                if mdp.is_terminal(StateId::new(s as u32)) {
+                    return Err(self.field(
+                        format!("{at}.state"),
+                        p.state,
+                        "a non-terminal state (terminal states take no action)",
+                    ));
+                }
+                entries.push((s * actions + a, f, self.reward(&format!("{at}.value"), p.value)?));
+            }
+        }
+        let names: Vec<&str> = t.features.keys().map(String::as_str).collect();
+        let weights = self.candidate_weights(candidates, &names)?;
+        let phi = Features::new(mdp, names.len(), horizon.is_some(), &entries).map_err(|e| self.model(e))?;
         RewardSet::linear(mdp, phi, &weights).map_err(|e| self.model(e))
     }
 }

@@ -143,6 +143,15 @@ pub fn parse_str(text: &str, file: &str) -> Result<DomainFile, DomainFileError> 
 }
 
 impl DomainFile {
+    /// The feature names candidates' weights refer to, in name order: a grid's `[features]`,
+    /// or a tabular model's `[tabular.features]`.
+    pub(crate) fn feature_names(&self) -> Vec<&str> {
+        match &self.tabular {
+            Some(t) if self.grid.is_none() => t.features.keys().map(String::as_str).collect(),
+            _ => self.features.keys().map(String::as_str).collect(),
+        }
+    }
+
     /// Checks the fields and builds the model, as loading does; `file` names it in errors.
     pub fn validate(&self, file: &str) -> Result<Domain, DomainFileError> {
         validate::Validator { file }.domain(self)

@@ -157,22 +157,23 @@ impl Validator<'_> {
         if !d.candidates.is_empty() {
             return Err(self.field("candidates", d.candidates.len(), "no [[candidates]] with [sampled]"));
         }
-        if d.grid.is_none() {
+        let names = d.feature_names();
+        if names.is_empty() {
             return Err(self.field(
                 "sampled",
-                "a tabular model",
-                "[sampled] with a [grid] and its [features]",
+                "no features",
+                "[sampled] with the features of a [grid]'s [features] or of [tabular.features]",
             ));
         }
         let count = self.size("sampled.count", s.count, MAX_SAMPLED)?;
-        let weights = count.saturating_mul(d.features.len().max(1));
+        let weights = count.saturating_mul(names.len());
         if weights > MAX_SAMPLED_WEIGHTS {
             return Err(self.field(
                 "sampled.count",
                 count,
                 format!(
                     "at most {MAX_SAMPLED_WEIGHTS} weights in all (count x features; {count} x {} = {weights}, about {} MB)",
-                    d.features.len(),
+                    names.len(),
                     weights / 10_000
                 ),
             ));
@@ -187,12 +188,10 @@ impl Validator<'_> {
         // Each feature of [features] gets exactly one distribution.
         let mut owner: BTreeMap<&str, String> = BTreeMap::new();
         let mut claim = |name: &str, field: String| -> Result<(), DomainFileError> {
-            if !d.features.contains_key(name) {
+            let Some(&known) = names.iter().find(|n| **n == name) else {
                 return Err(self.field(field, name, "the name of a feature of [features]"));
-            }
-            if let Some(before) =
-                owner.insert(d.features.get_key_value(name).map_or("", |(k, _)| k), field.clone())
-            {
+            };
+            if let Some(before) = owner.insert(known, field.clone()) {
                 return Err(self.field(
                     field,
                     name,
@@ -238,7 +237,7 @@ impl Validator<'_> {
             let scale = self.number(&at("scale"), Some(group.scale.unwrap_or(1.0)), "a finite number")?;
             groups.push((group.features.clone(), gammas, scale));
         }
-        if let Some(missing) = d.features.keys().find(|k| !owner.contains_key(k.as_str())) {
+        if let Some(missing) = names.iter().find(|k| !owner.contains_key(*k)) {
             return Err(self.field(
                 "sampled.weights",
                 missing,

@@ -77,11 +77,12 @@ impl Validator<'_> {
                 return Err(self.field("samples", what, format!("no {what} with [samples]")));
             }
         }
-        if d.grid.is_none() {
+        let names = d.feature_names();
+        if names.is_empty() {
             return Err(self.field(
                 "samples",
-                "a tabular model",
-                "[samples] with a [grid] and its [features]",
+                "no features",
+                "[samples] with the features of a [grid]'s [features] or of [tabular.features]",
             ));
         }
         if s.features.is_empty() || s.features.len() > MAX_FEATURES {
@@ -93,7 +94,7 @@ impl Validator<'_> {
         }
         let mut seen = std::collections::BTreeSet::new();
         for (i, name) in s.features.iter().enumerate() {
-            if !d.features.contains_key(name) {
+            if !names.contains(&name.as_str()) {
                 return Err(self.field(
                     format!("samples.features[{i}]"),
                     name,
@@ -108,7 +109,7 @@ impl Validator<'_> {
                 ));
             }
         }
-        if let Some(missing) = d.features.keys().find(|k| !seen.contains(k.as_str())) {
+        if let Some(missing) = names.iter().find(|k| !seen.contains(**k)) {
             return Err(self.field("samples.features", missing, "every feature of [features], once each"));
         }
         let prefix = match &s.name_prefix {

@@ -161,6 +161,10 @@ pub struct TabularSection {
     pub criterion: CriterionFields,
     /// One entry per (state, action) of every non-terminal state.
     pub transitions: Vec<TransitionSection>,
+    /// Named features of state-action pairs, for candidates given by feature weights (as a
+    /// grid's `[features]` are): each entry a pair and its value, collected on taking the action.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty", deserialize_with = "unique_keys")]
+    pub features: BTreeMap<String, Vec<PairValue>>,
 }
 
 /// A state and its probability.

@@ -34,7 +34,7 @@ impl Validator<'_> {
         DomainFileError::Model { file: self.file.to_string(), message: e.to_string() }
     }
 
-    fn index(&self, field: &str, value: i64, bound: usize) -> Result<usize, DomainFileError> {
+    pub(crate) fn index(&self, field: &str, value: i64, bound: usize) -> Result<usize, DomainFileError> {
         usize::try_from(value)
             .ok()
             .filter(|&v| v < bound)
@@ -147,13 +147,19 @@ impl Validator<'_> {
                     return Err(self.field(
                         "features",
                         d.features.keys().collect::<Vec<_>>(),
-                        "no features in a tabular model",
+                        "no cell features in a tabular model (its features are [tabular.features], of pairs)",
                     ));
                 }
                 let mdp = self.tabular(t)?;
-                budget(&mdp)?;
-                let rewards = self.tabular_rewards(candidates, &mdp)?;
-                let rewards = RewardSet::new(&mdp, &rewards).map_err(|e| self.model(e))?;
+                let linear = !t.features.is_empty()
+                    && candidates.iter().all(|c| c.state_rewards.is_empty() && c.pairs.is_empty());
+                let rewards = if linear {
+                    self.tabular_linear_rewards(&mdp, t, candidates)?
+                } else {
+                    budget(&mdp)?;
+                    let rewards = self.tabular_rewards(candidates, &mdp)?;
+                    RewardSet::new(&mdp, &rewards).map_err(|e| self.model(e))?
+                };
                 (mdp, rewards, None, (0..t.actions).map(|a| format!("action {a}")).collect())
             }
             (Some(_), Some(_)) => {
@@ -312,7 +318,7 @@ impl Validator<'_> {
         names: &[&str],
         geometry: Geometry,
     ) -> Result<Vec<Vec<f64>>, DomainFileError> {
-        let weights = self.candidate_weights(candidates, features, names)?;
+        let weights = self.candidate_weights(candidates, names)?;
         let base = geometry.width * geometry.height;
         candidates
             .iter()

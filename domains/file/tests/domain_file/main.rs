@@ -6,4 +6,5 @@ mod episodes;
 mod files;
 mod sampled;
 mod samples;
+mod tabular_features;
 mod words;
