@@ -259,7 +259,7 @@ class QueryResult:
     """evoi / evoi_upper_bound in [0, 1]: at least this fraction of the best achievable EVOI (1
     when no query is worth asking); never above the true fraction."""
     criterion_value: Optional[float]
-    """info-gain, volume-removal, max-regret and idrl: the criterion's value of the query
+    """info-gain, volume-removal, max-regret, idrl and the -paths methods: the criterion's value of the query
     under the operator it was chosen for (information in nats)."""
     greedy_bound: Optional[float]
     backend: Optional[str]

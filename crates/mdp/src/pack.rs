@@ -33,7 +33,8 @@ impl PolicyPack {
             states: mdp.num_states(),
             actions,
             bits,
-            words_per: mdp.num_states().div_ceil(per_word),
+            // At least one word per policy, so that the count is always words / words_per.
+            words_per: mdp.num_states().div_ceil(per_word).max(1),
             words: Vec::new(),
         }
     }
@@ -85,7 +86,7 @@ impl PolicyPack {
 
     /// The number of policies held.
     pub fn len(&self) -> usize {
-        self.words.len().checked_div(self.words_per).unwrap_or(0)
+        self.words.len() / self.words_per
     }
 
     /// Whether no policy is held.

@@ -131,7 +131,8 @@ pub struct MethodResult {
     /// Methods that build a greedy query (greedy, greedy-milp, greedy-qi, best-known, query
     /// projection): the backend its steps ran, and why.
     pub backend: Option<BackendChoice>,
-    /// Criterion methods (info-gain, volume-removal, max-regret, idrl): the criterion's value
+    /// Criterion methods (info-gain, volume-removal, max-regret, idrl and the three `-paths`
+    /// methods): the criterion's value
     /// of the query, under the operator model it was chosen for (information in nats).
     pub criterion_value: Option<f64>,
 }

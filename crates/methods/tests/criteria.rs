@@ -1,8 +1,8 @@
 //! The criterion methods through the registry, policy and trajectory kinds, on rock instances
 //! under a noiseless and a Boltzmann operator: each result's `criterion_value` is its
 //! criterion computed directly (Kullback-Leibler form of the information; volume removal as
-//! sum_j p_j (1 - p_j)) from the responses it reports (IDRL's is bounded by the full
-//! information here, and checked exactly in the policy-query tests).
+//! sum_j p_j (1 - p_j); IDRL's information about its return-difference groups) from the
+//! responses it reports.
 
 use evoi_methods::{Asked, Method, MethodOptions, Operator, QueryKind, Runner};
 use evoi_policy_query::Criterion;
@@ -26,6 +26,39 @@ fn information(belief: &Belief, responses: &ResponseModel, group: &[usize]) -> f
         }
     }
     total.max(0.0)
+}
+
+/// IDRL's groups, as docs/CRITERIA.md defines them: G(r) = V_r(pi_1) - V_r(pi_2) for the two
+/// distinct optima of largest belief mass (ties to the first), candidates sorted by G, a new
+/// group wherever G rises by more than 1e-9 of the value scale.
+fn return_difference_groups(model: &evoi_query::RewardUncertainMdp, belief: &Belief) -> Vec<usize> {
+    let optima = model.candidate_optima().unwrap();
+    let n = belief.len();
+    let mut mass = vec![0.0; optima.num_distinct()];
+    for (r, w) in belief.probabilities().iter().enumerate() {
+        mass[optima.distinct_of(r)] += w;
+    }
+    let mut order: Vec<usize> = (0..mass.len()).filter(|&i| mass[i] > 0.0).collect();
+    order.sort_by(|&a, &b| mass[b].total_cmp(&mass[a]).then(a.cmp(&b)));
+    if order.len() < 2 {
+        return vec![0; n];
+    }
+    let (a, b) = (
+        model.values(&optima.distinct_policy(order[0])).unwrap(),
+        model.values(&optima.distinct_policy(order[1])).unwrap(),
+    );
+    let g: Vec<f64> = (0..n).map(|r| a[r] - b[r]).collect();
+    let mut by_g: Vec<usize> = (0..n).collect();
+    by_g.sort_by(|&x, &y| g[x].total_cmp(&g[y]).then(x.cmp(&y)));
+    let mut group = vec![0; n];
+    let mut label = 0;
+    for i in 1..n {
+        if g[by_g[i]] - g[by_g[i - 1]] > 1e-9 * optima.value_scale() {
+            label += 1;
+        }
+        group[by_g[i]] = label;
+    }
+    group
 }
 
 #[test]
@@ -61,13 +94,7 @@ fn criterion_values_are_their_criteria_of_the_responses_asked() {
                     Some(Criterion::InformationGain) => {
                         information(belief, &r.responses, &(0..n).collect::<Vec<_>>())
                     }
-                    // IDRL: the grouping by G, whatever it is, never gives more than the full
-                    // information, and is checked exactly in the policy-query tests.
-                    _ => {
-                        let full = information(belief, &r.responses, &(0..n).collect::<Vec<_>>());
-                        assert!(value <= full + 1e-12, "{method}: {value} above the information {full}");
-                        value
-                    }
+                    _ => information(belief, &r.responses, &return_difference_groups(model, belief)),
                 };
                 assert!(
                     (value - expected).abs() <= 1e-12,

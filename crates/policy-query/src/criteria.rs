@@ -297,9 +297,9 @@ fn thompson<R: Rng + ?Sized>(
 }
 
 /// Each candidate's group of G(r) = V_r(pi_1) - V_r(pi_2), for pi_1 and pi_2 the two distinct
-/// optima of largest belief mass: candidates whose G values lie within 1e-9 of the value
-/// scale of each other, in sorted order, share a group. One group when there is only one
-/// optimum of positive mass.
+/// optima of largest belief mass: the candidates sorted by G, a new group beginning wherever
+/// G exceeds the value before it by more than 1e-9 of the value scale (so equal returns share
+/// a group). One group when there is only one optimum of positive mass.
 fn return_difference_groups(
     optima: &CandidateOptima,
     belief: &Belief,

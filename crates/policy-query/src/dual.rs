@@ -97,8 +97,10 @@ pub(crate) fn partition_dual_bound(
 /// f(Z) - sum_{r in Z} psi_r b_r over the sets Z), starting from a query whose options have the
 /// values `columns` (each a value per candidate; none stands for the belief's optimal policy
 /// alone). The bound holds whatever the columns; with at most k of them it is never above the
-/// submodular bound at that query. On the paper's rock instances with n = 16 it was within
-/// 0.2% of the optimum's EVOI (`crates/methods/tests/certified.rs`).
+/// submodular bound at that query. On the paper's rock instances with n = 16 and 10 seeds,
+/// the certified fraction it gives exact greedy was within 0.0012 of the true fraction at
+/// k = 3 and equal to it at k = 4 (`crates/methods/tests/certified.rs` asserts a mean gap
+/// below 0.01 over 6 seeds).
 pub fn table_dual_bound(
     table: &SubsetTable,
     k: QuerySize,

@@ -51,7 +51,6 @@ pub enum PolicyQueryError {
         /// The cargo feature that builds it.
         feature: &'static str,
     },
-    /// A sample count of zero.
     /// A criterion that is not a function of the answers' probabilities (max-regret, Thompson
     /// sampling) asked to score responses.
     #[error("{criterion} is not a function of the answers' probabilities, so it cannot score this query")]
@@ -59,6 +58,7 @@ pub enum PolicyQueryError {
         /// The criterion's name.
         criterion: &'static str,
     },
+    /// A sample count of zero.
     #[error("sampling needs at least one sample")]
     NoSamples,
     /// More samples than [`crate::MAX_SAMPLING_SAMPLES`].

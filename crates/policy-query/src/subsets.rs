@@ -182,11 +182,11 @@ impl SubsetTable {
     /// f(Z) - sum_{r in Z} psi_r b_r for every non-empty Z (by mask - 1), against the baseline
     /// `best`: the gain of pi_Z's block over b. In O(2^n): each sum is that of Z without its
     /// highest member plus that member's term (so the terms add in increasing order of r, as
-    /// a plain sum over Z would add them).
+    /// a plain sum over Z would add them, from the -0.0 a float sum starts at: the same bits).
     pub(crate) fn scores(&self, best: &[f64]) -> Vec<f64> {
         let w = &self.weights;
         let full = self.full_mask() as usize;
-        let mut sums = vec![0.0; full + 1];
+        let mut sums = vec![-0.0; full + 1];
         for z in 1..=full {
             let high = z.ilog2() as usize;
             sums[z] = sums[z ^ 1 << high] + w[high] * best[high];

@@ -41,6 +41,10 @@ pub fn information_about(
     if group.len() != belief.len() {
         return Err(QueryError::Dimension { what: "groups", got: group.len(), expected: belief.len() });
     }
+    // At most one group per candidate: labels 0..n.
+    if let Some(&g) = group.iter().find(|&&g| g >= belief.len()) {
+        return Err(QueryError::Dimension { what: "group label", got: g, expected: belief.len() });
+    }
     let p = response_probabilities(belief, responses)?;
     let m = responses.num_responses();
     let groups = group.iter().max().map_or(0, |g| g + 1);

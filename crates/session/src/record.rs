@@ -68,7 +68,8 @@ pub struct QueryRecord {
     /// `evoi / evoi_upper_bound`: the certified fraction of the best achievable EVOI this
     /// query gets (1 when no query is worth asking).
     pub certified_fraction: Option<f64>,
-    /// Criterion methods (info-gain, volume-removal, max-regret, idrl): the criterion's value
+    /// Criterion methods (info-gain, volume-removal, max-regret, idrl and the three `-paths`
+    /// methods): the criterion's value
     /// of the query under the operator it was chosen for (`null` in records written before).
     #[serde(default)]
     pub criterion_value: Option<f64>,

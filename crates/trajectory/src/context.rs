@@ -130,6 +130,12 @@ impl<'a> TrajectoryContext<'a> {
         self.distinct_of.iter().map(|&i| &self.distinct[i]).collect()
     }
 
+    /// Candidate r's optimal policy (panics for r past the number of candidates, as a slice
+    /// index).
+    pub fn optimal_policy(&self, r: usize) -> &Policy {
+        &self.distinct[self.distinct_of[r]]
+    }
+
     /// The start states scored: among the states with at least `length` steps to every
     /// terminal state, those [`StartStates`] chose, in index order.
     pub fn start_states(&self) -> &[StateId] {

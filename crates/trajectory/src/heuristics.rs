@@ -158,10 +158,17 @@ fn sample_query(
     start: StateId,
     rng: &mut ChaCha8Rng,
 ) -> Result<Vec<Trajectory>, TrajectoryError> {
-    let policies = context.optimal_policies();
     candidates
         .iter()
-        .map(|&r| Ok(sample_trajectory(context.model().mdp(), policies[r], start, context.length(), rng)?))
+        .map(|&r| {
+            Ok(sample_trajectory(
+                context.model().mdp(),
+                context.optimal_policy(r),
+                start,
+                context.length(),
+                rng,
+            )?)
+        })
         .collect()
 }
 

@@ -133,16 +133,18 @@ fn idrl_informs_about_the_return_difference() {
             let resp = responses(&model, &q.query.policies, operator);
             let m = resp.num_responses();
             let p: Vec<f64> = (0..m).map(|j| (0..n).map(|r| w[r] * resp.likelihood(r, j)).sum()).collect();
-            // Groups of equal G (random rewards make ties exact or absent).
+            // Groups: candidates sorted by G, a new one wherever G rises by more than 1e-9 of
+            // the value scale (docs/CRITERIA.md).
+            let mut by_g: Vec<usize> = (0..n).collect();
+            by_g.sort_by(|&x, &y| g[x].total_cmp(&g[y]).then(x.cmp(&y)));
+            let mut group = vec![0usize; n];
+            for i in 1..n {
+                let rise = g[by_g[i]] - g[by_g[i - 1]] > 1e-9 * optima.value_scale();
+                group[by_g[i]] = group[by_g[i - 1]] + usize::from(rise);
+            }
             let mut info = 0.0;
-            let mut seen: Vec<f64> = Vec::new();
-            for r in 0..n {
-                if seen.iter().any(|x| (x - g[r]).abs() <= 1e-9 * optima.value_scale()) {
-                    continue;
-                }
-                seen.push(g[r]);
-                let members: Vec<usize> =
-                    (0..n).filter(|&s| (g[s] - g[r]).abs() <= 1e-9 * optima.value_scale()).collect();
+            for label in 0..n {
+                let members: Vec<usize> = (0..n).filter(|&s| group[s] == label).collect();
                 let pg: f64 = members.iter().map(|&s| w[s]).sum();
                 for j in 0..m {
                     let joint: f64 = members.iter().map(|&s| w[s] * resp.likelihood(s, j)).sum();
