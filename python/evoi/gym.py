@@ -125,36 +125,12 @@ def _model(
     )
 
 
-def from_gymnasium(
-    env: Any,
-    *,
-    rewards: Any = None,
-    features: Any = None,
-    weights: Any = None,
-    perturbations: Optional[Dict[str, Any]] = None,
-    names: Optional[Sequence[str]] = None,
-    prior: Any = None,
-    gamma: Optional[float] = None,
-    horizon: Optional[int] = None,
-    name: Optional[str] = None,
-    make: Optional[Dict[str, Any]] = None,
-) -> Model:
-    """A Model of an environment (or of an environment id, made with gymnasium.make and the
-    keyword arguments `make`) whose unwrapped form has the tabular model
-    `P[s][a] = [(p, s', r, done), ...]` and `initial_state_distrib`.
-
-    Transitions are P's probabilities; a state is terminal when a transition into it ends the
-    episode (`done`), and the start is the initial state distribution. The candidates are
-    `rewards` ((n, S) or (n, S, A), as for Model), or `features` with `weights`, or by default
-    the environment's own reward, the expected r of each (s, a) (named "env"), and for each of
-    `perturbations` (name -> (S,) collected on arriving at a state, or (S, A)) that reward plus
-    it (an (S,) one paid on arriving at the state, as gymnasium pays rewards). The criterion is
-    the environment's episode as gymnasium runs it: undiscounted, with its
-    time limit (`max_episode_steps`) as a finite horizon, so that a policy's value is its mean
-    return; `horizon` gives another length and `gamma` a discount instead (some policies never
-    end an episode, so an undiscounted model needs a horizon). FrozenLake, CliffWalking and Taxi keep their action names, and FrozenLake and
-    CliffWalking their grid (for drawings and trajectory distances)."""
-    env = _make(env, make, "gymnasium")
+def gymnasium_tables(env: Any) -> Dict[str, Any]:
+    """The tables of an environment whose unwrapped form has `P[s][a] = [(p, s', r, done), ...]`
+    and `initial_state_distrib`, as `from_gymnasium` reads them: `transitions` (S, A, S),
+    `rewards` (S, A) (the expected r of each pair), `start` (S,), `terminal` (S,) bool (a state is
+    terminal when a transition into it ends the episode), and `rows`, P as lists of
+    (p, next, reward, done) per state and action."""
     u = getattr(env, "unwrapped", env)
     table = getattr(u, "P", None)
     if not isinstance(table, dict) or not table:
@@ -207,6 +183,42 @@ def from_gymnasium(
                 else:
                     goes_on[nxt] = True
                     frontier.append(nxt)
+    return {"transitions": transitions, "rewards": own, "start": start, "terminal": terminal, "rows": rows}
+
+
+def from_gymnasium(
+    env: Any,
+    *,
+    rewards: Any = None,
+    features: Any = None,
+    weights: Any = None,
+    perturbations: Optional[Dict[str, Any]] = None,
+    names: Optional[Sequence[str]] = None,
+    prior: Any = None,
+    gamma: Optional[float] = None,
+    horizon: Optional[int] = None,
+    name: Optional[str] = None,
+    make: Optional[Dict[str, Any]] = None,
+) -> Model:
+    """A Model of an environment (or of an environment id, made with gymnasium.make and the
+    keyword arguments `make`) whose unwrapped form has the tabular model
+    `P[s][a] = [(p, s', r, done), ...]` and `initial_state_distrib`.
+
+    Transitions are P's probabilities; a state is terminal when a transition into it ends the
+    episode (`done`), and the start is the initial state distribution. The candidates are
+    `rewards` ((n, S) or (n, S, A), as for Model), or `features` with `weights`, or by default
+    the environment's own reward, the expected r of each (s, a) (named "env"), and for each of
+    `perturbations` (name -> (S,) collected on arriving at a state, or (S, A)) that reward plus
+    it (an (S,) one paid on arriving at the state, as gymnasium pays rewards). The criterion is
+    the environment's episode as gymnasium runs it: undiscounted, with its
+    time limit (`max_episode_steps`) as a finite horizon, so that a policy's value is its mean
+    return; `horizon` gives another length and `gamma` a discount instead (some policies never
+    end an episode, so an undiscounted model needs a horizon). FrozenLake, CliffWalking and Taxi keep their action names, and FrozenLake and
+    CliffWalking their grid (for drawings and trajectory distances)."""
+    env = _make(env, make, "gymnasium")
+    u = getattr(env, "unwrapped", env)
+    t = gymnasium_tables(env)
+    transitions, own, start, terminal = t["transitions"], t["rewards"], t["start"], t["terminal"]
     if gamma is None and horizon is None:
         horizon = getattr(getattr(env, "spec", None), "max_episode_steps", None)
         if horizon is None:
