@@ -264,9 +264,10 @@ fn max_regret(
         chosen.extend(add);
         total += v;
     }
-    if chosen.is_empty() {
-        // One candidate optimum serves every candidate of weight: ask it alone.
-        chosen.extend(top.first().copied());
+    if chosen.is_empty() && !top.is_empty() {
+        // One candidate optimum serves every candidate of weight: ask it alone (`chosen` holds
+        // positions in `top`).
+        chosen.push(0);
     }
     let entries = chosen
         .iter()

@@ -94,6 +94,35 @@ proptest! {
     }
 }
 
+/// A belief on candidates that share one optimum, late in the order: max-regret asks that
+/// optimum alone (its candidate, not the one of the same position among all candidates).
+#[test]
+fn max_regret_on_a_belief_whose_candidates_share_an_optimum() {
+    for seed in 0..8u64 {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = 6;
+        let model = common::random_model(&mut rng, n, 8, -1.0, false);
+        let optima = model.candidate_optima().unwrap();
+        let last = n - 1;
+        let mut weights = vec![0.0; n];
+        weights[last] = 1.0;
+        let belief = evoi_query::Belief::from_weights(weights).unwrap();
+        let k = QuerySize::new(1, n).unwrap();
+        let q = criterion_query(
+            &model,
+            &belief,
+            k,
+            Criterion::MaxRegret,
+            OperatorModel::noiseless(),
+            &GreedyOptions::default(),
+            &mut ChaCha8Rng::seed_from_u64(0),
+        )
+        .unwrap();
+        assert_eq!(q.query.policies, vec![optima.policy(last)], "seed {seed}");
+        assert_eq!(q.value, Some(0.0));
+    }
+}
+
 /// IDRL's value is the information about G(r) = V_r(pi_1) - V_r(pi_2), computed here in its
 /// Kullback-Leibler form from the two optima of largest belief mass.
 #[test]
