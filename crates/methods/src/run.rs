@@ -13,8 +13,7 @@ use evoi_policy_query::{
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
     DEFAULT_LENGTH, FinalQuery, StartStates, TrajectoryContext, TrajectoryOptions, TrajectoryQuery,
-    TrajectoryResult, belief_change, disagreement, idrl_paths, info_gain_paths, query_projection,
-    random_query, volume_removal_paths,
+    TrajectoryResult, belief_change, criterion_paths, disagreement, query_projection, random_query,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -298,6 +297,8 @@ impl<'a> Runner<'a> {
         seed: u64,
     ) -> Result<MethodResult, MethodError> {
         let (model, greedy_options) = (self.model, &self.options.greedy);
+        // Criterion methods: the criterion's value of the query they chose.
+        let mut criterion_value = None;
         let (query, steps, backend) = match method {
             Method::Optimal => (optimal(model, belief, k)?.query, Vec::new(), None),
             Method::Greedy => {
@@ -338,13 +339,22 @@ impl<'a> Runner<'a> {
             | Method::MaxRegret
             | Method::Thompson
             | Method::Idrl => {
-                return self.criterion(method, belief, k, seed);
+                let criterion =
+                    method.criterion().ok_or_else(|| MethodError::Unknown { name: method.name() })?;
+                let operator = self.operator_model(QueryKind::Policy)?;
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                let c = criterion_query(model, belief, k, criterion, operator, greedy_options, &mut rng)?;
+                criterion_value = c.value;
+                (c.query, Vec::new(), None)
             }
-            Method::InfoGainPaths => return self.trajectory(method, info_gain_paths, belief, k, seed),
-            Method::VolumeRemovalPaths => {
-                return self.trajectory(method, volume_removal_paths, belief, k, seed);
+            Method::InfoGainPaths | Method::VolumeRemovalPaths | Method::IdrlPaths => {
+                let criterion =
+                    method.criterion().ok_or_else(|| MethodError::Unknown { name: method.name() })?;
+                let run = |c: &TrajectoryContext<'_>, b: &Belief, k: QuerySize, o: &TrajectoryOptions| {
+                    criterion_paths(c, b, k, o, criterion)
+                };
+                return self.trajectory(method, run, belief, k, seed);
             }
-            Method::IdrlPaths => return self.trajectory(method, idrl_paths, belief, k, seed),
         };
         let query = query.distinct(model, belief)?;
         let operator = self.operator_model(QueryKind::Policy)?;
@@ -373,49 +383,19 @@ impl<'a> Runner<'a> {
             statuses: query.statuses,
             projected: None,
             backend,
-            criterion_value: None,
-        })
-    }
-
-    /// A criterion method's query, scored as every policy query is.
-    fn criterion(
-        &self,
-        method: Method,
-        belief: &Belief,
-        k: QuerySize,
-        seed: u64,
-    ) -> Result<MethodResult, MethodError> {
-        let criterion = method.criterion().ok_or_else(|| MethodError::Unknown { name: method.name() })?;
-        let operator = self.operator_model(QueryKind::Policy)?;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let c = criterion_query(self.model, belief, k, criterion, operator, &self.options.greedy, &mut rng)?;
-        let query = c.query.distinct(self.model, belief)?;
-        let s = score_policy_query(self.model, belief, &query.policies, operator)?;
-        Ok(MethodResult {
-            method,
-            seed,
-            asked_for: k.get(),
-            fewer: None,
-            operator,
-            value_without_asking: self.model.best_value(belief)?,
-            asked: Asked::Policies { policies: query.policies, subsets: query.subsets, steps: Vec::new() },
-            responses: s.responses,
-            eus: Some(s.eus),
-            epu: s.epu,
-            evoi: s.evoi,
-            epu_upper_bound: None,
-            greedy_bound: None,
-            statuses: Vec::new(),
-            projected: None,
-            backend: None,
-            criterion_value: c.value,
+            criterion_value,
         })
     }
 
     fn trajectory(
         &self,
         method: Method,
-        run: TrajectoryMethod,
+        run: impl Fn(
+            &TrajectoryContext<'_>,
+            &Belief,
+            QuerySize,
+            &TrajectoryOptions,
+        ) -> Result<TrajectoryResult, evoi_trajectory::TrajectoryError>,
         belief: &Belief,
         k: QuerySize,
         seed: u64,
@@ -457,11 +437,3 @@ impl<'a> Runner<'a> {
         })
     }
 }
-
-/// The signature the four trajectory methods share.
-type TrajectoryMethod = fn(
-    &TrajectoryContext<'_>,
-    &Belief,
-    QuerySize,
-    &TrajectoryOptions,
-) -> Result<TrajectoryResult, evoi_trajectory::TrajectoryError>;

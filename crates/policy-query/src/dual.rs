@@ -111,18 +111,31 @@ pub fn table_dual_bound(
     if let Some(c) = columns.iter().find(|c| c.len() != n) {
         return Err(QueryError::Dimension { what: "option values", got: c.len(), expected: n }.into());
     }
+    let (max, scales) = table.ranges();
+    table_dual_bound_with(table, k, columns, &max, &Tolerances::new(&scales, w))
+}
+
+/// [`table_dual_bound`] given the table's V*_r (`max`) and tolerances, which greedy has
+/// already read from it.
+pub(crate) fn table_dual_bound_with(
+    table: &SubsetTable,
+    k: QuerySize,
+    columns: &[Vec<f64>],
+    max: &[f64],
+    tol: &Tolerances,
+) -> Result<f64, PolicyQueryError> {
+    let w = table.weights();
+    let n = table.num_candidates();
     let pool = if columns.is_empty() {
         vec![table.values_of_mask(table.full_mask()).to_vec()]
     } else {
         columns.to_vec()
     };
-    let (max, scales) = table.ranges();
-    let tol = Tolerances::new(&scales, w);
     let best: Vec<f64> =
         (0..n).map(|r| pool.iter().map(|c| c[r]).fold(f64::NEG_INFINITY, f64::max)).collect();
     let eus: f64 = w.iter().zip(&best).map(|(w, b)| w * b).sum();
-    let start = DualStart { weights: w, k: k.get(), eus, best: &best, max: &max, pool };
-    partition_dual_bound(start, &tol, |b| {
+    let start = DualStart { weights: w, k: k.get(), eus, best: &best, max, pool };
+    partition_dual_bound(start, tol, |b| {
         let scores = table.scores(b);
         let (z, top) =
             scores.iter().enumerate().fold((0, 0.0), |acc, (i, &v)| if v > acc.1 { (i + 1, v) } else { acc });

@@ -29,7 +29,7 @@ use rayon::prelude::*;
 
 use crate::ascent::{Search, gain_of};
 use crate::bounds::{StepBounds, cheap_bound, step_bounds, submodular_bound};
-use crate::dual::table_dual_bound;
+use crate::dual::table_dual_bound_with;
 use crate::milp::milp_step;
 use crate::optimal::best_partition;
 use crate::subsets::{SubsetTable, subset_policy};
@@ -297,7 +297,7 @@ fn run(
         Some(t) if exact_bound_runs(t.num_candidates(), k.get()) => {
             s.query_bound.min(best_partition(t, k.get()).0)
         }
-        Some(t) => s.query_bound.min(table_dual_bound(t, k, &s.columns)?),
+        Some(t) => s.query_bound.min(table_dual_bound_with(t, k, &s.columns, &s.max_values, &s.tol)?),
         None => s.query_bound,
     };
     query.epu_upper_bound = Some(bound.max(query.epu));

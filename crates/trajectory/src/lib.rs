@@ -52,10 +52,7 @@ use evoi_policy_query::{BackendChoice, GreedyOptions, PolicyQuery, PolicyQueryEr
 use evoi_query::{QueryError, ResponseModel};
 
 pub use context::{Marginals, TrajectoryContext, expected_distance};
-pub use methods::{
-    belief_change, disagreement, idrl_paths, info_gain_paths, query_projection, random_query,
-    volume_removal_paths,
-};
+pub use methods::{belief_change, criterion_paths, disagreement, query_projection, random_query};
 pub use starts::{AUTO_ALL, AUTO_SAMPLE, MAX_START_COUNT, StartStates};
 
 /// For one policy and start, the distribution of the state at each step.

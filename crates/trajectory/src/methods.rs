@@ -91,10 +91,11 @@ pub fn belief_change(
     run_heuristic(context, belief, &heuristic, options, None)
 }
 
-/// A criterion of the responses for trajectory queries: the Belief Change protocol (k
-/// candidates drawn from the belief per sample, each start state scored by its samples' mean)
-/// with the criterion as the heuristic.
-fn criterion_paths(
+/// A criterion of the responses for trajectory queries (information gain, volume removal,
+/// IDRL's return difference; the others are refused): the Belief Change protocol (k candidates
+/// drawn from the belief per sample, each start state scored by its samples' mean) with the
+/// criterion as the heuristic.
+pub fn criterion_paths(
     context: &TrajectoryContext<'_>,
     belief: &Belief,
     k: QuerySize,
@@ -106,37 +107,6 @@ fn criterion_paths(
         .ok_or(evoi_policy_query::PolicyQueryError::NotOfResponses { criterion: criterion.name() })?;
     let heuristic = ByCriterion(ByBelief { k: k.get(), belief: belief.clone() }, scorer);
     run_heuristic(context, belief, &heuristic, options, None)
-}
-
-/// Information gain for trajectory queries ([`Criterion::InformationGain`]).
-pub fn info_gain_paths(
-    context: &TrajectoryContext<'_>,
-    belief: &Belief,
-    k: QuerySize,
-    options: &TrajectoryOptions,
-) -> Result<TrajectoryResult, TrajectoryError> {
-    criterion_paths(context, belief, k, options, Criterion::InformationGain)
-}
-
-/// Volume removal for trajectory queries ([`Criterion::VolumeRemoval`]).
-pub fn volume_removal_paths(
-    context: &TrajectoryContext<'_>,
-    belief: &Belief,
-    k: QuerySize,
-    options: &TrajectoryOptions,
-) -> Result<TrajectoryResult, TrajectoryError> {
-    criterion_paths(context, belief, k, options, Criterion::VolumeRemoval)
-}
-
-/// IDRL's information about the return difference for trajectory queries
-/// ([`Criterion::ReturnDifference`]).
-pub fn idrl_paths(
-    context: &TrajectoryContext<'_>,
-    belief: &Belief,
-    k: QuerySize,
-    options: &TrajectoryOptions,
-) -> Result<TrajectoryResult, TrajectoryError> {
-    criterion_paths(context, belief, k, options, Criterion::ReturnDifference)
 }
 
 /// Query by Disagreement (Eq. 11): the state where the candidates' trajectories lie farthest

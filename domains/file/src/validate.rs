@@ -127,7 +127,7 @@ impl Validator<'_> {
             (Some(g), None) => {
                 let (mdp, geometry, moves) = self.grid(g)?;
                 features = self.grid_features(d, geometry)?;
-                let names: Vec<&str> = d.features.keys().map(String::as_str).collect();
+                let names = d.feature_names();
                 let linear = !features.is_empty() && candidates.iter().all(|c| c.cells.is_empty());
                 let rewards = if linear {
                     self.linear_rewards(&mdp, candidates, &features, &names)?
