@@ -17,7 +17,8 @@ use crate::query::{AboutEqual, SettingsArgs, parse_method};
 #[pyclass(module = "evoi", frozen, get_all)]
 #[derive(Debug)]
 pub(crate) struct Study {
-    /// `simulate.csv`: one row per method, truth, seed and round (regret, belief on the truth).
+    /// `simulate.csv`: one row per method, truth, seed and round (regret, belief on the truth, the
+    /// EVOI of the question answered).
     rows: String,
     /// `simulate-summary.csv`: mean regret per method and round with its 95% interval and what
     /// it is over (the independent units and how many).

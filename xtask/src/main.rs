@@ -24,7 +24,8 @@ const USAGE: &str = "\
 usage: cargo xtask [--no-install] <task> [ARGS]
 
 tasks:
-  reproduce-figures [ARGS]  Figures 3, 5, 6 and 7 as CSVs, SVGs and a claims table
+  reproduce-figures [ARGS]  Figures 3, 5, 6 and 7 as CSVs, SVGs and a claims table (and,
+                            with --figures, our scaling figure and criteria study)
                             (ARGS: see `cargo xtask reproduce-figures --help`)
   test                      cargo test --workspace, the Python package's pytest (in a venv,
                             target/python-venv), then reproduce-figures --check (installs

@@ -127,3 +127,30 @@ fn thompson_draws_by_its_seed_and_has_no_value() {
     assert_eq!(a, b, "the same seed draws the same candidates");
     assert!(runner.run(Method::MaxRegret, inst.model.prior(), 2, 0).unwrap().criterion_value.unwrap() >= 0.0);
 }
+
+#[test]
+fn no_criterion_asks_a_better_question_than_the_optimal_query() {
+    // The optimal query (Theorem 2) has the highest EVOI of every policy query of at most k
+    // options under the noiseless operator: no criterion's question may beat it, on seeded
+    // rock instances of 4 to 10 candidates, k = 2 and 3.
+    let criteria =
+        [Method::InfoGain, Method::VolumeRemoval, Method::MaxRegret, Method::Thompson, Method::Idrl];
+    for seed in 0..24u64 {
+        let n = 4 + (seed % 7) as usize;
+        let k = 2 + (seed % 2) as usize;
+        let inst = RockConfig::paper(n, RewardSetting::ALL[seed as usize % 3]).generate(seed).unwrap();
+        let runner = Runner::new(&inst.model, Some(&inst.geometry), MethodOptions::default());
+        let belief = inst.model.prior();
+        let optimal = runner.run(Method::Optimal, belief, k, seed).unwrap();
+        let scale = optimal.epu.abs().max(optimal.value_without_asking.abs());
+        for method in criteria {
+            let r = runner.run(method, belief, k, seed).unwrap();
+            assert!(
+                r.evoi <= optimal.evoi + 1e-9 * scale,
+                "{method}, n = {n}, k = {k}, seed {seed}: EVOI {} above the optimal query's {}",
+                r.evoi,
+                optimal.evoi
+            );
+        }
+    }
+}

@@ -10,6 +10,7 @@
 
 pub mod claims;
 pub mod compute;
+pub mod criteria;
 pub mod manifest;
 pub mod output;
 pub mod plot;
@@ -32,12 +33,15 @@ use spec::{DataPoint, Extent, FULL_TRIALS, Figure, Method, Protocols, Variant, i
 /// Options of `reproduce-figures`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Figures to produce, comma-separated: the paper's 3, 5, 6, 7 (default), and `scale`
-    /// (not the paper's, not run by default: time and EVOI against n and model size).
+    /// Figures to produce, comma-separated: the paper's 3, 5, 6, 7 (default), `scale` (not
+    /// the paper's, not run by default: time and EVOI against n and model size) and `criteria`
+    /// (not the paper's, not run by default: the query criteria of the field against
+    /// EVOI-greedy over 8 rounds of simulated answers).
     #[arg(long, value_delimiter = ',', default_values_t = Figure::PAPER)]
     figures: Vec<Figure>,
     /// Trials per data point (default 40 for the paper's figures and 3 for scale, or 2 and 1
-    /// with --quick).
+    /// with --quick); for criteria, the instances of rock collection and of driving (default
+    /// 20, or 2 with --quick).
     #[arg(long)]
     trials: Option<usize>,
     /// Base seed of every instance and method.
@@ -47,15 +51,17 @@ pub struct Args {
     #[arg(long)]
     threads: Option<usize>,
     /// The small configuration used by CI: 2 trials per data point of the paper's figures,
-    /// every figure and method; the scaling figure's small points, 1 trial each.
+    /// every figure and method; the scaling figure's small points, 1 trial each; the criteria
+    /// study on 2 instances, the first 3 candidates of each gymnasium file and one session per
+    /// truth.
     #[arg(long)]
     quick: bool,
     /// The scaling figure also at n = 10^6 candidates (greedy by the ascent and best-known, k =
     /// 2, 4, 8; about 10 minutes a trial). Resumes the rows of an earlier run in --out.
     #[arg(long, conflicts_with = "quick")]
     full: bool,
-    /// Regenerate the quick configuration of the paper's figures and compare it with the
-    /// committed copy in tests/golden/, every column but the timings.
+    /// Regenerate the quick configuration of the paper's figures and of the criteria study
+    /// and compare it with the committed copy in tests/golden/, every column but the timings.
     #[arg(long)]
     check: bool,
     /// Output directory (default: target/figures). `--out figures` replaces the committed
@@ -89,7 +95,8 @@ pub struct Args {
     merge: Vec<PathBuf>,
 }
 
-const REGENERATE_GOLDEN: &str = "cargo xtask reproduce-figures --quick --fresh --out tests/golden";
+const REGENERATE_GOLDEN: &str =
+    "cargo xtask reproduce-figures --figures 3,5,6,7,criteria --quick --fresh --out tests/golden";
 
 /// Runs `reproduce-figures` for the repository at `root`.
 pub fn run(args: Args, root: &Path) -> anyhow::Result<()> {
@@ -173,6 +180,9 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
         bail!("--trials must be at least 1");
     }
     let is_skipped = skipped(&args.skip)?;
+    if figures.contains(&Figure::Criteria) && (args.shard.is_some() || !args.merge.is_empty()) {
+        bail!("the criteria study runs whole: --shard and --merge are for the other figures");
+    }
     let current = Made::current(root, args.seed)?;
     let cells: BTreeMap<Figure, BTreeSet<DataPoint>> =
         figures.iter().map(|&f| (f, f.cells(args.protocol, args.extent()).into_iter().collect())).collect();
@@ -233,7 +243,7 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
     let mut written = vec![manifest_path];
 
     let mut previous = merged.unwrap_or_default();
-    for &f in &resumed {
+    for &f in resumed.iter().filter(|&&f| f != Figure::Criteria) {
         previous.load_raw(out, f, &f.cells(args.protocol, args.extent()))?;
     }
     let mut rows = Rows::default();
@@ -320,7 +330,7 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
         return Ok(Produced { summaries: Vec::new(), paper_trials: None, written });
     }
     let mut summaries = Vec::new();
-    for &f in &figures {
+    for &f in figures.iter().filter(|&&f| f != Figure::Criteria) {
         rows.write_raw(out, f)?;
         let summary = rows.summary(f);
         output::write_summary(out, f, &summary)?;
@@ -350,6 +360,18 @@ fn produce(args: &Args, root: &Path, out: &Path) -> anyhow::Result<Produced> {
         output::write_atomic(&out.join("scale_claims.md"), table.as_bytes())?;
         written.push(out.join("scale_claims.md"));
     }
+    if figures.contains(&Figure::Criteria) {
+        let plan = criteria::Plan::new(trials(Figure::Criteria), args.quick);
+        let methods: Vec<Method> =
+            criteria::METHODS.into_iter().filter(|&m| !is_skipped(&Variant::of(m))).collect();
+        let resume = resumed.contains(&Figure::Criteria);
+        let study = criteria::produce(root, out, args.seed, plan, &methods, resume, threads)?;
+        let table = claims::criteria::claims_table(&study.summary, &study.agreement, &methods, plan)?;
+        output::write_atomic(&out.join("criteria_claims.md"), table.as_bytes())?;
+        println!("Criteria study:\n{table}");
+        written.extend(study.written);
+        written.push(out.join("criteria_claims.md"));
+    }
     Ok(Produced { summaries, paper_trials, written })
 }
 
@@ -372,6 +394,9 @@ fn batches(units: &[Unit], size: usize) -> Vec<&[Unit]> {
 }
 
 fn print_summary(summaries: &[(Figure, Vec<SummaryRow>)]) {
+    if summaries.is_empty() {
+        return;
+    }
     println!(
         "{:<7} {:<10} {:>7} {:>4} {:>3} {:<18} {:>6} {:>22} {:>12}",
         "figure", "domain", "setting", "n", "k", "method", "trials", "EVOI (95% CI)", "seconds"
@@ -400,7 +425,7 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
     let golden = root.join("tests").join("golden");
     let scratch = tempfile::Builder::new().prefix("evoi-check-").tempdir()?;
     let quick = Args {
-        figures: Figure::PAPER.to_vec(),
+        figures: Figure::CHECKED.to_vec(),
         trials: None,
         seed: args.seed,
         threads: args.threads,
@@ -416,20 +441,25 @@ fn check(args: &Args, root: &Path) -> anyhow::Result<()> {
     };
     produce(&quick, root, scratch.path())?;
     let mut problems = Vec::new();
-    for f in Figure::PAPER {
-        for name in [format!("{}_raw.csv", f.stem()), format!("{}_summary.csv", f.stem())] {
-            let expected = golden.join(&name);
+    let criteria_files = [criteria::AGREEMENT.to_string()];
+    for f in Figure::CHECKED {
+        let extra = if f == Figure::Criteria { &criteria_files[..] } else { &[] };
+        let files = [format!("{}_raw.csv", f.stem()), format!("{}_summary.csv", f.stem())];
+        for name in files.iter().chain(extra) {
+            let expected = golden.join(name);
             if !expected.exists() {
                 problems.push(format!("{} is missing", expected.display()));
                 continue;
             }
-            if let Some(diff) = output::compare_ignoring_timings(&expected, &scratch.path().join(&name))? {
+            if let Some(diff) = output::compare_ignoring_timings(&expected, &scratch.path().join(name))? {
                 problems.push(format!("{name}: {diff}"));
             }
         }
     }
     if problems.is_empty() {
-        println!("reproduce-figures --check: the quick configuration matches tests/golden (timings aside)");
+        println!(
+            "reproduce-figures --check: the quick configuration of figures 3, 5, 6, 7 and criteria matches tests/golden (timings aside)"
+        );
         Ok(())
     } else {
         bail!(

@@ -17,7 +17,8 @@ pub const MANIFEST: &str = "manifest.txt";
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Made {
     /// FNV-1a hash of every source file that can change a result (crates' and domains' `src/`
-    /// folders, every `Cargo.toml`, `Cargo.lock`).
+    /// folders, every `Cargo.toml`, `Cargo.lock`, and the gymnasium domain files the criteria
+    /// study runs on).
     pub sources: String,
     /// The base seed of every instance and method.
     pub seed: u64,
@@ -105,6 +106,8 @@ pub fn source_hash(root: &Path) -> anyhow::Result<String> {
             files.push(dir.join("Cargo.toml"));
         }
     }
+    // The criteria study's gymnasium files are its domains.
+    collect(&root.join("examples").join("domains").join("gymnasium"), &mut files)?;
     files.push(root.join("Cargo.toml"));
     files.push(root.join("Cargo.lock"));
     files.retain(|f| f.is_file());

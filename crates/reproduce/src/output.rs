@@ -214,7 +214,8 @@ pub struct Rows {
     pub rows: BTreeMap<RowKey, Measurement>,
 }
 
-fn write_csv<T: Serialize>(path: &Path, records: impl Iterator<Item = T>) -> anyhow::Result<()> {
+/// Writes `records` as CSV (a header from their fields) to `path`, atomically.
+pub(crate) fn write_csv<T: Serialize>(path: &Path, records: impl Iterator<Item = T>) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in records {
         w.serialize(r)?;

@@ -82,7 +82,7 @@ pub fn plot(dir: &Path, figure: Figure, rows: &[SummaryRow]) -> anyhow::Result<(
             Figure::Fig3 => "Figure 3: policy queries, rock collection",
             Figure::Fig5 => "Figure 5: EVOI, rock collection",
             Figure::Fig6 => "Figure 6: computation time, rock collection",
-            Figure::Fig7 | Figure::Scale => "Figure 7: driving",
+            Figure::Fig7 | Figure::Scale | Figure::Criteria => "Figure 7: driving",
         };
         title.titled(name, ("sans-serif", 22))?;
         // Panels fill columns top to bottom, as in the paper (n = 5 left, n = 10 right).

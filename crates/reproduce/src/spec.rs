@@ -31,6 +31,9 @@ pub enum Figure {
     Fig7,
     /// Ours, not the paper's: time and EVOI against n and the model's size.
     Scale,
+    /// Ours, not the paper's: the query criteria of the field against EVOI-greedy, over rounds
+    /// of simulated answers ([`crate::criteria`], which runs it rather than the cells below).
+    Criteria,
 }
 
 /// Why a `--figures` entry names no figure.
@@ -39,7 +42,7 @@ pub struct UnknownFigure(pub String);
 
 impl fmt::Display for UnknownFigure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "unknown figure {:?}: expected some of 3, 5, 6, 7 and scale", self.0)
+        write!(f, "unknown figure {:?}: expected some of 3, 5, 6, 7, scale and criteria", self.0)
     }
 }
 
@@ -49,7 +52,11 @@ impl Figure {
     /// The paper's figures, which a run makes unless told otherwise.
     pub const PAPER: [Figure; 4] = [Figure::Fig3, Figure::Fig5, Figure::Fig6, Figure::Fig7];
     /// Every figure.
-    pub const ALL: [Figure; 5] = [Figure::Fig3, Figure::Fig5, Figure::Fig6, Figure::Fig7, Figure::Scale];
+    pub const ALL: [Figure; 6] =
+        [Figure::Fig3, Figure::Fig5, Figure::Fig6, Figure::Fig7, Figure::Scale, Figure::Criteria];
+    /// The figures whose quick configuration `--check` compares with `tests/golden`.
+    pub const CHECKED: [Figure; 5] =
+        [Figure::Fig3, Figure::Fig5, Figure::Fig6, Figure::Fig7, Figure::Criteria];
 
     /// Its name in `--figures` and in the CSVs' `figure` column.
     pub fn name(self) -> &'static str {
@@ -59,6 +66,7 @@ impl Figure {
             Figure::Fig6 => "6",
             Figure::Fig7 => "7",
             Figure::Scale => "scale",
+            Figure::Criteria => "criteria",
         }
     }
 
@@ -66,20 +74,24 @@ impl Figure {
     pub fn stem(self) -> String {
         match self {
             Figure::Scale => "scale".into(),
+            Figure::Criteria => "criteria".into(),
             paper => format!("fig{}", paper.name()),
         }
     }
 
     /// Whether it is one of the paper's (whose claims go to `claims.md`).
     pub fn is_paper(self) -> bool {
-        self != Figure::Scale
+        !matches!(self, Figure::Scale | Figure::Criteria)
     }
 
-    /// Trials per cell unless `--trials` says otherwise.
+    /// Trials per cell unless `--trials` says otherwise (the criteria study: instances of rock
+    /// collection and of driving).
     pub fn default_trials(self, quick: bool) -> usize {
         match (self, quick) {
             (Figure::Scale, true) => 1,
             (Figure::Scale, false) => 3,
+            (Figure::Criteria, true) => 2,
+            (Figure::Criteria, false) => crate::criteria::FULL_INSTANCES,
             (_, true) => 2,
             (_, false) => FULL_TRIALS,
         }
@@ -98,6 +110,7 @@ impl Figure {
             Figure::Fig5 | Figure::Fig7 => &FIG5_METHODS,
             Figure::Fig6 => &FIG6_METHODS,
             Figure::Scale => &SCALE_METHODS,
+            Figure::Criteria => &crate::criteria::VARIANTS,
         }
     }
 
@@ -115,7 +128,7 @@ impl Figure {
     }
 
     /// Its cells in the order of its CSVs, the rock cells under each of `protocols`, as many as
-    /// `extent` says.
+    /// `extent` says (none for the criteria study, whose sessions are not cells of one query).
     pub fn cells(self, protocols: Protocols, extent: Extent) -> Vec<DataPoint> {
         let rock = |n, k| {
             protocols.rock_domains().iter().flat_map(move |&domain| {
@@ -132,6 +145,7 @@ impl Figure {
                 .map(|k| DataPoint { domain: Domain::Driving, grid: None, setting: None, n: 5, k })
                 .collect(),
             Figure::Scale => scale_cells(extent),
+            Figure::Criteria => Vec::new(),
         }
     }
 }

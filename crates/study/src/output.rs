@@ -7,7 +7,7 @@ use std::path::Path;
 use crate::{SimulatedRound, StudyError, Summary, to_svg};
 
 /// The CSV header.
-pub const SIMULATE_HEADER: &str = "method,truth,seed,round,regret,belief_on_truth";
+pub const SIMULATE_HEADER: &str = "method,truth,seed,round,regret,belief_on_truth,evoi";
 /// The header of the summary's curves: a method's mean regret after `round` answers, its 95%
 /// interval (empty with one unit) of kind `interval` over `units` independent units of `unit`.
 pub const SUMMARY_HEADER: &str = "method,round,mean_regret,lower,upper,interval,unit,units";
@@ -30,6 +30,14 @@ fn decimals(x: f64) -> String {
 /// [`decimals`] for serde.
 pub(crate) fn nine_decimals<S: serde::Serializer>(x: &f64, serializer: S) -> Result<S::Ok, S::Error> {
     serializer.collect_str(&decimals(*x))
+}
+
+/// [`decimals`] for serde, empty for `None`.
+pub(crate) fn nine_decimals_or_empty<S: serde::Serializer>(
+    x: &Option<f64>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.collect_str(&x.map_or_else(String::new, decimals))
 }
 
 /// The rows as CSV, numbers with 9 decimals.
@@ -90,9 +98,10 @@ pub fn paired_csv(summary: &Summary) -> String {
     out
 }
 
-/// The files a study writes, and how each of them begins.
+/// The files a study writes, and how each of them begins (`simulate.csv`: as every version's
+/// header does, those written before the `evoi` column too).
 const STUDY_FILES: [(&str, &str); 4] = [
-    ("simulate.csv", SIMULATE_HEADER),
+    ("simulate.csv", "method,truth,seed,round,regret,belief_on_truth"),
     ("simulate-summary.csv", SUMMARY_HEADER),
     ("simulate-paired.csv", PAIRED_HEADER),
     ("simulate.svg", "<!-- written by evoi simulate -->"),

@@ -109,6 +109,11 @@ pub struct SimulatedRound {
     /// The belief's probability of the true candidate (9 decimals in the CSV).
     #[serde(serialize_with = "crate::output::nine_decimals")]
     pub belief_on_truth: f64,
+    /// The EVOI of the question answered in this round, under the operator model the robot
+    /// assumes (9 decimals in the CSV; empty at round 0 and in rounds after the session stopped
+    /// for a certain belief, which ask nothing).
+    #[serde(serialize_with = "crate::output::nine_decimals_or_empty")]
+    pub evoi: Option<f64>,
 }
 
 /// Most sessions a study runs (methods x truths x seeds).
@@ -199,16 +204,17 @@ fn one_session(
     let settings = SessionSettings { method, seed, min_evoi: None, ..options.session.clone() };
     let mut session =
         Session::new(domain, settings, domain.model().prior().clone())?.with_simulated_operator(truth)?;
-    let row = |round: usize, belief: &evoi_query::Belief, regret: f64| SimulatedRound {
+    let row = |round: usize, belief: &evoi_query::Belief, regret: f64, evoi: Option<f64>| SimulatedRound {
         method,
         truth,
         seed,
         round,
         regret,
         belief_on_truth: belief.probabilities()[truth],
+        evoi,
     };
     let initial = session.initial_regret().unwrap_or(0.0);
-    let mut rows = vec![row(0, session.belief(), initial)];
+    let mut rows = vec![row(0, session.belief(), initial, None)];
     for round in 1..=options.session.rounds {
         // The operator's answer depends on (seed, round, truth) only: every method meets the
         // same draws, and `evoi elicit --operator candidate:I --seed S` with the same settings
@@ -217,12 +223,13 @@ fn one_session(
             session.answer_simulated()?;
             if let Some(last) = session.rounds().last() {
                 // A simulated session records the regret after every answer.
-                rows.push(row(round, &last.after, last.record.regret.unwrap_or(0.0)));
+                let evoi = last.question.as_ref().map(|q| q.result.evoi);
+                rows.push(row(round, &last.after, last.record.regret.unwrap_or(0.0), evoi));
             }
         } else {
             // Certain: the plan no longer changes.
             let last = rows[rows.len() - 1].clone();
-            rows.push(SimulatedRound { round, ..last });
+            rows.push(SimulatedRound { round, evoi: None, ..last });
         }
     }
     Ok(rows)

@@ -83,7 +83,7 @@ impl std::fmt::Display for Shard {
 const SHARD_MAGIC: &str = "# evoi simulate shard";
 /// The header of a shard's rows: each session's index, then [`crate::SIMULATE_HEADER`]'s
 /// columns, numbers with every bit (Rust's shortest round-trip form).
-pub const SHARD_HEADER: &str = "job,method,truth,seed,round,regret,belief_on_truth";
+pub const SHARD_HEADER: &str = "job,method,truth,seed,round,regret,belief_on_truth,evoi";
 
 /// What a shard and the merge must agree on: evoi's version, the model's fingerprint, and a
 /// fingerprint of every option of the study (threads aside, which change no row). Two builds of
@@ -100,13 +100,14 @@ pub fn shard_csv(shard: Shard, key: &str, rows: &[(usize, SimulatedRound)]) -> S
     for (job, r) in rows {
         let _ = writeln!(
             out,
-            "{job},{},{},{},{},{},{}",
+            "{job},{},{},{},{},{},{},{}",
             r.method.name(),
             r.truth,
             r.seed,
             r.round,
             r.regret,
-            r.belief_on_truth
+            r.belief_on_truth,
+            r.evoi.map_or_else(String::new, |e| e.to_string())
         );
     }
     out
@@ -250,8 +251,8 @@ fn read_rows(
     for (i, line) in lines.enumerate() {
         let at = |what: &str| bad(path, format!("row {}: {what}: {line:?}", i + 1));
         let f: Vec<&str> = line.split(',').collect();
-        let [job, method, truth, seed, round, regret, belief] = f[..] else {
-            return Err(at("expected 7 fields"));
+        let [job, method, truth, seed, round, regret, belief, evoi] = f[..] else {
+            return Err(at("expected 8 fields"));
         };
         let job: usize = job.parse().map_err(|_| at("job"))?;
         if job >= jobs.len() || !shard.includes(job) {
@@ -264,6 +265,10 @@ fn read_rows(
             round: round.parse().map_err(|_| at("round"))?,
             regret: regret.parse().map_err(|_| at("regret"))?,
             belief_on_truth: belief.parse().map_err(|_| at("belief_on_truth"))?,
+            evoi: match evoi {
+                "" => None,
+                e => Some(e.parse().map_err(|_| at("evoi"))?),
+            },
         };
         if (row.method, row.truth, row.seed) != sessions[job] {
             return Err(at("not the session its index names"));

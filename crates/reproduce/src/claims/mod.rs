@@ -3,6 +3,7 @@
 //! an error, and a claim whose method this run left out says so in its row. The tables are
 //! generated, never typed by hand.
 
+pub mod criteria;
 mod other;
 mod rock;
 pub mod scale;

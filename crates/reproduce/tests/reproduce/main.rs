@@ -2,6 +2,7 @@
 //! so that the suite links fewer executables.
 
 mod claims;
+mod criteria;
 mod end_to_end;
 mod scale;
 mod shards;
