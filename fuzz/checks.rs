@@ -78,6 +78,7 @@ pub(crate) fn json_round_trip(data: &[u8]) {
         evoi_upper_bound: Some(get(6)),
         certified_fraction: None,
         criterion_value: Some(get(7)),
+        noiseless_built_epu: None,
         steps: None,
         backend: None,
     };

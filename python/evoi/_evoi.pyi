@@ -169,6 +169,7 @@ class Model:
         backend: Optional[str] = None,
         time_limit: Optional[float] = None,
         budget: Optional[float] = None,
+        objective: Optional[str] = None,
     ) -> QueryResult:
         """Chooses a query asking for k options with a method of METHODS, under the belief
         (weights, normalised; default: the prior), as `evoi query` does: at most one option per
@@ -183,7 +184,10 @@ class Model:
         by "auto", "enumeration", "ascent" or "milp"; time_limit: seconds per MILP step;
         budget: auto runs the exact enumeration when it is predicted to take at most this many
         seconds (0.1) or no longer than the ascent, else the ascent (`backend` and
-        `backend_reason` say which ran and why)."""
+        `backend_reason` say which ran and why). objective: what greedy, greedy-qi, best-known
+        and optimal maximise when the operator errs (a beta): "noisy" (the
+        default: the noiseless construction, then a local search on the EPU under the
+        operator; `noiseless_built_epu` is the construction's EPU under her) or "noiseless"."""
     def score_policies(
         self,
         policies: _ArrayLike,
@@ -261,6 +265,9 @@ class QueryResult:
     criterion_value: Optional[float]
     """info-gain, volume-removal, max-regret, idrl and the -paths methods: the criterion's value of the query
     under the operator it was chosen for (information in nats)."""
+    noiseless_built_epu: Optional[float]
+    """greedy, greedy-qi, best-known and optimal built for a noisy operator (objective "noisy"):
+    the EPU under the operator of the noiseless construction's query, never above epu."""
     greedy_bound: Optional[float]
     backend: Optional[str]
     backend_reason: Optional[str]
@@ -315,6 +322,7 @@ class Session:
         backend: Optional[str] = None,
         time_limit: Optional[float] = None,
         budget: Optional[float] = None,
+        objective: Optional[str] = None,
         rounds: Optional[int] = None,
         min_evoi: Optional[float] = None,
         truth: Optional[int] = None,
@@ -465,6 +473,7 @@ def _study(
     backend: Optional[str] = None,
     time_limit: Optional[float] = None,
     budget: Optional[float] = None,
+    objective: Optional[str] = None,
     interval: Optional[str] = None,
     threads: Optional[int] = None,
     shard: Optional[Tuple[int, int]] = None,

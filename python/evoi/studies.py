@@ -35,6 +35,7 @@ def study(
     backend: Optional[str] = None,
     time_limit: Optional[float] = None,
     budget: Optional[float] = None,
+    objective: Optional[str] = None,
     interval: Optional[str] = None,
     threads: Optional[int] = None,
     client: Any = None,
@@ -81,6 +82,7 @@ def study(
         backend=backend,
         time_limit=time_limit,
         budget=budget,
+        objective=objective,
     )
     if client is None:
         if tasks is not None:

@@ -30,6 +30,7 @@ pub(crate) struct SettingsArgs {
     pub(crate) backend: Option<String>,
     pub(crate) time_limit: Option<f64>,
     pub(crate) budget: Option<f64>,
+    pub(crate) objective: Option<String>,
 }
 
 impl SettingsArgs {
@@ -59,6 +60,9 @@ impl SettingsArgs {
         }
         base.time_limit = self.time_limit.or(base.time_limit);
         base.budget = self.budget.unwrap_or(base.budget);
+        if let Some(o) = self.objective {
+            base.objective = o.parse().map_err(py_err)?;
+        }
         Ok(base)
     }
 }
@@ -122,6 +126,9 @@ pub(crate) struct QueryResult {
     certified_fraction: Option<f64>,
     /// Criterion methods: the criterion's value of the query (information in nats).
     criterion_value: Option<f64>,
+    /// Greedy, greedy-qi, best-known and optimal built for a noisy operator: the EPU under
+    /// the operator of the noiseless construction's query (never above `epu`).
+    noiseless_built_epu: Option<f64>,
     /// Greedy with every step exact: EUS >= greedy_bound * optimal EUS.
     greedy_bound: Option<f64>,
     /// Methods that build a greedy query: the backend its steps ran ("enumeration", "ascent"
@@ -189,6 +196,7 @@ impl QueryResult {
             evoi_upper_bound: r.evoi_upper_bound(),
             certified_fraction: r.certified_fraction(),
             criterion_value: r.criterion_value,
+            noiseless_built_epu: r.noiseless_built_epu,
             greedy_bound: r.greedy_bound,
             backend: r.backend.as_ref().map(|c| c.backend.name().to_string()),
             backend_reason: r.backend.as_ref().map(|c| c.reason.clone()),
@@ -303,6 +311,7 @@ impl Model {
             backend: None,
             time_limit: None,
             budget: None,
+            objective: None,
         };
         let options = args.apply(Settings::default())?.validate().map_err(py_err)?;
         let runner = Runner::new(self.model(), Some(self.domain.distance()), options);
@@ -338,7 +347,7 @@ impl Model {
     /// Chooses a query asking for k options with a method of the registry (at most one per
     /// candidate with weight: `fewer_note` says why when the query has fewer).
     #[pyo3(signature = (method, k, belief=None, *, beta=None, about_equal=None, seed=0, length=None, samples=None,
-        starts=None, backend=None, time_limit=None, budget=None))]
+        starts=None, backend=None, time_limit=None, budget=None, objective=None))]
     fn query(
         &self,
         py: Python<'_>,
@@ -354,10 +363,21 @@ impl Model {
         backend: Option<String>,
         time_limit: Option<f64>,
         budget: Option<f64>,
+        objective: Option<String>,
     ) -> PyResult<QueryResult> {
         let method = parse_method(method)?;
         let belief = self.belief(belief)?;
-        let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget };
+        let args = SettingsArgs {
+            beta,
+            about_equal,
+            length,
+            samples,
+            starts,
+            backend,
+            time_limit,
+            budget,
+            objective,
+        };
         let options = args.apply(Settings::default())?.validate().map_err(py_err)?;
         let runner = Runner::new(self.model(), Some(self.domain.distance()), options);
         let result = py.detach(|| runner.run(method, &belief, k, seed)).map_err(py_err)?;

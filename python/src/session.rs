@@ -109,7 +109,7 @@ impl Session {
     /// candidate's reward answers `answer_simulated()`.
     #[new]
     #[pyo3(signature = (model, k=None, method=None, belief=None, *, beta=None, about_equal=None, seed=None,
-        length=None, samples=None, starts=None, backend=None, time_limit=None, budget=None, rounds=None, min_evoi=None,
+        length=None, samples=None, starts=None, backend=None, time_limit=None, budget=None, objective=None, rounds=None, min_evoi=None,
         truth=None))]
     fn new(
         py: Python<'_>,
@@ -126,12 +126,23 @@ impl Session {
         backend: Option<String>,
         time_limit: Option<f64>,
         budget: Option<f64>,
+        objective: Option<String>,
         rounds: Option<usize>,
         min_evoi: Option<f64>,
         truth: Option<usize>,
     ) -> PyResult<Self> {
         let base = SessionSettings::new(&model.domain);
-        let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget };
+        let args = SettingsArgs {
+            beta,
+            about_equal,
+            length,
+            samples,
+            starts,
+            backend,
+            time_limit,
+            budget,
+            objective,
+        };
         let settings = SessionSettings {
             method: method.map(parse_method).transpose()?.unwrap_or(base.method),
             k: k.unwrap_or(base.k),

@@ -61,7 +61,7 @@ impl Study {
 #[pyfunction]
 #[pyo3(name = "_study", signature = (model, k, methods=None, *, rounds=None, seeds=None, seed=None, truths=None,
     beta=None, about_equal=None, length=None, samples=None, starts=None, backend=None, time_limit=None,
-    budget=None, interval=None, threads=None, shard=None, merge=None, check=false))]
+    budget=None, objective=None, interval=None, threads=None, shard=None, merge=None, check=false))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_study<'py>(
     py: Python<'py>,
@@ -80,13 +80,15 @@ pub(crate) fn run_study<'py>(
     backend: Option<String>,
     time_limit: Option<f64>,
     budget: Option<f64>,
+    objective: Option<String>,
     interval: Option<&str>,
     threads: Option<usize>,
     shard: Option<(usize, usize)>,
     merge: Option<Vec<String>>,
     check: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let args = SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget };
+    let args =
+        SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget, objective };
     // Python's keywords over the library's defaults (those of `evoi simulate`).
     let mut options =
         SimulateOptions::defaults(k, args.apply(Settings::default())?, model.model().num_candidates());

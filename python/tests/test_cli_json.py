@@ -45,6 +45,7 @@ def test_query_equals_cli_json(cli, file, method):
         "evoi_upper_bound",
         "certified_fraction",
         "criterion_value",
+        "noiseless_built_epu",
     ):
         assert getattr(got, field) == expected[field], field
     np.testing.assert_array_equal(expected["belief"], model.prior)

@@ -67,7 +67,7 @@ def test_every_front_end_asks_the_same_question(cli, domain, method, operator):
         assert (got.method, got.kind, got.num_options) == (printed["method"], printed["kind"], printed["k"])
         np.testing.assert_array_equal(got.responses, responses)
         fields = ("eus", "epu", "evoi", "value_without_asking", "epu_upper_bound", "fewer_note")
-        for field in fields + ("evoi_upper_bound", "certified_fraction", "criterion_value"):
+        for field in fields + ("evoi_upper_bound", "certified_fraction", "criterion_value", "noiseless_built_epu"):
             assert getattr(got, field) == printed[field], field
         backend = printed["backend"] or {}
         assert (got.backend, got.backend_reason) == (backend.get("ran"), backend.get("reason"))

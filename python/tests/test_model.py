@@ -135,6 +135,20 @@ def test_query_math_matches_the_methods():
     assert q.certified_fraction == q.evoi / q.evoi_upper_bound and 0 <= q.certified_fraction <= 1
 
 
+def test_queries_built_for_a_noisy_operator():
+    """A Boltzmann operator's greedy query is built for her by default: its EPU under her is at
+    least the paper's query's, which `noiseless_built_epu` reports and objective="noiseless"
+    asks; the plain noiseless operator leaves the paper's query alone."""
+    model = evoi.load_domain(EXAMPLES / "rock-collection.toml")
+    built = model.query("greedy", 3, beta=2.0)
+    plain = model.query("greedy", 3, beta=2.0, objective="noiseless")
+    assert built.noiseless_built_epu == plain.epu and built.epu >= plain.epu
+    assert plain.noiseless_built_epu is None
+    assert model.query("greedy", 3).noiseless_built_epu is None
+    with pytest.raises(evoi.InvalidInputError, match="objective"):
+        model.query("greedy", 3, beta=2.0, objective="loud")
+
+
 def test_generator_parameters():
     small = evoi.rock(candidates=2, seed=3, width=3, height=6, rocks=4, positive=[2.0, 1.0], negative=-0.5)
     assert small.num_states == 18 and small.grid == (3, 6)

@@ -8,7 +8,8 @@ from conftest import EXAMPLES
 
 def test_three_rounds_with_undo():
     model = evoi.load_domain(EXAMPLES / "rock-collection.toml")
-    session = evoi.Session(model, k=2, method="greedy", seed=1, beta=3.0)
+    # (beta 1: a query built for a sharper operator can settle the belief in one answer.)
+    session = evoi.Session(model, k=2, method="greedy", seed=1, beta=1.0)
     np.testing.assert_array_equal(session.belief, model.prior)
     answers = [0, 1, 0]
     asked = []

@@ -24,7 +24,8 @@ def run_evoi(*args, stdin=""):
 
 def test_a_terminal_transcript_resumes_in_python(tmp_path):
     saved = tmp_path / "terminal.json"
-    args = ("elicit", ROCK, "--k", 2, "--method", "greedy", "--beta", 2, "--operator", "candidate:3")
+    # (beta 0.5: queries built for a sharper operator settle the belief before round 4.)
+    args = ("elicit", ROCK, "--k", 2, "--method", "greedy", "--beta", 0.5, "--operator", "candidate:3")
     run_evoi(*args, "--rounds", 2, "--transcript", saved)
     whole = tmp_path / "whole.json"
     run_evoi(*args, "--rounds", 4, "--transcript", whole)
@@ -36,7 +37,8 @@ def test_a_terminal_transcript_resumes_in_python(tmp_path):
     while session.question() is not None:
         session.answer_simulated()
     expected = json.loads(whole.read_text())
-    assert [r[0] + 1 for r in session.rounds] == [r["answer"] for r in expected["rounds"]]
+    # (Answer "=" is "about equal", the answer after the k = 2 options.)
+    assert [r[0] for r in session.rounds] == [2 if r["answer"] == "=" else r["answer"] - 1 for r in expected["rounds"]]
     np.testing.assert_array_equal(session.belief, expected["final_belief"])
     assert "asked all 4 rounds" in session.stopped
 
@@ -44,7 +46,7 @@ def test_a_terminal_transcript_resumes_in_python(tmp_path):
 def test_a_python_transcript_resumes_at_the_terminal_and_in_the_browser_server(tmp_path):
     model = evoi.load_domain(ROCK)
     session = evoi.Session(model, k=2, method="greedy", beta=0.1, seed=4)
-    for answer in (1, 0):
+    for answer in (0, 1):
         session.question()
         session.answer(answer)
     saved = tmp_path / "python.json"

@@ -10,7 +10,7 @@ use anyhow::{Context as _, bail};
 use clap::ValueEnum;
 use evoi_domain::Domain;
 use evoi_domain_file::{load, load_reader};
-use evoi_methods::{GreedyBackend, Method, Settings, StartStates};
+use evoi_methods::{GreedyBackend, Method, Objective, Settings, StartStates};
 use evoi_session::{SessionSettings, Transcript};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -51,6 +51,12 @@ pub(crate) struct MethodArgs {
     /// says which ran and why, and so does the JSON's `backend`).
     #[arg(long, allow_negative_numbers = true, value_name = "SECONDS")]
     pub(crate) budget: Option<f64>,
+    /// What greedy, greedy-qi, best-known and optimal maximise when the operator errs (a
+    /// finite --beta): noisy (the default: the paper's construction, then a
+    /// local search on the EPU under the operator; `query` reports both EPUs) or noiseless
+    /// (the paper's construction as it is).
+    #[arg(long, value_parser = parse_objective)]
+    pub(crate) objective: Option<Objective>,
     /// Trajectory methods: the start states scored: `auto` (every state up to 10,000 of them,
     /// else a sample of 1,000), `all`, `reachable:H` (within H steps of the start) or
     /// `sample:N[:SEED]`.
@@ -87,6 +93,10 @@ pub(crate) fn parse_about_equal(text: &str) -> Result<Optional, String> {
 
 fn parse_backend(text: &str) -> Result<GreedyBackend, String> {
     text.parse::<GreedyBackend>().map_err(|e| e.to_string())
+}
+
+fn parse_objective(text: &str) -> Result<Objective, String> {
+    text.parse::<Objective>().map_err(|e| e.to_string())
 }
 
 fn parse_starts(text: &str) -> Result<StartStates, String> {
@@ -128,6 +138,7 @@ impl MethodArgs {
         settings.backend = self.backend.unwrap_or(settings.backend);
         settings.time_limit = self.time_limit.or(settings.time_limit);
         settings.budget = self.budget.unwrap_or(settings.budget);
+        settings.objective = self.objective.unwrap_or(settings.objective);
         settings.starts = self.starts.unwrap_or(settings.starts);
         settings.length = self.length.unwrap_or(settings.length);
         settings.samples = self.samples.unwrap_or(settings.samples);
@@ -141,6 +152,7 @@ impl MethodArgs {
         same("--backend", self.backend, &saved.backend, GreedyBackend::to_string)?;
         same("--time-limit", self.time_limit.map(Some), &saved.time_limit, |t| shown(*t, "none"))?;
         same("--budget", self.budget, &saved.budget, f64::to_string)?;
+        same("--objective", self.objective, &saved.objective, Objective::to_string)?;
         same("--starts", self.starts, &saved.starts, StartStates::to_string)?;
         same("--length", self.length, &saved.length, usize::to_string)?;
         same("--samples", self.samples, &saved.samples, usize::to_string)

@@ -247,6 +247,13 @@ fn run() -> anyhow::Result<()> {
                     if let Some(choice) = &r.backend {
                         writeln!(out, "Greedy steps: {}.", choice.reason)?;
                     }
+                    if let Some(start) = r.noiseless_built_epu {
+                        writeln!(
+                            out,
+                            "Built for this operator: EPU {:.6}; the query built for a noiseless one would have EPU {start:.6} under her (--objective noiseless asks that one).",
+                            r.epu
+                        )?;
+                    }
                     if let Some(value) = r.criterion_value {
                         let unit = match r.method.criterion() {
                             Some(Criterion::VolumeRemoval) => "of belief mass",

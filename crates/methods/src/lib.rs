@@ -29,7 +29,8 @@ pub use evoi_trajectory::StartStates;
 pub use method::{Method, QueryKind};
 pub use run::{Asked, Fewer, MethodOptions, MethodResult, Runner};
 pub use settings::{
-    MAX_LENGTH, MAX_SAMPLES, MAX_TIME_LIMIT, Operator, SESSION_ABOUT_EQUAL, Settings, describe_operator,
+    MAX_LENGTH, MAX_SAMPLES, MAX_TIME_LIMIT, Objective, Operator, SESSION_ABOUT_EQUAL, Settings,
+    describe_operator,
 };
 
 /// What can go wrong when naming or running a method.

@@ -8,7 +8,8 @@ use evoi_lp::SolveStatus;
 use evoi_mdp::{Policy, StateDistance};
 use evoi_policy_query::{
     BackendChoice, CandidateSet, GreedyBackend, GreedyOptions, GreedyStep, PolicyQuery, ResponseCriterion,
-    best_known, criterion_query, greedy, optimal, query_iteration, sampling, sampling_pool,
+    best_known, built_for_operator, criterion_query, greedy, optimal, query_iteration, sampling,
+    sampling_pool,
 };
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
@@ -18,7 +19,7 @@ use evoi_trajectory::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{Method, MethodError, Operator, QueryKind};
+use crate::{Method, MethodError, Objective, Operator, QueryKind};
 
 /// The options of every method family, checked ([`crate::Settings::validate`] builds them from
 /// a user's settings); the defaults are the paper's. Each field's type admits only valid
@@ -38,10 +39,13 @@ pub struct MethodOptions {
     /// them, else a seeded sample of 1,000).
     pub starts: StartStates,
     /// How the operator answers. Trajectory methods choose and score their queries under it;
-    /// policy methods choose for the noiseless operator (their definition) and are scored under
-    /// it. Its "about equal" fraction becomes a threshold in each query kind's own units
+    /// policy methods are scored under it, and greedy, greedy-qi, best-known and optimal build
+    /// their queries for it as `objective` says (the others choose as their definitions do).
+    /// Its "about equal" fraction becomes a threshold in each query kind's own units
     /// ([`Runner::operator_model`]).
     pub operator: Operator,
+    /// What greedy, greedy-qi, best-known and optimal maximise under a Boltzmann operator.
+    pub objective: Objective,
 }
 
 impl Default for MethodOptions {
@@ -55,6 +59,7 @@ impl Default for MethodOptions {
             final_query: trajectory.final_query,
             starts: StartStates::default(),
             operator: Operator::NOISELESS,
+            objective: Objective::Noisy,
         }
     }
 }
@@ -134,6 +139,10 @@ pub struct MethodResult {
     /// methods): the criterion's value
     /// of the query, under the operator model it was chosen for (information in nats).
     pub criterion_value: Option<f64>,
+    /// Greedy, greedy-qi, best-known and optimal built for a Boltzmann operator (objective
+    /// `noisy`): the EPU under her model of the query the noiseless construction gave, which
+    /// the asked query's `epu` is never below.
+    pub noiseless_built_epu: Option<f64>,
 }
 
 impl MethodResult {
@@ -356,8 +365,20 @@ impl<'a> Runner<'a> {
                 return self.trajectory(method, run, belief, k, seed);
             }
         };
-        let query = query.distinct(model, belief)?;
+        let mut query = query.distinct(model, belief)?;
         let operator = self.operator_model(QueryKind::Policy)?;
+        let builds =
+            matches!(method, Method::Greedy | Method::GreedyQi | Method::BestKnown | Method::Optimal);
+        // Built for the operator: `Some(start)`, the construction's policies when the search
+        // moved from them (`Some(None)` when it did not).
+        let mut built_from: Option<Option<Vec<Policy>>> = None;
+        let errs = self.options.operator.beta().is_some();
+        if builds && errs && self.options.objective == Objective::Noisy {
+            let start = query.policies.clone();
+            let improved = built_for_operator(model, belief, k, query, operator)?;
+            built_from = Some((improved.moves > 0).then_some(start));
+            query = improved.query;
+        }
         let (responses, eus, epu, evoi) = if operator == OperatorModel::noiseless() {
             let values = model.value_matrix(&query.policies)?;
             (operator.responses(&values), query.eus, query.epu, query.evoi)
@@ -366,6 +387,11 @@ impl<'a> Runner<'a> {
             (s.responses, s.eus, s.epu, s.evoi)
         };
         let bound = query.epu_upper_bound.filter(|_| method.has_bound() && !operator.has_no_preference());
+        let noiseless_built_epu = match built_from {
+            None => None,
+            Some(None) => Some(epu),
+            Some(Some(start)) => Some(score_policy_query(model, belief, &start, operator)?.epu),
+        };
         Ok(MethodResult {
             method,
             seed,
@@ -384,6 +410,7 @@ impl<'a> Runner<'a> {
             projected: None,
             backend,
             criterion_value,
+            noiseless_built_epu,
         })
     }
 
@@ -434,6 +461,7 @@ impl<'a> Runner<'a> {
             projected: policy_query,
             backend,
             criterion_value,
+            noiseless_built_epu: None,
         })
     }
 }

@@ -1,7 +1,8 @@
 //! What a user sets for a method, as plain data, checked once: the operator model the robot
 //! assumes (Boltzmann rationality, and an "about equal" answer in each query kind's own units),
 //! the trajectory methods' length, samples and start states, and the greedy backend with the
-//! MILP's time limit and `auto`'s budget for the exact route. Every front end (the command
+//! MILP's time limit, `auto`'s budget for the exact route, and what a constructed query
+//! maximises when the operator errs. Every front end (the command
 //! line, the browser server, Python, the reproduction) fills a [`Settings`] from its own
 //! arguments, starting from the library's defaults, and calls [`Settings::validate`];
 //! transcripts store it as it is.
@@ -61,10 +62,65 @@ pub struct Settings {
     /// may run the ascent where it ran the enumeration).
     #[serde(default = "default_budget")]
     pub budget: f64,
+    /// What greedy, greedy-qi, best-known and optimal maximise when the operator errs (a finite
+    /// beta, with or without "about equal"): `noisy` (the default) improves the noiseless
+    /// construction's query by a local search on its EPU under the operator
+    /// ([`evoi_policy_query::built_for_operator`]), `noiseless` asks the construction's query
+    /// as it is. A noiseless operator (even one who may answer "about equal") is asked the
+    /// construction's query either way. Transcripts written before it existed read as
+    /// `noiseless`, as their queries were built.
+    #[serde(default = "legacy_objective")]
+    pub objective: Objective,
 }
 
 fn default_budget() -> f64 {
     DEFAULT_EXACT_BUDGET
+}
+
+fn legacy_objective() -> Objective {
+    Objective::Noiseless
+}
+
+/// What a constructed policy query maximises under an operator who errs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Objective {
+    /// The EPU under the operator's model: the noiseless construction, then a local search.
+    #[default]
+    Noisy,
+    /// The noiseless EUS of the paper's constructions, whoever answers.
+    Noiseless,
+}
+
+impl Objective {
+    /// Every objective.
+    pub const ALL: [Objective; 2] = [Objective::Noisy, Objective::Noiseless];
+
+    /// Its name, as settings write it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Objective::Noisy => "noisy",
+            Objective::Noiseless => "noiseless",
+        }
+    }
+}
+
+impl std::fmt::Display for Objective {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Objective {
+    type Err = MethodError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Objective::ALL.into_iter().find(|o| o.name() == s).ok_or_else(|| MethodError::Setting {
+            name: "objective",
+            value: s.to_string(),
+            expected: "noisy (the EPU under the operator) or noiseless (the paper's constructions)".into(),
+        })
+    }
 }
 
 /// The "about equal" fraction of sessions a person answers (`evoi elicit`, `evoi serve`,
@@ -82,6 +138,7 @@ impl Default for Settings {
             backend: GreedyBackend::Auto,
             time_limit: None,
             budget: DEFAULT_EXACT_BUDGET,
+            objective: Objective::Noisy,
         }
     }
 }
@@ -223,6 +280,7 @@ impl Settings {
             final_query: TrajectoryOptions::default().final_query,
             starts: self.starts,
             operator,
+            objective: self.objective,
         })
     }
 }

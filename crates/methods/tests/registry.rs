@@ -2,7 +2,9 @@
 //! orderings the theory promises, trajectory runs share one context, and trajectory queries are
 //! chosen and scored under the same operator model.
 
-use evoi_methods::{Fewer, Method, MethodError, MethodOptions, Operator, QueryKind, Runner, Settings};
+use evoi_methods::{
+    Fewer, Method, MethodError, MethodOptions, Objective, Operator, QueryKind, Runner, Settings,
+};
 use evoi_query::{Belief, OperatorModel, score_policy_query};
 use evoi_rock::{RewardSetting, RockConfig};
 use evoi_trajectory::TrajectoryContext;
@@ -225,6 +227,7 @@ fn settings_are_checked_once_and_read_back_as_written() {
         backend: "milp".parse().unwrap(),
         time_limit: Some(2.5),
         budget: 3.0,
+        objective: Objective::Noiseless,
     };
     let json = serde_json::to_string(&set).unwrap();
     assert!(json.contains("\"backend\":\"milp\"") && json.contains("\"starts\":\"sample:30:4\""), "{json}");
@@ -249,6 +252,16 @@ fn settings_are_checked_once_and_read_back_as_written() {
     assert_ne!(old, json);
     assert_eq!(
         serde_json::from_str::<Settings>(&old).unwrap(),
-        Settings { budget: Settings::default().budget, ..set }
+        Settings { budget: Settings::default().budget, ..set.clone() }
     );
+    // Those written before the objective existed read as built then: for a noiseless operator.
+    let noisy = Settings { objective: Objective::Noisy, ..set };
+    let json = serde_json::to_string(&noisy).unwrap();
+    assert!(json.contains("\"objective\":\"noisy\""), "{json}");
+    let old = json.replace(",\"objective\":\"noisy\"", "");
+    assert_ne!(old, json);
+    assert_eq!(serde_json::from_str::<Settings>(&old).unwrap().objective, Objective::Noiseless);
+    assert!(serde_json::from_str::<Settings>(&json.replace("\"noisy\"", "\"loud\"")).is_err());
+    let err = "loud".parse::<Objective>().unwrap_err();
+    assert!(matches!(err, MethodError::Setting { name: "objective", .. }), "{err}");
 }

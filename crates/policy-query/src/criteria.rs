@@ -100,10 +100,10 @@ impl ResponseCriterion {
 }
 
 /// One pool policy: its values under every candidate, the policy and its subset.
-struct Entry {
-    values: Vec<f64>,
-    policy: Policy,
-    subset: CandidateSet,
+pub(crate) struct Entry {
+    pub(crate) values: Vec<f64>,
+    pub(crate) policy: Policy,
+    pub(crate) subset: CandidateSet,
 }
 
 /// The criterion's query of at most `k` options for `belief`, chosen for `operator`;
@@ -162,15 +162,29 @@ fn pool(
     k: QuerySize,
     greedy_options: &GreedyOptions,
 ) -> Result<Vec<Entry>, PolicyQueryError> {
-    let optima = model.candidate_optima()?;
     let g = greedy(model, belief, k, greedy_options)?;
+    pool_from(model, belief, g.query.policies, g.query.subsets)
+}
+
+/// `policies` (with their `subsets`, by position) first, in order, then the [`MAX_CRITERION_POOL`] distinct
+/// optima with the most belief mass (ties to the first), each value vector once.
+pub(crate) fn pool_from(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    policies: Vec<Policy>,
+    subsets: Vec<CandidateSet>,
+) -> Result<Vec<Entry>, PolicyQueryError> {
+    let optima = model.candidate_optima()?;
     let mut pool: Vec<Entry> = Vec::new();
     let push = |pool: &mut Vec<Entry>, e: Entry| {
         if !pool.iter().any(|p| p.values == e.values) {
             pool.push(e);
         }
     };
-    for (policy, subset) in g.query.policies.into_iter().zip(g.query.subsets) {
+    let n = belief.len();
+    for (j, policy) in policies.into_iter().enumerate() {
+        // A query without subsets (Sampling's) lists its policies with empty ones.
+        let subset = subsets.get(j).cloned().unwrap_or_else(|| CandidateSet::from_fn(n, |_| false));
         push(&mut pool, Entry { values: model.values(&policy)?, policy, subset });
     }
     for i in likeliest_optima(optima, belief, MAX_CRITERION_POOL) {

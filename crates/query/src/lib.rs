@@ -42,7 +42,8 @@ pub use draw::{derived_seed, splitmix, weighted_sample_without_replacement};
 pub use error::QueryError;
 pub use evoi_mdp::weighted_index;
 pub use metrics::{
-    conditional_entropy, epu, eus, eus_noiseless, evoi, posterior, posteriors, response_probabilities,
+    conditional_entropy, epu, epu_with, eus, eus_noiseless, evoi, posterior, posteriors,
+    response_probabilities,
 };
 pub use optima::CandidateOptima;
 pub use response::{OperatorModel, Rationality, ResponseModel, best_option, boltzmann_row};

@@ -109,8 +109,18 @@ pub fn epu(
     responses: &ResponseModel,
 ) -> Result<f64, QueryError> {
     model.check_belief(belief)?;
+    epu_with(&mut Planner::new(model), belief, responses)
+}
+
+/// [`epu`] with a planner the caller keeps, for many queries on one model (a local search
+/// scores hundreds): the same sums in the same order, so the same number bit for bit.
+pub fn epu_with(
+    planner: &mut Planner<'_>,
+    belief: &Belief,
+    responses: &ResponseModel,
+) -> Result<f64, QueryError> {
+    planner.model().check_belief(belief)?;
     check_model(belief, responses)?;
-    let mut planner = Planner::new(model);
     let mut weights = vec![0.0; belief.len()];
     let mut total = 0.0;
     for j in 0..responses.num_responses() {

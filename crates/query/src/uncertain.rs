@@ -248,6 +248,11 @@ impl<'a> Planner<'a> {
         Ok(solve_into(&self.model.mdp, &self.reward, &mut self.solution)?)
     }
 
+    /// The model it plans for.
+    pub fn model(&self) -> &'a RewardUncertainMdp {
+        self.model
+    }
+
     /// The last solution.
     pub fn solution(&self) -> &Solution {
         &self.solution

@@ -73,6 +73,11 @@ pub struct QueryRecord {
     /// of the query under the operator it was chosen for (`null` in records written before).
     #[serde(default)]
     pub criterion_value: Option<f64>,
+    /// Greedy, greedy-qi, best-known and optimal built for a noisy operator (objective
+    /// `noisy`): the EPU under the operator of the noiseless construction's query, never above
+    /// `epu` (`null` otherwise, and in records written before).
+    #[serde(default)]
+    pub noiseless_built_epu: Option<f64>,
     /// Greedy-based methods: the steps after the first, with their bounds.
     pub steps: Option<Vec<StepRecord>>,
     /// Methods that build a greedy query: the backend its steps ran, and why (`null` in
@@ -248,6 +253,7 @@ impl QueryRecord {
             evoi_upper_bound: result.evoi_upper_bound(),
             certified_fraction: result.certified_fraction(),
             criterion_value: result.criterion_value,
+            noiseless_built_epu: result.noiseless_built_epu,
             steps,
             backend: result.backend.as_ref().map(|c| BackendRecord {
                 ran: c.backend.name().to_string(),

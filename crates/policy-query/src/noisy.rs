@@ -1,0 +1,138 @@
+//! Policy queries built for the operator who answers them: a noiseless construction's query
+//! (greedy, best-known, optimal) improved by local search on its EPU under the operator's model.
+//!
+//! **The pool** is the criteria's (`criteria::pool_from`): the construction's own policies (each
+//! optimal for the mean reward of a subset of candidates), then the candidates' distinct optima,
+//! the [`MAX_CRITERION_POOL`](crate::MAX_CRITERION_POOL) of most belief mass, each value vector once.
+//!
+//! **The search.** From the construction's query, each pass scores every move by its exact EPU
+//! under the operator (one exact solve per answer): replace one option by a pool policy not
+//! asked, drop one option (while two or more remain), add one (while fewer than k are asked).
+//! It makes the best move (ties to the first, in that order: by option, then by pool position) if
+//! that raises the EPU by more than 1e-12 of the value scale, and stops when none does, or after
+//! [`MAX_NOISY_PASSES`] moves. The EPU never falls, so the result is never worse under the
+//! operator than the query it started from.
+
+use evoi_query::{Belief, OperatorModel, Planner, QuerySize, RewardUncertainMdp, ValueMatrix, epu_with};
+
+use crate::criteria::{Entry, pool_from};
+use crate::{PolicyQuery, PolicyQueryError};
+
+/// The most moves one local search makes (each raises the EPU; on the paper's domains a search
+/// stops after a few).
+pub const MAX_NOISY_PASSES: usize = 64;
+
+/// A query improved for a noisy operator, with the EPU of both it and the query it started from.
+#[derive(Debug, Clone)]
+pub struct NoisyQuery {
+    /// The query: kept options in their places, a replacement in the place of the option it
+    /// replaced, an added one last. Its scores are, as every [`PolicyQuery`]'s, under the
+    /// noiseless operator; its EPU bound is the construction's (it bounds every query of at
+    /// most k options), and the greedy EUS guarantee is dropped when the query changed.
+    pub query: PolicyQuery,
+    /// Its EPU under the operator.
+    pub epu: f64,
+    /// The EPU under the operator of the query the search started from.
+    pub start_epu: f64,
+    /// Moves made.
+    pub moves: usize,
+}
+
+/// `start` (a query of at most `k` options for `belief`) improved by the local search for
+/// `operator`.
+pub fn built_for_operator(
+    model: &RewardUncertainMdp,
+    belief: &Belief,
+    k: QuerySize,
+    start: PolicyQuery,
+    operator: OperatorModel,
+) -> Result<NoisyQuery, PolicyQueryError> {
+    model.check_query(belief, k)?;
+    let n = belief.len();
+    let mut planner = Planner::new(model);
+    let mut score = |columns: &[&[f64]]| -> Result<f64, PolicyQueryError> {
+        let owned: Vec<Vec<f64>> = columns.iter().map(|c| c.to_vec()).collect();
+        let responses = operator.responses(&ValueMatrix::from_columns(n, &owned)?);
+        Ok(epu_with(&mut planner, belief, &responses)?)
+    };
+    let start_columns = start.policies.iter().map(|p| model.values(p)).collect::<Result<Vec<_>, _>>()?;
+    let start_epu = score(&start_columns.iter().map(Vec::as_slice).collect::<Vec<_>>())?;
+    let pool = pool_from(model, belief, start.policies.clone(), start.subsets.clone())?;
+    // The start's options as pool positions (a policy whose values an earlier one has is one
+    // option to the pool).
+    let mut current: Vec<usize> = Vec::new();
+    for column in &start_columns {
+        if let Some(i) = pool.iter().position(|e| e.values == *column)
+            && !current.contains(&i)
+        {
+            current.push(i);
+        }
+    }
+    let tolerance = 1e-12 * model.candidate_optima()?.value_scale().max(start_epu.abs());
+    let mut best_epu = start_epu;
+    let mut moves = 0;
+    let mut chosen: Option<Vec<usize>> = None;
+    while moves < MAX_NOISY_PASSES {
+        let mut best: Option<(Vec<usize>, f64)> = None;
+        for candidate in neighbours(&current, pool.len(), k.get()) {
+            let columns: Vec<&[f64]> = candidate.iter().map(|&i| pool[i].values.as_slice()).collect();
+            let v = score(&columns)?;
+            if best.as_ref().is_none_or(|(_, b)| v > *b) {
+                best = Some((candidate, v));
+            }
+        }
+        match best {
+            Some((candidate, v)) if v > best_epu + tolerance => {
+                best_epu = v;
+                current = candidate.clone();
+                chosen = Some(candidate);
+                moves += 1;
+            }
+            _ => break,
+        }
+    }
+    let Some(chosen) = chosen else {
+        return Ok(NoisyQuery { query: start, epu: start_epu, start_epu, moves: 0 });
+    };
+    let mut pool: Vec<Option<Entry>> = pool.into_iter().map(Some).collect();
+    let (policies, subsets) =
+        chosen.iter().filter_map(|&i| pool[i].take()).map(|e| (e.policy, e.subset)).unzip();
+    let scored = PolicyQuery::score(model, belief, policies, subsets)?;
+    let query = PolicyQuery {
+        statuses: start.statuses,
+        epu_upper_bound: start.epu_upper_bound,
+        bound: None,
+        ..scored
+    };
+    Ok(NoisyQuery { query, epu: best_epu, start_epu, moves })
+}
+
+/// Every move from `current` (pool positions) in the search's order: each option replaced by
+/// each pool policy not asked, each option dropped (two or more asked), each pool policy added
+/// (fewer than `k` asked).
+fn neighbours(current: &[usize], pool: usize, k: usize) -> Vec<Vec<usize>> {
+    let free: Vec<usize> = (0..pool).filter(|i| !current.contains(i)).collect();
+    let mut out = Vec::new();
+    for a in 0..current.len() {
+        for &i in &free {
+            let mut c = current.to_vec();
+            c[a] = i;
+            out.push(c);
+        }
+    }
+    if current.len() > 1 {
+        for a in 0..current.len() {
+            let mut c = current.to_vec();
+            c.remove(a);
+            out.push(c);
+        }
+    }
+    if current.len() < k {
+        for &i in &free {
+            let mut c = current.to_vec();
+            c.push(i);
+            out.push(c);
+        }
+    }
+    out
+}
