@@ -2,7 +2,8 @@
 //! to 6, k 2 and 3, the three reward settings) under Boltzmann operators of beta 0.5, 2 and 10
 //! per unit of value: greedy's noise-built query never has a lower EPU under the operator than
 //! the noiseless-built one, and its EVOI comes within 1% of the best EVOI of every query of at
-//! most k pool policies (brute force) in at least 95% of the cases. The gains are printed
+//! most k pool policies (brute force) in at least 95% of the cases; the search gives the same
+//! query on one thread as on two. The gains are printed
 //! (`cargo test -p evoi-methods --test noisy -- --nocapture`).
 
 use evoi_mdp::Policy;
@@ -127,4 +128,21 @@ fn a_noiseless_operator_is_asked_the_query_as_built() {
         let start = built.noiseless_built_epu.expect("built for the Boltzmann operator");
         assert!(built.epu >= start, "{method}: {} < {start}", built.epu);
     }
+}
+
+#[test]
+fn the_noise_built_query_is_the_same_at_any_thread_count() {
+    let inst = evoi_rock::RockKindsConfig::new(5, 30, 6, 40).generate(2).unwrap();
+    let model = &inst.model;
+    let options =
+        MethodOptions { operator: Operator::new(Some(2.0), None).unwrap(), ..MethodOptions::default() };
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| run(&Runner::new(model, None, options.clone()), model, 4))
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(policies(&one), policies(&two));
+    assert_eq!((one.epu, one.noiseless_built_epu), (two.epu, two.noiseless_built_epu));
+    // The search moved here, so the pass scoring ran on both pools.
+    assert!(one.epu > one.noiseless_built_epu.unwrap());
 }

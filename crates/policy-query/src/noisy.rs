@@ -15,6 +15,8 @@
 
 use evoi_query::{Belief, OperatorModel, Planner, QuerySize, RewardUncertainMdp, ValueMatrix, epu_with};
 
+use rayon::prelude::*;
+
 use crate::criteria::{Entry, pool_from};
 use crate::{PolicyQuery, PolicyQueryError};
 
@@ -49,14 +51,14 @@ pub fn built_for_operator(
 ) -> Result<NoisyQuery, PolicyQueryError> {
     model.check_query(belief, k)?;
     let n = belief.len();
-    let mut planner = Planner::new(model);
-    let mut score = |columns: &[&[f64]]| -> Result<f64, PolicyQueryError> {
+    let score = |planner: &mut Planner<'_>, columns: &[&[f64]]| -> Result<f64, PolicyQueryError> {
         let owned: Vec<Vec<f64>> = columns.iter().map(|c| c.to_vec()).collect();
         let responses = operator.responses(&ValueMatrix::from_columns(n, &owned)?);
-        Ok(epu_with(&mut planner, belief, &responses)?)
+        Ok(epu_with(planner, belief, &responses)?)
     };
     let start_columns = start.policies.iter().map(|p| model.values(p)).collect::<Result<Vec<_>, _>>()?;
-    let start_epu = score(&start_columns.iter().map(Vec::as_slice).collect::<Vec<_>>())?;
+    let start_epu =
+        score(&mut Planner::new(model), &start_columns.iter().map(Vec::as_slice).collect::<Vec<_>>())?;
     let pool = pool_from(model, belief, start.policies.clone(), start.subsets.clone())?;
     // The start's options as pool positions (a policy whose values an earlier one has is one
     // option to the pool).
@@ -73,10 +75,21 @@ pub fn built_for_operator(
     let mut moves = 0;
     let mut chosen: Option<Vec<usize>> = None;
     while moves < MAX_NOISY_PASSES {
+        // Every move scored in parallel (a planner per thread), the best taken in the moves'
+        // order: the same choice at any thread count.
+        let moves_here = neighbours(&current, pool.len(), k.get());
+        let scores: Vec<f64> = moves_here
+            .par_iter()
+            .map_init(
+                || Planner::new(model),
+                |planner, candidate| {
+                    let columns: Vec<&[f64]> = candidate.iter().map(|&i| pool[i].values.as_slice()).collect();
+                    score(planner, &columns)
+                },
+            )
+            .collect::<Result<_, _>>()?;
         let mut best: Option<(Vec<usize>, f64)> = None;
-        for candidate in neighbours(&current, pool.len(), k.get()) {
-            let columns: Vec<&[f64]> = candidate.iter().map(|&i| pool[i].values.as_slice()).collect();
-            let v = score(&columns)?;
+        for (candidate, v) in moves_here.into_iter().zip(scores) {
             if best.as_ref().is_none_or(|(_, b)| v > *b) {
                 best = Some((candidate, v));
             }

@@ -163,7 +163,7 @@ pub const VARIANTS: [Variant; 7] = [
     Variant::of(METHODS[6]),
 ];
 
-/// The criteria whose questions are compared with EVOI-greedy's ([`agreement`]).
+/// The criteria whose questions are compared with EVOI-greedy's (module `agreement`).
 pub const CRITERIA: [Method; 5] =
     [Method::InfoGain, Method::VolumeRemoval, Method::MaxRegret, Method::Thompson, Method::Idrl];
 
