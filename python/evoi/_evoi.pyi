@@ -299,7 +299,8 @@ class Session:
     The same session as `evoi elicit` and `evoi serve`, with the same rules and defaults: round
     r's question depends only on the belief, the settings and r, so an undone round asks its
     question again; a question has at most k options, fewer when fewer candidates have weight
-    or fewer distinct options are worth asking (`fewer_note` says which);
+    or fewer distinct options are worth asking, or, for a Boltzmann operator, asking more
+    would lower the EPU under her (`fewer_note` says which);
     the session stops after `rounds` rounds, when the belief is certain, when the next
     question's EVOI is below `min_evoi`, or at `finish()`. Answers are 0-based here (1-based at
     the terminal and in the browser). A session is used from one thread at a time (another

@@ -144,6 +144,11 @@ def test_queries_built_for_a_noisy_operator():
     plain = model.query("greedy", 3, beta=2.0, objective="noiseless")
     assert built.noiseless_built_epu == plain.epu and built.epu >= plain.epu
     assert plain.noiseless_built_epu is None
+    # With an "about equal" answer the paper's query wastes most answers on it; the one built
+    # for her does not (EPU 0.87 against 0.11 on this file).
+    built = model.query("greedy", 2, beta=3.0, about_equal=0.02)
+    plain = model.query("greedy", 2, beta=3.0, about_equal=0.02, objective="noiseless")
+    assert built.noiseless_built_epu == plain.epu and built.epu > plain.epu + 0.5
     assert model.query("greedy", 3).noiseless_built_epu is None
     with pytest.raises(evoi.InvalidInputError, match="objective"):
         model.query("greedy", 3, beta=2.0, objective="loud")

@@ -214,11 +214,12 @@ fn defaults_help(session: bool) -> String {
     };
     let d = Settings::default();
     format!(
-        "Defaults (the library's): {base}--beta {}, --about-equal {}, --backend {}, --budget {}, --starts {}, --length {}, --samples {}, --time-limit none.",
+        "Defaults (the library's): {base}--beta {}, --about-equal {}, --backend {}, --budget {}, --objective {}, --starts {}, --length {}, --samples {}, --time-limit none.",
         d.beta.map_or_else(|| "none (the noiseless operator)".into(), |b| b.to_string()),
         about_equal.map_or_else(|| "off".into(), |f| f.to_string()),
         d.backend,
         d.budget,
+        d.objective,
         d.starts,
         d.length,
         d.samples,

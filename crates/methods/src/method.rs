@@ -13,7 +13,8 @@ use crate::MethodError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[non_exhaustive]
 pub enum Method {
-    /// `optimal`: the exact optimal policy query (Theorem 2), at most 18 candidates.
+    /// `optimal`: the exact optimal policy query (Theorem 2), at most 18 candidates; exact for
+    /// the noiseless operator (for a Boltzmann one it is improved by the settings' objective).
     Optimal,
     /// `greedy`: the greedy policy query (Eq. 6) with the configured backend.
     Greedy,

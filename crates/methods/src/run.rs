@@ -75,6 +75,9 @@ pub enum Fewer {
     },
     /// No further distinct option serves any candidate better.
     Distinct,
+    /// The query built for a Boltzmann operator dropped options of the paper's query: asking
+    /// them would lower its EPU under her.
+    ForOperator,
 }
 
 /// What a query asks.
@@ -167,6 +170,9 @@ impl MethodResult {
             ),
             Fewer::Distinct => format!(
                 "Only {shown} distinct {what} are worth asking about: no further one serves any candidate better ({asked_for} asked for)."
+            ),
+            Fewer::ForOperator => format!(
+                "{shown} {what} are asked about rather than {asked_for}: for this operator, whose answers are noisy, asking more would lower what the robot expects from her answer."
             ),
         })
     }
@@ -293,7 +299,8 @@ impl<'a> Runner<'a> {
         result.fewer = match result.num_options() {
             shown if shown >= k => None,
             shown if shown == support => Some(Fewer::Support { support }),
-            _ => Some(Fewer::Distinct),
+            // `choose` says when the search for a noisy operator dropped options.
+            _ => Some(result.fewer.unwrap_or(Fewer::Distinct)),
         };
         Ok(result)
     }
@@ -372,10 +379,18 @@ impl<'a> Runner<'a> {
         // Built for the operator: `Some(start)`, the construction's policies when the search
         // moved from them (`Some(None)` when it did not).
         let mut built_from: Option<Option<Vec<Policy>>> = None;
+        let (mut steps, mut fewer) = (steps, None);
         let errs = self.options.operator.beta().is_some();
         if builds && errs && self.options.objective == Objective::Noisy {
             let start = query.policies.clone();
             let improved = built_for_operator(model, belief, k, query, operator)?;
+            if improved.moves > 0 {
+                // The greedy steps describe the construction's options, no longer the asked ones.
+                steps.clear();
+                if improved.query.policies.len() < start.len() {
+                    fewer = Some(Fewer::ForOperator);
+                }
+            }
             built_from = Some((improved.moves > 0).then_some(start));
             query = improved.query;
         }
@@ -396,7 +411,7 @@ impl<'a> Runner<'a> {
             method,
             seed,
             asked_for: k.get(),
-            fewer: None,
+            fewer,
             operator,
             value_without_asking: model.best_value(belief)?,
             asked: Asked::Policies { policies: query.policies, subsets: query.subsets, steps },

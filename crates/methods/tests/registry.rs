@@ -166,8 +166,12 @@ fn policy_queries_ask_each_policy_once_and_are_scored_as_asked() {
     // of the query as asked.
     use rand::SeedableRng;
     let operator = OperatorModel::boltzmann(2.0).unwrap();
-    let options =
-        MethodOptions { operator: Operator::new(Some(2.0), None).unwrap(), ..MethodOptions::default() };
+    // (The paper's constructions: the query built for the operator may also ask fewer.)
+    let options = MethodOptions {
+        operator: Operator::new(Some(2.0), None).unwrap(),
+        objective: Objective::Noiseless,
+        ..MethodOptions::default()
+    };
     let mut merged = 0;
     for seed in 0..120u64 {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);

@@ -11,7 +11,9 @@
 //! It makes the best move (ties to the first, in that order: by option, then by pool position) if
 //! that raises the EPU by more than 1e-12 of the value scale, and stops when none does, or after
 //! [`MAX_NOISY_PASSES`] moves. The EPU never falls, so the result is never worse under the
-//! operator than the query it started from.
+//! operator than the query it started from. A pass scores about k x (pool size) moves of up to
+//! k + 1 exact solves each, in parallel; on the 5 x 30 grid at n = 100, k = 4 the whole search
+//! takes about twice the construction's time (`cargo bench -p evoi-methods --bench noisy`).
 
 use evoi_query::{Belief, OperatorModel, Planner, QuerySize, RewardUncertainMdp, ValueMatrix, epu_with};
 
@@ -74,6 +76,15 @@ pub fn built_for_operator(
     let mut best_epu = start_epu;
     let mut moves = 0;
     let mut chosen: Option<Vec<usize>> = None;
+    if current.len() < start.policies.len() {
+        // Two start policies of equal values (they differ where no plan goes) split a noisy
+        // operator's answers: the start with one of them is a query of its own.
+        let columns: Vec<&[f64]> = current.iter().map(|&i| pool[i].values.as_slice()).collect();
+        let v = score(&mut Planner::new(model), &columns)?;
+        if v > best_epu + tolerance {
+            (best_epu, chosen, moves) = (v, Some(current.clone()), 1);
+        }
+    }
     while moves < MAX_NOISY_PASSES {
         // Every move scored in parallel (a planner per thread), the best taken in the moves'
         // order: the same choice at any thread count.
