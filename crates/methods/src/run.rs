@@ -376,22 +376,19 @@ impl<'a> Runner<'a> {
         let operator = self.operator_model(QueryKind::Policy)?;
         let builds =
             matches!(method, Method::Greedy | Method::GreedyQi | Method::BestKnown | Method::Optimal);
-        // Built for the operator: `Some(start)`, the construction's policies when the search
-        // moved from them (`Some(None)` when it did not).
-        let mut built_from: Option<Option<Vec<Policy>>> = None;
-        let (mut steps, mut fewer) = (steps, None);
+        let (mut steps, mut fewer, mut noiseless_built_epu) = (steps, None, None);
         let errs = self.options.operator.beta().is_some();
         if builds && errs && self.options.objective == Objective::Noisy {
-            let start = query.policies.clone();
+            let built = query.policies.len();
             let improved = built_for_operator(model, belief, k, query, operator)?;
             if improved.moves > 0 {
                 // The greedy steps describe the construction's options, no longer the asked ones.
                 steps.clear();
-                if improved.query.policies.len() < start.len() {
+                if improved.query.policies.len() < built {
                     fewer = Some(Fewer::ForOperator);
                 }
             }
-            built_from = Some((improved.moves > 0).then_some(start));
+            noiseless_built_epu = Some(improved.start_epu);
             query = improved.query;
         }
         let (responses, eus, epu, evoi) = if operator == OperatorModel::noiseless() {
@@ -402,11 +399,6 @@ impl<'a> Runner<'a> {
             (s.responses, s.eus, s.epu, s.evoi)
         };
         let bound = query.epu_upper_bound.filter(|_| method.has_bound() && !operator.has_no_preference());
-        let noiseless_built_epu = match built_from {
-            None => None,
-            Some(None) => Some(epu),
-            Some(Some(start)) => Some(score_policy_query(model, belief, &start, operator)?.epu),
-        };
         Ok(MethodResult {
             method,
             seed,

@@ -127,7 +127,7 @@ pub fn criterion_query<R: Rng + ?Sized>(
             let scorer = ResponseCriterion::new(criterion, model, belief)?
                 .ok_or(PolicyQueryError::NotOfResponses { criterion: criterion.name() })?;
             let score = |chosen: &[&Entry]| -> Result<f64, PolicyQueryError> {
-                let columns: Vec<Vec<f64>> = chosen.iter().map(|e| e.values.clone()).collect();
+                let columns: Vec<&[f64]> = chosen.iter().map(|e| e.values.as_slice()).collect();
                 let responses = operator.responses(&ValueMatrix::from_columns(belief.len(), &columns)?);
                 scorer.value(belief, &responses)
             };

@@ -15,7 +15,9 @@
 //! k + 1 exact solves each, in parallel; on the 5 x 30 grid at n = 100, k = 4 the whole search
 //! takes about twice the construction's time (`cargo bench -p evoi-methods --bench noisy`).
 
-use evoi_query::{Belief, OperatorModel, Planner, QuerySize, RewardUncertainMdp, ValueMatrix, epu_with};
+use evoi_query::{
+    Belief, OperatorModel, Planner, QuerySize, RewardUncertainMdp, ValueMatrix, epu_with, score_policy_query,
+};
 
 use rayon::prelude::*;
 
@@ -36,7 +38,8 @@ pub struct NoisyQuery {
     pub query: PolicyQuery,
     /// Its EPU under the operator.
     pub epu: f64,
-    /// The EPU under the operator of the query the search started from.
+    /// The EPU under the operator of the query the search started from, as
+    /// [`score_policy_query`] reports it.
     pub start_epu: f64,
     /// Moves made.
     pub moves: usize,
@@ -54,13 +57,13 @@ pub fn built_for_operator(
     model.check_query(belief, k)?;
     let n = belief.len();
     let score = |planner: &mut Planner<'_>, columns: &[&[f64]]| -> Result<f64, PolicyQueryError> {
-        let owned: Vec<Vec<f64>> = columns.iter().map(|c| c.to_vec()).collect();
-        let responses = operator.responses(&ValueMatrix::from_columns(n, &owned)?);
+        let responses = operator.responses(&ValueMatrix::from_columns(n, columns)?);
         Ok(epu_with(planner, belief, &responses)?)
     };
     let start_columns = start.policies.iter().map(|p| model.values(p)).collect::<Result<Vec<_>, _>>()?;
-    let start_epu =
-        score(&mut Planner::new(model), &start_columns.iter().map(Vec::as_slice).collect::<Vec<_>>())?;
+    // Scored as the asked query is (`score_policy_query`), so that an unmoved search reports
+    // the construction's EPU bit for bit.
+    let start_epu = score_policy_query(model, belief, &start.policies, operator)?.epu;
     let pool = pool_from(model, belief, start.policies.clone(), start.subsets.clone())?;
     // The start's options as pool positions (a policy whose values an earlier one has is one
     // option to the pool).

@@ -269,14 +269,15 @@ pub struct ValueMatrix {
 }
 
 impl ValueMatrix {
-    /// A matrix from one column of n values per option.
-    pub fn from_columns(n: usize, columns: &[Vec<f64>]) -> Result<Self, QueryError> {
+    /// A matrix from one column of n values per option (owned vectors or borrowed slices).
+    pub fn from_columns<C: AsRef<[f64]>>(n: usize, columns: &[C]) -> Result<Self, QueryError> {
         if columns.is_empty() {
             return Err(QueryError::EmptyQuery);
         }
         let k = columns.len();
         let mut values = vec![0.0; n * k];
         for (j, col) in columns.iter().enumerate() {
+            let col = col.as_ref();
             if col.len() != n {
                 return Err(QueryError::Dimension {
                     what: "value column length",
