@@ -184,8 +184,8 @@ class Model:
         by "auto", "enumeration", "ascent" or "milp"; time_limit: seconds per MILP step;
         budget: auto runs the exact enumeration when it is predicted to take at most this many
         seconds (0.1) or no longer than the ascent, else the ascent (`backend` and
-        `backend_reason` say which ran and why). objective: what greedy, greedy-qi, best-known
-        and optimal maximise when the operator errs (a beta): "noisy" (the
+        `backend_reason` say which ran and why). objective: what greedy, greedy-qi, best-known,
+        optimal and query-projection maximise when the operator errs (a beta): "noisy" (the
         default: the noiseless construction, then a local search on the EPU under the
         operator; `noiseless_built_epu` is the construction's EPU under her) or "noiseless"."""
     def score_policies(
@@ -266,8 +266,9 @@ class QueryResult:
     """info-gain, volume-removal, max-regret, idrl and the -paths methods: the criterion's value of the query
     under the operator it was chosen for (information in nats)."""
     noiseless_built_epu: Optional[float]
-    """greedy, greedy-qi, best-known and optimal built for a noisy operator (objective "noisy"):
-    the EPU under the operator of the noiseless construction's query, never above epu."""
+    """greedy, greedy-qi, best-known, optimal and query-projection built for a noisy operator
+    (objective "noisy"): the EPU under the operator of the construction's query (for
+    query-projection, the projected paths), never above epu."""
     greedy_bound: Optional[float]
     backend: Optional[str]
     backend_reason: Optional[str]

@@ -126,8 +126,8 @@ pub(crate) struct QueryResult {
     certified_fraction: Option<f64>,
     /// Criterion methods: the criterion's value of the query (information in nats).
     criterion_value: Option<f64>,
-    /// Greedy, greedy-qi, best-known and optimal built for a noisy operator: the EPU under
-    /// the operator of the noiseless construction's query (never above `epu`).
+    /// Greedy, greedy-qi, best-known, optimal and query projection built for a noisy operator:
+    /// the EPU under the operator of the construction's query (never above `epu`).
     noiseless_built_epu: Option<f64>,
     /// Greedy with every step exact: EUS >= greedy_bound * optimal EUS.
     greedy_bound: Option<f64>,

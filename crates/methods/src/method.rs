@@ -29,7 +29,8 @@ pub enum Method {
     Sampling(NonZeroUsize),
     /// `sampling-pool-N`: our variant, the best k of the policies of N random subsets.
     SamplingPool(NonZeroUsize),
-    /// `query-projection`: the trajectory query projected from the greedy query (Eq. 8).
+    /// `query-projection`: the trajectory query projected from the greedy query (Eq. 8); for a
+    /// Boltzmann operator it is improved by the settings' objective.
     QueryProjection,
     /// `belief-change`: the trajectory query of Expected Belief Change (Eq. 10).
     BeliefChange,

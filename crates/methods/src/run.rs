@@ -14,7 +14,8 @@ use evoi_policy_query::{
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
     DEFAULT_LENGTH, FinalQuery, StartStates, TrajectoryContext, TrajectoryOptions, TrajectoryQuery,
-    TrajectoryResult, belief_change, criterion_paths, disagreement, query_projection, random_query,
+    TrajectoryResult, belief_change, criterion_paths, disagreement, paths_for_operator, query_projection,
+    random_query,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -39,12 +40,14 @@ pub struct MethodOptions {
     /// them, else a seeded sample of 1,000).
     pub starts: StartStates,
     /// How the operator answers. Trajectory methods choose and score their queries under it;
-    /// policy methods are scored under it, and greedy, greedy-qi, best-known and optimal build
-    /// their queries for it as `objective` says (the others choose as their definitions do).
+    /// policy methods are scored under it, and greedy, greedy-qi, best-known, optimal and query
+    /// projection build their queries for it as `objective` says (the others choose as their
+    /// definitions do).
     /// Its "about equal" fraction becomes a threshold in each query kind's own units
     /// ([`Runner::operator_model`]).
     pub operator: Operator,
-    /// What greedy, greedy-qi, best-known and optimal maximise under a Boltzmann operator.
+    /// What greedy, greedy-qi, best-known, optimal and query projection maximise under a
+    /// Boltzmann operator.
     pub objective: Objective,
 }
 
@@ -142,9 +145,10 @@ pub struct MethodResult {
     /// methods): the criterion's value
     /// of the query, under the operator model it was chosen for (information in nats).
     pub criterion_value: Option<f64>,
-    /// Greedy, greedy-qi, best-known and optimal built for a Boltzmann operator (objective
-    /// `noisy`): the EPU under her model of the query the noiseless construction gave, which
-    /// the asked query's `epu` is never below.
+    /// Greedy, greedy-qi, best-known, optimal and query projection built for a Boltzmann
+    /// operator (objective `noisy`): the EPU under her model of the query the construction gave
+    /// (for query projection, the projected paths), which the asked query's `epu` is never
+    /// below.
     pub noiseless_built_epu: Option<f64>,
 }
 
@@ -305,6 +309,12 @@ impl<'a> Runner<'a> {
         Ok(result)
     }
 
+    /// Whether greedy, greedy-qi, best-known, optimal and query projection build their queries
+    /// for the operator: she errs (a finite beta) and the objective is `noisy`.
+    fn builds_for_operator(&self) -> bool {
+        self.options.operator.beta().is_some() && self.options.objective == Objective::Noisy
+    }
+
     fn choose(
         &self,
         method: Method,
@@ -377,8 +387,7 @@ impl<'a> Runner<'a> {
         let builds =
             matches!(method, Method::Greedy | Method::GreedyQi | Method::BestKnown | Method::Optimal);
         let (mut steps, mut fewer, mut noiseless_built_epu) = (steps, None, None);
-        let errs = self.options.operator.beta().is_some();
-        if builds && errs && self.options.objective == Objective::Noisy {
+        if builds && self.builds_for_operator() {
             let built = query.policies.len();
             let improved = built_for_operator(model, belief, k, query, operator)?;
             if improved.moves > 0 {
@@ -441,8 +450,28 @@ impl<'a> Runner<'a> {
             final_query: self.options.final_query,
             greedy: self.options.greedy.clone(),
         };
-        let TrajectoryResult { query, responses, epu, evoi, heuristic, policy_query, backend } =
-            run(context, belief, k, &options)?;
+        let TrajectoryResult {
+            mut query,
+            mut responses,
+            mut epu,
+            mut evoi,
+            heuristic,
+            policy_query,
+            backend,
+        } = run(context, belief, k, &options)?;
+        let (mut fewer, mut noiseless_built_epu) = (None, None);
+        if method == Method::QueryProjection && self.builds_for_operator() {
+            let built = query.trajectories.len();
+            let improved = paths_for_operator(context, belief, k, &query, seed)?;
+            noiseless_built_epu = Some(improved.start_epu);
+            if improved.moves > 0 {
+                if improved.query.trajectories.len() < built {
+                    fewer = Some(Fewer::ForOperator);
+                }
+                query = improved.query;
+                (responses, epu, evoi) = context.score(belief, &query)?;
+            }
+        }
         // A criterion method's value is the asked query's (the heuristic is its state's mean).
         let criterion_value = match method.criterion() {
             Some(c) => ResponseCriterion::new(c, self.model, belief)?
@@ -454,7 +483,7 @@ impl<'a> Runner<'a> {
             method,
             seed,
             asked_for: k.get(),
-            fewer: None,
+            fewer,
             operator: context.operator(),
             asked: Asked::Trajectories { query, heuristic },
             responses,
@@ -468,7 +497,7 @@ impl<'a> Runner<'a> {
             projected: policy_query,
             backend,
             criterion_value,
-            noiseless_built_epu: None,
+            noiseless_built_epu,
         })
     }
 }

@@ -62,11 +62,11 @@ pub struct Settings {
     /// may run the ascent where it ran the enumeration).
     #[serde(default = "default_budget")]
     pub budget: f64,
-    /// What greedy, greedy-qi, best-known and optimal maximise when the operator errs (a finite
-    /// beta, with or without "about equal"): `noisy` (the default) improves the noiseless
-    /// construction's query by a local search on its EPU under the operator
-    /// ([`evoi_policy_query::built_for_operator`]), `noiseless` asks the construction's query
-    /// as it is. A noiseless operator (even one who may answer "about equal") is asked the
+    /// What greedy, greedy-qi, best-known, optimal and query projection maximise when the
+    /// operator errs (a finite beta, with or without "about equal"): `noisy` (the default)
+    /// improves the construction's query by a local search on its EPU under the operator
+    /// ([`evoi_policy_query::built_for_operator`], [`evoi_trajectory::paths_for_operator`]),
+    /// `noiseless` asks the construction's query as it is. A noiseless operator (even one who may answer "about equal") is asked the
     /// construction's query either way. Transcripts written before it existed read as
     /// `noiseless`, as their queries were built.
     #[serde(default = "legacy_objective")]

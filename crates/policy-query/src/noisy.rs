@@ -5,11 +5,12 @@
 //! optimal for the mean reward of a subset of candidates), then the candidates' distinct optima,
 //! the [`MAX_CRITERION_POOL`](crate::MAX_CRITERION_POOL) of most belief mass, each value vector once.
 //!
-//! **The search.** From the construction's query, each pass scores every move by its exact EPU
-//! under the operator (one exact solve per answer): replace one option by a pool policy not
-//! asked, drop one option (while two or more remain), add one (while fewer than k are asked).
-//! It makes the best move (ties to the first, in that order: by option, then by pool position) if
-//! that raises the EPU by more than 1e-12 of the value scale, and stops when none does, or after
+//! **The search** ([`ascend_options`], which trajectory queries share). From the
+//! construction's query, each pass scores every move by its exact EPU under the operator (one
+//! exact solve per answer): replace one option by a pool policy not asked, drop one option
+//! (while two or more remain), add one (while fewer than k are asked). It makes the best move
+//! (ties to the first, in that order: by option, then by pool position) if that raises the EPU
+//! by more than 1e-12 of the value scale, and stops when none does, or after
 //! [`MAX_NOISY_PASSES`] moves. The EPU never falls, so the result is never worse under the
 //! operator than the query it started from. A pass scores about k x (pool size) moves of up to
 //! k + 1 exact solves each, in parallel; on the 5 x 30 grid at n = 100, k = 4 the whole search
@@ -88,35 +89,21 @@ pub fn built_for_operator(
             (best_epu, chosen, moves) = (v, Some(current.clone()), 1);
         }
     }
-    while moves < MAX_NOISY_PASSES {
-        // Every move scored in parallel (a planner per thread), the best taken in the moves'
-        // order: the same choice at any thread count.
-        let moves_here = neighbours(&current, pool.len(), k.get());
-        let scores: Vec<f64> = moves_here
-            .par_iter()
-            .map_init(
-                || Planner::new(model),
-                |planner, candidate| {
-                    let columns: Vec<&[f64]> = candidate.iter().map(|&i| pool[i].values.as_slice()).collect();
-                    score(planner, &columns)
-                },
-            )
-            .collect::<Result<_, _>>()?;
-        let mut best: Option<(Vec<usize>, f64)> = None;
-        for (candidate, v) in moves_here.into_iter().zip(scores) {
-            if best.as_ref().is_none_or(|(_, b)| v > *b) {
-                best = Some((candidate, v));
-            }
-        }
-        match best {
-            Some((candidate, v)) if v > best_epu + tolerance => {
-                best_epu = v;
-                current = candidate.clone();
-                chosen = Some(candidate);
-                moves += 1;
-            }
-            _ => break,
-        }
+    let score_move = |planner: &mut Planner<'_>, candidate: &[usize]| {
+        let columns: Vec<&[f64]> = candidate.iter().map(|&i| pool[i].values.as_slice()).collect();
+        score(planner, &columns)
+    };
+    let searched = ascend_options(
+        current,
+        pool.len(),
+        k.get(),
+        best_epu,
+        tolerance,
+        || Planner::new(model),
+        score_move,
+    )?;
+    if searched.moves > 0 {
+        (best_epu, chosen, moves) = (searched.epu, Some(searched.options), moves + searched.moves);
     }
     let Some(chosen) = chosen else {
         return Ok(NoisyQuery { query: start, epu: start_epu, start_epu, moves: 0 });
@@ -132,6 +119,57 @@ pub fn built_for_operator(
         ..scored
     };
     Ok(NoisyQuery { query, epu: best_epu, start_epu, moves })
+}
+
+/// Where [`ascend_options`] ended: the options (pool positions), their score, the moves made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ascended {
+    /// The options, kept ones in their places, a replacement in the place of the option it
+    /// replaced, an added one last (the start when no move was made).
+    pub options: Vec<usize>,
+    /// Their score (the start's when no move was made).
+    pub epu: f64,
+    /// Moves made, at most [`MAX_NOISY_PASSES`].
+    pub moves: usize,
+}
+
+/// The local search of every query built for a noisy operator (policy and trajectory queries
+/// alike), over options that are positions in a pool of `pool` entries: from `start` (scored
+/// `start_epu`), each pass scores every move (replace, drop while two or more
+/// remain, add while fewer than `k` are asked) with `score`, in parallel (`init` makes each
+/// thread's state), makes the best (ties to the first in the moves' order, so the same result
+/// at any thread count) if it raises the score by more than `tolerance`, and stops when none
+/// does or after [`MAX_NOISY_PASSES`] moves.
+pub fn ascend_options<S, E: Send>(
+    start: Vec<usize>,
+    pool: usize,
+    k: usize,
+    start_epu: f64,
+    tolerance: f64,
+    init: impl Fn() -> S + Sync + Send,
+    score: impl Fn(&mut S, &[usize]) -> Result<f64, E> + Sync + Send,
+) -> Result<Ascended, E> {
+    let mut at = Ascended { options: start, epu: start_epu, moves: 0 };
+    while at.moves < MAX_NOISY_PASSES {
+        let moves_here = neighbours(&at.options, pool, k);
+        let scores: Vec<f64> = moves_here
+            .par_iter()
+            .map_init(&init, |state, candidate| score(state, candidate))
+            .collect::<Result<_, _>>()?;
+        let mut best: Option<(Vec<usize>, f64)> = None;
+        for (candidate, v) in moves_here.into_iter().zip(scores) {
+            if best.as_ref().is_none_or(|(_, b)| v > *b) {
+                best = Some((candidate, v));
+            }
+        }
+        match best {
+            Some((candidate, v)) if v > at.epu + tolerance => {
+                at = Ascended { options: candidate, epu: v, moves: at.moves + 1 };
+            }
+            _ => break,
+        }
+    }
+    Ok(at)
 }
 
 /// Every move from `current` (pool positions) in the search's order: each option replaced by

@@ -73,8 +73,8 @@ pub struct QueryRecord {
     /// of the query under the operator it was chosen for (`null` in records written before).
     #[serde(default)]
     pub criterion_value: Option<f64>,
-    /// Greedy, greedy-qi, best-known and optimal built for a noisy operator (objective
-    /// `noisy`): the EPU under the operator of the noiseless construction's query, never above
+    /// Greedy, greedy-qi, best-known, optimal and query projection built for a noisy operator
+    /// (objective `noisy`): the EPU under the operator of the construction's query, never above
     /// `epu` (`null` otherwise, and in records written before).
     #[serde(default)]
     pub noiseless_built_epu: Option<f64>,

@@ -130,6 +130,11 @@ impl<'a> TrajectoryContext<'a> {
         self.distinct_of.iter().map(|&i| &self.distinct[i]).collect()
     }
 
+    /// The distinct optimal policies, and each candidate's index among them.
+    pub(crate) fn distinct_optima(&self) -> (&[Policy], &[usize]) {
+        (&self.distinct, &self.distinct_of)
+    }
+
     /// Candidate r's optimal policy (panics for r past the number of candidates, as a slice
     /// index).
     pub fn optimal_policy(&self, r: usize) -> &Policy {

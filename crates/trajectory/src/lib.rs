@@ -43,6 +43,7 @@
 mod context;
 mod heuristics;
 mod methods;
+mod noisy;
 mod starts;
 
 use std::num::NonZeroUsize;
@@ -53,6 +54,7 @@ use evoi_query::{QueryError, ResponseModel};
 
 pub use context::{Marginals, TrajectoryContext, expected_distance};
 pub use methods::{belief_change, criterion_paths, disagreement, query_projection, random_query};
+pub use noisy::{MAX_PATH_POOL, NoisyPaths, path_pool, paths_for_operator};
 pub use starts::{AUTO_ALL, AUTO_SAMPLE, MAX_START_COUNT, StartStates};
 
 /// For one policy and start, the distribution of the state at each step.

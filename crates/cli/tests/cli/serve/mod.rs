@@ -80,14 +80,16 @@ fn rows(v: &Value) -> Vec<Vec<f64>> {
 
 #[test]
 fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resumes_at_a_terminal() {
+    // Beta 0.5: under a sharper operator the paths built for her settle the belief before a
+    // fourth round.
     let server = TestServer::start(
         "rock-collection.toml",
-        |d| options_of(d, 2, Some(2.0)),
+        |d| options_of(d, 2, Some(0.5)),
         4,
         Duration::from_secs(600),
     );
     let domain = server.domain;
-    let mut library = Session::new(domain, options_of(domain, 2, Some(2.0)), domain.model().prior().clone())
+    let mut library = Session::new(domain, options_of(domain, 2, Some(0.5)), domain.model().prior().clone())
         .expect("a library session");
     let created = server.call("POST", "/api/sessions", None);
     assert_eq!(created.status, 201, "{}", created.text);
