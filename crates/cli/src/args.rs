@@ -51,8 +51,8 @@ pub(crate) struct MethodArgs {
     /// says which ran and why, and so does the JSON's `backend`).
     #[arg(long, allow_negative_numbers = true, value_name = "SECONDS")]
     pub(crate) budget: Option<f64>,
-    /// What greedy, greedy-qi, best-known and optimal maximise when the operator errs (a
-    /// finite --beta): noisy (the default: the paper's construction, then a
+    /// What greedy, greedy-qi, best-known, optimal and query-projection maximise when the
+    /// operator errs (a finite --beta): noisy (the default: the paper's construction, then a
     /// local search on the EPU under the operator; `query` reports both EPUs) or noiseless
     /// (the paper's construction as it is).
     #[arg(long, value_parser = parse_objective)]
