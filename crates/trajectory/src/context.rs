@@ -37,9 +37,9 @@ pub struct TrajectoryContext<'a> {
     eligible: Vec<StateId>,
     /// The start states scored, among `eligible`.
     starts: Vec<StateId>,
-    /// Per state, its marginals under every distinct optimal policy, once computed (and within
-    /// the budget).
-    cache: Vec<OnceLock<Vec<StepMarginals>>>,
+    /// Per state, its marginals under every distinct optimal policy, grouped, once computed
+    /// (and within the budget).
+    cache: Vec<OnceLock<Grouped>>,
     /// Entries the cache holds.
     cached: AtomicUsize,
 }
@@ -148,15 +148,13 @@ impl<'a> TrajectoryContext<'a> {
     }
 
     /// Per candidate, the distribution of the state at each step from `start`: computed once
-    /// per distinct optimal policy, shared by the candidates whose optimum it is.
+    /// per distinct optimal policy, and kept once per distinct sequence of marginals (optima
+    /// that differ only where `length` steps from `start` do not reach share one), which the
+    /// candidates whose optima have it share.
     pub fn marginals(&self, start: StateId) -> Result<Marginals<'_>, TrajectoryError> {
-        let compute = || -> Result<Vec<StepMarginals>, TrajectoryError> {
-            self.distinct
-                .iter()
-                .map(|p| Ok(state_marginals(self.model.mdp(), p, start, self.length)?))
-                .collect()
-        };
-        let shared = |distinct| Marginals { distinct, of: &self.distinct_of };
+        let compute = || self.grouped_marginals(start);
+        let of = self.distinct_of.as_slice();
+        let shared = |grouped| Marginals { grouped, of };
         let Some(slot) = self.cache.get(start.index()) else {
             return Ok(shared(Cow::Owned(compute()?)));
         };
@@ -164,7 +162,8 @@ impl<'a> TrajectoryContext<'a> {
             return Ok(shared(Cow::Borrowed(m)));
         }
         let built = compute()?;
-        let entries: usize = built.iter().flatten().map(Vec::len).sum();
+        // A group index counts as half an entry (8 bytes against 16).
+        let entries = built.unique.iter().flatten().map(Vec::len).sum::<usize>() + built.group.len() / 2;
         let before = self.cached.fetch_add(entries, Ordering::Relaxed);
         if before + entries > MARGINAL_CACHE_ENTRIES {
             self.cached.fetch_sub(entries, Ordering::Relaxed);
@@ -173,20 +172,61 @@ impl<'a> TrajectoryContext<'a> {
         Ok(shared(Cow::Borrowed(slot.get_or_init(|| built))))
     }
 
-    /// E[d(u, u*)] for every distinct optimal policy (rows) and option (columns).
+    /// The marginals from `start` of every distinct optimum, grouped. Optima that take the same
+    /// action at every state where one of the first `length` steps can be taken (the states
+    /// within `length - 1` steps of `start` under any actions, terminal states aside) have the
+    /// same marginals, computed once for them; equal marginals of optima that differ there are
+    /// then merged too.
+    fn grouped_marginals(&self, start: StateId) -> Result<Grouped, TrajectoryError> {
+        use std::hash::Hasher;
+        let mdp = self.model.mdp();
+        let decisions = decision_states(mdp, start, self.length);
+        // `first[g]`: the first optimum of action group g; `by_hash`: the groups of each hash.
+        let mut first: Vec<usize> = Vec::new();
+        let mut by_hash: std::collections::HashMap<u64, Vec<usize>> = std::collections::HashMap::new();
+        let mut action_group = Vec::with_capacity(self.distinct.len());
+        for (i, p) in self.distinct.iter().enumerate() {
+            let mut h = std::hash::DefaultHasher::new();
+            for &s in &decisions {
+                h.write_usize(p.action(s).index());
+            }
+            let same = by_hash.entry(h.finish()).or_default();
+            let alike =
+                |g: usize| decisions.iter().all(|&s| self.distinct[first[g]].action(s) == p.action(s));
+            let g = match same.iter().copied().find(|&g| alike(g)) {
+                Some(g) => g,
+                None => {
+                    first.push(i);
+                    same.push(first.len() - 1);
+                    first.len() - 1
+                }
+            };
+            action_group.push(g);
+        }
+        let each = first
+            .iter()
+            .map(|&i| Ok(state_marginals(mdp, &self.distinct[i], start, self.length)?))
+            .collect::<Result<Vec<_>, TrajectoryError>>()?;
+        let merged = group(each);
+        let group = action_group.iter().map(|&g| merged.group[g]).collect();
+        Ok(Grouped { unique: merged.unique, group })
+    }
+
+    /// E[d(u, u*)] for every distinct sequence of marginals (rows) and option (columns).
     fn distinct_distances(&self, marginals: &Marginals<'_>, options: &[Trajectory]) -> Vec<Vec<f64>> {
         marginals
-            .distinct
+            .grouped
+            .unique
             .iter()
             .map(|m| options.iter().map(|u| expected_distance(self.distance, m, u)).collect())
             .collect()
     }
 
     /// E[d(u, u*)] for every candidate (rows) and option (columns), given the marginals: one
-    /// computation per distinct optimal policy.
+    /// computation per distinct sequence of marginals.
     pub fn expected_distances(&self, marginals: &Marginals<'_>, options: &[Trajectory]) -> Vec<Vec<f64>> {
         let distinct = self.distinct_distances(marginals, options);
-        marginals.of.iter().map(|&i| distinct[i].clone()).collect()
+        (0..marginals.len()).map(|r| distinct[marginals.group_of(r)].clone()).collect()
     }
 
     /// P(answer j | candidate r) under the context's operator model, for a trajectory query whose
@@ -196,11 +236,32 @@ impl<'a> TrajectoryContext<'a> {
         marginals: &Marginals<'_>,
         options: &[Trajectory],
     ) -> Result<ResponseModel, TrajectoryError> {
+        self.responses_memo(marginals, options, &mut PathDistances::default())
+    }
+
+    /// [`TrajectoryContext::responses`] with each path's expected distances kept in `memo`, for
+    /// the many queries scored at one start state (a memo serves the marginals of one start
+    /// only): the same numbers, each path's computed once.
+    pub(crate) fn responses_memo(
+        &self,
+        marginals: &Marginals<'_>,
+        options: &[Trajectory],
+        memo: &mut PathDistances,
+    ) -> Result<ResponseModel, TrajectoryError> {
         let k = options.len();
-        let distinct = self.distinct_distances(marginals, options);
+        for u in options {
+            if !memo.0.contains_key(u) {
+                let row =
+                    marginals.grouped.unique.iter().map(|m| expected_distance(self.distance, m, u)).collect();
+                memo.0.insert(u.clone(), row);
+            }
+        }
+        let columns: Vec<&[f64]> =
+            options.iter().map(|u| memo.0.get(u).map_or(&[][..], Vec::as_slice)).collect();
         let mut scores = Vec::with_capacity(marginals.len() * k);
-        for &i in marginals.of {
-            scores.extend(distinct[i].iter().map(|d| -d));
+        for r in 0..marginals.len() {
+            let g = marginals.group_of(r);
+            scores.extend(columns.iter().map(|c| -c[g]));
         }
         Ok(self.operator.responses_from_scores(marginals.len(), k, &scores)?)
     }
@@ -218,18 +279,80 @@ impl<'a> TrajectoryContext<'a> {
     }
 }
 
+/// Paths' expected distances from the distinct marginals of one start state
+/// ([`TrajectoryContext::responses_memo`]).
+#[derive(Debug, Default)]
+pub(crate) struct PathDistances(std::collections::HashMap<Trajectory, Vec<f64>>);
+
+/// The marginals of every distinct optimal policy from one start state, each distinct
+/// sequence once.
+#[derive(Debug, Clone, Default)]
+struct Grouped {
+    /// The distinct sequences, in order of the first optimum that has each.
+    unique: Vec<StepMarginals>,
+    /// `group[i]`: the index in `unique` of distinct optimum i's marginals.
+    group: Vec<usize>,
+}
+
+/// `each` (one sequence of marginals per distinct optimum) with equal sequences kept once:
+/// equal in every state and every bit of every probability.
+fn group(each: Vec<StepMarginals>) -> Grouped {
+    use std::hash::Hasher;
+    let key = |m: &StepMarginals| {
+        let mut h = std::hash::DefaultHasher::new();
+        for step in m {
+            h.write_usize(step.len());
+            for &(s, p) in step {
+                h.write_usize(s.index());
+                h.write_u64(p.to_bits());
+            }
+        }
+        h.finish()
+    };
+    let mut by_key: std::collections::HashMap<u64, Vec<usize>> = std::collections::HashMap::new();
+    let mut out = Grouped { unique: Vec::new(), group: Vec::with_capacity(each.len()) };
+    for m in each {
+        let same = by_key.entry(key(&m)).or_default();
+        let g = match same.iter().find(|&&g| same_bits(&out.unique[g], &m)) {
+            Some(&g) => g,
+            None => {
+                let g = out.unique.len();
+                out.unique.push(m);
+                same.push(g);
+                g
+            }
+        };
+        out.group.push(g);
+    }
+    out
+}
+
+/// Whether two sequences of marginals hold the same states with the same bits.
+fn same_bits(a: &StepMarginals, b: &StepMarginals) -> bool {
+    a.len() == b.len()
+        && a.iter().zip(b).all(|(x, y)| {
+            x.len() == y.len()
+                && x.iter().zip(y).all(|(&(s, p), &(t, q))| s == t && p.to_bits() == q.to_bits())
+        })
+}
+
 /// Every candidate's step marginals from one start state ([`TrajectoryContext::marginals`]),
-/// stored once per distinct optimal policy.
+/// stored once per distinct sequence of them.
 #[derive(Debug, Clone)]
 pub struct Marginals<'c> {
-    distinct: Cow<'c, [StepMarginals]>,
+    grouped: Cow<'c, Grouped>,
     of: &'c [usize],
 }
 
 impl Marginals<'_> {
     /// Candidate r's marginals: the state distribution at each step under its optimal policy.
     pub fn of(&self, r: usize) -> &StepMarginals {
-        &self.distinct[self.of[r]]
+        &self.grouped.unique[self.group_of(r)]
+    }
+
+    /// The index of candidate r's marginals among the distinct sequences.
+    fn group_of(&self, r: usize) -> usize {
+        self.grouped.group[self.of[r]]
     }
 
     /// The number of candidates.
@@ -250,15 +373,43 @@ pub fn expected_distance(
     marginals: &[Vec<(StateId, f64)>],
     u: &Trajectory,
 ) -> f64 {
-    let states: Vec<StateId> = u.states().collect();
+    // u's state at step t + 1 (its last once it ended): the states after each step.
+    let steps = u.steps();
     marginals
         .iter()
         .enumerate()
         .map(|(t, m)| {
-            let ut = states.get(t).or(states.last()).copied().unwrap_or(u.start());
+            let ut = steps.get(t).or(steps.last()).map_or(u.start(), |&(_, s)| s);
             m.iter().map(|&(s, p)| p * distance.distance(ut, s)).sum::<f64>()
         })
         .sum()
+}
+
+/// The non-terminal states within `length - 1` steps of `start` under any actions and outcomes
+/// (`start` first): where the first `length` steps of a trajectory can take an action.
+fn decision_states(mdp: &evoi_mdp::Mdp, start: StateId, length: usize) -> Vec<StateId> {
+    let mut seen = std::collections::HashSet::from([start]);
+    let mut level = vec![start];
+    let mut out = Vec::new();
+    for _ in 0..length {
+        let mut next = Vec::new();
+        for &s in &level {
+            if mdp.is_terminal(s) {
+                continue;
+            }
+            out.push(s);
+            for a in mdp.actions() {
+                for &t in mdp.successors(s, a).0 {
+                    let t = StateId::new(t);
+                    if seen.insert(t) {
+                        next.push(t);
+                    }
+                }
+            }
+        }
+        level = next;
+    }
+    out
 }
 
 /// Fewest steps from each state to a terminal state under any actions and outcomes
@@ -288,4 +439,36 @@ fn steps_to_terminal(mdp: &evoi_mdp::Mdp) -> Vec<usize> {
         }
     }
     steps
+}
+
+#[cfg(test)]
+mod tests {
+    use evoi_mdp::sample_trajectory;
+    use evoi_rock::{RewardSetting, RockConfig};
+    use rand::SeedableRng;
+
+    use super::{PathDistances, TrajectoryContext};
+
+    /// Many queries scored at one start through one memo get the responses of a fresh
+    /// computation, bit for bit.
+    #[test]
+    fn a_memo_gives_the_responses_of_a_fresh_computation() {
+        let inst = RockConfig::paper(6, RewardSetting::OneFive).generate(3).unwrap();
+        let context = TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        for &start in context.start_states().iter().step_by(7) {
+            let marginals = context.marginals(start).unwrap();
+            let mut memo = PathDistances::default();
+            for draw in 0..12 {
+                let options: Vec<_> = (0..3)
+                    .map(|i| {
+                        let p = context.optimal_policy((draw + i) % 6);
+                        sample_trajectory(inst.model.mdp(), p, start, 4, &mut rng).unwrap()
+                    })
+                    .collect();
+                let fresh = context.responses(&marginals, &options).unwrap();
+                assert_eq!(context.responses_memo(&marginals, &options, &mut memo).unwrap(), fresh);
+            }
+        }
+    }
 }

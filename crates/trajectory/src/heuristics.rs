@@ -10,6 +10,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use crate::context::PathDistances;
 use crate::{FinalQuery, TrajectoryContext, TrajectoryError, TrajectoryOptions, TrajectoryQuery};
 
 /// What distinguishes the three heuristic methods.
@@ -199,12 +200,13 @@ pub(crate) fn choose<H: Heuristic>(
         .map(|&state| -> Result<StateScore, TrajectoryError> {
             let mut rng = stream(options.seed, state.index() as u64);
             let marginals = context.marginals(state)?;
+            let mut memo = PathDistances::default();
             let mut total = 0.0;
             let mut best: Option<(f64, Vec<Trajectory>)> = None;
             for _ in 0..samples {
                 let candidates = heuristic.draw_candidates(&mut rng);
                 let query = sample_query(context, &candidates, state, &mut rng)?;
-                let responses = context.responses(&marginals, &query)?;
+                let responses = context.responses_memo(&marginals, &query, &mut memo)?;
                 let value = heuristic.score(context, &query, &responses)?;
                 total += value;
                 if best.as_ref().is_none_or(|(b, _)| better(H::MINIMISE, value, *b)) {

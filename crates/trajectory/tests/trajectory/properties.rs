@@ -79,6 +79,29 @@ fn one_thread_and_two_give_identical_queries() {
     assert_eq!(run(1), run(2));
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(16))]
+
+    /// The marginals a context keeps once per distinct sequence (optima that act alike near the
+    /// start share theirs) are each candidate's own, bit for bit, at every start state.
+    #[test]
+    fn grouped_marginals_are_each_candidates_own(seed in any::<u64>()) {
+        let (inst, _) = small_rock(seed);
+        let model = &inst.model;
+        let context = TrajectoryContext::new(model, &inst.geometry, 3).unwrap();
+        for &start in context.start_states() {
+            let marginals = context.marginals(start).unwrap();
+            for (r, &policy) in context.optimal_policies().iter().enumerate() {
+                let own = evoi_mdp::state_marginals(model.mdp(), policy, start, 3).unwrap();
+                let bits = |m: &Vec<Vec<(evoi_mdp::StateId, f64)>>| -> Vec<Vec<(usize, u64)>> {
+                    m.iter().map(|step| step.iter().map(|&(s, p)| (s.index(), p.to_bits())).collect()).collect()
+                };
+                prop_assert_eq!(bits(marginals.of(r)), bits(&own), "start {} candidate {}", start.index(), r);
+            }
+        }
+    }
+}
+
 #[test]
 fn expected_distances_match_enumeration_and_monte_carlo() {
     let inst = RockConfig::paper(5, RewardSetting::One).generate(4).unwrap();
