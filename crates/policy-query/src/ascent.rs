@@ -7,8 +7,9 @@
 //! so the alternation Z -> pi_Z -> Z(pi_Z) never lowers the gain and stops where
 //! Z(pi_Z) = Z (a fixed point). One move costs one exact solve and one evaluation of all n
 //! candidates. The memo keeps pi_Z per Z in compact form (its d feature expectations under
-//! linear rewards, its n values otherwise), and within a step each Z's move (Z(pi_Z) and the
-//! gain), so that later steps and other climbs that meet the same set solve nothing.
+//! linear rewards, its n values otherwise) while it stays within [`MEMO_BYTES`], and within a
+//! step each Z's move (Z(pi_Z) and the gain), so that later steps and other climbs that meet
+//! the same set solve nothing.
 
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
@@ -33,6 +34,9 @@ pub(crate) struct Search<'a> {
     /// Buffer of state visits.
     visits: Vec<f64>,
     memo: HashMap<CandidateSet, Kept>,
+    /// Bytes the memo holds ([`Search::remember`]), and the most it may hold.
+    memo_bytes: usize,
+    memo_budget: usize,
     /// Within the current step (one baseline b): each set's move, Z(pi_Z) and g(pi_Z).
     moves: HashMap<CandidateSet, Move>,
     /// Exact solves done.
@@ -49,8 +53,27 @@ impl<'a> Search<'a> {
             planner: Planner::new(model),
             visits: Vec::new(),
             memo: HashMap::new(),
+            memo_bytes: 0,
+            memo_budget: MEMO_BYTES,
             moves: HashMap::new(),
             solves: 0,
+        }
+    }
+
+    /// The same search with a memo of at most `bytes` (for tests of the budget).
+    #[cfg(test)]
+    pub(crate) fn with_memo_budget(mut self, bytes: usize) -> Self {
+        self.memo_budget = bytes;
+        self
+    }
+
+    /// Keeps what the memo keeps of Z while the memo stays within its budget; past it, Z is
+    /// solved again when met again (the same values: only time is lost).
+    fn remember(&mut self, z: &CandidateSet, kept: Kept) {
+        let bytes = kept.bytes() + z.universe().div_ceil(8) + MEMO_ENTRY_OVERHEAD;
+        if self.memo_bytes + bytes <= self.memo_budget {
+            self.memo_bytes += bytes;
+            self.memo.insert(z.clone(), kept);
         }
     }
 
@@ -61,7 +84,7 @@ impl<'a> Search<'a> {
         }
         let (kept, values) = evaluate(self.model, &mut self.planner, &mut self.visits, z, &self.weights)?;
         self.solves += 1;
-        self.memo.insert(z.clone(), kept);
+        self.remember(z, kept);
         Ok(values)
     }
 
@@ -134,7 +157,7 @@ impl<'a> Search<'a> {
                 && !self.memo.contains_key(&z)
             {
                 self.solves += 1;
-                self.memo.insert(z.clone(), kept);
+                self.remember(&z, kept);
             }
             self.moves.entry(z).or_insert(m);
         }
@@ -249,6 +272,15 @@ type Move = (CandidateSet, f64);
 /// move.
 type Solved = (CandidateSet, Option<Kept>, Move);
 
+/// The most bytes the ascent's memo holds: the values or feature expectations it keeps, its
+/// sets and [`MEMO_ENTRY_OVERHEAD`] an entry (1 GiB: at n = 10^4 candidates under dense rewards,
+/// about 13,000 sets).
+pub(crate) const MEMO_BYTES: usize = 1 << 30;
+
+/// The bytes counted for an entry of the memo beside its set's bits and its numbers (the
+/// table's slot and the two allocations' headers).
+const MEMO_ENTRY_OVERHEAD: usize = 64;
+
 /// What the memo keeps of pi_Z: 8d bytes under linear rewards, 8n otherwise.
 #[derive(Debug)]
 enum Kept {
@@ -259,6 +291,14 @@ enum Kept {
 }
 
 impl Kept {
+    /// The bytes of its numbers.
+    fn bytes(&self) -> usize {
+        8 * match self {
+            Kept::Expectations(mu) => mu.len(),
+            Kept::Values(v) => v.len(),
+        }
+    }
+
     /// V_r of the policy for every r: the same bits as when it was solved.
     fn values(&self, model: &RewardUncertainMdp) -> Result<Arc<[f64]>, PolicyQueryError> {
         Ok(match self {
@@ -335,4 +375,53 @@ pub fn local_ascent(
     let mut search = Search::new(model, belief, optima.max_values(), tol);
     let mut visited = HashSet::from([start.clone()]);
     search.climb(start.clone(), best, &mut visited)
+}
+
+#[cfg(test)]
+mod tests {
+    use evoi_query::CandidateSet;
+    use evoi_rock::{RewardSetting, RockConfig};
+
+    use super::{Flips, Search};
+    use crate::tolerance::{Tolerances, candidate_scales};
+
+    /// A memo that keeps nothing (its budget spent) gives every step the same fixed points and
+    /// gains as one that keeps every set: it only solves again.
+    #[test]
+    fn a_memo_past_its_budget_changes_no_step() {
+        for seed in 0..6_u64 {
+            let inst = RockConfig::paper(8, RewardSetting::ALL[seed as usize % 3]).generate(seed).unwrap();
+            let (model, belief) = (&inst.model, inst.model.prior());
+            let optima = model.candidate_optima().unwrap();
+            let best = optima.min_values().to_vec();
+            let upper: f64 = belief
+                .probabilities()
+                .iter()
+                .zip(optima.max_values())
+                .zip(&best)
+                .map(|((w, m), b)| w * (m - b))
+                .sum();
+            let n = belief.len();
+            let starts: Vec<CandidateSet> = (0..n).map(|r| CandidateSet::from_fn(n, |q| q == r)).collect();
+            let run = |budget: Option<usize>| {
+                let tol = Tolerances::new(&candidate_scales(optima), belief.probabilities());
+                let mut search = Search::new(model, belief, optima.max_values(), tol);
+                if let Some(bytes) = budget {
+                    search = search.with_memo_budget(bytes);
+                }
+                let points = search.step(&best, starts.clone(), Flips::default(), upper).unwrap();
+                // A second step, against a higher baseline, meets the first's sets again.
+                let middle: Vec<f64> =
+                    best.iter().zip(optima.max_values()).map(|(lo, hi)| 0.5 * (lo + hi)).collect();
+                let again = search.step(&middle, starts.clone(), Flips::default(), upper).unwrap();
+                assert!(!again.is_empty());
+                (points, again, search.solves, search.memo.len())
+            };
+            let (points, again, solves, held) = run(None);
+            let (capped, capped_again, capped_solves, none) = run(Some(0));
+            assert_eq!((&points, &again), (&capped, &capped_again), "seed {seed}");
+            assert!(held > 0 && none == 0, "seed {seed}: {held} and {none} sets held");
+            assert!(capped_solves > solves, "seed {seed}: {capped_solves} solves against {solves}");
+        }
+    }
 }
