@@ -128,6 +128,14 @@ pub enum MdpError {
         /// The length the model needs.
         expected: usize,
     },
+    /// A policy index at or past the number of policies in a pack.
+    #[error("packed policy {index} is out of range (the pack holds {len} policies)")]
+    PolicyIndex {
+        /// The index given.
+        index: usize,
+        /// Policies held.
+        len: usize,
+    },
     /// A reward index at or past the number of rewards in a set.
     #[error("reward {index} is out of range (the set has {len} rewards)")]
     RewardIndex {

@@ -84,6 +84,32 @@ impl PolicyPack {
         Policy::from_raw(actions)
     }
 
+    /// Policy `i`'s action at state `s`, read from its words (panics for i past
+    /// [`PolicyPack::len`] or s past the pack's states, as a slice index).
+    #[inline]
+    pub fn action(&self, i: usize, s: crate::StateId) -> ActionId {
+        let per_word = 64 / self.bits;
+        let mask = if self.bits == 64 { u64::MAX } else { (1u64 << self.bits) - 1 };
+        let s = s.index();
+        let word = self.words[i * self.words_per + s / per_word];
+        ActionId::from_usize((word >> ((s % per_word) * self.bits) & mask) as usize)
+    }
+
+    /// Policy `i` read in place, without unpacking it ([`crate::PolicyRef::Packed`]).
+    pub fn view(&self, i: usize) -> crate::PolicyRef<'_> {
+        crate::PolicyRef::Packed { pack: self, index: i }
+    }
+
+    /// The number of states of each policy.
+    pub fn num_states(&self) -> usize {
+        self.states
+    }
+
+    /// The number of actions the pack numbers.
+    pub fn num_actions(&self) -> usize {
+        self.actions
+    }
+
     /// The number of policies held.
     pub fn len(&self) -> usize {
         self.words.len() / self.words_per

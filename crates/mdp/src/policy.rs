@@ -127,6 +127,14 @@ pub enum PolicyRef<'a> {
     Deterministic(&'a Policy),
     /// A stochastic policy.
     Stochastic(&'a StochasticPolicy),
+    /// A deterministic policy read in place from a [`crate::PolicyPack`] (its actions were
+    /// checked when packed).
+    Packed {
+        /// The pack.
+        pack: &'a crate::PolicyPack,
+        /// The policy's index in it.
+        index: usize,
+    },
 }
 
 impl<'a> From<&'a Policy> for PolicyRef<'a> {
@@ -147,7 +155,7 @@ impl PolicyRef<'_> {
     pub(crate) fn check_shape(&self, mdp: &Mdp) -> Result<(), MdpError> {
         match self {
             Self::Deterministic(p) => check_len(p.len(), mdp.num_states(), "policy"),
-            Self::Stochastic(_) => self.check(mdp),
+            Self::Stochastic(_) | Self::Packed { .. } => self.check(mdp),
         }
     }
 
@@ -183,6 +191,14 @@ impl PolicyRef<'_> {
                 check_len(p.probabilities.len(), mdp.num_pairs(), "stochastic policy")?;
                 check_len(p.num_actions, mdp.num_actions(), "stochastic policy row")
             }
+            Self::Packed { pack, index } => {
+                check_len(pack.num_states(), mdp.num_states(), "packed policy")?;
+                check_len(pack.num_actions(), mdp.num_actions(), "packed policy's actions")?;
+                if *index >= pack.len() {
+                    return Err(MdpError::PolicyIndex { index: *index, len: pack.len() });
+                }
+                Ok(())
+            }
         }
     }
 
@@ -191,6 +207,7 @@ impl PolicyRef<'_> {
     pub(crate) fn for_each_action(&self, state: StateId, mut f: impl FnMut(ActionId, f64)) {
         match self {
             Self::Deterministic(p) => f(p.action(state), 1.0),
+            Self::Packed { pack, index } => f(pack.action(*index, state), 1.0),
             Self::Stochastic(p) => {
                 for (a, &prob) in p.row(state).iter().enumerate() {
                     if prob > 0.0 {

@@ -70,6 +70,7 @@ pub fn sample_trajectory<'a, R: Rng + ?Sized>(
         policy.check_at(mdp, state)?;
         let action = match policy {
             PolicyRef::Deterministic(p) => p.action(state),
+            PolicyRef::Packed { pack, index } => pack.action(index, state),
             PolicyRef::Stochastic(p) => ActionId::from_usize(draw(p.row(state), rng)),
         };
         let (succ, probs) = mdp.successors(state, action);

@@ -159,6 +159,18 @@ impl CandidateOptima {
         self.distinct.get(i)
     }
 
+    /// The distinct optimal policy `i` read in place, not unpacked: what trajectories and state
+    /// marginals need of it (panics for i past [`CandidateOptima::num_distinct`] when read).
+    pub fn distinct_view(&self, i: usize) -> evoi_mdp::PolicyRef<'_> {
+        self.distinct.view(i)
+    }
+
+    /// The distinct optimal policy `i`'s action at state `s` (panics past the number of distinct
+    /// optima or of states, as a slice index).
+    pub fn distinct_action(&self, i: usize, s: evoi_mdp::StateId) -> evoi_mdp::ActionId {
+        self.distinct.action(i, s)
+    }
+
     /// V*_r = max over policies of V_r^pi, for every r.
     pub fn max_values(&self) -> &[f64] {
         &self.max

@@ -5,8 +5,8 @@ use std::borrow::Cow;
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use evoi_mdp::{Policy, StateDistance, StateId, Trajectory, state_marginals};
-use evoi_query::{Belief, OperatorModel, ResponseModel, RewardUncertainMdp, epu};
+use evoi_mdp::{PolicyRef, StateDistance, StateId, Trajectory, state_marginals};
+use evoi_query::{Belief, CandidateOptima, OperatorModel, ResponseModel, RewardUncertainMdp, epu};
 
 use crate::{StartStates, StepMarginals, TrajectoryError, TrajectoryQuery};
 
@@ -27,9 +27,9 @@ const MARGINAL_CACHE_ENTRIES: usize = 1 << 24;
 pub struct TrajectoryContext<'a> {
     model: &'a RewardUncertainMdp,
     distance: &'a (dyn StateDistance + Sync),
-    /// The distinct optimal policies (unpacked from the model's candidate optima), and each
-    /// candidate's index among them.
-    distinct: Vec<Policy>,
+    /// The model's candidate optima: their distinct policies are read in place (packed), and
+    /// `distinct_of[r]` is candidate r's index among them.
+    optima: &'a CandidateOptima,
     distinct_of: Vec<usize>,
     length: usize,
     operator: OperatorModel,
@@ -66,7 +66,6 @@ impl<'a> TrajectoryContext<'a> {
             return Err(TrajectoryError::Zero { what: "trajectory length" });
         }
         let optima = model.candidate_optima()?;
-        let distinct = (0..optima.num_distinct()).map(|i| optima.distinct_policy(i)).collect();
         let distinct_of = (0..model.num_candidates()).map(|r| optima.distinct_of(r)).collect();
         let mdp = model.mdp();
         let steps = steps_to_terminal(mdp);
@@ -77,7 +76,7 @@ impl<'a> TrajectoryContext<'a> {
         Ok(Self {
             model,
             distance,
-            distinct,
+            optima,
             distinct_of,
             length,
             operator,
@@ -124,21 +123,21 @@ impl<'a> TrajectoryContext<'a> {
         self.operator
     }
 
-    /// The candidates' optimal policies, one per candidate (each held once per distinct
-    /// policy).
-    pub fn optimal_policies(&self) -> Vec<&Policy> {
-        self.distinct_of.iter().map(|&i| &self.distinct[i]).collect()
+    /// The candidates' optimal policies, one per candidate, read in place from the model's
+    /// candidate optima (each held once per distinct policy, packed).
+    pub fn optimal_policies(&self) -> Vec<PolicyRef<'a>> {
+        self.distinct_of.iter().map(|&i| self.optima.distinct_view(i)).collect()
     }
 
-    /// The distinct optimal policies, and each candidate's index among them.
-    pub(crate) fn distinct_optima(&self) -> (&[Policy], &[usize]) {
-        (&self.distinct, &self.distinct_of)
+    /// The candidate optima, and each candidate's index among their distinct policies.
+    pub(crate) fn distinct_optima(&self) -> (&'a CandidateOptima, &[usize]) {
+        (self.optima, &self.distinct_of)
     }
 
     /// Candidate r's optimal policy (panics for r past the number of candidates, as a slice
     /// index).
-    pub fn optimal_policy(&self, r: usize) -> &Policy {
-        &self.distinct[self.distinct_of[r]]
+    pub fn optimal_policy(&self, r: usize) -> PolicyRef<'a> {
+        self.optima.distinct_view(self.distinct_of[r])
     }
 
     /// The start states scored: among the states with at least `length` steps to every
@@ -184,15 +183,17 @@ impl<'a> TrajectoryContext<'a> {
         // `first[g]`: the first optimum of action group g; `by_hash`: the groups of each hash.
         let mut first: Vec<usize> = Vec::new();
         let mut by_hash: std::collections::HashMap<u64, Vec<usize>> = std::collections::HashMap::new();
-        let mut action_group = Vec::with_capacity(self.distinct.len());
-        for (i, p) in self.distinct.iter().enumerate() {
+        let optima = self.optima;
+        let mut action_group = Vec::with_capacity(optima.num_distinct());
+        for i in 0..optima.num_distinct() {
             let mut h = std::hash::DefaultHasher::new();
             for &s in &decisions {
-                h.write_usize(p.action(s).index());
+                h.write_usize(optima.distinct_action(i, s).index());
             }
             let same = by_hash.entry(h.finish()).or_default();
-            let alike =
-                |g: usize| decisions.iter().all(|&s| self.distinct[first[g]].action(s) == p.action(s));
+            let alike = |g: usize| {
+                decisions.iter().all(|&s| optima.distinct_action(first[g], s) == optima.distinct_action(i, s))
+            };
             let g = match same.iter().copied().find(|&g| alike(g)) {
                 Some(g) => g,
                 None => {
@@ -205,7 +206,7 @@ impl<'a> TrajectoryContext<'a> {
         }
         let each = first
             .iter()
-            .map(|&i| Ok(state_marginals(mdp, &self.distinct[i], start, self.length)?))
+            .map(|&i| Ok(state_marginals(mdp, optima.distinct_view(i), start, self.length)?))
             .collect::<Result<Vec<_>, TrajectoryError>>()?;
         let merged = group(each);
         let group = action_group.iter().map(|&g| merged.group[g]).collect();

@@ -113,12 +113,12 @@ pub fn path_pool(
         }
     }
     let own = out.len();
-    let (policies, of) = context.distinct_optima();
-    let mut mass = vec![0.0; policies.len()];
+    let (optima, of) = context.distinct_optima();
+    let mut mass = vec![0.0; optima.num_distinct()];
     for (&i, &psi) in of.iter().zip(belief.probabilities()) {
         mass[i] += psi;
     }
-    let mut order: Vec<usize> = (0..policies.len()).filter(|&i| mass[i] > 0.0).collect();
+    let mut order: Vec<usize> = (0..mass.len()).filter(|&i| mass[i] > 0.0).collect();
     order.sort_by(|&a, &b| mass[b].total_cmp(&mass[a]).then(a.cmp(&b)));
     let mut rng = stream(seed, POOL_STREAMS + start.start.index() as u64);
     let mdp = context.model().mdp();
@@ -126,7 +126,7 @@ pub fn path_pool(
         if out.len() >= MAX_PATH_POOL {
             break;
         }
-        let u = sample_trajectory(mdp, &policies[i], start.start, context.length(), &mut rng)?;
+        let u = sample_trajectory(mdp, optima.distinct_view(i), start.start, context.length(), &mut rng)?;
         if !out.contains(&u) {
             out.push(u);
         }

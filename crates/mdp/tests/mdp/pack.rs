@@ -1,7 +1,7 @@
-//! `PolicyPack`: every policy comes back as it was pushed, at any number of actions, and
-//! policies of another model are refused.
+//! `PolicyPack`: every policy comes back as it was pushed, at any number of actions, reads in
+//! place as it was, and policies of another model are refused.
 
-use evoi_mdp::{ActionId, MdpError, Policy, PolicyPack};
+use evoi_mdp::{ActionId, MdpError, Policy, PolicyPack, sample_trajectory, state_marginals};
 use evoi_testkit::random_discounted;
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
@@ -31,7 +31,33 @@ proptest! {
         prop_assert_eq!(pack.len(), policies.len());
         for (i, p) in policies.iter().enumerate() {
             prop_assert_eq!(&pack.get(i), p);
+            // Read in place, each action is the policy's, and trajectories and marginals are
+            // the unpacked policy's bit for bit.
+            for s in mdp.states() {
+                prop_assert_eq!(pack.action(i, s), p.action(s));
+            }
+            let start = evoi_mdp::StateId::new(rng.random_range(0..states as u32));
+            let (mut a, mut b) = (ChaCha8Rng::seed_from_u64(seed), ChaCha8Rng::seed_from_u64(seed));
+            prop_assert_eq!(
+                sample_trajectory(&mdp, pack.view(i), start, 5, &mut a).unwrap(),
+                sample_trajectory(&mdp, p, start, 5, &mut b).unwrap()
+            );
+            let bits = |m: Vec<Vec<(evoi_mdp::StateId, f64)>>| -> Vec<Vec<(usize, u64)>> {
+                m.into_iter().map(|step| step.into_iter().map(|(s, q)| (s.index(), q.to_bits())).collect()).collect()
+            };
+            prop_assert_eq!(
+                bits(state_marginals(&mdp, pack.view(i), start, 3).unwrap()),
+                bits(state_marginals(&mdp, p, start, 3).unwrap())
+            );
         }
+        // An index past the pack is an error, not a panic.
+        prop_assert!(
+            matches!(
+                state_marginals(&mdp, pack.view(policies.len()), evoi_mdp::StateId::new(0), 2),
+                Err(MdpError::PolicyIndex { .. })
+            ),
+            "an index past the pack"
+        );
         // Bits per state: the fewest that hold every action, a power of two.
         prop_assert!(pack.bits().is_power_of_two() && (actions as u64) <= 1u64 << pack.bits());
         prop_assert!(pack.bits() == 1 || (actions as u64) > 1u64 << (pack.bits() / 2));
