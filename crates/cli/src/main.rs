@@ -250,7 +250,7 @@ fn run() -> anyhow::Result<()> {
                     if let Some(start) = r.noiseless_built_epu {
                         writeln!(
                             out,
-                            "Built for this operator: EPU {:.6}; the query built for a noiseless one would have EPU {start:.6} under her (--objective noiseless asks that one).",
+                            "Built for this operator: EPU {:.6}; the method's own query, before it was built for her, would have EPU {start:.6} under her (--objective noiseless asks that one).",
                             r.epu
                         )?;
                     }

@@ -84,10 +84,12 @@ impl PolicyPack {
         Policy::from_raw(actions)
     }
 
-    /// Policy `i`'s action at state `s`, read from its words (panics for i past
-    /// [`PolicyPack::len`] or s past the pack's states, as a slice index).
+    /// Policy `i`'s action at state `s`, read from its words: `s` must be a state of the pack's
+    /// model, as [`crate::PolicyRef`]'s checks make it (for i past [`PolicyPack::len`] it
+    /// panics, as a slice index).
     #[inline]
     pub fn action(&self, i: usize, s: crate::StateId) -> ActionId {
+        debug_assert!(s.index() < self.states, "state {} of a pack of {} states", s.index(), self.states);
         let per_word = 64 / self.bits;
         let mask = if self.bits == 64 { u64::MAX } else { (1u64 << self.bits) - 1 };
         let s = s.index();

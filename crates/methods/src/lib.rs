@@ -27,10 +27,10 @@ mod settings;
 pub use evoi_policy_query::GreedyBackend;
 pub use evoi_trajectory::StartStates;
 pub use method::{Method, QueryKind};
-pub use run::{Asked, Fewer, MethodOptions, MethodResult, Runner};
+pub use run::{Asked, Fewer, MethodResult, Runner};
 pub use settings::{
-    MAX_LENGTH, MAX_SAMPLES, MAX_TIME_LIMIT, Objective, Operator, SESSION_ABOUT_EQUAL, Settings,
-    describe_operator,
+    MAX_LENGTH, MAX_SAMPLES, MAX_TIME_LIMIT, MethodOptions, Objective, Operator, SESSION_ABOUT_EQUAL,
+    Settings, describe_operator,
 };
 
 /// What can go wrong when naming or running a method.

@@ -1,7 +1,6 @@
-//! Running a method: the options of each family, the shared per-model state, and the one result
-//! type.
+//! Running a method: the shared per-model state, the choice of each method (with the search
+//! that builds a query for an operator who errs), and the one result type.
 
-use std::num::NonZeroUsize;
 use std::sync::OnceLock;
 
 use evoi_lp::SolveStatus;
@@ -13,59 +12,13 @@ use evoi_policy_query::{
 };
 use evoi_query::{Belief, OperatorModel, QuerySize, ResponseModel, RewardUncertainMdp, score_policy_query};
 use evoi_trajectory::{
-    DEFAULT_LENGTH, FinalQuery, StartStates, TrajectoryContext, TrajectoryOptions, TrajectoryQuery,
-    TrajectoryResult, belief_change, criterion_paths, disagreement, paths_for_operator, query_projection,
-    random_query,
+    TrajectoryContext, TrajectoryOptions, TrajectoryQuery, TrajectoryResult, belief_change, criterion_paths,
+    disagreement, paths_for_operator, query_projection, random_query,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{Method, MethodError, Objective, Operator, QueryKind};
-
-/// The options of every method family, checked ([`crate::Settings::validate`] builds them from
-/// a user's settings); the defaults are the paper's. Each field's type admits only valid
-/// values, so a run never fails on its options.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MethodOptions {
-    /// Greedy steps (greedy, greedy-qi, best-known, and the policy query that query projection
-    /// projects). `greedy-milp` always uses the paper's cold MILP.
-    pub greedy: GreedyOptions,
-    /// Trajectory methods: steps per trajectory (4).
-    pub length: NonZeroUsize,
-    /// Trajectory methods: sampled queries per start state (20).
-    pub samples: NonZeroUsize,
-    /// Trajectory methods: how the asked query is drawn at the chosen state.
-    pub final_query: FinalQuery,
-    /// Trajectory methods: the start states scored (default: all states up to 10,000 of
-    /// them, else a seeded sample of 1,000).
-    pub starts: StartStates,
-    /// How the operator answers. Trajectory methods choose and score their queries under it;
-    /// policy methods are scored under it, and greedy, greedy-qi, best-known, optimal and query
-    /// projection build their queries for it as `objective` says (the others choose as their
-    /// definitions do).
-    /// Its "about equal" fraction becomes a threshold in each query kind's own units
-    /// ([`Runner::operator_model`]).
-    pub operator: Operator,
-    /// What greedy, greedy-qi, best-known, optimal and query projection maximise under a
-    /// Boltzmann operator.
-    pub objective: Objective,
-}
-
-impl Default for MethodOptions {
-    fn default() -> Self {
-        let trajectory = TrajectoryOptions::default();
-        Self {
-            // As `Settings::validate` builds them: the MILP backend starts from the ascent.
-            greedy: GreedyOptions { warm_start: true, ..GreedyOptions::default() },
-            length: NonZeroUsize::new(DEFAULT_LENGTH).unwrap_or(NonZeroUsize::MIN),
-            samples: trajectory.samples,
-            final_query: trajectory.final_query,
-            starts: StartStates::default(),
-            operator: Operator::NOISELESS,
-            objective: Objective::Noisy,
-        }
-    }
-}
+use crate::{Method, MethodError, MethodOptions, Objective, QueryKind};
 
 /// Why a query asks fewer options than were asked for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -4,17 +4,18 @@
 //! MILP's time limit, `auto`'s budget for the exact route, and what a constructed query
 //! maximises when the operator errs. Every front end (the command
 //! line, the browser server, Python, the reproduction) fills a [`Settings`] from its own
-//! arguments, starting from the library's defaults, and calls [`Settings::validate`];
-//! transcripts store it as it is.
+//! arguments, starting from the library's defaults, and calls [`Settings::validate`], which
+//! gives the checked [`MethodOptions`] a runner takes; transcripts store the settings as they
+//! are.
 
 use std::num::NonZeroUsize;
 
 use evoi_policy_query::{DEFAULT_EXACT_BUDGET, ExactBudget, GreedyBackend, GreedyOptions, MAX_EXACT_BUDGET};
 use evoi_query::{OperatorModel, significant};
-use evoi_trajectory::{DEFAULT_LENGTH, StartStates, TrajectoryOptions};
+use evoi_trajectory::{DEFAULT_LENGTH, FinalQuery, StartStates, TrajectoryOptions};
 use serde::{Deserialize, Serialize};
 
-use crate::{MethodError, MethodOptions, QueryKind};
+use crate::{MethodError, QueryKind};
 
 /// Longest trajectory a trajectory method draws, in steps.
 pub const MAX_LENGTH: usize = 10_000;
@@ -22,6 +23,51 @@ pub const MAX_LENGTH: usize = 10_000;
 pub const MAX_SAMPLES: usize = 100_000;
 /// Longest time limit of one MILP step, in seconds.
 pub const MAX_TIME_LIMIT: f64 = 1e9;
+
+/// The options of every method family, checked ([`crate::Settings::validate`] builds them from
+/// a user's settings); the defaults are the paper's. Each field's type admits only valid
+/// values, so a run never fails on its options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodOptions {
+    /// Greedy steps (greedy, greedy-qi, best-known, and the policy query that query projection
+    /// projects). `greedy-milp` always uses the paper's cold MILP.
+    pub greedy: GreedyOptions,
+    /// Trajectory methods: steps per trajectory (4).
+    pub length: NonZeroUsize,
+    /// Trajectory methods: sampled queries per start state (20).
+    pub samples: NonZeroUsize,
+    /// Trajectory methods: how the asked query is drawn at the chosen state.
+    pub final_query: FinalQuery,
+    /// Trajectory methods: the start states scored (default: all states up to 10,000 of
+    /// them, else a seeded sample of 1,000).
+    pub starts: StartStates,
+    /// How the operator answers. Trajectory methods choose and score their queries under it;
+    /// policy methods are scored under it, and greedy, greedy-qi, best-known, optimal and query
+    /// projection build their queries for it as `objective` says (the others choose as their
+    /// definitions do).
+    /// Its "about equal" fraction becomes a threshold in each query kind's own units
+    /// ([`crate::Runner::operator_model`]).
+    pub operator: Operator,
+    /// What greedy, greedy-qi, best-known, optimal and query projection maximise under a
+    /// Boltzmann operator.
+    pub objective: Objective,
+}
+
+impl Default for MethodOptions {
+    fn default() -> Self {
+        let trajectory = TrajectoryOptions::default();
+        Self {
+            // As `Settings::validate` builds them: the MILP backend starts from the ascent.
+            greedy: GreedyOptions { warm_start: true, ..GreedyOptions::default() },
+            length: NonZeroUsize::new(DEFAULT_LENGTH).unwrap_or(NonZeroUsize::MIN),
+            samples: trajectory.samples,
+            final_query: trajectory.final_query,
+            starts: StartStates::default(),
+            operator: Operator::NOISELESS,
+            objective: Objective::Noisy,
+        }
+    }
+}
 
 /// A method's settings as a user gives them; [`Settings::default`] holds the library's
 /// defaults.
@@ -66,8 +112,8 @@ pub struct Settings {
     /// operator errs (a finite beta, with or without "about equal"): `noisy` (the default)
     /// improves the construction's query by a local search on its EPU under the operator
     /// ([`evoi_policy_query::built_for_operator`], [`evoi_trajectory::paths_for_operator`]),
-    /// `noiseless` asks the construction's query as it is. A noiseless operator (even one who may answer "about equal") is asked the
-    /// construction's query either way. Transcripts written before it existed read as
+    /// `noiseless` asks the construction's query as it is. A noiseless operator (even one who
+    /// may answer "about equal") is asked the construction's query either way. Transcripts written before it existed read as
     /// `noiseless`, as their queries were built.
     #[serde(default = "legacy_objective")]
     pub objective: Objective,

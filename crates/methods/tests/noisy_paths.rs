@@ -2,8 +2,8 @@
 //! instances (n 4 to 6, k 2 and 3, the three reward settings) under Boltzmann operators of beta
 //! 0.5, 2 and 10 per unit of value: query projection's noise-built paths never have a lower EPU
 //! under the operator than the paths it projected, and come within 1% of the best EVOI of every
-//! query of at most k pool paths (brute force) in at least 95% of the cases. The gains are
-//! printed (`cargo test -p evoi-methods --test noisy_paths -- --nocapture`).
+//! query of at most k pool paths (brute force) in at least 95% of the cases, and the same
+//! paths on one thread as on two. The gains are printed (`cargo test -p evoi-methods --test noisy_paths -- --nocapture`).
 
 use evoi_methods::{Asked, Method, MethodOptions, MethodResult, Objective, Operator, Runner};
 use evoi_query::Belief;
@@ -94,4 +94,24 @@ fn noise_built_paths_are_never_worse_and_nearly_the_best_of_their_pool() {
     assert!(near * 100 >= 95 * cases, "only {near} of {cases} within 1% of the pool's best");
     // The search is exercised: it moves on some instances.
     assert!(moved > 0, "the search never moved");
+}
+
+#[test]
+fn the_noise_built_paths_are_the_same_at_any_thread_count() {
+    let inst = RockConfig::paper(6, RewardSetting::OneFive).generate(11).unwrap();
+    let model = &inst.model;
+    let options =
+        MethodOptions { operator: Operator::new(Some(2.0), None).unwrap(), ..MethodOptions::default() };
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let runner = Runner::new(model, Some(&inst.geometry), options.clone());
+            runner.run(Method::QueryProjection, model.prior(), 3, 7).unwrap()
+        })
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(paths(&one), paths(&two));
+    assert_eq!((one.epu, one.noiseless_built_epu), (two.epu, two.noiseless_built_epu));
+    // The search moved here, so the pass scoring ran on both pools.
+    assert!(one.epu > one.noiseless_built_epu.unwrap(), "{} against {:?}", one.epu, one.noiseless_built_epu);
 }

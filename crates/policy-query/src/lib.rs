@@ -64,7 +64,7 @@ pub use greedy::{
 };
 pub use iteration::{MAX_ROUNDS, query_iteration};
 pub use milp::relaxed_step_bound;
-pub use noisy::{Ascended, MAX_NOISY_PASSES, NoisyQuery, ascend_options, built_for_operator};
+pub use noisy::{Ascended, MAX_NOISY_PASSES, NoisyQuery, Start, ascend_options, built_for_operator};
 pub use optimal::{MAX_OPTIMAL_CANDIDATES, OptimalQuery, best_partition, optimal, optimal_from_table};
 pub use sampling::{MAX_EXHAUSTIVE_SETS, MAX_SAMPLING_SAMPLES, check_samples, sampling, sampling_pool};
 pub use subsets::{

@@ -77,37 +77,19 @@ pub fn built_for_operator(
         }
     }
     let tolerance = 1e-12 * model.candidate_optima()?.value_scale().max(start_epu.abs());
-    let mut best_epu = start_epu;
-    let mut moves = 0;
-    let mut chosen: Option<Vec<usize>> = None;
-    if current.len() < start.policies.len() {
-        // Two start policies of equal values (they differ where no plan goes) split a noisy
-        // operator's answers: the start with one of them is a query of its own.
-        let columns: Vec<&[f64]> = current.iter().map(|&i| pool[i].values.as_slice()).collect();
-        let v = score(&mut Planner::new(model), &columns)?;
-        if v > best_epu + tolerance {
-            (best_epu, chosen, moves) = (v, Some(current.clone()), 1);
-        }
-    }
     let score_move = |planner: &mut Planner<'_>, candidate: &[usize]| {
         let columns: Vec<&[f64]> = candidate.iter().map(|&i| pool[i].values.as_slice()).collect();
         score(planner, &columns)
     };
-    let searched = ascend_options(
-        current,
-        pool.len(),
-        k.get(),
-        best_epu,
-        tolerance,
-        || Planner::new(model),
-        score_move,
-    )?;
-    if searched.moves > 0 {
-        (best_epu, chosen, moves) = (searched.epu, Some(searched.options), moves + searched.moves);
-    }
-    let Some(chosen) = chosen else {
+    // Two start policies of equal values (they differ where no plan goes) are one pool option.
+    let start_at = Start { options: current, asked: start.policies.len(), epu: start_epu };
+    let searched =
+        ascend_options(start_at, pool.len(), k.get(), tolerance, || Planner::new(model), score_move)?;
+    let (best_epu, moves) = (searched.epu, searched.moves);
+    if moves == 0 {
         return Ok(NoisyQuery { query: start, epu: start_epu, start_epu, moves: 0 });
-    };
+    }
+    let chosen = searched.options;
     let mut pool: Vec<Option<Entry>> = pool.into_iter().map(Some).collect();
     let (policies, subsets) =
         chosen.iter().filter_map(|&i| pool[i].take()).map(|e| (e.policy, e.subset)).unzip();
@@ -119,6 +101,19 @@ pub fn built_for_operator(
         ..scored
     };
     Ok(NoisyQuery { query, epu: best_epu, start_epu, moves })
+}
+
+/// Where [`ascend_options`] starts: a query's options as pool positions (each once), how many
+/// options the query asked (more when it repeated one: its repeats are one pool option), and
+/// its score as asked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Start {
+    /// The options, each once.
+    pub options: Vec<usize>,
+    /// Options the query asked.
+    pub asked: usize,
+    /// Its score, as asked.
+    pub epu: f64,
 }
 
 /// Where [`ascend_options`] ended: the options (pool positions), their score, the moves made.
@@ -134,22 +129,29 @@ pub struct Ascended {
 }
 
 /// The local search of every query built for a noisy operator (policy and trajectory queries
-/// alike), over options that are positions in a pool of `pool` entries: from `start` (scored
-/// `start_epu`), each pass scores every move (replace, drop while two or more
-/// remain, add while fewer than `k` are asked) with `score`, in parallel (`init` makes each
-/// thread's state), makes the best (ties to the first in the moves' order, so the same result
-/// at any thread count) if it raises the score by more than `tolerance`, and stops when none
-/// does or after [`MAX_NOISY_PASSES`] moves.
+/// alike), over options that are positions in a pool of `pool` entries. From `start`: when
+/// the query repeated an option (a noisy operator splits her answers between the repeats), the
+/// query with each option once is the first move, made if it scores higher. Then each pass
+/// scores every move (replace, drop while two or more remain, add while fewer than `k` are
+/// asked) with `score`, in parallel (`init` makes each thread's state), makes the best (ties
+/// to the first in the moves' order, so the same result at any thread count) if it raises the
+/// score by more than `tolerance`, and stops when none does or after [`MAX_NOISY_PASSES`]
+/// moves in all.
 pub fn ascend_options<S, E: Send>(
-    start: Vec<usize>,
+    start: Start,
     pool: usize,
     k: usize,
-    start_epu: f64,
     tolerance: f64,
     init: impl Fn() -> S + Sync + Send,
     score: impl Fn(&mut S, &[usize]) -> Result<f64, E> + Sync + Send,
 ) -> Result<Ascended, E> {
-    let mut at = Ascended { options: start, epu: start_epu, moves: 0 };
+    let mut at = Ascended { options: start.options, epu: start.epu, moves: 0 };
+    if at.options.len() < start.asked {
+        let v = score(&mut init(), &at.options)?;
+        if v > at.epu + tolerance {
+            (at.epu, at.moves) = (v, 1);
+        }
+    }
     while at.moves < MAX_NOISY_PASSES {
         let moves_here = neighbours(&at.options, pool, k);
         let scores: Vec<f64> = moves_here

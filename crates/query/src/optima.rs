@@ -160,7 +160,8 @@ impl CandidateOptima {
     }
 
     /// The distinct optimal policy `i` read in place, not unpacked: what trajectories and state
-    /// marginals need of it (panics for i past [`CandidateOptima::num_distinct`] when read).
+    /// marginals need of it (an i past [`CandidateOptima::num_distinct`] is their typed error,
+    /// `MdpError::PolicyIndex`).
     pub fn distinct_view(&self, i: usize) -> evoi_mdp::PolicyRef<'_> {
         self.distinct.view(i)
     }

@@ -104,8 +104,8 @@ impl Question {
     /// The question's numbers in plain words, four significant digits each: what it is worth to
     /// the robot (its EVOI), and what the robot's plan is worth now (the value without asking)
     /// and is expected to be worth after the answer (the EPU); for a question built for an
-    /// operator who errs, also what the question built as if she did not would leave it worth
-    /// (the result's `noiseless_built_epu`).
+    /// operator who errs, also what the method's question before it was built for her would
+    /// leave it worth (the result's `noiseless_built_epu`).
     pub fn worth(&self) -> String {
         let r = &self.result;
         let mut text = format!(
@@ -117,10 +117,10 @@ impl Question {
         match r.noiseless_built_epu {
             // The search kept the construction's query: its EPU, bit for bit.
             Some(start) if start == r.epu => text.push_str(
-                " It is chosen knowing that answers are sometimes mistaken, and is also the question built as if they never were.",
+                " It is chosen knowing that answers are sometimes mistaken, and is the method's own question unchanged.",
             ),
             Some(start) => text.push_str(&format!(
-                " It is chosen knowing that answers are sometimes mistaken: the question built as if they never were is expected to leave the plan worth {}.",
+                " It is chosen knowing that answers are sometimes mistaken: the method's own question, before that, is expected to leave the plan worth {}.",
                 significant(start)
             )),
             None => {}

@@ -8,7 +8,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use evoi_mdp::{PolicyRef, StateDistance, StateId, Trajectory, state_marginals};
 use evoi_query::{Belief, CandidateOptima, OperatorModel, ResponseModel, RewardUncertainMdp, epu};
 
-use crate::{StartStates, StepMarginals, TrajectoryError, TrajectoryQuery};
+use crate::marginals::{Grouped, decision_states, group};
+use crate::{Marginals, StartStates, TrajectoryError, TrajectoryQuery};
 
 /// The cache of marginals holds at most this many (state, probability) entries (16 bytes each:
 /// 256 MiB); a start state whose marginals would pass it is recomputed for each query instead.
@@ -151,6 +152,7 @@ impl<'a> TrajectoryContext<'a> {
     /// that differ only where `length` steps from `start` do not reach share one), which the
     /// candidates whose optima have it share.
     pub fn marginals(&self, start: StateId) -> Result<Marginals<'_>, TrajectoryError> {
+        self.model.mdp().check_state(start, "trajectory start")?;
         let compute = || self.grouped_marginals(start);
         let of = self.distinct_of.as_slice();
         let shared = |grouped| Marginals { grouped, of };
@@ -214,7 +216,11 @@ impl<'a> TrajectoryContext<'a> {
     }
 
     /// E[d(u, u*)] for every distinct sequence of marginals (rows) and option (columns).
-    fn distinct_distances(&self, marginals: &Marginals<'_>, options: &[Trajectory]) -> Vec<Vec<f64>> {
+    pub(crate) fn distinct_distances(
+        &self,
+        marginals: &Marginals<'_>,
+        options: &[Trajectory],
+    ) -> Vec<Vec<f64>> {
         marginals
             .grouped
             .unique
@@ -250,15 +256,28 @@ impl<'a> TrajectoryContext<'a> {
         memo: &mut PathDistances,
     ) -> Result<ResponseModel, TrajectoryError> {
         let k = options.len();
+        // Rows past the memo's budget are computed for this query alone.
+        let mut own: Vec<Option<Vec<f64>>> = Vec::with_capacity(k);
         for u in options {
-            if !memo.0.contains_key(u) {
-                let row =
-                    marginals.grouped.unique.iter().map(|m| expected_distance(self.distance, m, u)).collect();
-                memo.0.insert(u.clone(), row);
+            if memo.rows.contains_key(u) {
+                own.push(None);
+                continue;
+            }
+            let row: Vec<f64> =
+                marginals.grouped.unique.iter().map(|m| expected_distance(self.distance, m, u)).collect();
+            if memo.held + row.len() <= memo.budget {
+                memo.held += row.len();
+                memo.rows.insert(u.clone(), row);
+                own.push(None);
+            } else {
+                own.push(Some(row));
             }
         }
-        let columns: Vec<&[f64]> =
-            options.iter().map(|u| memo.0.get(u).map_or(&[][..], Vec::as_slice)).collect();
+        let columns: Vec<&[f64]> = options
+            .iter()
+            .zip(&own)
+            .map(|(u, row)| row.as_deref().or_else(|| memo.rows.get(u).map(Vec::as_slice)).unwrap_or(&[]))
+            .collect();
         let mut scores = Vec::with_capacity(marginals.len() * k);
         for r in 0..marginals.len() {
             let g = marginals.group_of(r);
@@ -281,91 +300,23 @@ impl<'a> TrajectoryContext<'a> {
 }
 
 /// Paths' expected distances from the distinct marginals of one start state
-/// ([`TrajectoryContext::responses_memo`]).
-#[derive(Debug, Default)]
-pub(crate) struct PathDistances(std::collections::HashMap<Trajectory, Vec<f64>>);
-
-/// The marginals of every distinct optimal policy from one start state, each distinct
-/// sequence once.
-#[derive(Debug, Clone, Default)]
-struct Grouped {
-    /// The distinct sequences, in order of the first optimum that has each.
-    unique: Vec<StepMarginals>,
-    /// `group[i]`: the index in `unique` of distinct optimum i's marginals.
-    group: Vec<usize>,
+/// ([`TrajectoryContext::responses_memo`]), within a budget of numbers.
+#[derive(Debug)]
+pub(crate) struct PathDistances {
+    rows: std::collections::HashMap<Trajectory, Vec<f64>>,
+    held: usize,
+    budget: usize,
 }
 
-/// `each` (one sequence of marginals per distinct optimum) with equal sequences kept once:
-/// equal in every state and every bit of every probability.
-fn group(each: Vec<StepMarginals>) -> Grouped {
-    use std::hash::Hasher;
-    let key = |m: &StepMarginals| {
-        let mut h = std::hash::DefaultHasher::new();
-        for step in m {
-            h.write_usize(step.len());
-            for &(s, p) in step {
-                h.write_usize(s.index());
-                h.write_u64(p.to_bits());
-            }
-        }
-        h.finish()
-    };
-    let mut by_key: std::collections::HashMap<u64, Vec<usize>> = std::collections::HashMap::new();
-    let mut out = Grouped { unique: Vec::new(), group: Vec::with_capacity(each.len()) };
-    for m in each {
-        let same = by_key.entry(key(&m)).or_default();
-        let g = match same.iter().find(|&&g| same_bits(&out.unique[g], &m)) {
-            Some(&g) => g,
-            None => {
-                let g = out.unique.len();
-                out.unique.push(m);
-                same.push(g);
-                g
-            }
-        };
-        out.group.push(g);
-    }
-    out
-}
-
-/// Whether two sequences of marginals hold the same states with the same bits.
-fn same_bits(a: &StepMarginals, b: &StepMarginals) -> bool {
-    a.len() == b.len()
-        && a.iter().zip(b).all(|(x, y)| {
-            x.len() == y.len()
-                && x.iter().zip(y).all(|(&(s, p), &(t, q))| s == t && p.to_bits() == q.to_bits())
-        })
-}
-
-/// Every candidate's step marginals from one start state ([`TrajectoryContext::marginals`]),
-/// stored once per distinct sequence of them.
-#[derive(Debug, Clone)]
-pub struct Marginals<'c> {
-    grouped: Cow<'c, Grouped>,
-    of: &'c [usize],
-}
-
-impl Marginals<'_> {
-    /// Candidate r's marginals: the state distribution at each step under its optimal policy.
-    pub fn of(&self, r: usize) -> &StepMarginals {
-        &self.grouped.unique[self.group_of(r)]
-    }
-
-    /// The index of candidate r's marginals among the distinct sequences.
-    fn group_of(&self, r: usize) -> usize {
-        self.grouped.group[self.of[r]]
-    }
-
-    /// The number of candidates.
-    pub fn len(&self) -> usize {
-        self.of.len()
-    }
-
-    /// Whether there are no candidates (never, for a context of a model).
-    pub fn is_empty(&self) -> bool {
-        self.of.is_empty()
+impl Default for PathDistances {
+    fn default() -> Self {
+        Self { rows: std::collections::HashMap::new(), held: 0, budget: PATH_MEMO_NUMBERS }
     }
 }
+
+/// The most distances a [`PathDistances`] holds (8 bytes each: 64 MiB a thread); past it a
+/// path's are computed again for each query that asks it (the same numbers).
+const PATH_MEMO_NUMBERS: usize = 1 << 23;
 
 /// sum_t E[d(u_t, u*_t)] from the marginals of u*; a trajectory that ended early stays at its
 /// last state, as in [`StateDistance::trajectory_distance`].
@@ -384,33 +335,6 @@ pub fn expected_distance(
             m.iter().map(|&(s, p)| p * distance.distance(ut, s)).sum::<f64>()
         })
         .sum()
-}
-
-/// The non-terminal states within `length - 1` steps of `start` under any actions and outcomes
-/// (`start` first): where the first `length` steps of a trajectory can take an action.
-fn decision_states(mdp: &evoi_mdp::Mdp, start: StateId, length: usize) -> Vec<StateId> {
-    let mut seen = std::collections::HashSet::from([start]);
-    let mut level = vec![start];
-    let mut out = Vec::new();
-    for _ in 0..length {
-        let mut next = Vec::new();
-        for &s in &level {
-            if mdp.is_terminal(s) {
-                continue;
-            }
-            out.push(s);
-            for a in mdp.actions() {
-                for &t in mdp.successors(s, a).0 {
-                    let t = StateId::new(t);
-                    if seen.insert(t) {
-                        next.push(t);
-                    }
-                }
-            }
-        }
-        level = next;
-    }
-    out
 }
 
 /// Fewest steps from each state to a terminal state under any actions and outcomes
@@ -450,16 +374,18 @@ mod tests {
 
     use super::{PathDistances, TrajectoryContext};
 
-    /// Many queries scored at one start through one memo get the responses of a fresh
-    /// computation, bit for bit.
+    /// Many queries scored at one start through one memo, one that keeps everything and one
+    /// with no room, get the responses computed directly from each candidate's expected
+    /// distances, bit for bit.
     #[test]
-    fn a_memo_gives_the_responses_of_a_fresh_computation() {
+    fn a_memo_gives_the_responses_of_a_direct_computation() {
         let inst = RockConfig::paper(6, RewardSetting::OneFive).generate(3).unwrap();
         let context = TrajectoryContext::new(&inst.model, &inst.geometry, 4).unwrap();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
         for &start in context.start_states().iter().step_by(7) {
             let marginals = context.marginals(start).unwrap();
-            let mut memo = PathDistances::default();
+            let mut kept = PathDistances::default();
+            let mut full = PathDistances { budget: 0, ..PathDistances::default() };
             for draw in 0..12 {
                 let options: Vec<_> = (0..3)
                     .map(|i| {
@@ -467,9 +393,17 @@ mod tests {
                         sample_trajectory(inst.model.mdp(), p, start, 4, &mut rng).unwrap()
                     })
                     .collect();
-                let fresh = context.responses(&marginals, &options).unwrap();
-                assert_eq!(context.responses_memo(&marginals, &options, &mut memo).unwrap(), fresh);
+                let scores: Vec<f64> = context
+                    .expected_distances(&marginals, &options)
+                    .into_iter()
+                    .flatten()
+                    .map(|d| -d)
+                    .collect();
+                let direct = context.operator().responses_from_scores(6, 3, &scores).unwrap();
+                assert_eq!(context.responses_memo(&marginals, &options, &mut kept).unwrap(), direct);
+                assert_eq!(context.responses_memo(&marginals, &options, &mut full).unwrap(), direct);
             }
+            assert!(kept.held > 0 && full.held == 0 && full.rows.is_empty());
         }
     }
 }

@@ -42,6 +42,7 @@
 
 mod context;
 mod heuristics;
+mod marginals;
 mod methods;
 mod noisy;
 mod starts;
@@ -52,7 +53,8 @@ use evoi_mdp::{MdpError, StateId, Trajectory};
 use evoi_policy_query::{BackendChoice, GreedyOptions, PolicyQuery, PolicyQueryError};
 use evoi_query::{QueryError, ResponseModel};
 
-pub use context::{Marginals, TrajectoryContext, expected_distance};
+pub use context::{TrajectoryContext, expected_distance};
+pub use marginals::Marginals;
 pub use methods::{belief_change, criterion_paths, disagreement, query_projection, random_query};
 pub use noisy::{MAX_PATH_POOL, NoisyPaths, path_pool, paths_for_operator};
 pub use starts::{AUTO_ALL, AUTO_SAMPLE, MAX_START_COUNT, StartStates};

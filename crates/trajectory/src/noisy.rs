@@ -8,7 +8,7 @@
 //! no other draw of the trajectory methods uses, so the same seed gives the same pool.
 
 use evoi_mdp::{Trajectory, sample_trajectory};
-use evoi_policy_query::ascend_options;
+use evoi_policy_query::{Start, ascend_options};
 use evoi_query::{Belief, Planner, QuerySize, epu_with};
 
 use crate::heuristics::stream;
@@ -51,51 +51,35 @@ pub fn paths_for_operator(
     let (_, start_epu, _) = context.score(belief, start)?;
     let (pool, own) = path_pool(context, belief, start, seed)?;
     let marginals = context.marginals(start.start)?;
-    // scores[r][i]: candidate r's score of pool path i (minus its expected distance), the
-    // numbers `TrajectoryContext::responses` computes for a query of these paths.
-    let scores: Vec<Vec<f64>> = context
-        .expected_distances(&marginals, &pool)
-        .into_iter()
-        .map(|row| row.into_iter().map(|d| -d).collect())
-        .collect();
+    // rows[g][i]: the expected distance of pool path i under the marginals g, and the score of
+    // candidate r (minus that distance for r's marginals), the numbers
+    // `TrajectoryContext::responses` computes for a query of these paths.
+    let rows = context.distinct_distances(&marginals, &pool);
     let n = belief.len();
     let operator = context.operator();
     let score = |planner: &mut Planner<'_>, options: &[usize]| -> Result<f64, TrajectoryError> {
         let k = options.len();
         let mut flat = Vec::with_capacity(n * k);
-        for row in &scores {
-            flat.extend(options.iter().map(|&i| row[i]));
+        for r in 0..n {
+            let row = &rows[marginals.group_of(r)];
+            flat.extend(options.iter().map(|&i| -row[i]));
         }
         let responses = operator.responses_from_scores(n, k, &flat)?;
         Ok(epu_with(planner, belief, &responses)?)
     };
-    // The pool opens with the start's paths, each once.
-    let current: Vec<usize> = (0..own).collect();
     let tolerance = 1e-12 * model.candidate_optima()?.value_scale().max(start_epu.abs());
-    let mut best_epu = start_epu;
-    let mut moves = 0;
-    let mut chosen = None;
-    if current.len() < start.trajectories.len() {
-        // A repeated path splits a noisy operator's answers: the start without its repeats is a
-        // query of its own.
-        let v = score(&mut Planner::new(model), &current)?;
-        if v > best_epu + tolerance {
-            (best_epu, chosen, moves) = (v, Some(current.clone()), 1);
-        }
-    }
-    let searched =
-        ascend_options(current, pool.len(), k.get(), best_epu, tolerance, || Planner::new(model), score)?;
-    if searched.moves > 0 {
-        (best_epu, chosen, moves) = (searched.epu, Some(searched.options), moves + searched.moves);
-    }
-    let query = match chosen {
-        Some(options) => TrajectoryQuery {
+    // The pool opens with the start's paths, each once.
+    let start_at = Start { options: (0..own).collect(), asked: start.trajectories.len(), epu: start_epu };
+    let searched = ascend_options(start_at, pool.len(), k.get(), tolerance, || Planner::new(model), score)?;
+    let query = if searched.moves == 0 {
+        start.clone()
+    } else {
+        TrajectoryQuery {
             start: start.start,
-            trajectories: options.iter().map(|&i| pool[i].clone()).collect(),
-        },
-        None => start.clone(),
+            trajectories: searched.options.iter().map(|&i| pool[i].clone()).collect(),
+        }
     };
-    Ok(NoisyPaths { query, epu: best_epu, start_epu, moves })
+    Ok(NoisyPaths { query, epu: searched.epu, start_epu, moves: searched.moves })
 }
 
 /// The pool of [`paths_for_operator`] at the query's start state (see the module's

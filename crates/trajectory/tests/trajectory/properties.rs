@@ -102,6 +102,24 @@ proptest! {
     }
 }
 
+/// Optima that act alike near a start share their marginals: on the paper's rock instance some
+/// start state keeps fewer sequences than there are distinct optima.
+#[test]
+fn optima_that_act_alike_near_a_start_share_marginals() {
+    let inst = RockConfig::paper(6, RewardSetting::OneFive).generate(3).unwrap();
+    let context = TrajectoryContext::new(&inst.model, &inst.geometry, 3).unwrap();
+    let distinct = inst.model.candidate_optima().unwrap().num_distinct();
+    let shared = context
+        .start_states()
+        .iter()
+        .filter(|&&s| context.marginals(s).unwrap().num_distinct() < distinct)
+        .count();
+    assert!(distinct > 1 && shared > 0, "{distinct} distinct optima, shared at {shared} starts");
+    // A start state the model does not have is an error, not a panic.
+    let past = evoi_mdp::StateId::new(inst.model.mdp().num_states() as u32);
+    assert!(context.marginals(past).is_err());
+}
+
 #[test]
 fn expected_distances_match_enumeration_and_monte_carlo() {
     let inst = RockConfig::paper(5, RewardSetting::One).generate(4).unwrap();
