@@ -48,9 +48,13 @@ pub fn paths_for_operator(
 ) -> Result<NoisyPaths, TrajectoryError> {
     let model = context.model();
     model.check_query(belief, k)?;
-    let (_, start_epu, _) = context.score(belief, start)?;
-    let (pool, own) = path_pool(context, belief, start, seed)?;
+    // The start's marginals serve its own score and the pool's; the start is scored as
+    // `TrajectoryContext::score` scores it (a fresh planner), so an unmoved search reports the
+    // method's EPU bit for bit.
     let marginals = context.marginals(start.start)?;
+    let start_responses = context.responses(&marginals, &start.trajectories)?;
+    let start_epu = epu_with(&mut Planner::new(model), belief, &start_responses)?;
+    let (pool, own) = path_pool(context, belief, start, seed)?;
     // rows[g][i]: the expected distance of pool path i under the marginals g, and the score of
     // candidate r (minus that distance for r's marginals), the numbers
     // `TrajectoryContext::responses` computes for a query of these paths.
