@@ -1,9 +1,10 @@
 //! DP and LP solves on the paper's 5x30 grid, and backward induction on a random sparse acyclic
-//! model with 10^6 state-action pairs, next to a plain read of the same number of bytes.
+//! model with 10^6 state-action pairs, next to a plain read of the same number of bytes, and
+//! four rewards solved one by one or in one pass on a 100 x 100 grid.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use evoi_lp::SolverOptions;
-use evoi_mdp::{Reward, Solution, solve_into, solve_lp};
+use evoi_mdp::{LANES, LaneSolver, Reward, Solution, solve_into, solve_lp};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -56,5 +57,23 @@ fn large(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, grid, large);
+/// Four rewards on a 100 x 100 grid (30,000 pairs): one solve each, and one shared pass
+/// ([`LaneSolver`], the same bits), per four solves.
+fn lanes(c: &mut Criterion) {
+    let mdp = evoi_testkit::north_grid(100, 100, 0.05);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let rewards: Vec<Reward> = (0..LANES).map(|_| evoi_testkit::random_reward(&mut rng, &mdp)).collect();
+    let mut group = c.benchmark_group("grid_100x100_four_rewards");
+    let mut one = Solution::empty();
+    group.bench_function("one_solve_each", |b| {
+        b.iter(|| rewards.iter().map(|r| solve_into(&mdp, black_box(r), &mut one).unwrap()).sum::<f64>())
+    });
+    let (mut solver, mut out) = (LaneSolver::new(), Vec::new());
+    group.bench_function("one_pass", |b| {
+        b.iter(|| solver.solve_into(&mdp, black_box(&rewards), &mut out).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, grid, large, lanes);
 criterion_main!(benches);

@@ -71,14 +71,14 @@ pub fn lowest_near_max(values: &[f64], scale: f64) -> usize {
 
 /// The tie tolerance at a best Q-value `max` for a reward of scale `scale`.
 #[inline(always)]
-fn tolerance(max: f64, scale: f64) -> f64 {
+pub(crate) fn tolerance(max: f64, scale: f64) -> f64 {
     TIE_TOLERANCE * max.abs().max(scale)
 }
 
 /// The larger of two finite numbers (Q-values are finite: rewards and probabilities are
 /// validated), without the NaN handling of `f64::max`.
 #[inline(always)]
-fn larger(max: f64, v: f64) -> f64 {
+pub(crate) fn larger(max: f64, v: f64) -> f64 {
     if v > max { v } else { max }
 }
 

@@ -27,6 +27,7 @@ mod error;
 mod evaluate;
 mod features;
 mod ids;
+mod lanes;
 mod lp;
 mod model;
 mod pack;
@@ -42,6 +43,7 @@ pub use evaluate::{
 };
 pub use features::{Features, MAX_WEIGHTS};
 pub use ids::{ActionId, StateId};
+pub use lanes::{LANES, LaneSolver};
 #[cfg(feature = "lp")]
 pub use lp::{LpSolution, solve_lp};
 pub use lp::{OccupancyColumns, policy_from_occupancy};

@@ -76,6 +76,15 @@ impl Reward {
         self.scale
     }
 
+    /// -r into `out`, as `0 - r(s, a)`: bit for bit what [`RewardSet::one_into`] gives for
+    /// weight -1 when `self` is its weight-1 reward (a negation is exact, and a zero stays +0 as
+    /// `0 + (-1) x` makes it), without forming the reward again.
+    pub fn negated_into(&self, out: &mut Reward) {
+        out.values.clear();
+        out.values.extend(self.values.iter().map(|&r| 0.0 - r));
+        out.scale = self.scale;
+    }
+
     /// Number of pairs.
     pub fn len(&self) -> usize {
         self.values.len()

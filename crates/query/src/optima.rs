@@ -13,6 +13,10 @@ const PARALLEL_WORK: usize = 1 << 16;
 /// Candidates whose optima [`CandidateOptima`] solves before merging them into the distinct ones.
 const SOLVE_BLOCK: usize = 4096;
 
+/// Candidates whose two solves (maximum and minimum) share one pass over the model
+/// ([`Planner::solve_extremes`]).
+const PASS_CANDIDATES: usize = evoi_mdp::LANES / 2;
+
 /// How [`CandidateOptima`] keeps the values of its distinct optima.
 #[derive(Debug, Clone)]
 enum DistinctValues {
@@ -50,15 +54,20 @@ impl CandidateOptima {
         let n = model.num_candidates();
         // Each policy's hash is computed with its solve, on the pool.
         let pack = PolicyPack::new(model.mdp());
-        let solve = |planner: &mut Planner<'_>, r: usize| -> Result<(Vec<u64>, u64, f64, f64), QueryError> {
-            let min = -planner.solve_one(r, -1.0)?;
-            let max = planner.solve_one(r, 1.0)?;
-            let words = pack.pack(&planner.solution().policy)?;
-            let hash = std::hash::BuildHasher::hash_one(
-                &std::hash::BuildHasherDefault::<std::hash::DefaultHasher>::default(),
-                &words,
-            );
-            Ok((words, hash, max, min))
+        // A few candidates at a time, their maxima and minima in one pass over the model.
+        type Solved = (Vec<u64>, u64, f64, f64);
+        let solve = |planner: &mut Planner<'_>, rs: &[usize]| -> Result<Vec<Solved>, QueryError> {
+            let extremes = planner.solve_extremes(rs)?;
+            let mut solved = Vec::with_capacity(rs.len());
+            for (&(max, min), solutions) in extremes.iter().zip(planner.lane_solutions().chunks(2)) {
+                let words = pack.pack(&solutions[0].policy)?;
+                let hash = std::hash::BuildHasher::hash_one(
+                    &std::hash::BuildHasherDefault::<std::hash::DefaultHasher>::default(),
+                    &words,
+                );
+                solved.push((words, hash, max, min));
+            }
+            Ok(solved)
         };
         // Small models are solved on this thread: handing them to the pool costs more than the
         // solves (results are the same either way).
@@ -80,15 +89,20 @@ impl CandidateOptima {
         let mut planner: Option<Planner<'_>> = None;
         for block in (0..n).step_by(SOLVE_BLOCK) {
             let block = block..(block + SOLVE_BLOCK).min(n);
-            let solved = if parallel {
-                block
-                    .into_par_iter()
-                    .map_init(|| Planner::new(model), |planner, r| solve(planner, r))
+            let candidates: Vec<usize> = block.collect();
+            let solved: Vec<Vec<Solved>> = if parallel {
+                candidates
+                    .par_chunks(PASS_CANDIDATES)
+                    .map_init(|| Planner::new(model), |planner, rs| solve(planner, rs))
                     .collect::<Result<Vec<_>, _>>()?
             } else {
                 let planner = planner.get_or_insert_with(|| Planner::new(model));
-                block.map(|r| solve(planner, r)).collect::<Result<Vec<_>, _>>()?
+                candidates
+                    .chunks(PASS_CANDIDATES)
+                    .map(|rs| solve(planner, rs))
+                    .collect::<Result<Vec<_>, _>>()?
             };
+            let solved = solved.into_iter().flatten();
             for (words, hash, max, min) in solved {
                 let same = index.entry(hash).or_default();
                 let i = match same.iter().find(|&&i| out.distinct.packed(i) == words.as_slice()) {

@@ -3,7 +3,7 @@
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use evoi_mdp::{Mdp, Policy, Reward, RewardSet, Solution, occupancy, solve_into};
+use evoi_mdp::{LaneSolver, Mdp, Policy, Reward, RewardSet, Solution, occupancy, solve_into};
 
 use crate::{Belief, CandidateOptima, QueryError};
 
@@ -226,12 +226,23 @@ pub struct Planner<'a> {
     model: &'a RewardUncertainMdp,
     reward: Reward,
     solution: Solution,
+    /// [`Planner::solve_extremes`]' rewards, solutions and pass buffers.
+    lane_rewards: Vec<Reward>,
+    lane_solutions: Vec<Solution>,
+    lanes: LaneSolver,
 }
 
 impl<'a> Planner<'a> {
     /// Buffers for `model`.
     pub fn new(model: &'a RewardUncertainMdp) -> Self {
-        Self { model, reward: Reward::buffer(), solution: Solution::empty() }
+        Self {
+            model,
+            reward: Reward::buffer(),
+            solution: Solution::empty(),
+            lane_rewards: Vec::new(),
+            lane_solutions: Vec::new(),
+            lanes: LaneSolver::new(),
+        }
     }
 
     /// Solves for the weighted reward `sum_r weights[r] r` and returns the start value; the
@@ -246,6 +257,27 @@ impl<'a> Planner<'a> {
     pub fn solve_one(&mut self, r: usize, weight: f64) -> Result<f64, QueryError> {
         self.model.rewards.one_into(r, weight, &mut self.reward)?;
         Ok(solve_into(&self.model.mdp, &self.reward, &mut self.solution)?)
+    }
+
+    /// For each candidate r of `rs`, max and min over policies of V_r: the solves of
+    /// [`Planner::solve_one`] with weights 1 and -1 (the same bits, the minimum as minus the
+    /// second's start value), several in one pass over an acyclic model ([`LaneSolver`]). The
+    /// solutions are in [`Planner::lane_solutions`], r's maximum at `2 i` and minimum at
+    /// `2 i + 1` for the i-th of `rs`.
+    pub fn solve_extremes(&mut self, rs: &[usize]) -> Result<Vec<(f64, f64)>, QueryError> {
+        self.lane_rewards.resize_with(2 * rs.len(), Reward::buffer);
+        for (&r, pair) in rs.iter().zip(self.lane_rewards.chunks_mut(2)) {
+            let (max, min) = pair.split_at_mut(1);
+            self.model.rewards.one_into(r, 1.0, &mut max[0])?;
+            max[0].negated_into(&mut min[0]);
+        }
+        let starts = self.lanes.solve_into(&self.model.mdp, &self.lane_rewards, &mut self.lane_solutions)?;
+        Ok(starts.chunks(2).map(|pair| (pair[0], -pair[1])).collect())
+    }
+
+    /// The solutions of the last [`Planner::solve_extremes`], in the order given there.
+    pub fn lane_solutions(&self) -> &[Solution] {
+        &self.lane_solutions
     }
 
     /// The model it plans for.

@@ -41,7 +41,7 @@ fn reference(mdp: &Mdp, reward: &Reward, order: &[usize]) -> (Vec<f64>, Vec<Acti
 }
 
 /// The same model with state `s` renamed `rename[s]`, so that index order is not topological.
-fn relabelled(mdp: &Mdp, reward: &Reward, rename: &[usize]) -> (Mdp, Reward) {
+pub(crate) fn relabelled(mdp: &Mdp, reward: &Reward, rename: &[usize]) -> (Mdp, Reward) {
     let (n, a_count) = (mdp.num_states(), mdp.num_actions());
     let id = |s: usize| StateId::new(rename[s] as u32);
     let mut builder = MdpBuilder::new(n, a_count);

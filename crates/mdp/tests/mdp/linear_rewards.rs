@@ -200,3 +200,80 @@ proptest! {
         }
     }
 }
+
+/// W mu (`RewardSet::values_of_expectations`) against each candidate's plain sum, feature by
+/// feature from -0.0, bit for bit: 1 to 13 candidates, with zero and negative-zero weights and
+/// expectations (the signs of zeros show the order and the starting value).
+#[test]
+fn values_of_expectations_equal_plain_sums() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let mut builder = MdpBuilder::new(2, 1);
+    builder
+        .transition(StateId::new(0), ActionId::new(0), &[(StateId::new(1), 1.0)])
+        .terminal(StateId::new(1));
+    let mdp = builder.start(StateId::new(0)).build().unwrap();
+    let number = |rng: &mut ChaCha8Rng| match rng.random_range(0..4) {
+        0 => 0.0,
+        1 => -0.0,
+        _ => rng.random_range(-3.0..3.0),
+    };
+    for n in 1..=13 {
+        let d = rng.random_range(1..6);
+        let weights: Vec<Vec<f64>> = (0..n).map(|_| (0..d).map(|_| number(&mut rng)).collect()).collect();
+        let features = Features::new(&mdp, d, false, &[(0, 0, 1.0)]).unwrap();
+        let set = RewardSet::linear(&mdp, features, &weights).unwrap();
+        let mu: Vec<f64> = (0..d).map(|_| number(&mut rng)).collect();
+        let got = set.values_of_expectations(&mu).unwrap();
+        let plain: Vec<f64> =
+            weights.iter().map(|w| w.iter().zip(&mu).fold(-0.0, |s, (w, m)| s + w * m)).collect();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&got), bits(&plain), "{n} candidates, {d} features");
+    }
+}
+
+/// The weight -1 reward of a candidate equals the negation of its weight 1 reward bit for bit
+/// (`Reward::negated_into`, which the candidates' minima use), in the linear and dense forms,
+/// with zero entries and weights.
+#[test]
+fn a_negated_reward_equals_the_weight_minus_one_reward() {
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    for seed in 0..24_u64 {
+        let mdp = random_mdp(&mut rng, seed);
+        let d = rng.random_range(1..5);
+        let rows = mdp.num_pairs();
+        let entries: Vec<(usize, usize, f64)> = (0..rng.random_range(0..2 * rows))
+            .map(|_| (rng.random_range(0..rows), rng.random_range(0..d), rng.random_range(-2.0..2.0)))
+            .collect();
+        let weights: Vec<Vec<f64>> = (0..3)
+            .map(|_| {
+                (0..d)
+                    .map(|_| if rng.random_bool(0.3) { -0.0 } else { rng.random_range(-3.0..3.0) })
+                    .collect()
+            })
+            .collect();
+        let linear =
+            RewardSet::linear(&mdp, Features::new(&mdp, d, false, &entries).unwrap(), &weights).unwrap();
+        let dense_rewards: Vec<Reward> = (0..3)
+            .map(|j| {
+                let mut r = Reward::buffer();
+                linear.one_into(j, 1.0, &mut r).unwrap();
+                let mut values = r.values().to_vec();
+                values.iter_mut().step_by(3).for_each(|v| *v = -0.0);
+                Reward::new(&mdp, values).unwrap()
+            })
+            .collect();
+        let dense = RewardSet::new(&mdp, &dense_rewards).unwrap();
+        for set in [&linear, &dense] {
+            for j in 0..3 {
+                let (mut plus, mut minus, mut negated) =
+                    (Reward::buffer(), Reward::buffer(), Reward::buffer());
+                set.one_into(j, 1.0, &mut plus).unwrap();
+                set.one_into(j, -1.0, &mut minus).unwrap();
+                plus.negated_into(&mut negated);
+                let bits = |r: &Reward| r.values().iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&negated), bits(&minus), "model {seed}, candidate {j}");
+                assert_eq!(negated.scale().to_bits(), minus.scale().to_bits());
+            }
+        }
+    }
+}

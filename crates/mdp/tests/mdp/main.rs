@@ -3,6 +3,7 @@
 
 mod backward_induction;
 mod hand_computed;
+mod lanes;
 mod linear_rewards;
 mod pack;
 mod properties;
