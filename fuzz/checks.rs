@@ -12,8 +12,9 @@ pub(crate) fn domain_file(data: &[u8]) {
 }
 
 /// The answer reader and parser on any bytes: each line is kept to a bounded length, read as
-/// UTF-8 (invalid bytes replaced), and parsed to stop, an option in range, about equal, undo,
-/// values, or an echo of at most 40 characters.
+/// UTF-8 (invalid bytes replaced), and parsed to stop, an option in range, several in range
+/// (a ranking, which the question checks), about equal, undo, values, or an echo of at most 40
+/// characters.
 pub(crate) fn answer(data: &[u8]) {
     let Some((&m, rest)) = data.split_first() else { return };
     let m = usize::from(m % 9) + 1;
@@ -25,6 +26,7 @@ pub(crate) fn answer(data: &[u8]) {
         match evoi_cli::parse_answer(&line, m) {
             evoi_cli::Answer::Stop => assert!(line.trim().eq_ignore_ascii_case("q")),
             evoi_cli::Answer::Option(j) => assert!(j < m),
+            evoi_cli::Answer::Ranking(order) => assert!(order.len() >= 2 && order.iter().all(|&j| j < m)),
             evoi_cli::Answer::AboutEqual => assert_eq!(line.trim(), "="),
             evoi_cli::Answer::Undo => assert!(line.trim().eq_ignore_ascii_case("u")),
             evoi_cli::Answer::Values => assert_eq!(line.trim(), "?"),

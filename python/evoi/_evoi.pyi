@@ -358,10 +358,12 @@ class Session:
     @property
     def stopped(self) -> Optional[str]:
         """Why the session stopped, in words; None while it goes on."""
-    def answer(self, answer: int) -> Optional[_FloatArray]:
-        """Answers the open question with option `answer` (0-based), or "about equal" when it
-        equals the number of options; returns the belief after it, or None when no candidate
-        with weight gives that answer (it is then not counted, and the question stays open)."""
+    def answer(self, answer: Union[int, Sequence[int]]) -> Optional[_FloatArray]:
+        """Answers the open question with option `answer` (0-based), "about equal" when it
+        equals the number of options, or a ranking of every option (a list of indices, best
+        first; questions of 3 to 5 options, read by the Plackett-Luce rule); returns the belief
+        after it, or None when no candidate with weight gives that answer (it is then not
+        counted, and the question stays open)."""
     def about_equal(self) -> Optional[_FloatArray]: ...
     def answer_simulated(self) -> int:
         """The simulated operator (`truth`) answers the open question; returns her answer. It
@@ -384,8 +386,9 @@ class Session:
     @property
     def belief(self) -> _FloatArray: ...
     @property
-    def rounds(self) -> List[Tuple[int, _FloatArray, _FloatArray]]:
-        """(answer, belief before, belief after) of every answered round."""
+    def rounds(self) -> List[Tuple[Union[int, List[int]], _FloatArray, _FloatArray]]:
+        """(answer, belief before, belief after) of every answered round; a ranking's answer is
+        its list of indices, best first."""
     @property
     def model(self) -> Model: ...
     def plan(self) -> Tuple[_IntArray, float]:

@@ -17,7 +17,17 @@ use crate::query::{AboutEqual, QueryResult, SettingsArgs, belief_array, parse_me
 type Inner<'a> = evoi_session::Session<'a>;
 
 /// A round as Python sees it: the answer, the belief before and the belief after.
-type RoundTuple<'py> = (usize, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+type RoundTuple<'py> = (PyAnswer, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+/// An answer as Python sees it: an option's index (the number of options for "about equal"),
+/// or a ranking as a list of indices, best first.
+#[derive(Debug, IntoPyObject)]
+pub(crate) enum PyAnswer {
+    /// 0-based; the number of options for "about equal".
+    Index(usize),
+    /// 0-based, best first.
+    Ranking(Vec<usize>),
+}
 
 self_cell::self_cell!(
     /// A session and the domain it borrows.
@@ -41,11 +51,13 @@ impl std::fmt::Debug for Session {
     }
 }
 
-/// A reply as Python numbers it: 0-based, the number of options for "about equal".
-fn answer_index(reply: Reply, options: usize) -> usize {
+/// A reply as Python numbers it: 0-based, the number of options for "about equal", a list for
+/// a ranking.
+fn answer_index(reply: Reply, options: usize) -> PyAnswer {
     match reply {
-        Reply::Option(j) => j,
-        Reply::NoPreference => options,
+        Reply::Option(j) => PyAnswer::Index(j),
+        Reply::NoPreference => PyAnswer::Index(options),
+        Reply::Ranking(ranking) => PyAnswer::Ranking(ranking.order().collect()),
     }
 }
 
@@ -66,6 +78,29 @@ impl Session {
             Ok(j) if j == options && equal => Ok(Reply::NoPreference),
             _ => Err(invalid(format!("answer {answer}: the question has {range}"))),
         }
+    }
+
+    /// A ranking from a list or tuple of option indices, checked by the question.
+    fn ranking(&self, answer: &Bound<'_, PyAny>) -> PyResult<Reply> {
+        let bad = || {
+            invalid(format!(
+                "answer {answer}: a ranking is a list of the options' indices (ints), best first"
+            ))
+        };
+        let mut order = Vec::new();
+        for item in answer.try_iter()? {
+            let item = item?;
+            if item.is_instance_of::<pyo3::types::PyBool>() {
+                return Err(bad());
+            }
+            // A negative or huge index is no option's: the question refuses it with the rest.
+            let index: i64 = item.extract().map_err(|_| bad())?;
+            order.push(usize::try_from(index).unwrap_or(usize::MAX));
+        }
+        self.inner
+            .with_dependent(|_, s| s.question().map(|q| q.ranking_reply(&order)))
+            .ok_or_else(|| invalid("no question is open: call question() before answering"))?
+            .map_err(py_err)
     }
 
     fn give<'py>(&mut self, py: Python<'py>, reply: Reply) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
@@ -220,10 +255,11 @@ impl Session {
         self.inner.with_dependent(|_, s| s.stopped().map(ToString::to_string))
     }
 
-    /// Answers the open question with option `answer` (0-based), or with "about equal" when
-    /// `answer` equals the number of options; returns the belief after it, or None when no
-    /// candidate with weight gives that answer (then it is not counted, and the question stays
-    /// open).
+    /// Answers the open question with option `answer` (0-based), with "about equal" when
+    /// `answer` equals the number of options, or with a ranking of every option (a list of
+    /// indices, best first; questions of 3 to 5 options); returns the belief after it, or None
+    /// when no candidate with weight gives that answer (then it is not counted, and the question
+    /// stays open).
     fn answer<'py>(
         &mut self,
         py: Python<'py>,
@@ -233,10 +269,18 @@ impl Session {
         if answer.is_instance_of::<pyo3::types::PyBool>() {
             return Err(invalid(format!("answer {answer}: expected an option's index (an int), not a bool")));
         }
-        let answer: i64 = answer
-            .extract()
-            .map_err(|_| invalid(format!("answer {answer}: expected an option's index (an int)")))?;
-        let reply = self.reply(answer)?;
+        let reply = if answer.is_instance_of::<pyo3::types::PyList>()
+            || answer.is_instance_of::<pyo3::types::PyTuple>()
+        {
+            self.ranking(answer)?
+        } else {
+            let index: i64 = answer.extract().map_err(|_| {
+                invalid(format!(
+                    "answer {answer}: expected an option's index (an int) or a ranking (a list of them)"
+                ))
+            })?;
+            self.reply(index)?
+        };
         self.give(py, reply)
     }
 
@@ -247,7 +291,7 @@ impl Session {
 
     /// The simulated operator (`truth`) answers the open question, as `evoi simulate` draws it;
     /// returns her answer, numbered as in `answer()`. It always counts.
-    fn answer_simulated(&mut self, py: Python<'_>) -> PyResult<usize> {
+    fn answer_simulated(&mut self, py: Python<'_>) -> PyResult<PyAnswer> {
         let inner = &mut self.inner;
         py.detach(|| {
             inner.with_dependent_mut(|_, s| {
@@ -273,7 +317,7 @@ impl Session {
     /// open question, drawn from its response model with the round's seed (as `evoi simulate`
     /// does), without answering: an option, or the number of options for "about equal"; None
     /// when it can give none.
-    fn simulated_answer(&self, truth: i64) -> PyResult<Option<usize>> {
+    fn simulated_answer(&self, truth: i64) -> PyResult<Option<PyAnswer>> {
         let n = self.model.model().num_candidates();
         let truth = crate::arrays::index(truth, n, "truth")?;
         self.inner.with_dependent(|_, s| {

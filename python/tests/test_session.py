@@ -73,3 +73,50 @@ def test_trajectory_session_on_a_grid():
     assert q.kind == "trajectory" and q.trajectories.shape[0] == 2
     after = session.answer(session.simulated_answer(0))
     np.testing.assert_array_equal(after, evoi.posterior(model.prior, q.responses, session.rounds[0][0]))
+
+
+def test_a_ranking_answers_as_at_the_terminal():
+    """A ranking of three plans (a list, best first): Bayes' rule with the Plackett-Luce
+    likelihoods of the question's values, computed here; the same belief, bit for bit, as
+    `evoi elicit` answered with the same ranking; bad rankings refused."""
+    import json
+    import subprocess
+    import tempfile
+
+    from conftest import evoi_bin
+
+    beta = 2.0
+    model = evoi.load_domain(EXAMPLES / "rock-collection.toml")
+    session = evoi.Session(model, k=3, method="greedy", beta=beta, about_equal="off", rounds=1)
+    q = session.question()
+    assert q.num_options == 3
+    for bad in ([0, 0, 1], [0, 1], [0, 1, 5], [True, 0, 1], ["a", 0, 1]):
+        try:
+            session.answer(bad)
+        except evoi.InvalidInputError as e:
+            assert "ranking" in str(e), str(e)
+        else:
+            raise AssertionError(f"{bad} was accepted")
+    order = [2, 0, 1]
+    before = session.belief
+    after = session.answer(order)
+    # P(order | r) = prod_i exp(beta v_(i)) / sum_{l >= i} exp(beta v_(l)).
+    v = q.values
+    likelihood = np.ones(len(before))
+    for i in range(3):
+        rest = v[:, order[i:]]
+        likelihood *= np.exp(beta * v[:, order[i]]) / np.exp(beta * rest).sum(axis=1)
+    bayes = before * likelihood
+    np.testing.assert_allclose(after, bayes / bayes.sum(), rtol=1e-12, atol=0)
+    assert session.rounds[0][0] == order
+
+    with tempfile.TemporaryDirectory() as tmp:
+        transcript = f"{tmp}/t.json"
+        args = [str(evoi_bin()), "elicit", str(EXAMPLES / "rock-collection.toml"), "--k", "3"]
+        args += ["--method", "greedy", "--beta", "2", "--about-equal", "off", "--rounds", "1"]
+        out = subprocess.run(args + ["--transcript", transcript], input="3 1 2\n", capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        with open(transcript) as f:
+            saved = json.load(f)
+    assert saved["rounds"][0]["answer"] == [3, 1, 2]
+    np.testing.assert_array_equal(np.array(saved["final_belief"]), after)

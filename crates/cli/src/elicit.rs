@@ -48,7 +48,8 @@ impl<R: BufRead, W: Write> Operator<R, W> {
             Operator::Human { input, output } => loop {
                 let equal = if question.allows_no_preference() { ", = about equal" } else { "" };
                 let undo = if can_undo { ", u undo" } else { "" };
-                write!(output, "Your answer (1-{m}{equal}{undo}, ? values, or q to stop): ")?;
+                let order = ranking_hint(question);
+                write!(output, "Your answer (1-{m}{order}{equal}{undo}, ? values, or q to stop): ")?;
                 output.flush()?;
                 let Some(line) = read_answer(input)? else {
                     writeln!(output)?;
@@ -57,6 +58,10 @@ impl<R: BufRead, W: Write> Operator<R, W> {
                 match parse_answer(&line, m) {
                     Answer::Stop => return Ok(Action::Stop),
                     Answer::Option(j) => return Ok(Action::Reply(Reply::Option(j))),
+                    Answer::Ranking(order) => match question.ranking_reply(&order) {
+                        Ok(reply) => return Ok(Action::Reply(reply)),
+                        Err(e) => writeln!(output, "{e}.")?,
+                    },
                     Answer::AboutEqual if question.allows_no_preference() => {
                         return Ok(Action::Reply(Reply::NoPreference));
                     }
@@ -69,7 +74,8 @@ impl<R: BufRead, W: Write> Operator<R, W> {
                     Answer::Values => write!(output, "{}", values_table(domain, question))?,
                     Answer::Invalid(echoed) => writeln!(
                         output,
-                        "Please answer with a number from 1 to {m}, or one of = u ? q (got {echoed})."
+                        "Please answer with a number from 1 to {m}{}, or one of = u ? q (got {echoed}).",
+                        ranking_hint(question)
                     )?,
                 }
             },
@@ -77,6 +83,15 @@ impl<R: BufRead, W: Write> Operator<R, W> {
             Operator::Simulated => Ok(Action::Stop),
         }
     }
+}
+
+/// ", or all m in order, such as m ... 1" when the question takes a ranking.
+fn ranking_hint(question: &Question) -> String {
+    if !question.allows_ranking() {
+        return String::new();
+    }
+    let example: Vec<String> = (1..=question.options()).rev().map(|j| j.to_string()).collect();
+    format!(", or all {} in order such as {}", question.options(), example.join(" "))
 }
 
 const NUMBERS: &str = "(Its worth is the EVOI: the gain the robot expects in its plan's value from your answer; the worth after the answer is the EPU. Both are expected under its belief.)";
@@ -184,6 +199,15 @@ pub fn elicit<R: BufRead, W: Write>(
             Reply::NoPreference => {
                 writeln!(out, "Answer: about equal. Belief: {}", format_belief(domain, &round.after))?
             }
+            Reply::Ranking(ranking) => {
+                let order: Vec<String> = ranking.order().map(|j| (j + 1).to_string()).collect();
+                writeln!(
+                    out,
+                    "Answer: {} (best first). Belief: {}",
+                    order.join(" "),
+                    format_belief(domain, &round.after)
+                )?
+            }
         }
         if let Some(regret) = round.record.regret {
             writeln!(out, "Regret of the plan under the true reward: {regret:.6}")?;
@@ -275,6 +299,8 @@ pub enum Answer {
     Stop,
     /// Option j (0-based) of the query.
     Option(usize),
+    /// Several option numbers, best first (0-based): a ranking, checked by the question.
+    Ranking(Vec<usize>),
     /// `=`: about equal, no preference.
     AboutEqual,
     /// `u` (any case): take back the last answer.
@@ -285,8 +311,8 @@ pub enum Answer {
     Invalid(String),
 }
 
-/// Reads one answer line of a query with `m` options: a number from 1 to m, `=`, `u`, `?` or
-/// `q`.
+/// Reads one answer line of a query with `m` options: a number from 1 to m, several of them
+/// (separated by spaces or commas, best first: a ranking), `=`, `u`, `?` or `q`.
 pub fn parse_answer(line: &str, m: usize) -> Answer {
     let line = line.trim();
     match line {
@@ -296,8 +322,15 @@ pub fn parse_answer(line: &str, m: usize) -> Answer {
         _ if line.eq_ignore_ascii_case("u") => return Answer::Undo,
         _ => {}
     }
-    match line.parse::<usize>() {
-        Ok(j) if (1..=m).contains(&j) => Answer::Option(j - 1),
+    let numbers: Vec<&str> =
+        line.split(|c: char| c == ',' || c.is_whitespace()).filter(|t| !t.is_empty()).collect();
+    let options: Option<Vec<usize>> = numbers
+        .iter()
+        .map(|t| t.parse::<usize>().ok().filter(|j| (1..=m).contains(j)).map(|j| j - 1))
+        .collect();
+    match options {
+        Some(order) if order.len() == 1 => Answer::Option(order[0]),
+        Some(order) if order.len() > 1 => Answer::Ranking(order),
         _ => Answer::Invalid(echo(line)),
     }
 }

@@ -83,6 +83,22 @@ pub enum QueryError {
         /// Candidates.
         n: usize,
     },
+    /// An answer that is not an order of the question's options.
+    #[error("a ranking orders each of the {k} options once, best first; got {given:?} (0-based)")]
+    NotARanking {
+        /// Options of the question.
+        k: usize,
+        /// The order given.
+        given: Vec<usize>,
+    },
+    /// A ranking of more options than rankings are scored for.
+    #[error("rankings of at most {max} options are scored exactly; this question has {k}")]
+    TooManyToRank {
+        /// Options of the question.
+        k: usize,
+        /// The most a ranking may order.
+        max: usize,
+    },
     /// An error of the underlying MDP.
     #[error(transparent)]
     Mdp(#[from] evoi_mdp::MdpError),

@@ -31,6 +31,7 @@ mod draw;
 mod error;
 mod metrics;
 mod optima;
+mod ranking;
 mod response;
 mod shown;
 mod uncertain;
@@ -42,10 +43,11 @@ pub use draw::{derived_seed, splitmix, weighted_sample_without_replacement};
 pub use error::QueryError;
 pub use evoi_mdp::weighted_index;
 pub use metrics::{
-    conditional_entropy, epu, epu_with, eus, eus_noiseless, evoi, posterior, posteriors,
+    conditional_entropy, epu, epu_with, eus, eus_noiseless, evoi, posterior, posterior_from, posteriors,
     response_probabilities,
 };
 pub use optima::CandidateOptima;
+pub use ranking::{MAX_RANKED_OPTIONS, Ranking};
 pub use response::{OperatorModel, Rationality, ResponseModel, best_option, boltzmann_row};
 pub use shown::significant;
 pub use uncertain::{Planner, RewardUncertainMdp, ValueMatrix};

@@ -40,8 +40,29 @@ pub fn posterior(belief: &Belief, model: &ResponseModel, j: usize) -> Result<Opt
             expected: model.num_responses(),
         });
     }
+    let likelihoods: Vec<f64> = (0..belief.len()).map(|r| model.likelihood(r, j)).collect();
+    posterior_from(belief, &likelihoods)
+}
+
+/// The posterior after an answer whose probability under each candidate r is
+/// `likelihoods[r]` (Eq. 4): psi'_r proportional to likelihoods\[r\] psi_r; `None` when no
+/// candidate with weight gives it. [`posterior`] is this for response j of a model.
+pub fn posterior_from(belief: &Belief, likelihoods: &[f64]) -> Result<Option<Belief>, QueryError> {
+    if likelihoods.len() != belief.len() {
+        return Err(QueryError::Dimension {
+            what: "answer likelihoods",
+            got: likelihoods.len(),
+            expected: belief.len(),
+        });
+    }
+    if let Some(r) = likelihoods.iter().position(|l| !(l.is_finite() && *l >= 0.0)) {
+        return Err(QueryError::BadProbability {
+            context: format!("P(answer | candidate {r})"),
+            value: likelihoods[r],
+        });
+    }
     let weights: Vec<f64> =
-        belief.probabilities().iter().enumerate().map(|(r, &psi)| psi * model.likelihood(r, j)).collect();
+        belief.probabilities().iter().zip(likelihoods).map(|(&psi, &l)| psi * l).collect();
     let total: f64 = weights.iter().sum();
     Ok((total > 0.0).then(|| Belief::from_normalised(weights.into_iter().map(|w| w / total).collect())))
 }

@@ -134,6 +134,18 @@ impl OperatorModel {
         self.no_preference.is_some()
     }
 
+    /// The same rationality without the "about equal" answer: how the operator picks once she
+    /// picks.
+    pub(crate) fn choice_only(&self) -> Self {
+        Self { rationality: self.rationality, no_preference: None }
+    }
+
+    /// Whether a candidate with these scores of the options answers "about equal" (her two best
+    /// are within the threshold), as [`OperatorModel::responses`] decides it.
+    pub(crate) fn answers_about_equal(&self, scores: &[f64]) -> bool {
+        self.no_preference.is_some_and(|threshold| scores.len() >= 2 && top_two_gap(scores) <= threshold)
+    }
+
     /// P(j | r) for a policy query whose values are `values`.
     pub fn responses(&self, values: &ValueMatrix) -> ResponseModel {
         let (n, k) = (values.num_candidates(), values.num_options());
@@ -167,10 +179,7 @@ impl OperatorModel {
         for r in 0..n {
             let row = row(r);
             let out = &mut likelihood[r * m..(r + 1) * m];
-            if let Some(threshold) = self.no_preference
-                && k >= 2
-                && top_two_gap(row) <= threshold
-            {
+            if self.answers_about_equal(row) {
                 out[k] = 1.0;
                 continue;
             }

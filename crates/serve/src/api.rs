@@ -118,7 +118,7 @@ impl std::fmt::Debug for App<'_> {
 }
 
 /// The body of an answer: `{"answer": 2, "round": 3}` (an option, 1-based, to the question of
-/// round 3) or `{"answer": "=", "round": 3}`. The round makes an answer sent to a question
+/// round 3), `{"answer": "=", "round": 3}` or a ranking, `{"answer": [2, 3, 1], "round": 3}`. The round makes an answer sent to a question
 /// that has since been answered (from another tab) a 409, never an answer to the next one.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -233,10 +233,15 @@ impl<'a> App<'a> {
                         format!("expected {{\"answer\": N, \"round\": R}} or {{\"answer\": \"=\", \"round\": R}}: {e}"),
                     )
                 })?;
-                let reply = parsed
-                    .answer
-                    .reply()
-                    .ok_or_else(|| ApiError::new(422, "answer 0: options are numbered from 1"))?;
+                let reply = parsed.answer.reply().ok_or_else(|| match &parsed.answer {
+                    AnswerRecord::Ranking(order) => ApiError::new(
+                        422,
+                        format!(
+                            "answer {order:?}: a ranking lists each option's number (from 1) once, best first"
+                        ),
+                    ),
+                    _ => ApiError::new(422, "answer 0: options are numbered from 1"),
+                })?;
                 let view = self.sessions.with(id, |e| {
                     e.check_round(parsed.round).map_err(|stale| match e.view(id, None) {
                         Ok(now) => stale.with_state(&now),

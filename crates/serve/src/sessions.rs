@@ -28,9 +28,10 @@ impl std::fmt::Debug for Entry<'_> {
 /// What the operator could not do, as the page is told.
 fn session_error(e: SessionError) -> ApiError {
     match e {
-        SessionError::OutOfRange { .. } | SessionError::NoPreferenceUnavailable => {
-            ApiError::new(422, e.to_string())
-        }
+        SessionError::OutOfRange { .. }
+        | SessionError::NoPreferenceUnavailable
+        | SessionError::RankingUnavailable { .. }
+        | SessionError::NotARanking { .. } => ApiError::new(422, e.to_string()),
         SessionError::NoQuestion => ApiError::new(409, e.to_string()),
         other => ApiError::internal(other.to_string()),
     }
@@ -172,7 +173,7 @@ impl<'a> Entry<'a> {
                 .map(|r| AnsweredView {
                     round: r.round,
                     kind: r.record.query.kind,
-                    answer: r.record.answer,
+                    answer: r.record.answer.clone(),
                     posterior: r.record.posterior.clone(),
                 })
                 .collect(),

@@ -128,6 +128,8 @@ pub(crate) struct QuestionView {
     pub backend_reason: Option<String>,
     /// Whether "about equal" is an answer.
     pub about_equal: bool,
+    /// Whether a ranking of every option, best first, is an answer (3 to 5 options).
+    pub ranking: bool,
     /// The options.
     pub options: Vec<PathView>,
     /// `scores[r][j]`: candidate r's rating of option j, higher is better.
@@ -342,6 +344,7 @@ impl QuestionView {
             backend: r.backend.as_ref().map(|c| c.backend.name()),
             backend_reason: r.backend.as_ref().map(|c| c.reason.clone()),
             about_equal: question.allows_no_preference(),
+            ranking: question.allows_ranking(),
             options,
             scores: question.scores.clone(),
             responses: (0..responses.num_candidates()).map(|c| responses.row(c).to_vec()).collect(),

@@ -1,5 +1,6 @@
 //! An elicitation session and its rules: rounds of queries, each chosen for the current
-//! belief, answered with an option or "about equal" (by a person or a simulated operator), with
+//! belief, answered with an option, "about equal" or (by a person, on 3 to 5 options) a ranking
+//! of them all (by a person or a simulated operator), with
 //! undo; when to stop (the rounds, a certain belief, a question worth too little, the operator,
 //! a failed method); which answers count; and the records of every round, written as a
 //! transcript and read back to resume. The command line (`evoi elicit`, `evoi simulate`), the
@@ -18,7 +19,7 @@
 //! let reply = question.simulated_reply(2, 0).unwrap();
 //! session.answer(reply).unwrap();
 //! let after = session.belief().clone();
-//! let index = match reply { Reply::Option(j) => j, Reply::NoPreference => question.options() };
+//! let index = match reply { Reply::Option(j) => j, _ => question.options() };
 //! let bayes = evoi_query::posterior(&question.belief, &question.result.responses, index).unwrap();
 //! assert_eq!(Some(after), bayes);
 //! session.undo();
@@ -39,7 +40,7 @@ mod settings;
 mod transcript;
 
 pub use file::TranscriptFile;
-pub use question::{Question, Reply};
+pub use question::{MIN_RANKED_OPTIONS, Question, Reply};
 pub use record::{BackendRecord, OperatorRecord, OptionRecord, QUERY_SCHEMA, QueryRecord, StepRecord};
 pub use rules::{Answered, Status, Stop, Undone};
 pub use settings::{DEFAULT_MIN_EVOI, DEFAULT_ROUNDS, MAX_K, MAX_ROUNDS, SessionSettings, default_method};
@@ -71,6 +72,20 @@ pub enum SessionError {
         "\"about equal\" is not an answer of this question: the session has no \"about equal\" fraction, or the question has one option"
     )]
     NoPreferenceUnavailable,
+    /// A ranking of a question that does not take one.
+    #[error(
+        "this question has {options} options: a ranking answers questions of 3 to 5 options (with two, pick one)"
+    )]
+    RankingUnavailable {
+        /// Options shown.
+        options: usize,
+    },
+    /// A ranking that does not order every option once.
+    #[error("a ranking orders each of the question's {options} options once, best first")]
+    NotARanking {
+        /// Options shown.
+        options: usize,
+    },
     /// A simulated answer in a session without a simulated operator.
     #[error("no simulated operator answers this session: give the candidate she holds when it starts")]
     NotSimulated,

@@ -2,7 +2,7 @@
 //! question in plain words, and the answers it accepts.
 
 use evoi_methods::{Asked, MethodResult, QueryKind};
-use evoi_query::{Belief, significant, weighted_index};
+use evoi_query::{Belief, MAX_RANKED_OPTIONS, OperatorModel, Ranking, significant, weighted_index};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -15,7 +15,14 @@ pub enum Reply {
     Option(usize),
     /// "About equal / no preference": the operator model's no-preference response.
     NoPreference,
+    /// Every option in order, best first: read by the Plackett-Luce rule over the operator
+    /// model ([`evoi_query::Ranking`]); questions of 3 to [`MAX_RANKED_OPTIONS`] options.
+    Ranking(Ranking),
 }
+
+/// The fewest options a question must have for a ranking to be an answer: with two, a
+/// ranking is a choice.
+pub const MIN_RANKED_OPTIONS: usize = 3;
 
 /// A question of a session.
 #[derive(Debug, Clone)]
@@ -32,6 +39,8 @@ pub struct Question {
     /// `scores[r][j]`: how candidate r rates option j, higher is better: the policy's value
     /// V_r, or minus the expected distance of the trajectory from r's own.
     pub scores: Vec<Vec<f64>>,
+    /// The operator model its answers are read under (the one its responses are for).
+    pub operator: OperatorModel,
 }
 
 impl Question {
@@ -58,7 +67,8 @@ impl Question {
                     .collect()
             }
         };
-        Ok(Self { round, belief, result, seconds, scores })
+        let operator = session.runner().operator_model(result.method.kind())?;
+        Ok(Self { round, belief, result, seconds, scores, operator })
     }
 
     /// Whether it asks about plans or short trajectories.
@@ -77,6 +87,41 @@ impl Question {
     /// Whether "about equal" is an answer (never with a single option, which no one can tie).
     pub fn allows_no_preference(&self) -> bool {
         self.options() >= 2 && self.result.responses.num_responses() > self.options()
+    }
+
+    /// Whether a ranking of its options is an answer: [`MIN_RANKED_OPTIONS`] to
+    /// [`MAX_RANKED_OPTIONS`] options.
+    pub fn allows_ranking(&self) -> bool {
+        (MIN_RANKED_OPTIONS..=MAX_RANKED_OPTIONS).contains(&self.options())
+    }
+
+    /// The reply that ranks the options in `order` (0-based option numbers, best first),
+    /// checked: each option once, and a question that takes rankings.
+    pub fn ranking_reply(&self, order: &[usize]) -> Result<Reply, SessionError> {
+        let options = self.options();
+        if !self.allows_ranking() {
+            return Err(SessionError::RankingUnavailable { options });
+        }
+        Ranking::new(order, options).map(Reply::Ranking).map_err(|_| SessionError::NotARanking { options })
+    }
+
+    /// P(reply | r) for every candidate r: the question's response model for an option or
+    /// "about equal", the Plackett-Luce product over its scores for a ranking.
+    pub fn likelihoods(&self, reply: Reply) -> Result<Vec<f64>, SessionError> {
+        let n = self.belief.len();
+        if let Reply::Ranking(ranking) = reply {
+            if !self.allows_ranking() {
+                return Err(SessionError::RankingUnavailable { options: self.options() });
+            }
+            if ranking.len() != self.options() {
+                return Err(SessionError::NotARanking { options: self.options() });
+            }
+            return (0..n)
+                .map(|r| Ok(self.operator.ranking_likelihood(&self.scores[r], &ranking)?))
+                .collect();
+        }
+        let j = self.response_index(reply)?;
+        Ok((0..n).map(|r| self.result.responses.likelihood(r, j)).collect())
     }
 
     /// The answer of a simulated operator holding candidate `truth`'s reward, drawn from the
@@ -153,6 +198,7 @@ impl Question {
             Reply::Option(j) => Err(SessionError::OutOfRange { given: j.saturating_add(1), options }),
             Reply::NoPreference if self.allows_no_preference() => Ok(options),
             Reply::NoPreference => Err(SessionError::NoPreferenceUnavailable),
+            Reply::Ranking(_) => Err(SessionError::NotARanking { options }),
         }
     }
 }

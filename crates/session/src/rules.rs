@@ -141,11 +141,12 @@ impl Session<'_> {
     /// not counted ([`Answered::NotCounted`]).
     pub fn answer(&mut self, reply: Reply) -> Result<Answered, SessionError> {
         let question = self.question().ok_or(SessionError::NoQuestion)?;
-        let index = question.response_index(reply)?;
-        match evoi_query::posterior(&question.belief, &question.result.responses, index)? {
+        let likelihoods = question.likelihoods(reply)?;
+        match evoi_query::posterior_from(&question.belief, &likelihoods)? {
             Some(after) => {
                 let regret = self.truth.map(|t| self.domain.model().regret(&after, t)).transpose()?;
-                self.record(reply, after, true, regret)?;
+                let ranked = matches!(reply, Reply::Ranking(_)).then_some(likelihoods);
+                self.record(reply, after, true, regret, ranked)?;
                 Ok(Answered::Counted)
             }
             None => Ok(Answered::NotCounted),
@@ -160,12 +161,13 @@ impl Session<'_> {
         let truth = self.truth.ok_or(SessionError::NotSimulated)?;
         let question = self.question().ok_or(SessionError::NoQuestion)?;
         let reply = question.simulated_reply(truth, self.settings.seed).ok_or(SessionError::NoQuestion)?;
-        let index = question.response_index(reply)?;
-        let posterior = evoi_query::posterior(&question.belief, &question.result.responses, index)?;
+        let likelihoods = question.likelihoods(reply)?;
+        let posterior = evoi_query::posterior_from(&question.belief, &likelihoods)?;
         let informative = posterior.is_some();
         let after = posterior.unwrap_or_else(|| question.belief.clone());
         let regret = self.domain.model().regret(&after, truth)?;
-        self.record(reply, after, informative, Some(regret))?;
+        let ranked = matches!(reply, Reply::Ranking(_)).then_some(likelihoods);
+        self.record(reply, after, informative, Some(regret), ranked)?;
         Ok(reply)
     }
 
@@ -175,6 +177,7 @@ impl Session<'_> {
         after: evoi_query::Belief,
         informative: bool,
         regret: Option<f64>,
+        ranking_likelihoods: Option<Vec<f64>>,
     ) -> Result<(), SessionError> {
         let question = self.open.take().ok_or(SessionError::NoQuestion)?;
         let round = self.rounds.len() + 1;
@@ -193,6 +196,7 @@ impl Session<'_> {
             before: question.belief.probabilities().to_vec(),
             posterior: after.probabilities().to_vec(),
             regret,
+            ranking_likelihoods,
         };
         let before = question.belief.clone();
         self.rounds.push(Round {

@@ -4,7 +4,7 @@
 //! [`crate::Session::transcript`] wrote, and [`Transcript::checked_rounds`] proves its rounds
 //! before a session resumes from them.
 
-use evoi_query::{Belief, ResponseModel, posterior};
+use evoi_query::{Belief, Ranking, ResponseModel, posterior_from};
 use serde::{Deserialize, Serialize};
 
 use crate::{QueryRecord, Reply, SessionError, SessionSettings, Stop};
@@ -15,15 +15,17 @@ pub const TRANSCRIPT_SCHEMA: &str = "evoi-transcript/2";
 /// Largest transcript read, in bytes.
 pub const MAX_TRANSCRIPT_BYTES: usize = 1 << 30;
 
-/// An answer as a transcript records it: the option's number (1-based), or `"="` for "about
-/// equal".
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// An answer as a transcript records it: the option's number (1-based), `"="` for "about
+/// equal", or a ranking as the list of option numbers, best first.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum AnswerRecord {
     /// Option number, 1-based.
     Option(usize),
     /// `"="`.
     Word(AboutEqual),
+    /// Option numbers (1-based), best first.
+    Ranking(Vec<usize>),
 }
 
 /// The `"="` of an "about equal" answer.
@@ -40,16 +42,30 @@ impl AnswerRecord {
         match reply {
             Reply::Option(j) => AnswerRecord::Option(j + 1),
             Reply::NoPreference => AnswerRecord::Word(AboutEqual::AboutEqual),
+            Reply::Ranking(ranking) => AnswerRecord::Ranking(ranking.order().map(|j| j + 1).collect()),
         }
     }
 
     /// The reply: option j (1-based here) as `Reply::Option(j - 1)`; `None` for option 0, which
-    /// no question has.
-    pub fn reply(self) -> Option<Reply> {
+    /// no question has, and for a list that is not an order of its own length's options.
+    pub fn reply(&self) -> Option<Reply> {
         match self {
             AnswerRecord::Option(0) => None,
             AnswerRecord::Option(j) => Some(Reply::Option(j - 1)),
             AnswerRecord::Word(AboutEqual::AboutEqual) => Some(Reply::NoPreference),
+            AnswerRecord::Ranking(order) => {
+                let order: Vec<usize> = order.iter().map(|&j| j.checked_sub(1)).collect::<Option<_>>()?;
+                evoi_query::Ranking::new(&order, order.len()).ok().map(Reply::Ranking)
+            }
+        }
+    }
+
+    /// The answer as the transcript writes it, for messages.
+    fn shown(&self) -> String {
+        match self {
+            AnswerRecord::Option(j) => j.to_string(),
+            AnswerRecord::Word(_) => "\"=\"".to_string(),
+            AnswerRecord::Ranking(order) => format!("{order:?}"),
         }
     }
 }
@@ -71,6 +87,10 @@ pub struct RoundRecord {
     /// For a simulated operator: the regret of the plan the robot would now follow, under her
     /// reward.
     pub regret: Option<f64>,
+    /// For a ranking: P(the ranking | candidate r) for every r, the likelihoods its posterior
+    /// is Bayes' rule for (the query's `responses` hold single choices only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ranking_likelihoods: Option<Vec<f64>>,
 }
 
 /// A whole session.
@@ -174,20 +194,27 @@ impl Transcript {
             if rows.len() != n || rows.iter().any(|row| row.len() != m) || options == 0 || m < options {
                 return Err(bad(round, format!("the query's responses are not {n} rows of its options")));
             }
-            let (reply, index) = match r.answer.reply() {
-                Some(Reply::Option(j)) if j < options => (Reply::Option(j), j),
-                Some(Reply::NoPreference) if m > options => (Reply::NoPreference, options),
-                _ => {
-                    let answer = match r.answer {
-                        AnswerRecord::Option(j) => j.to_string(),
-                        AnswerRecord::Word(_) => "\"=\"".to_string(),
-                    };
-                    return Err(bad(round, format!("answer {answer} is not one of the question's")));
-                }
-            };
             let responses = ResponseModel::from_likelihoods(n, m, rows.concat())
                 .map_err(|e| bad(round, format!("the query's responses: {e}")))?;
-            let bayes = posterior(&before, &responses, index)?;
+            let column = |j: usize| (0..n).map(|c| responses.likelihood(c, j)).collect::<Vec<f64>>();
+            let not_an_answer =
+                || bad(round, format!("answer {} is not one of the question's", r.answer.shown()));
+            let (reply, likelihoods) = match r.answer.reply() {
+                Some(Reply::Option(j)) if j < options => (Reply::Option(j), column(j)),
+                Some(Reply::NoPreference) if m > options => (Reply::NoPreference, column(options)),
+                Some(Reply::Ranking(ranking))
+                    if ranking.len() == options
+                        && (crate::MIN_RANKED_OPTIONS..=evoi_query::MAX_RANKED_OPTIONS)
+                            .contains(&options) =>
+                {
+                    (
+                        Reply::Ranking(ranking),
+                        ranked_likelihoods(r, &responses, &ranking).map_err(|m| bad(round, m))?,
+                    )
+                }
+                _ => return Err(not_an_answer()),
+            };
+            let bayes = posterior_from(&before, &likelihoods)?;
             let informative = bayes.is_some();
             let expected = bayes.unwrap_or_else(|| before.clone());
             let after =
@@ -203,4 +230,31 @@ impl Transcript {
         }
         Ok(out)
     }
+}
+
+/// A ranked round's saved likelihoods, checked against its saved question: one per candidate,
+/// each a probability no larger than the choice of the ranking's first option (a ranking's
+/// probability is that choice's times the rest's).
+fn ranked_likelihoods(
+    r: &RoundRecord,
+    responses: &ResponseModel,
+    ranking: &Ranking,
+) -> Result<Vec<f64>, String> {
+    let n = responses.num_candidates();
+    let Some(likelihoods) = &r.ranking_likelihoods else {
+        return Err("a ranking without its likelihoods (ranking_likelihoods)".into());
+    };
+    if likelihoods.len() != n {
+        return Err(format!("{} ranking likelihoods for {n} candidates", likelihoods.len()));
+    }
+    let first = ranking.order().next().unwrap_or(0);
+    for (c, &l) in likelihoods.iter().enumerate() {
+        let choice = responses.likelihood(c, first);
+        if !(l.is_finite() && (0.0..=1.0).contains(&l)) || l > choice * (1.0 + 1e-12) {
+            return Err(format!(
+                "the ranking's likelihood under candidate {c}, {l}, is not a probability at most its first option's, {choice}"
+            ));
+        }
+    }
+    Ok(likelihoods.clone())
 }

@@ -323,3 +323,57 @@ fn fewer_options_than_asked_are_explained_and_bad_settings_named() {
     .unwrap_err();
     assert!(e.to_string().contains("beta"), "{e}");
 }
+
+/// A ranking answers a question of three options: its posterior is Bayes' rule with the
+/// Plackett-Luce likelihoods of the question's scores (noiseless, Boltzmann, and with "about
+/// equal"), the transcript records it and resumes to the same belief, and a ranking of the
+/// wrong options, of a two-option question, or with tampered likelihoods is refused.
+#[test]
+fn a_ranking_answers_by_the_plackett_luce_rule_and_resumes() {
+    let domain = rock(6, RewardSetting::HalfTwo, 5);
+    let prior = domain.model().prior().clone();
+    for (beta, about_equal) in [(None, None), (Some(2.0), None), (Some(2.0), Some(0.05))] {
+        let opts = SessionSettings { k: 3, ..settings(Method::Greedy, beta, about_equal) };
+        let mut s = Session::new(&domain, opts, prior.clone()).unwrap();
+        assert_eq!(s.advance().unwrap(), Status::Asking);
+        let q = s.question().unwrap().clone();
+        assert_eq!(q.options(), 3);
+        assert!(q.allows_ranking());
+        assert_eq!(q.ranking_reply(&[0, 0, 1]).unwrap_err(), SessionError::NotARanking { options: 3 });
+        assert_eq!(q.ranking_reply(&[0, 1]).unwrap_err(), SessionError::NotARanking { options: 3 });
+        // The order the first candidate with weight would give noiselessly: it has weight after.
+        let scores = &q.scores[0];
+        let mut order: Vec<usize> = (0..3).collect();
+        order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
+        let reply = q.ranking_reply(&order).unwrap();
+        let Reply::Ranking(ranking) = reply else { panic!("a ranking") };
+        assert_eq!(s.answer(reply).unwrap(), Answered::Counted);
+        let likelihoods: Vec<f64> =
+            q.scores.iter().map(|row| q.operator.ranking_likelihood(row, &ranking).unwrap()).collect();
+        let bayes = evoi_query::posterior_from(&q.belief, &likelihoods).unwrap().unwrap();
+        assert_eq!(s.belief(), &bayes);
+        let transcript = s.transcript();
+        let record = &transcript.rounds[0];
+        let numbers: Vec<usize> = order.iter().map(|j| j + 1).collect();
+        assert_eq!(record.answer, evoi_session::AnswerRecord::Ranking(numbers));
+        assert_eq!(record.ranking_likelihoods.as_deref(), Some(&likelihoods[..]));
+        let text = transcript.to_json();
+        let resumed = Session::resume(&domain, &Transcript::from_json(&text, "t.json").unwrap()).unwrap();
+        assert_eq!(resumed.belief(), s.belief());
+        assert_eq!(resumed.rounds()[0].reply, reply);
+        // Likelihoods that Bayes' rule does not give the saved posterior from, and none at all.
+        let mut bad = transcript.clone();
+        let likely = bad.rounds[0].ranking_likelihoods.as_mut().unwrap();
+        let r = likely.iter().position(|&l| l > 0.0).unwrap();
+        likely[r] /= 2.0;
+        assert!(matches!(Session::resume(&domain, &bad), Err(SessionError::Round { round: 1, .. })));
+        bad.rounds[0].ranking_likelihoods = None;
+        let e = Session::resume(&domain, &bad).unwrap_err().to_string();
+        assert!(e.contains("ranking_likelihoods"), "{e}");
+    }
+    // Two options: pick one.
+    let mut s = Session::new(&domain, settings(Method::Greedy, Some(2.0), None), prior).unwrap();
+    s.advance().unwrap();
+    let q = s.question().unwrap().clone();
+    assert_eq!(q.ranking_reply(&[1, 0]).unwrap_err(), SessionError::RankingUnavailable { options: 2 });
+}

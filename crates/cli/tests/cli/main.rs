@@ -8,6 +8,7 @@ mod answers;
 mod cli;
 mod drawings;
 mod fuzz_corpus;
+mod ranking;
 mod round_two;
 mod serve;
 mod shards;

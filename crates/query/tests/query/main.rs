@@ -5,4 +5,5 @@ mod criteria;
 mod hand_computed;
 mod optima;
 mod properties;
+mod ranking;
 mod summary;

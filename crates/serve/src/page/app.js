@@ -213,6 +213,39 @@
       const b = html('button', { type: 'button', class: 'answer', id: `answer-${j + 1}`, style: `border-color: ${colour}; color: ${colour}`, title: `key ${j + 1}` }, `I prefer ${name.toLowerCase()}`, buttons);
       b.addEventListener('click', () => answer(j + 1));
     });
+    renderRanking(q);
+  }
+
+  // A ranking is built by clicking the options from best to worst; the last one is implied,
+  // and the order is sent as soon as it is whole. It belongs to one round.
+  let ranked = { round: 0, order: [] };
+
+  function renderRanking(q) {
+    $('ranking').hidden = !q.ranking;
+    if (!q.ranking) return;
+    if (ranked.round !== q.round) ranked = { round: q.round, order: [] };
+    const order = ranked.order;
+    const names = (list) => list.map((j) => optionName(q.kind, j - 1).toLowerCase()).join(', ');
+    $('rank-line').textContent = order.length === 0
+      ? `Or rank all ${q.options.length}, best first (it tells the robot more): click them in order.`
+      : `Your order so far, best first: ${names(order)}. Next:`;
+    const row = $('rank-buttons');
+    row.replaceChildren();
+    q.options.forEach((o, j) => {
+      if (order.includes(j + 1)) return;
+      const colour = OPTION_COLOURS[j % OPTION_COLOURS.length];
+      const b = html('button', { type: 'button', class: 'rank', id: `rank-${j + 1}`, style: `border-color: ${colour}; color: ${colour}` }, optionName(q.kind, j), row);
+      b.addEventListener('click', () => {
+        order.push(j + 1);
+        if (order.length === q.options.length - 1) {
+          const last = q.options.map((_, i) => i + 1).find((i) => !order.includes(i));
+          answer([...order, last]);
+        } else renderRanking(q);
+      });
+    });
+    const clear = $('rank-clear');
+    clear.dataset.off = order.length > 0 ? '0' : '1';
+    clear.disabled = document.body.dataset.state === 'busy' || order.length === 0;
   }
 
   // The candidates a table lists: every one (with weight, when `weighted`), or past
@@ -335,6 +368,7 @@
   }
 
   function answerText(a, kind) {
+    if (Array.isArray(a)) return `ranked ${a.map((j) => optionName(kind, j - 1).toLowerCase()).join(' > ')}`;
     return a === '=' ? 'about equal' : optionName(kind, a - 1).toLowerCase();
   }
 
@@ -422,6 +456,10 @@
   }
 
   $('about-equal').addEventListener('click', () => answer('='));
+  $('rank-clear').addEventListener('click', () => {
+    ranked.order = [];
+    if (state && state.question) renderRanking(state.question);
+  });
   $('undo').addEventListener('click', () => state && act('POST', `${sessionPath()}/undo`, undefined, 'Taking back the last action…'));
   $('finish').addEventListener('click', () => state && act('POST', `${sessionPath()}/finish`, undefined, 'Finding the plan…'));
   $('again').addEventListener('click', () => state && busyWith('Choosing the first question…', async () => {

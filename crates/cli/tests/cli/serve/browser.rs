@@ -1,6 +1,7 @@
 //! The page in headless Chromium: `evoi serve` on the courtyard example, two rounds answered by
 //! mouse clicks and one undo, the belief the page shows against the library's, the toggles,
-//! the final plan and the transcript link, and a screenshot.
+//! the final plan and the transcript link, and a screenshot; and a ranking clicked on rock
+//! collection's three plans.
 
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Stdio};
@@ -8,12 +9,13 @@ use std::time::Duration;
 
 use evoi_domain_file::load;
 use evoi_methods::Asked;
-use evoi_session::{Reply, Session, Status};
+use evoi_session::{Answered, Reply, Session, Status};
 use serde_json::Value;
 
 use super::cdp::{Browser, find_chromium};
 use super::common::example;
 use super::options_of;
+use super::ranking::{greedy_of_three, own_order};
 
 /// `evoi serve`, killed when dropped.
 struct Served(Child);
@@ -271,4 +273,67 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
         browser.eval("document.querySelectorAll('#history li').length").expect("history"),
         Value::from(0)
     );
+}
+
+/// A question of three plans ranked on the page by clicking two of them in order (the last is
+/// implied), against the library's session answered with that ranking. Needs Chromium, as the
+/// test above.
+#[test]
+#[ignore = "needs Chromium: cargo xtask test runs it"]
+fn clicking_the_options_in_order_on_the_page_sends_the_ranking() {
+    let chromium = find_chromium().unwrap_or_else(|| {
+        panic!("the browser test needs Chromium: install Debian's `chromium` (cargo xtask test does when root) or set EVOI_CHROMIUM")
+    });
+    let file = example("rock-collection.toml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
+        .args(["serve", file.to_str().expect("UTF-8"), "--port", "0", "--k", "3", "--method", "greedy"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("evoi serve starts");
+    let stdout = child.stdout.take().expect("piped");
+    let _served = Served(child);
+    let mut lines = BufReader::new(stdout).lines().map_while(Result::ok);
+    let url = lines
+        .find_map(|l| l.split_whitespace().find(|w| w.starts_with("http://")).map(str::to_string))
+        .expect("evoi serve prints its address");
+    std::thread::spawn(move || lines.for_each(drop));
+    let domain = load(&file).expect("the example loads");
+    let mut library = Session::new(&domain, greedy_of_three(&domain), domain.model().prior().clone())
+        .expect("a library session");
+    assert_eq!(library.advance().expect("a question"), Status::Asking);
+
+    let tmp = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let profile = tmp.join(format!("chromium-profile-ranking-{}", std::process::id()));
+    let mut browser = Browser::launch(&chromium, &profile, 1900, 1200).unwrap_or_else(|e| panic!("{e}"));
+    browser.navigate(&url).expect("the page opens");
+    ready(&mut browser, "1");
+    assert_eq!(
+        browser.eval("document.getElementById('ranking').hidden").expect("the row"),
+        Value::Bool(false)
+    );
+    // The first two of candidate 0's order: the last is implied, and the ranking goes at once.
+    let order = own_order(&library);
+    browser.click(&format!("#rank-{}", order[0] + 1)).expect("a rank button");
+    let line = browser.eval("document.getElementById('rank-line').textContent").expect("the line");
+    assert_eq!(line, Value::from(format!("Your order so far, best first: plan {}. Next:", order[0] + 1)));
+    browser.click(&format!("#rank-{}", order[1] + 1)).expect("a rank button");
+    let reply = library.question().expect("open").ranking_reply(&order).expect("a ranking");
+    assert_eq!(library.answer(reply).expect("answered"), Answered::Counted);
+    let next = match library.advance().expect("the next question") {
+        Status::Asking => "2",
+        Status::Stopped => "done",
+    };
+    ready(&mut browser, next);
+    assert_belief(&mut browser, library.belief().probabilities(), "after the ranking");
+    let history = browser
+        .eval("[...document.querySelectorAll('#history li')].map(l => l.textContent)")
+        .expect("history");
+    let names: Vec<String> = order.iter().map(|j| format!("plan {}", j + 1)).collect();
+    assert_eq!(history, serde_json::json!([format!("Round 1: ranked {}", names.join(" > "))]));
+    let shot = tmp.join("evoi-serve-ranking.png");
+    let png = browser.screenshot(&shot).expect("a screenshot");
+    if let Some(copy) = std::env::var_os("EVOI_RANKING_SCREENSHOT") {
+        std::fs::write(copy, &png).expect("the screenshot's copy");
+    }
 }

@@ -7,6 +7,7 @@ use crate::common;
 mod browser;
 mod cdp;
 mod http;
+mod ranking;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -117,7 +118,7 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
         };
         let index = match reply {
             Reply::Option(j) => j,
-            Reply::NoPreference => question.options(),
+            _ => question.options(),
         };
         let expected = posterior(&question.belief, &question.result.responses, index)
             .expect("a valid answer")
