@@ -29,6 +29,7 @@ mod criteria;
 mod digest;
 mod draw;
 mod error;
+mod joint;
 mod metrics;
 mod optima;
 mod ranking;
@@ -42,6 +43,7 @@ pub use criteria::{information_about, information_gain, volume_removal};
 pub use draw::{derived_seed, splitmix, weighted_sample_without_replacement};
 pub use error::QueryError;
 pub use evoi_mdp::weighted_index;
+pub use joint::{BetaGrid, JointBelief, MAX_BETA_POINTS};
 pub use metrics::{
     conditional_entropy, epu, epu_with, eus, eus_noiseless, evoi, posterior, posterior_from, posteriors,
     response_probabilities,

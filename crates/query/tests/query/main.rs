@@ -3,6 +3,7 @@
 
 mod criteria;
 mod hand_computed;
+mod joint;
 mod optima;
 mod properties;
 mod ranking;
