@@ -58,19 +58,65 @@ fn mdp_into(h: &mut Fnv, mdp: &Mdp) {
     }
 }
 
-/// The model's fingerprint as 16 hex digits.
+/// A word no count of a dense reward set's candidates can be (at most 2^28 entries): it marks
+/// the rewards that follow as linear.
+const LINEAR: u64 = u64::MAX;
+
+/// The model's fingerprint as 16 hex digits, over the rewards as they are stored: a dense set's
+/// values, or a linear set's features (Phi, row by row) and weights (W), so that it costs the
+/// size of the model, not n times its pairs.
 pub(crate) fn digest(model: &RewardUncertainMdp) -> String {
     let mut h = Fnv::new();
     mdp_into(&mut h, model.mdp());
     let rewards = model.rewards();
     h.word(rewards.len() as u64);
+    match rewards.linear_parts() {
+        Some((features, weights)) => {
+            h.word(LINEAR);
+            h.word(features.num_features() as u64);
+            h.word(features.num_rows() as u64);
+            for p in 0..features.num_rows() {
+                h.word(features.row(p).count() as u64);
+                for (f, v) in features.row(p) {
+                    h.word(f as u64);
+                    h.float(v);
+                }
+            }
+            for w in weights {
+                for &x in w {
+                    h.float(x);
+                }
+            }
+        }
+        None => values_into(&mut h, model),
+    }
+    prior_into(&mut h, model);
+    format!("{:016x}", h.0)
+}
+
+/// The fingerprint of evoi versions before [`digest`] hashed linear rewards as stored: every
+/// candidate's reward on every pair (the same as [`digest`] for dense rewards), for transcripts
+/// that recorded it.
+pub(crate) fn legacy_digest(model: &RewardUncertainMdp) -> String {
+    let mut h = Fnv::new();
+    mdp_into(&mut h, model.mdp());
+    h.word(model.rewards().len() as u64);
+    values_into(&mut h, model);
+    prior_into(&mut h, model);
+    format!("{:016x}", h.0)
+}
+
+fn values_into(h: &mut Fnv, model: &RewardUncertainMdp) {
+    let rewards = model.rewards();
     for j in 0..rewards.len() {
         for &r in rewards.reward(j).values() {
             h.float(r);
         }
     }
+}
+
+fn prior_into(h: &mut Fnv, model: &RewardUncertainMdp) {
     for &w in model.prior().probabilities() {
         h.float(w);
     }
-    format!("{:016x}", h.0)
 }

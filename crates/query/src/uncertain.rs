@@ -101,11 +101,20 @@ impl RewardUncertainMdp {
     }
 
     /// A fingerprint of the model (16 hex digits of a 64-bit FNV-1a hash of its transitions,
-    /// criterion, start distribution, candidate rewards and prior, bit for bit), computed once:
+    /// criterion, start distribution, candidate rewards as stored (a dense set's values, or a
+    /// linear set's features and weights) and prior, bit for bit), computed once:
     /// two models with the same fingerprint are, short of a forgery, the same model. A saved
     /// session records it, so that resuming on another model is refused.
     pub fn digest(&self) -> &str {
         self.digest.get_or_init(|| crate::digest::digest(self))
+    }
+
+    /// Whether `saved` is this model's fingerprint: [`RewardUncertainMdp::digest`], or for
+    /// linear rewards the fingerprint earlier versions computed over every candidate's reward
+    /// on every pair (checked only when the first differs: it costs n times the pairs).
+    pub fn has_digest(&self, saved: &str) -> bool {
+        saved == self.digest()
+            || (self.rewards.linear_parts().is_some() && saved == crate::digest::legacy_digest(self))
     }
 
     /// The MDP.

@@ -240,7 +240,7 @@ impl<'a> Session<'a> {
             return Err(SessionError::OtherDomain { message });
         }
         let here = domain.model().digest();
-        if let Some(saved) = transcript.model_digest.as_deref().filter(|&d| d != here) {
+        if let Some(saved) = transcript.model_digest.as_deref().filter(|&d| !domain.model().has_digest(d)) {
             return Err(SessionError::OtherDomain {
                 message: format!(
                     "its model's fingerprint is {saved}, this domain's {here}: the same candidates' names, but \

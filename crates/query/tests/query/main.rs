@@ -2,6 +2,7 @@
 //! so that the suite links fewer executables.
 
 mod criteria;
+mod digest;
 mod hand_computed;
 mod joint;
 mod optima;
