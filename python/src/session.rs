@@ -269,17 +269,17 @@ impl Session {
         if answer.is_instance_of::<pyo3::types::PyBool>() {
             return Err(invalid(format!("answer {answer}: expected an option's index (an int), not a bool")));
         }
-        let reply = if answer.is_instance_of::<pyo3::types::PyList>()
-            || answer.is_instance_of::<pyo3::types::PyTuple>()
-        {
-            self.ranking(answer)?
-        } else {
-            let index: i64 = answer.extract().map_err(|_| {
-                invalid(format!(
+        // An index (a Python or numpy int), else any sequence of them: a ranking.
+        let reply = match answer.extract::<i64>() {
+            Ok(index) => self.reply(index)?,
+            Err(_) if answer.try_iter().is_ok() && !answer.is_instance_of::<pyo3::types::PyString>() => {
+                self.ranking(answer)?
+            }
+            Err(_) => {
+                return Err(invalid(format!(
                     "answer {answer}: expected an option's index (an int) or a ranking (a list of them)"
-                ))
-            })?;
-            self.reply(index)?
+                )));
+            }
         };
         self.give(py, reply)
     }

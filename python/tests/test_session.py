@@ -90,7 +90,7 @@ def test_a_ranking_answers_as_at_the_terminal():
     session = evoi.Session(model, k=3, method="greedy", beta=beta, about_equal="off", rounds=1)
     q = session.question()
     assert q.num_options == 3
-    for bad in ([0, 0, 1], [0, 1], [0, 1, 5], [True, 0, 1], ["a", 0, 1]):
+    for bad in ([0, 0, 1], [0, 1], [0, 1, 5], [True, 0, 1], ["a", 0, 1], "012"):
         try:
             session.answer(bad)
         except evoi.InvalidInputError as e:
@@ -109,6 +109,11 @@ def test_a_ranking_answers_as_at_the_terminal():
     bayes = before * likelihood
     np.testing.assert_allclose(after, bayes / bayes.sum(), rtol=1e-12, atol=0)
     assert session.rounds[0][0] == order
+    # A tuple or a numpy array ranks alike.
+    for given in (tuple(order), np.array(order)):
+        again = evoi.Session(model, k=3, method="greedy", beta=beta, about_equal="off", rounds=1)
+        again.question()
+        np.testing.assert_array_equal(again.answer(given), after)
 
     with tempfile.TemporaryDirectory() as tmp:
         transcript = f"{tmp}/t.json"

@@ -25,8 +25,8 @@ impl LaneSolver {
     /// Solves `mdp` for each of `rewards` into the matching solution of `out` (resized to
     /// `rewards.len()`), and returns the start values. Every solution is the one [`solve_into`]
     /// gives, to the bit: on an acyclic model up to [`LANES`] rewards share one backward pass,
-    /// with each lane's arithmetic in the same order as a single solve; otherwise (or for a
-    /// lone reward) each is solved on its own.
+    /// with each lane's arithmetic in the same order as a single solve; otherwise (a cyclic
+    /// model, or a single reward left over after the passes of four) each is solved on its own.
     pub fn solve_into(
         &mut self,
         mdp: &Mdp,

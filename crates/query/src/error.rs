@@ -84,7 +84,7 @@ pub enum QueryError {
         n: usize,
     },
     /// An answer that is not an order of the question's options.
-    #[error("a ranking orders each of the {k} options once, best first; got {given:?} (0-based)")]
+    #[error("a ranking orders each of the {k} options once, best first (got {} entries)", given.len())]
     NotARanking {
         /// Options of the question.
         k: usize,
@@ -97,6 +97,14 @@ pub enum QueryError {
         /// Options of the question.
         k: usize,
         /// The most a ranking may order.
+        max: usize,
+    },
+    /// A grid of beta values of no points or of too many.
+    #[error("a grid of beta values needs 1 to {max} points; got {got}")]
+    GridPoints {
+        /// Points given.
+        got: usize,
+        /// The most allowed.
         max: usize,
     },
     /// An error of the underlying MDP.

@@ -26,11 +26,7 @@ impl BetaGrid {
     /// with the prior `prior` (a distribution, within 1e-9).
     pub fn new(betas: Vec<f64>, prior: Vec<f64>) -> Result<Self, QueryError> {
         if betas.is_empty() || betas.len() > MAX_BETA_POINTS {
-            return Err(QueryError::Dimension {
-                what: "beta grid points",
-                got: betas.len(),
-                expected: MAX_BETA_POINTS,
-            });
+            return Err(QueryError::GridPoints { got: betas.len(), max: MAX_BETA_POINTS });
         }
         if prior.len() != betas.len() {
             return Err(QueryError::Dimension {
@@ -63,11 +59,14 @@ impl BetaGrid {
                 return Err(QueryError::BadParameter { what: "beta grid end", value });
             }
         }
-        if points == 0 || points > MAX_BETA_POINTS || (points == 1) != (lowest == highest) {
-            return Err(QueryError::Dimension {
-                what: "beta grid points",
-                got: points,
-                expected: MAX_BETA_POINTS,
+        if points == 0 || points > MAX_BETA_POINTS {
+            return Err(QueryError::GridPoints { got: points, max: MAX_BETA_POINTS });
+        }
+        if (points == 1) != (lowest == highest) {
+            // One point needs equal ends, and more points distinct ones.
+            return Err(QueryError::BadParameter {
+                what: "beta grid end (one point: equal ends)",
+                value: highest,
             });
         }
         let step = if points == 1 { 0.0 } else { (highest / lowest).ln() / (points - 1) as f64 };

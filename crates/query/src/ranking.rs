@@ -11,7 +11,9 @@
 //! choice: it is never less informative. Exact for k <= [`MAX_RANKED_OPTIONS`] (all k! orders
 //! are scored).
 
-use crate::{OperatorModel, QueryError, ResponseModel};
+use evoi_mdp::lowest_near_max;
+
+use crate::{OperatorModel, QueryError, Rationality, ResponseModel};
 
 /// The most options a ranking may order: 5 (120 orders), so that its EPU, which replans for
 /// every order, stays exact at a few hundred solves.
@@ -160,16 +162,23 @@ impl OperatorModel {
             return Ok(0.0);
         }
         let choose = self.choice_only();
+        // A noiseless operator's ties are within the tolerance of the whole row's scale at every
+        // position (as her choice's are at the first), so her order is the row's order by value.
+        let scale = scores.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         let mut remaining: Vec<usize> = (0..scores.len()).collect();
         let mut probability = 1.0;
         for ranked in ranking.order() {
             let sub: Vec<f64> = remaining.iter().map(|&j| scores[j]).collect();
-            let choice = choose.responses_from_scores(1, sub.len(), &sub)?;
             // A ranking orders each option once (`Ranking::new`), so it is among the remaining.
             let Some(at) = remaining.iter().position(|&j| j == ranked) else {
                 return Err(QueryError::NotARanking { k: scores.len(), given: ranking.order().collect() });
             };
-            probability *= choice.likelihood(0, at);
+            probability *= match choose.rationality() {
+                Rationality::Noiseless => f64::from(u8::from(lowest_near_max(&sub, scale) == at)),
+                Rationality::Boltzmann { .. } => {
+                    choose.responses_from_scores(1, sub.len(), &sub)?.likelihood(0, at)
+                }
+            };
             remaining.remove(at);
         }
         Ok(probability)

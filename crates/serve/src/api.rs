@@ -230,23 +230,29 @@ impl<'a> App<'a> {
                 let parsed: AnswerBody = serde_json::from_slice(body).map_err(|e| {
                     ApiError::new(
                         400,
-                        format!("expected {{\"answer\": N, \"round\": R}} or {{\"answer\": \"=\", \"round\": R}}: {e}"),
+                        format!(
+                            "expected {{\"answer\": N, \"round\": R}}, {{\"answer\": \"=\", \"round\": R}} or a ranking, {{\"answer\": [N, ...], \"round\": R}}: {e}"
+                        ),
                     )
                 })?;
-                let reply = parsed.answer.reply().ok_or_else(|| match &parsed.answer {
-                    AnswerRecord::Ranking(order) => ApiError::new(
-                        422,
-                        format!(
-                            "answer {order:?}: a ranking lists each option's number (from 1) once, best first"
-                        ),
-                    ),
-                    _ => ApiError::new(422, "answer 0: options are numbered from 1"),
-                })?;
+                let numbered_from_1 = || ApiError::new(422, "answer 0: options are numbered from 1");
                 let view = self.sessions.with(id, |e| {
                     e.check_round(parsed.round).map_err(|stale| match e.view(id, None) {
                         Ok(now) => stale.with_state(&now),
                         Err(_) => stale,
                     })?;
+                    // A ranking is checked by the question, as at the terminal and in Python.
+                    let reply = match &parsed.answer {
+                        AnswerRecord::Ranking(numbers) => {
+                            let order: Option<Vec<usize>> =
+                                numbers.iter().map(|&j| j.checked_sub(1)).collect();
+                            let order = order.ok_or_else(|| {
+                                ApiError::new(422, format!("answer {numbers:?}: options are numbered from 1"))
+                            })?;
+                            e.ranking_reply(&order)?
+                        }
+                        other => other.reply().ok_or_else(numbered_from_1)?,
+                    };
                     let notice = e.answer(reply)?;
                     e.view(id, notice)
                 })?;

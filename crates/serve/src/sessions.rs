@@ -83,6 +83,13 @@ impl<'a> Entry<'a> {
         Ok(None)
     }
 
+    /// The reply ranking the open question's options in `order` (0-based), checked by the
+    /// question.
+    pub(crate) fn ranking_reply(&self, order: &[usize]) -> Result<Reply, ApiError> {
+        let question = self.session.question().ok_or_else(|| session_error(SessionError::NoQuestion))?;
+        question.ranking_reply(order).map_err(session_error)
+    }
+
     /// An answer sent to the question of `round`: a 409 unless that question is the one open
     /// (another tab may have answered it meanwhile, or ended the session).
     pub(crate) fn check_round(&self, round: usize) -> Result<(), ApiError> {

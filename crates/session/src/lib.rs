@@ -1,6 +1,6 @@
 //! An elicitation session and its rules: rounds of queries, each chosen for the current
-//! belief, answered with an option, "about equal" or (by a person, on 3 to 5 options) a ranking
-//! of them all (by a person or a simulated operator), with
+//! belief, answered by a person or a simulated operator with an option or "about equal" (and by
+//! a person, on 3 to 5 options, with a ranking of them all), with
 //! undo; when to stop (the rounds, a certain belief, a question worth too little, the operator,
 //! a failed method); which answers count; and the records of every round, written as a
 //! transcript and read back to resume. The command line (`evoi elicit`, `evoi simulate`), the
@@ -19,7 +19,11 @@
 //! let reply = question.simulated_reply(2, 0).unwrap();
 //! session.answer(reply).unwrap();
 //! let after = session.belief().clone();
-//! let index = match reply { Reply::Option(j) => j, _ => question.options() };
+//! let index = match reply {
+//!     Reply::Option(j) => j,
+//!     Reply::NoPreference => question.options(),
+//!     Reply::Ranking(_) => unreachable!("a simulated operator picks one option"),
+//! };
 //! let bayes = evoi_query::posterior(&question.belief, &question.result.responses, index).unwrap();
 //! assert_eq!(Some(after), bayes);
 //! session.undo();
@@ -40,7 +44,7 @@ mod settings;
 mod transcript;
 
 pub use file::TranscriptFile;
-pub use question::{MIN_RANKED_OPTIONS, Question, Reply};
+pub use question::{MIN_RANKED_OPTIONS, Question, Reply, takes_ranking};
 pub use record::{BackendRecord, OperatorRecord, OptionRecord, QUERY_SCHEMA, QueryRecord, StepRecord};
 pub use rules::{Answered, Status, Stop, Undone};
 pub use settings::{DEFAULT_MIN_EVOI, DEFAULT_ROUNDS, MAX_K, MAX_ROUNDS, SessionSettings, default_method};
@@ -73,9 +77,7 @@ pub enum SessionError {
     )]
     NoPreferenceUnavailable,
     /// A ranking of a question that does not take one.
-    #[error(
-        "this question has {options} options: a ranking answers questions of 3 to 5 options (with two, pick one)"
-    )]
+    #[error("{}", ranking_unavailable(*.options))]
     RankingUnavailable {
         /// Options shown.
         options: usize,
@@ -135,6 +137,14 @@ pub enum SessionError {
     /// The query math refused something (a belief of the wrong length, for example).
     #[error(transparent)]
     Query(#[from] QueryError),
+}
+
+fn ranking_unavailable(options: usize) -> String {
+    let (low, high) = (MIN_RANKED_OPTIONS, evoi_query::MAX_RANKED_OPTIONS);
+    let has = if options == 1 { "1 option".to_string() } else { format!("{options} options") };
+    format!(
+        "this question has {has}: a ranking answers questions of {low} to {high} options (with fewer, pick one)"
+    )
 }
 
 /// The seed of round `round`'s draws (the method's, and a simulated operator's) in a session

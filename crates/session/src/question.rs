@@ -24,6 +24,12 @@ pub enum Reply {
 /// ranking is a choice.
 pub const MIN_RANKED_OPTIONS: usize = 3;
 
+/// Whether a question of `options` options takes a ranking: [`MIN_RANKED_OPTIONS`] to
+/// [`MAX_RANKED_OPTIONS`] of them.
+pub fn takes_ranking(options: usize) -> bool {
+    (MIN_RANKED_OPTIONS..=MAX_RANKED_OPTIONS).contains(&options)
+}
+
 /// A question of a session.
 #[derive(Debug, Clone)]
 pub struct Question {
@@ -92,7 +98,7 @@ impl Question {
     /// Whether a ranking of its options is an answer: [`MIN_RANKED_OPTIONS`] to
     /// [`MAX_RANKED_OPTIONS`] options.
     pub fn allows_ranking(&self) -> bool {
-        (MIN_RANKED_OPTIONS..=MAX_RANKED_OPTIONS).contains(&self.options())
+        takes_ranking(self.options())
     }
 
     /// The reply that ranks the options in `order` (0-based option numbers, best first),

@@ -167,9 +167,11 @@ impl Transcript {
     }
 
     /// The saved rounds as (reply, belief before, belief after, whether some candidate with
-    /// weight could give the answer), after checking that the
-    /// beliefs chain from the starting belief and that every posterior is Bayes' rule applied to
-    /// the saved query's responses, bit for bit. Every refusal names the round.
+    /// weight could give the answer), after checking that the beliefs chain from the starting
+    /// belief and that every posterior is Bayes' rule applied to the saved query's responses,
+    /// bit for bit, or for a ranking to its saved likelihoods (which the transcript does not
+    /// derive: they are checked to be probabilities no larger than the choice of the ranking's
+    /// first option, and the posterior against them). Every refusal names the round.
     pub fn checked_rounds(&self) -> Result<Vec<(Reply, Belief, Belief, bool)>, SessionError> {
         let bad = |round: usize, message: String| SessionError::Round { round, message };
         let n = self.candidates.len();
@@ -203,9 +205,7 @@ impl Transcript {
                 Some(Reply::Option(j)) if j < options => (Reply::Option(j), column(j)),
                 Some(Reply::NoPreference) if m > options => (Reply::NoPreference, column(options)),
                 Some(Reply::Ranking(ranking))
-                    if ranking.len() == options
-                        && (crate::MIN_RANKED_OPTIONS..=evoi_query::MAX_RANKED_OPTIONS)
-                            .contains(&options) =>
+                    if ranking.len() == options && crate::takes_ranking(options) =>
                 {
                     (
                         Reply::Ranking(ranking),
@@ -214,6 +214,9 @@ impl Transcript {
                 }
                 _ => return Err(not_an_answer()),
             };
+            if r.ranking_likelihoods.is_some() && !matches!(reply, Reply::Ranking(_)) {
+                return Err(bad(round, "ranking likelihoods on a round not answered with a ranking".into()));
+            }
             let bayes = posterior_from(&before, &likelihoods)?;
             let informative = bayes.is_some();
             let expected = bayes.unwrap_or_else(|| before.clone());

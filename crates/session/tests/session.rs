@@ -370,7 +370,40 @@ fn a_ranking_answers_by_the_plackett_luce_rule_and_resumes() {
         bad.rounds[0].ranking_likelihoods = None;
         let e = Session::resume(&domain, &bad).unwrap_err().to_string();
         assert!(e.contains("ranking_likelihoods"), "{e}");
+        // Malformed rankings, and likelihoods of the wrong length or above the first choice's.
+        let malformed = [vec![1, 1, 2], vec![1, 2], vec![1, 2, 3, 4], vec![0, 1, 2]];
+        for answer in malformed {
+            let mut bad = transcript.clone();
+            bad.rounds[0].answer = evoi_session::AnswerRecord::Ranking(answer.clone());
+            assert!(
+                matches!(Session::resume(&domain, &bad), Err(SessionError::Round { round: 1, .. })),
+                "{answer:?}"
+            );
+        }
+        let mut bad = transcript.clone();
+        bad.rounds[0].ranking_likelihoods.as_mut().unwrap().pop();
+        assert!(matches!(Session::resume(&domain, &bad), Err(SessionError::Round { round: 1, .. })));
+        let mut bad = transcript.clone();
+        let first = order[0];
+        let likely = bad.rounds[0].ranking_likelihoods.as_mut().unwrap();
+        let c = (0..likely.len()).find(|&c| record.query.responses[c][first] < 0.5).unwrap_or(0);
+        likely[c] =
+            (record.query.responses[c][first] * 2.0).min(1.0).max(1e-3 + record.query.responses[c][first]);
+        assert!(matches!(Session::resume(&domain, &bad), Err(SessionError::Round { round: 1, .. })));
     }
+    // Likelihoods on a round answered with one option.
+    let mut s = Session::new(
+        &domain,
+        SessionSettings { k: 3, ..settings(Method::Greedy, Some(2.0), None) },
+        prior.clone(),
+    )
+    .unwrap();
+    s.advance().unwrap();
+    s.answer(Reply::Option(0)).unwrap();
+    let mut bad = s.transcript();
+    bad.rounds[0].ranking_likelihoods = Some(bad.rounds[0].posterior.clone());
+    let e = Session::resume(&domain, &bad).unwrap_err().to_string();
+    assert!(e.contains("not answered with a ranking"), "{e}");
     // Two options: pick one.
     let mut s = Session::new(&domain, settings(Method::Greedy, Some(2.0), None), prior).unwrap();
     s.advance().unwrap();

@@ -9,6 +9,8 @@ use evoi_query::{
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::ranking::plackett_luce;
+
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
@@ -63,13 +65,19 @@ fn the_joint_posterior_is_bayes_rule_written_out() {
         mixed += 1;
         // A ranking: the pairs' Plackett-Luce likelihoods, grid point by grid point.
         if about_equal.is_none() && k >= 3 {
-            let ranking = Ranking::all(k).unwrap()[rng.random_range(0..6)];
+            let all = Ranking::all(k).unwrap();
+            let ranking = all[rng.random_range(0..all.len())];
+            let order: Vec<usize> = ranking.order().collect();
             let ranked = joint.ranking_likelihoods(&scores, &ranking, None).unwrap();
             for (i, &l) in ranked.iter().enumerate() {
                 let (r, g) = (i / grid.len(), i % grid.len());
-                let operator = OperatorModel::boltzmann(grid.betas()[g]).unwrap();
-                assert_eq!(l, operator.ranking_likelihood(&scores[r * k..(r + 1) * k], &ranking).unwrap());
+                let direct = plackett_luce(&scores[r * k..(r + 1) * k], &order, grid.betas()[g]);
+                assert!((l - direct).abs() <= 1e-12 * direct.max(1e-300), "case {case}: {l} vs {direct}");
             }
+            assert!(
+                joint.ranking_likelihoods(&scores[1..], &ranking, None).is_err(),
+                "scores of the wrong length"
+            );
         }
     }
     assert!(mixed >= 48, "only {mixed} cases reached the mixture's check");
@@ -123,7 +131,7 @@ fn answers_of_one_beta_teach_the_grid_that_beta() {
 
 #[test]
 fn bad_grids_are_typed_errors() {
-    assert!(matches!(BetaGrid::new(vec![], vec![]), Err(QueryError::Dimension { .. })));
+    assert!(matches!(BetaGrid::new(vec![], vec![]), Err(QueryError::GridPoints { got: 0, max: 64 })));
     assert!(matches!(BetaGrid::new(vec![1.0, 1.0], vec![0.5, 0.5]), Err(QueryError::BadParameter { .. })));
     assert!(matches!(BetaGrid::new(vec![2.0, 1.0], vec![0.5, 0.5]), Err(QueryError::BadParameter { .. })));
     assert!(matches!(BetaGrid::new(vec![-1.0], vec![1.0]), Err(QueryError::BadParameter { .. })));

@@ -60,7 +60,7 @@ fn an_operator_who_may_say_about_equal_ranks_only_when_she_would_not() {
 }
 
 /// P(order | r) = prod_i exp(beta s_(i)) / sum_{l >= i} exp(beta s_(l)), written out.
-fn plackett_luce(scores: &[f64], order: &[usize], beta: f64) -> f64 {
+pub(crate) fn plackett_luce(scores: &[f64], order: &[usize], beta: f64) -> f64 {
     (0..order.len())
         .map(|i| {
             let numerator = (beta * scores[order[i]]).exp();
@@ -121,12 +121,17 @@ fn the_posterior_after_a_ranking_is_the_plackett_luce_product() {
 #[test]
 fn a_noiseless_operator_ranks_by_score_with_ties_to_the_lower_option() {
     let operator = OperatorModel::noiseless();
-    // Options 0 and 2 tie exactly; the order is 1, then 0, then 2.
-    let scores = [0.5, 2.0, 0.5, -1.0];
-    for ranking in Ranking::all(4).unwrap() {
-        let p = operator.ranking_likelihood(&scores, &ranking).unwrap();
-        let expected = if ranking.order().eq([1, 0, 2, 3]) { 1.0 } else { 0.0 };
-        assert_eq!(p, expected, "{:?}", ranking.order().collect::<Vec<_>>());
+    // Options 0 and 2 tie exactly: the order is 1, then 0, then 2. Options 1 and 2 of the
+    // second row are 1e-7 apart, within the tolerance of the row's scale (1e-9 of 1000) though
+    // not of their own (1e-9 of 1): they tie, at the second position as at the first.
+    for (scores, order) in
+        [(vec![0.5, 2.0, 0.5, -1.0], [1, 0, 2, 3]), (vec![1000.0, 1.0, 1.0 + 1e-7, -5.0], [0, 1, 2, 3])]
+    {
+        for ranking in Ranking::all(4).unwrap() {
+            let p = operator.ranking_likelihood(&scores, &ranking).unwrap();
+            let expected = if ranking.order().eq(order) { 1.0 } else { 0.0 };
+            assert_eq!(p, expected, "{scores:?}: {:?}", ranking.order().collect::<Vec<_>>());
+        }
     }
 }
 

@@ -225,6 +225,7 @@
     if (!q.ranking) return;
     if (ranked.round !== q.round) ranked = { round: q.round, order: [] };
     const order = ranked.order;
+    // (`ranked.order` is replaced when an order is sent; read it afresh on every render.)
     const names = (list) => list.map((j) => optionName(q.kind, j - 1).toLowerCase()).join(', ');
     $('rank-line').textContent = order.length === 0
       ? `Or rank all ${q.options.length}, best first (it tells the robot more): click them in order.`
@@ -236,10 +237,15 @@
       const colour = OPTION_COLOURS[j % OPTION_COLOURS.length];
       const b = html('button', { type: 'button', class: 'rank', id: `rank-${j + 1}`, style: `border-color: ${colour}; color: ${colour}` }, optionName(q.kind, j), row);
       b.addEventListener('click', () => {
+        if (order.includes(j + 1)) return;
         order.push(j + 1);
         if (order.length === q.options.length - 1) {
           const last = q.options.map((_, i) => i + 1).find((i) => !order.includes(i));
-          answer([...order, last]);
+          const whole = [...order, last];
+          // Sent, the order starts again: a ranking not counted, or refused, is ranked anew.
+          ranked.order = [];
+          renderRanking(q);
+          answer(whole);
         } else renderRanking(q);
       });
     });

@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use evoi_domain_file::load;
 use evoi_methods::Asked;
+use evoi_query::Ranking;
 use evoi_session::{Answered, Reply, Session, Status};
 use serde_json::Value;
 
@@ -311,6 +312,26 @@ fn clicking_the_options_in_order_on_the_page_sends_the_ranking() {
     assert_eq!(
         browser.eval("document.getElementById('ranking').hidden").expect("the row"),
         Value::Bool(false)
+    );
+    // First an order no candidate gives (the noiseless operator's orders are each candidate's
+    // own): not counted, the same question stays, and the page's order starts again.
+    let question = library.question().expect("open").clone();
+    let nobody = Ranking::all(3)
+        .expect("orders")
+        .into_iter()
+        .find(|r| question.likelihoods(Reply::Ranking(*r)).expect("likelihoods").iter().all(|&l| l == 0.0))
+        .expect("six orders, five candidates: one no candidate gives");
+    let first: Vec<usize> = nobody.order().collect();
+    browser.click(&format!("#rank-{}", first[0] + 1)).expect("a rank button");
+    browser.click(&format!("#rank-{}", first[1] + 1)).expect("a rank button");
+    ready(&mut browser, "1");
+    let notice = browser.eval("document.getElementById('notice').textContent").expect("the notice");
+    assert_eq!(notice, Value::from(Answered::NOT_COUNTED));
+    let line = browser.eval("document.getElementById('rank-line').textContent").expect("the line");
+    assert!(line.as_str().is_some_and(|l| l.starts_with("Or rank all 3")), "{line}");
+    assert_eq!(
+        browser.eval("document.querySelectorAll('#rank-buttons button').length").expect("buttons"),
+        Value::from(3)
     );
     // The first two of candidate 0's order: the last is implied, and the ranking goes at once.
     let order = own_order(&library);

@@ -118,7 +118,8 @@ fn a_session_of_three_rounds_has_the_librarys_questions_and_posteriors_and_resum
         };
         let index = match reply {
             Reply::Option(j) => j,
-            _ => question.options(),
+            Reply::NoPreference => question.options(),
+            Reply::Ranking(_) => unreachable!("this test answers single options"),
         };
         let expected = posterior(&question.belief, &question.result.responses, index)
             .expect("a valid answer")

@@ -32,10 +32,15 @@ fn the_api_takes_a_ranking_and_gives_the_librarys_posterior() {
     assert_eq!(created.json["question"]["ranking"], true, "{}", created.text);
     let id = created.json["session"].as_str().expect("an id").to_string();
     let path = format!("/api/sessions/{id}/answer");
-    for bad in [json!([1, 1, 2]), json!([1, 2]), json!([0, 1, 2]), json!([1, 2, 3, 4])] {
+    for (bad, says) in [
+        (json!([1, 1, 2]), "a ranking orders each of the question's 3 options once"),
+        (json!([1, 2]), "a ranking orders each of the question's 3 options once"),
+        (json!([1, 2, 3, 4]), "a ranking orders each of the question's 3 options once"),
+        (json!([0, 1, 2]), "answer [0, 1, 2]: options are numbered from 1"),
+    ] {
         let refused = server.call("POST", &path, Some(&json!({ "answer": bad, "round": 1 })));
         assert_eq!(refused.status, 422, "{bad}: {}", refused.text);
-        assert!(refused.json["error"].as_str().is_some_and(|e| e.contains("ranking")), "{}", refused.text);
+        assert!(refused.json["error"].as_str().is_some_and(|e| e.contains(says)), "{}", refused.text);
     }
     let mut library =
         Session::new(server.domain, greedy_of_three(server.domain), server.domain.model().prior().clone())
