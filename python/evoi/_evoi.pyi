@@ -328,11 +328,13 @@ class Session:
         rounds: Optional[int] = None,
         min_evoi: Optional[float] = None,
         truth: Optional[int] = None,
+        ranked_answers: bool = False,
     ) -> Session:
         """Options left out take the library's defaults of a session a person answers: k 2,
         query-projection on grid worlds and greedy otherwise, seed 0, 5 rounds, min_evoi 1e-9,
         "about equal" within 0.02 (about_equal="off" removes it). truth: a simulated operator
-        holding that candidate's reward answers `answer_simulated()`."""
+        holding that candidate's reward answers `answer_simulated()`; with ranked_answers=True
+        she ranks every option of questions of 3 to 5 options (her answer is then a list)."""
     @staticmethod
     def resume(
         model: Model,
@@ -365,7 +367,7 @@ class Session:
         after it, or None when no candidate with weight gives that answer (it is then not
         counted, and the question stays open)."""
     def about_equal(self) -> Optional[_FloatArray]: ...
-    def answer_simulated(self) -> int:
+    def answer_simulated(self) -> Union[int, List[int]]:
         """The simulated operator (`truth`) answers the open question; returns her answer. It
         always counts."""
     def undo(self) -> bool:
@@ -373,7 +375,7 @@ class Session:
         open again); False when there is nothing to take back."""
     def finish(self) -> None:
         """Stops asking (undo takes it back)."""
-    def simulated_answer(self, truth: int) -> Optional[int]:
+    def simulated_answer(self, truth: int) -> Optional[Union[int, List[int]]]:
         """The answer a simulated operator holding candidate `truth`'s reward would give to the
         open question (drawn with the round's seed, as `evoi simulate` does), without
         answering."""
@@ -484,6 +486,7 @@ def _study(
     shard: Optional[Tuple[int, int]] = None,
     merge: Optional[List[str]] = None,
     check: bool = False,
+    ranked_answers: bool = False,
 ) -> Any:
     """The engine of `evoi.study`: the study whole (a Study); with shard=(i, n), the text of
     shard i of n's file; with merge=[texts], the Study merged from every shard's text; with

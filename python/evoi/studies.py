@@ -38,6 +38,7 @@ def study(
     objective: Optional[str] = None,
     interval: Optional[str] = None,
     threads: Optional[int] = None,
+    ranked_answers: bool = False,
     client: Any = None,
     tasks: Optional[int] = None,
 ) -> Study:
@@ -55,7 +56,8 @@ def study(
     Left out, the options are `evoi simulate`'s: methods greedy and random, 10 seeds from 0,
     every candidate the truth in turn, a session's default rounds, the noiseless operator
     without "about equal", and `t` intervals (`interval="bootstrap"` for the percentile
-    bootstrap). `threads`: threads per process (default: all cores without a client, one per
+    bootstrap). `ranked_answers=True`: the simulated operators rank every option of questions
+    of 3 to 5 options (`evoi simulate --rank`). `threads`: threads per process (default: all cores without a client, one per
     task with one); no result depends on it.
 
     client: runs the study as `tasks` tasks (default: 4 per Dask worker thread, or per executor
@@ -83,6 +85,7 @@ def study(
         time_limit=time_limit,
         budget=budget,
         objective=objective,
+        ranked_answers=ranked_answers,
     )
     if client is None:
         if tasks is not None:

@@ -141,11 +141,12 @@ impl Session {
     /// answers (as `evoi elicit` does): k 2, the method query-projection on grid worlds and
     /// greedy otherwise, 5 rounds, stopping below an EVOI of 1e-9, "about equal" within 2%
     /// (`about_equal="off"` removes it). With `truth`, a simulated operator holding that
-    /// candidate's reward answers `answer_simulated()`.
+    /// candidate's reward answers `answer_simulated()`, ranking every option of questions of 3
+    /// to 5 options with `ranked_answers=True`.
     #[new]
     #[pyo3(signature = (model, k=None, method=None, belief=None, *, beta=None, about_equal=None, seed=None,
         length=None, samples=None, starts=None, backend=None, time_limit=None, budget=None, objective=None, rounds=None, min_evoi=None,
-        truth=None))]
+        truth=None, ranked_answers=false))]
     fn new(
         py: Python<'_>,
         model: &Model,
@@ -165,6 +166,7 @@ impl Session {
         rounds: Option<usize>,
         min_evoi: Option<f64>,
         truth: Option<usize>,
+        ranked_answers: bool,
     ) -> PyResult<Self> {
         let base = SessionSettings::new(&model.domain);
         let args = SettingsArgs {
@@ -185,6 +187,7 @@ impl Session {
             rounds: rounds.unwrap_or(base.rounds),
             min_evoi: min_evoi.or(base.min_evoi),
             options: args.apply(base.options)?,
+            ranked_answers,
         };
         let belief = model.belief(belief)?;
         let domain = Arc::clone(&model.domain);
@@ -323,7 +326,8 @@ impl Session {
         self.inner.with_dependent(|_, s| {
             let q = s.question().ok_or_else(|| invalid("no question is open: call question() first"))?;
             let seed = s.settings().seed;
-            Ok(q.simulated_reply(truth, seed).map(|r| answer_index(r, q.options())))
+            Ok(q.simulated_reply(truth, seed, s.settings().ranked_answers)
+                .map(|r| answer_index(r, q.options())))
         })
     }
 

@@ -61,7 +61,8 @@ impl Study {
 #[pyfunction]
 #[pyo3(name = "_study", signature = (model, k, methods=None, *, rounds=None, seeds=None, seed=None, truths=None,
     beta=None, about_equal=None, length=None, samples=None, starts=None, backend=None, time_limit=None,
-    budget=None, objective=None, interval=None, threads=None, shard=None, merge=None, check=false))]
+    budget=None, objective=None, interval=None, threads=None, shard=None, merge=None, check=false,
+    ranked_answers=false))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_study<'py>(
     py: Python<'py>,
@@ -86,6 +87,7 @@ pub(crate) fn run_study<'py>(
     shard: Option<(usize, usize)>,
     merge: Option<Vec<String>>,
     check: bool,
+    ranked_answers: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let args =
         SettingsArgs { beta, about_equal, length, samples, starts, backend, time_limit, budget, objective };
@@ -99,6 +101,7 @@ pub(crate) fn run_study<'py>(
     options.seeds = seeds.unwrap_or(options.seeds);
     options.seed = seed.unwrap_or(options.seed);
     options.truths = truths.unwrap_or(options.truths);
+    options.session.ranked_answers = ranked_answers;
     options.session.options.validate().map_err(py_err)?;
     let kind: IntervalKind =
         interval.unwrap_or("t").parse().map_err(|e: String| invalid(format!("interval: {e}")))?;

@@ -125,3 +125,28 @@ def test_a_ranking_answers_as_at_the_terminal():
             saved = json.load(f)
     assert saved["rounds"][0]["answer"] == [3, 1, 2]
     np.testing.assert_array_equal(np.array(saved["final_belief"]), after)
+
+
+def test_a_simulated_operator_who_ranks_answers_with_lists_as_the_command_line_does():
+    """ranked_answers=True: the simulated operator's answers are rankings (lists), and a study
+    of them gives the rows `evoi simulate --rank` writes, byte for byte."""
+    import subprocess
+    import tempfile
+
+    from conftest import evoi_bin
+
+    model = evoi.load_domain(EXAMPLES / "rock-collection.toml")
+    session = evoi.Session(model, k=3, method="greedy", beta=0.5, about_equal="off", truth=1, ranked_answers=True)
+    session.question()
+    answer = session.answer_simulated()
+    assert isinstance(answer, list) and sorted(answer) == [0, 1, 2]
+    assert session.rounds[0][0] == answer
+
+    study = evoi.study(model, 3, ["greedy"], rounds=2, seeds=2, beta=0.5, ranked_answers=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        args = [str(evoi_bin()), "simulate", str(EXAMPLES / "rock-collection.toml"), "--k", "3"]
+        args += ["--methods", "greedy", "--rounds", "2", "--seeds", "2", "--beta", "0.5", "--rank", "--out", tmp]
+        out = subprocess.run(args, capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        with open(f"{tmp}/simulate.csv") as f:
+            assert study.rows == f.read()

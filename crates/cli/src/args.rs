@@ -193,6 +193,7 @@ impl SessionArgs {
             rounds: self.rounds.unwrap_or(base.rounds),
             min_evoi: self.min_evoi.or(base.min_evoi),
             options: self.method_args.apply(base.options),
+            ranked_answers: base.ranked_answers,
         }
     }
 

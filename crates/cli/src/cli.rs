@@ -74,6 +74,11 @@ pub(crate) enum Command {
         /// missing or given twice.
         #[arg(long, num_args = 1.., value_name = "DIR")]
         merge: Vec<PathBuf>,
+        /// The simulated operators rank every option of questions of 3 to 5 options (drawn by
+        /// the Plackett-Luce rule over the operator model, docs/CLI-JSON.md) rather than pick
+        /// one; the robot reads the ranking so.
+        #[arg(long)]
+        rank: bool,
         #[command(flatten)]
         method_args: MethodArgs,
     },

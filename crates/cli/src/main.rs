@@ -52,11 +52,13 @@ fn run() -> anyhow::Result<()> {
             interval,
             shard,
             merge,
+            rank,
             method_args,
         } => {
             let domain = load_domain(&file)?;
             let n = domain.model().num_candidates();
             let mut options = SimulateOptions::defaults(k, method_args.apply(Settings::default()), n);
+            options.session.ranked_answers = rank;
             if operator != "all" {
                 options.truths = vec![parse_candidate(&operator, "all")?];
             }

@@ -16,7 +16,7 @@
 //! assert_eq!(session.advance().unwrap(), Status::Asking);
 //! let question = session.question().unwrap().clone();
 //! // A simulated operator holding candidate 2's reward answers; the belief is Bayes' rule's.
-//! let reply = question.simulated_reply(2, 0).unwrap();
+//! let reply = question.simulated_reply(2, 0, false).unwrap();
 //! session.answer(reply).unwrap();
 //! let after = session.belief().clone();
 //! let index = match reply {

@@ -133,11 +133,21 @@ impl Question {
     /// The answer of a simulated operator holding candidate `truth`'s reward, drawn from the
     /// question's response model with the round's own seed ([`crate::round_seed`]), so that
     /// it depends only on (seed, round, truth): a resumed session draws what an uninterrupted one
-    /// would, and every method of a study meets the same draws. `None` when the candidate could
-    /// give no answer.
-    pub fn simulated_reply(&self, truth: usize, seed: u64) -> Option<Reply> {
+    /// would, and every method of a study meets the same draws. With `ranks`, on a question
+    /// that takes a ranking, she orders every option instead, drawn over the k! orders (and
+    /// "about equal") by the Plackett-Luce rule ([`evoi_query::OperatorModel::ranked_responses`]).
+    /// `None` when the candidate could give no answer.
+    pub fn simulated_reply(&self, truth: usize, seed: u64, ranks: bool) -> Option<Reply> {
         let mut rng = ChaCha8Rng::seed_from_u64(crate::round_seed(seed, self.round));
         let m = self.options();
+        if ranks && self.allows_ranking() {
+            let ranked = self.operator.ranked_responses(1, m, self.scores.get(truth)?).ok()?;
+            let orders = Ranking::all(m).ok()?;
+            return match weighted_index(ranked.row(0), &mut rng)? {
+                i if i < orders.len() => Some(Reply::Ranking(orders[i])),
+                _ => Some(Reply::NoPreference),
+            };
+        }
         match weighted_index(self.result.responses.row(truth), &mut rng)? {
             j if j < m => Some(Reply::Option(j)),
             _ => Some(Reply::NoPreference),

@@ -160,7 +160,9 @@ impl Session<'_> {
     pub fn answer_simulated(&mut self) -> Result<Reply, SessionError> {
         let truth = self.truth.ok_or(SessionError::NotSimulated)?;
         let question = self.question().ok_or(SessionError::NoQuestion)?;
-        let reply = question.simulated_reply(truth, self.settings.seed).ok_or(SessionError::NoQuestion)?;
+        let reply = question
+            .simulated_reply(truth, self.settings.seed, self.settings.ranked_answers)
+            .ok_or(SessionError::NoQuestion)?;
         let likelihoods = question.likelihoods(reply)?;
         let posterior = evoi_query::posterior_from(&question.belief, &likelihoods)?;
         let informative = posterior.is_some();

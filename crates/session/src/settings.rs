@@ -33,6 +33,11 @@ pub struct SessionSettings {
     pub min_evoi: Option<f64>,
     /// The method's settings, with the operator model the robot assumes.
     pub options: Settings,
+    /// Whether a simulated operator ranks every option of a question of 3 to 5 options
+    /// (drawn by the Plackett-Luce rule over the operator model) rather than picking one. A
+    /// person may rank or pick either way. Absent (false) in transcripts written before it.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub ranked_answers: bool,
 }
 
 /// The method of a session when none is given: query projection (short paths, which a person
@@ -59,6 +64,7 @@ impl SessionSettings {
             rounds: DEFAULT_ROUNDS,
             min_evoi: Some(DEFAULT_MIN_EVOI),
             options: Settings { about_equal: Some(SESSION_ABOUT_EQUAL), ..Settings::default() },
+            ranked_answers: false,
         }
     }
 

@@ -274,7 +274,7 @@ fn an_answer_no_candidate_with_weight_gives_counts_only_when_simulated() {
             s.advance().unwrap();
             let q = s.question().unwrap().clone();
             for truth in 2..5 {
-                let Some(Reply::NoPreference) = q.simulated_reply(truth, 3) else { continue };
+                let Some(Reply::NoPreference) = q.simulated_reply(truth, 3, false) else { continue };
                 if posterior(&q.belief, &q.result.responses, q.options()).unwrap().is_some() {
                     continue;
                 }
@@ -404,6 +404,33 @@ fn a_ranking_answers_by_the_plackett_luce_rule_and_resumes() {
     bad.rounds[0].ranking_likelihoods = Some(bad.rounds[0].posterior.clone());
     let e = Session::resume(&domain, &bad).unwrap_err().to_string();
     assert!(e.contains("not answered with a ranking"), "{e}");
+    // A simulated operator who ranks: her draws are rankings, read as a person's are, and a
+    // resumed session goes on to the same answers as an uninterrupted one.
+    let ranking = SessionSettings { k: 3, ranked_answers: true, ..settings(Method::Greedy, Some(0.5), None) };
+    let run = |s: &mut Session<'_>, rounds: usize| {
+        for _ in 0..rounds {
+            if s.advance().unwrap() == Status::Stopped {
+                break;
+            }
+            let q = s.question().unwrap().clone();
+            let reply = s.answer_simulated().unwrap();
+            let Reply::Ranking(r) = reply else { panic!("a ranking, got {reply:?}") };
+            let likelihoods: Vec<f64> =
+                q.scores.iter().map(|row| q.operator.ranking_likelihood(row, &r).unwrap()).collect();
+            assert_eq!(s.belief(), &evoi_query::posterior_from(&q.belief, &likelihoods).unwrap().unwrap());
+        }
+    };
+    let mut whole =
+        Session::new(&domain, ranking.clone(), prior.clone()).unwrap().with_simulated_operator(1).unwrap();
+    run(&mut whole, 3);
+    let mut first =
+        Session::new(&domain, ranking, prior.clone()).unwrap().with_simulated_operator(1).unwrap();
+    run(&mut first, 1);
+    let saved = Transcript::from_json(&first.transcript().to_json(), "t.json").unwrap();
+    assert!(saved.settings.ranked_answers);
+    let mut resumed = Session::resume(&domain, &saved).unwrap();
+    run(&mut resumed, 2);
+    assert_eq!(resumed.belief(), whole.belief());
     // Two options: pick one.
     let mut s = Session::new(&domain, settings(Method::Greedy, Some(2.0), None), prior).unwrap();
     s.advance().unwrap();

@@ -70,3 +70,41 @@ fn elicit_takes_a_ranking_as_the_library_does() {
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&floats(&saved["final_belief"])), bits(library.belief().probabilities()));
 }
+
+/// `evoi simulate --rank`: the simulated operators rank the three options. At round 1 the
+/// question is the same either way and the truths are weighted as the prior, so the mean regret
+/// is the mean best value less the question's EPU: no higher when they rank (a ranking refines
+/// a choice), and here lower.
+#[test]
+fn simulated_operators_who_rank_leave_no_more_regret_after_the_first_question() {
+    let file = example("rock-collection.toml");
+    let regret_after_one = |rank: bool| -> f64 {
+        let out = std::env::temp_dir().join(format!("evoi-rank-study-{}-{rank}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let mut args = vec![
+            "simulate",
+            file.to_str().unwrap(),
+            "--k",
+            "3",
+            "--methods",
+            "greedy",
+            "--rounds",
+            "1",
+            "--seeds",
+            "1",
+        ];
+        args.extend(["--out", out.to_str().unwrap()]);
+        if rank {
+            args.push("--rank");
+        }
+        let (_, stderr, ok) = evoi(&args, "");
+        assert!(ok, "{stderr}");
+        let summary = std::fs::read_to_string(out.join("simulate-summary.csv")).unwrap();
+        let _ = std::fs::remove_dir_all(&out);
+        let row = summary.lines().find(|l| l.starts_with("greedy,1,")).expect("round 1's row");
+        row.split(',').nth(2).unwrap().parse().unwrap()
+    };
+    let (choice, ranked) = (regret_after_one(false), regret_after_one(true));
+    assert!(ranked <= choice + 1e-12 * choice.abs().max(1.0), "ranked {ranked}, choice {choice}");
+    assert!(ranked < choice, "on this example ranking tells more: {ranked} against {choice}");
+}
