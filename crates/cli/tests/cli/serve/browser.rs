@@ -28,6 +28,26 @@ impl Drop for Served {
     }
 }
 
+/// `evoi serve FILE ARGS` on a free port, and the address it prints. The rest of its output is
+/// read on, so that it never writes to a closed pipe.
+fn serve(file: &std::path::Path, args: &[&str]) -> (Served, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
+        .args(["serve", file.to_str().expect("UTF-8"), "--port", "0"])
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("evoi serve starts");
+    let stdout = child.stdout.take().expect("piped");
+    let served = Served(child);
+    let mut lines = BufReader::new(stdout).lines().map_while(Result::ok);
+    let url = lines
+        .find_map(|l| l.split_whitespace().find(|w| w.starts_with("http://")).map(str::to_string))
+        .expect("evoi serve prints its address");
+    std::thread::spawn(move || lines.for_each(drop));
+    (served, url)
+}
+
 /// The belief the page shows: per bar, the candidate, its probability in full (`data-p`) and
 /// as printed.
 fn page_belief(browser: &mut Browser) -> Vec<(usize, f64, String)> {
@@ -78,20 +98,7 @@ fn two_rounds_and_an_undo_clicked_in_headless_chromium_show_the_librarys_beliefs
         panic!("the browser test needs Chromium: install Debian's `chromium` (cargo xtask test does when root) or set EVOI_CHROMIUM")
     });
     let file = example("custom-world.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
-        .args(["serve", file.to_str().expect("UTF-8"), "--port", "0", "--beta", "1"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .expect("evoi serve starts");
-    let stdout = child.stdout.take().expect("piped");
-    let _served = Served(child);
-    let mut lines = BufReader::new(stdout).lines().map_while(Result::ok);
-    let url = lines
-        .find_map(|l| l.split_whitespace().find(|w| w.starts_with("http://")).map(str::to_string))
-        .expect("evoi serve prints its address");
-    // The rest of its output is read on, so that it never writes to a closed pipe.
-    std::thread::spawn(move || lines.for_each(drop));
+    let (_served, url) = serve(&file, &["--beta", "1"]);
     assert!(url.starts_with("http://127.0.0.1:") && url.contains("/?token="), "{url}");
 
     // The library's session with the same settings, answered alike.
@@ -286,19 +293,7 @@ fn clicking_the_options_in_order_on_the_page_sends_the_ranking() {
         panic!("the browser test needs Chromium: install Debian's `chromium` (cargo xtask test does when root) or set EVOI_CHROMIUM")
     });
     let file = example("rock-collection.toml");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_evoi"))
-        .args(["serve", file.to_str().expect("UTF-8"), "--port", "0", "--k", "3", "--method", "greedy"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .expect("evoi serve starts");
-    let stdout = child.stdout.take().expect("piped");
-    let _served = Served(child);
-    let mut lines = BufReader::new(stdout).lines().map_while(Result::ok);
-    let url = lines
-        .find_map(|l| l.split_whitespace().find(|w| w.starts_with("http://")).map(str::to_string))
-        .expect("evoi serve prints its address");
-    std::thread::spawn(move || lines.for_each(drop));
+    let (_served, url) = serve(&file, &["--k", "3", "--method", "greedy"]);
     let domain = load(&file).expect("the example loads");
     let mut library = Session::new(&domain, greedy_of_three(&domain), domain.model().prior().clone())
         .expect("a library session");
