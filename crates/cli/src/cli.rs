@@ -196,6 +196,10 @@ pub(crate) enum Command {
         /// a file is refused: continue it with --resume instead).
         #[arg(long)]
         overwrite: bool,
+        /// A simulated --operator candidate:I ranks every option of questions of 3 to 5
+        /// options rather than pick one, as `simulate --rank` (a person may rank either way).
+        #[arg(long)]
+        rank: bool,
         #[command(flatten)]
         session: SessionArgs,
     },

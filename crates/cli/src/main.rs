@@ -16,7 +16,7 @@ use evoi_cli::{
 };
 use evoi_methods::{QueryKind, Settings, describe_operator};
 use evoi_policy_query::Criterion;
-use evoi_session::{QueryRecord, Session, TranscriptFile};
+use evoi_session::{QueryRecord, Session, SessionSettings, TranscriptFile};
 use evoi_study::{SimulateOptions, StudyFiles, check_study_dir, simulate, summarise};
 
 /// Prints an error as its message and causes, one line; a stack backtrace only when
@@ -271,7 +271,17 @@ fn run() -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Elicit { file, operator, belief, resume, show_rewards, transcript, overwrite, session } => {
+        Command::Elicit {
+            file,
+            operator,
+            belief,
+            resume,
+            show_rewards,
+            transcript,
+            overwrite,
+            rank,
+            session,
+        } => {
             if file.as_os_str() == "-" && operator.as_deref().is_none_or(|o| o == "human") && resume.is_none()
             {
                 anyhow::bail!(
@@ -285,6 +295,11 @@ fn run() -> anyhow::Result<()> {
                 .filter(|o| *o != "human")
                 .map(|o| parse_candidate(o, "human"))
                 .transpose()?;
+            if rank && simulated.is_none() && resume.is_none() {
+                anyhow::bail!(
+                    "--rank: a simulated --operator candidate:I ranks; a person may rank without it"
+                );
+            }
             let (mut session, path) = match &resume {
                 Some(path) => {
                     if belief.is_some() {
@@ -294,6 +309,12 @@ fn run() -> anyhow::Result<()> {
                     }
                     let saved = TranscriptFile::read(path)?;
                     let settings = session.resumed(&saved)?;
+                    if rank && !saved.settings.ranked_answers {
+                        anyhow::bail!(
+                            "--resume: --rank contradicts the transcript, whose simulated operator picks one option; \
+                             leave --rank out to continue the session as it was made"
+                        );
+                    }
                     let shown = |t: Option<usize>| {
                         t.map_or_else(|| "human".to_string(), |t| format!("candidate:{t}"))
                     };
@@ -316,7 +337,7 @@ fn run() -> anyhow::Result<()> {
                     (resumed, transcript.clone().or_else(|| resume.clone()))
                 }
                 None => {
-                    let settings = session.settings(&domain);
+                    let settings = SessionSettings { ranked_answers: rank, ..session.settings(&domain) };
                     let start = match &belief {
                         Some(b) => parse_belief(b, domain.model().num_candidates())?,
                         None => domain.model().prior().clone(),

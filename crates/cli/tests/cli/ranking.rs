@@ -108,3 +108,76 @@ fn simulated_operators_who_rank_leave_no_more_regret_after_the_first_question() 
     assert!(ranked <= choice + 1e-12 * choice.abs().max(1.0), "ranked {ranked}, choice {choice}");
     assert!(ranked < choice, "on this example ranking tells more: {ranked} against {choice}");
 }
+
+/// `evoi elicit --operator candidate:I --rank`: the simulated operator's answers are rankings,
+/// the transcript says so and resumes with them; --rank for a person, or against a transcript
+/// whose operator picks, is refused.
+#[test]
+fn elicit_with_a_simulated_operator_who_ranks() {
+    let file = example("rock-collection.toml");
+    let transcript = std::env::temp_dir().join(format!("evoi-elicit-rank-{}.json", std::process::id()));
+    let _ = std::fs::remove_file(&transcript);
+    // (The paper's construction, without "about equal": three plans each round.)
+    let base = [
+        "elicit",
+        file.to_str().unwrap(),
+        "--k",
+        "3",
+        "--method",
+        "greedy",
+        "--beta",
+        "0.5",
+        "--objective",
+        "noiseless",
+        "--about-equal",
+        "off",
+    ];
+    let mut args = base.to_vec();
+    args.extend([
+        "--operator",
+        "candidate:1",
+        "--rank",
+        "--rounds",
+        "2",
+        "--transcript",
+        transcript.to_str().unwrap(),
+    ]);
+    let (stdout, stderr, ok) = evoi(&args, "");
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("(best first)"), "{stdout}");
+    let saved: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&transcript).unwrap()).unwrap();
+    assert_eq!(saved["settings"]["ranked_answers"], true);
+    assert!(saved["rounds"][0]["answer"].as_array().is_some_and(|a| a.len() == 3), "{}", saved["rounds"][0]);
+    let again = ["elicit", file.to_str().unwrap(), "--resume", transcript.to_str().unwrap(), "--rounds", "3"];
+    let (_, stderr, ok) = evoi(&again, "");
+    assert!(ok, "{stderr}");
+    let resumed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&transcript).unwrap()).unwrap();
+    assert!(
+        resumed["rounds"][2]["answer"].as_array().is_some_and(|a| a.len() == 3),
+        "{}",
+        resumed["rounds"][2]
+    );
+    // A transcript whose simulated operator picks: --rank on resuming it is refused.
+    let mut picks = base.to_vec();
+    picks.extend([
+        "--operator",
+        "candidate:1",
+        "--rounds",
+        "1",
+        "--transcript",
+        transcript.to_str().unwrap(),
+        "--overwrite",
+    ]);
+    assert!(evoi(&picks, "").2);
+    let contradicting =
+        ["elicit", file.to_str().unwrap(), "--resume", transcript.to_str().unwrap(), "--rank"];
+    let (_, stderr, ok) = evoi(&contradicting, "");
+    assert!(!ok && stderr.contains("--rank contradicts the transcript"), "{stderr}");
+    let _ = std::fs::remove_file(&transcript);
+    let mut person = base.to_vec();
+    person.push("--rank");
+    let (_, stderr, ok) = evoi(&person, "");
+    assert!(!ok && stderr.contains("--rank: a simulated --operator candidate:I ranks"), "{stderr}");
+}
