@@ -88,7 +88,9 @@ impl Session {
             ))
         };
         let mut order = Vec::new();
-        for item in answer.try_iter()? {
+        // A ranking orders at most MAX_RANKED_OPTIONS options: one more item is enough to refuse
+        // a longer sequence (or an endless one) without reading it all.
+        for item in answer.try_iter()?.take(evoi_query::MAX_RANKED_OPTIONS + 1) {
             let item = item?;
             if item.is_instance_of::<pyo3::types::PyBool>() {
                 return Err(bad());

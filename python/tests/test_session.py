@@ -79,6 +79,7 @@ def test_a_ranking_answers_as_at_the_terminal():
     """A ranking of three plans (a list, best first): Bayes' rule with the Plackett-Luce
     likelihoods of the question's values, computed here; the same belief, bit for bit, as
     `evoi elicit` answered with the same ranking; bad rankings refused."""
+    import itertools
     import json
     import subprocess
     import tempfile
@@ -90,7 +91,7 @@ def test_a_ranking_answers_as_at_the_terminal():
     session = evoi.Session(model, k=3, method="greedy", beta=beta, about_equal="off", rounds=1)
     q = session.question()
     assert q.num_options == 3
-    for bad in ([0, 0, 1], [0, 1], [0, 1, 5], [True, 0, 1], ["a", 0, 1], "012"):
+    for bad in ([0, 0, 1], [0, 1], [0, 1, 5], [True, 0, 1], ["a", 0, 1], "012", range(10**15), itertools.count()):
         try:
             session.answer(bad)
         except evoi.InvalidInputError as e:
