@@ -162,6 +162,19 @@ impl JointBelief {
         about_equal.map_or(Ok(operator), |t| operator.with_no_preference(t))
     }
 
+    /// Each grid point's response model of a query scored `scores[r * k + j]`.
+    fn grid_responses(
+        &self,
+        k: usize,
+        scores: &[f64],
+        about_equal: Option<f64>,
+    ) -> Result<Vec<ResponseModel>, QueryError> {
+        let n = self.num_candidates();
+        (0..self.grid.len())
+            .map(|g| self.operator(g, about_equal)?.responses_from_scores(n, k, scores))
+            .collect()
+    }
+
     /// b(g | r): the grid's conditional given candidate r; the grid's prior for a candidate of
     /// no weight (whose answers then still form a distribution).
     fn conditional(&self, r: usize) -> Vec<f64> {
@@ -180,9 +193,7 @@ impl JointBelief {
         about_equal: Option<f64>,
     ) -> Result<ResponseModel, QueryError> {
         let n = self.num_candidates();
-        let models: Vec<ResponseModel> = (0..self.grid.len())
-            .map(|g| self.operator(g, about_equal)?.responses_from_scores(n, k, scores))
-            .collect::<Result<_, _>>()?;
+        let models = self.grid_responses(k, scores, about_equal)?;
         let m = models[0].num_responses();
         let mut likelihood = vec![0.0; n * m];
         for r in 0..n {
@@ -233,9 +244,7 @@ impl JointBelief {
         j: usize,
     ) -> Result<Vec<f64>, QueryError> {
         let n = self.num_candidates();
-        let models: Vec<ResponseModel> = (0..self.grid.len())
-            .map(|g| self.operator(g, about_equal)?.responses_from_scores(n, k, scores))
-            .collect::<Result<_, _>>()?;
+        let models = self.grid_responses(k, scores, about_equal)?;
         if j >= models[0].num_responses() {
             return Err(QueryError::Dimension {
                 what: "response index",

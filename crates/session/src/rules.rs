@@ -145,8 +145,7 @@ impl Session<'_> {
         match evoi_query::posterior_from(&question.belief, &likelihoods)? {
             Some(after) => {
                 let regret = self.truth.map(|t| self.domain.model().regret(&after, t)).transpose()?;
-                let ranked = matches!(reply, Reply::Ranking(_)).then_some(likelihoods);
-                self.record(reply, after, true, regret, ranked)?;
+                self.record(reply, after, true, regret, likelihoods)?;
                 Ok(Answered::Counted)
             }
             None => Ok(Answered::NotCounted),
@@ -168,8 +167,7 @@ impl Session<'_> {
         let informative = posterior.is_some();
         let after = posterior.unwrap_or_else(|| question.belief.clone());
         let regret = self.domain.model().regret(&after, truth)?;
-        let ranked = matches!(reply, Reply::Ranking(_)).then_some(likelihoods);
-        self.record(reply, after, informative, Some(regret), ranked)?;
+        self.record(reply, after, informative, Some(regret), likelihoods)?;
         Ok(reply)
     }
 
@@ -179,7 +177,7 @@ impl Session<'_> {
         after: evoi_query::Belief,
         informative: bool,
         regret: Option<f64>,
-        ranking_likelihoods: Option<Vec<f64>>,
+        likelihoods: Vec<f64>,
     ) -> Result<(), SessionError> {
         let question = self.open.take().ok_or(SessionError::NoQuestion)?;
         let round = self.rounds.len() + 1;
@@ -198,7 +196,8 @@ impl Session<'_> {
             before: question.belief.probabilities().to_vec(),
             posterior: after.probabilities().to_vec(),
             regret,
-            ranking_likelihoods,
+            // A choice's likelihoods are its query's responses, which the record holds already.
+            ranking_likelihoods: matches!(reply, Reply::Ranking(_)).then_some(likelihoods),
         };
         let before = question.belief.clone();
         self.rounds.push(Round {
